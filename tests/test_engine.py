@@ -305,6 +305,31 @@ def test_socp_engine_agrees_with_toppra(kwargs):
     np.testing.assert_allclose(b.sdot, a.sdot, rtol=1e-3, atol=1e-4)
 
 
+GROUPS = [(sex, age) for sex in ("male", "female") for age in ("18-25", "55-65", ">65")]
+
+
+@pytest.mark.parametrize("torque_limits", ["isometric", "anderson2007"])
+@pytest.mark.parametrize("sex,age_group", GROUPS)
+def test_engines_agree_for_each_anderson_group(sex, age_group, torque_limits):
+    """Issue 4: for each of the six Anderson groups both engines reach the same verdict, and
+    where a step exists the same step time within 0.1 % (measured: ~1e-6, see the test above).
+
+    Coarse grid (60 stages) to keep CI fast; the benchmark compares them at the default grid.
+    """
+    subject = th.Subject(mass=70.0, height=1.70, sex=sex, age_group=age_group)
+    kw = dict(step_length=0.55, n_grid=60, torque_limits=torque_limits, explain=False)
+    outcome = {}
+    for engine in ("toppra", "socp"):
+        try:
+            outcome[engine] = solve(subject, engine=engine, **kw).step_time
+        except th.InfeasibleError:
+            outcome[engine] = None
+    if outcome["toppra"] is None or outcome["socp"] is None:
+        assert outcome["toppra"] is None and outcome["socp"] is None, outcome
+    else:
+        assert outcome["socp"] == pytest.approx(outcome["toppra"], rel=1e-3)
+
+
 def test_socp_engine_reports_infeasibility():
     with pytest.raises(th.InfeasibleError):
         solve(engine="socp", n_grid=60)

@@ -36,7 +36,45 @@ class PathError(ToppHumanError):
 
 
 class InfeasibleError(ToppHumanError):
-    """No motion satisfies the constraints."""
+    """No motion satisfies the constraints.
+
+    Raised by :func:`~topp_human.solve` when no (periodic) step exists. ``str(err)`` explains
+    where and why, and what would make a step possible.
+
+    Attributes
+    ----------
+    phase : str or None
+        Phase of the bottleneck (``"DSP"``, ``"SSP_FF"``, ``"SSP_FR"``), None if unknown.
+    s : float or None
+        Path position of the bottleneck [-], in [0, 1].
+    binding : tuple of str
+        Names of the constraint rows that bind (or conflict) there, e.g.
+        ``"torque:ankle_r:max"``, ``"friction:foot_r:-"``, ``"zmp:tip_l"``.
+    strength_scale : float or None
+        Smallest uniform factor k [-] on every active-torque scale factor and both toe limits
+        at which a step exists (bisection, see :func:`topp_human.minimum_strength_scale`), or
+        None if it was not searched or none was found up to the search bound
+        (:attr:`strength_scale_reason` says which).
+    strength_scale_reason : str or None
+        Why :attr:`strength_scale` is None (not searched, none up to the bound, search failed).
+    friction_required : float or None
+        Smallest Coulomb friction coefficient [-] at which a step exists, or None (see
+        :attr:`friction_reason`).
+    friction_reason : str or None
+        Why :attr:`friction_required` is None.
+    grid_too_coarse : bool
+        True if the caller's explicit grid was coarse and the default grid has a step (the
+        discretisation, not the body, is then the cause).
+    """
+
+    phase: str | None = None
+    s: float | None = None
+    binding: tuple = ()
+    strength_scale: float | None = None
+    strength_scale_reason: str | None = None
+    friction_required: float | None = None
+    friction_reason: str | None = None
+    grid_too_coarse: bool = False
 
 
 class ConvergenceError(ToppHumanError):

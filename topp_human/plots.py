@@ -1,17 +1,46 @@
 """Figures of a result, after the paper's Figs. 7-14 (matplotlib, an optional extra).
 
 Every function draws from the :class:`~topp_human.Result`'s own arrays (nothing is re-solved)
-and returns the matplotlib ``Figure``. matplotlib is imported inside the functions:
-``pip install "topp-human[plot]"``.
+and returns the matplotlib ``Figure`` (:func:`animation` and :func:`report` write files).
+matplotlib is imported inside the functions: ``pip install "topp-human[plot]"``.
+
+==========================  =============================================================
+function                    figure
+==========================  =============================================================
+:func:`phase_plane`         ṡ(s), maximum velocity curve, switch points (Fig. 7)
+:func:`joint_torques`       one joint of both legs against its limits (Figs. 8-11)
+:func:`zmp`                 ZMP and the contact points (Fig. 12)
+:func:`friction_use`        |F_x| / F_z of each foot against mu (Fig. 13)
+:func:`saturation`          share of each phase each constraint binds (Fig. 14)
+:func:`stick_figure`        a strip of stick figures of the step (Fig. 6)
+:func:`animation`           animated GIF of the step in real time
+:func:`report`              all of the above into a folder
+==========================  =============================================================
 """
 
 from __future__ import annotations
+
+import logging
+import pathlib
 
 import numpy as np
 
 from .errors import ConfigError
 
-__all__ = ["phase_plane", "joint_torques", "saturation", "zmp"]
+logger = logging.getLogger(__name__)
+
+__all__ = [
+    "animation",
+    "animation_frames",
+    "friction_ratio",
+    "friction_use",
+    "joint_torques",
+    "phase_plane",
+    "report",
+    "saturation",
+    "stick_figure",
+    "zmp",
+]
 
 _SIDES = (("r", "right (stance) leg"), ("l", "left leg"))
 
@@ -110,3 +139,271 @@ def saturation(result):
     ax.legend(fontsize=8)
     fig.tight_layout()
     return fig
+
+
+# --------------------------------------------------------------------------------------------
+# Friction use (Fig. 13)
+# --------------------------------------------------------------------------------------------
+
+_FOOT_POINTS = {side: (f"heel_{side}", f"toe_{side}", f"tip_{side}") for side in ("r", "l")}
+
+
+def friction_ratio(result) -> dict:
+    """Friction use ``|sum F_x| / sum F_z`` of each foot at every grid point.
+
+    Parameters
+    ----------
+    result : Result
+
+    Returns
+    -------
+    dict of {"r", "l"} to ndarray, shape (N,)
+        Ratio [-] of the foot's tangential to normal ground force (sums over its heel, toe
+        joint and toe tip contacts); NaN where the foot carries less than 0.1 % of the largest
+        total normal force (off the ground). The friction rows impose ratio <= mu.
+    """
+    forces = result.contact_forces
+    fz = {side: sum(forces[p][:, 1] for p in pts) for side, pts in _FOOT_POINTS.items()}
+    fx = {side: sum(forces[p][:, 0] for p in pts) for side, pts in _FOOT_POINTS.items()}
+    total = np.max(np.abs(fz["r"] + fz["l"]))
+    out = {}
+    for side in ("r", "l"):
+        on = fz[side] > 1e-3 * total
+        out[side] = np.where(on, np.abs(fx[side]) / np.where(on, fz[side], 1.0), np.nan)
+    return out
+
+
+def friction_use(result):
+    """Friction use ``|F_x| / F_z`` of each foot against the friction coefficient (Fig. 13).
+
+    Parameters
+    ----------
+    result : Result
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Two axes (right, left foot); in each, ``lines[0]`` is :func:`friction_ratio` against
+        ``result.s`` and ``lines[1]`` the coefficient mu of ``result.settings`` (absent when
+        the solve had no friction limit).
+    """
+    plt = _pyplot()
+    ratio = friction_ratio(result)
+    mu = result.settings.get("friction")
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.6), sharey=True)
+    for ax, (side, label) in zip(axes, _SIDES, strict=True):
+        ax.plot(result.s, ratio[side], color="C0", lw=1.5, label="|Fx| / Fz")
+        if mu is not None:
+            ax.plot(result.s, np.full(result.s.shape, float(mu)), color="C3", lw=0.9, ls=":")
+            ax.lines[-1].set_label(f"μ = {mu:g}")
+        _phase_lines(ax, result)
+        ax.set_title(f"friction use, {label.replace('leg', 'foot')}")
+        ax.set_xlabel("s [-]")
+    axes[0].set_ylabel("|Fx| / Fz [-]")
+    axes[0].set_ylim(bottom=0.0)
+    axes[0].legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+# --------------------------------------------------------------------------------------------
+# Stick figures and animation
+# --------------------------------------------------------------------------------------------
+
+#: Polylines of the stick figure: name to landmark names.
+CHAINS = {
+    "trunk": ("hip", "shoulder"),
+    "leg_r": ("hip", "knee_r", "ankle_r", "heel_r", "toe_r", "tip_r"),
+    "foot_r": ("ankle_r", "toe_r"),
+    "leg_l": ("hip", "knee_l", "ankle_l", "heel_l", "toe_l", "tip_l"),
+    "foot_l": ("ankle_l", "toe_l"),
+}
+_CHAIN_STYLE = {
+    "trunk": {"color": "k", "lw": 2.0},
+    "leg_r": {"color": "C0", "lw": 1.5},
+    "foot_r": {"color": "C0", "lw": 1.0},
+    "leg_l": {"color": "C1", "lw": 1.5},
+    "foot_l": {"color": "C1", "lw": 1.0},
+}
+
+
+def _chain_xy(landmarks, chain, i):
+    pts = np.array([landmarks[p][i] for p in CHAINS[chain]])
+    return pts[:, 0], pts[:, 1]
+
+
+def stick_figure(result, n: int = 8, spacing: float = 0.5):
+    """A strip of ``n`` stick figures of the step, equally spaced in time (cf. Fig. 6).
+
+    Parameters
+    ----------
+    result : Result
+    n : int, default 8
+        Number of figures, in [2, 100]; each is drawn at the grid point closest to
+        ``k * step_time / (n - 1)``.
+    spacing : float, default 0.5
+        Extra horizontal offset [m] between consecutive figures (0 draws them on top of each
+        other in world coordinates).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One axes; every body line has the gid ``"<chain>@<i>"`` with chain a key of
+        :data:`CHAINS` and i the grid index, and data
+        ``result.landmarks[...][i] + (k * spacing, 0)``; the ground line has the gid
+        ``"ground"``.
+    """
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 2 <= n <= 100:
+        raise ConfigError(f"n = {n!r} must be an integer in [2, 100] (number of figures).")
+    if not np.isfinite(spacing) or spacing < 0:
+        raise ConfigError(f"spacing = {spacing!r} must be a length >= 0 [m].")
+    plt = _pyplot()
+    times = np.linspace(0.0, result.step_time, int(n))
+    idx = np.abs(result.t[:, None] - times[None, :]).argmin(axis=0)
+    lm = result.landmarks
+    xs = np.concatenate([lm[p][:, 0] for p in lm])
+    width = float(np.ptp(xs)) + spacing * (n - 1) + 0.2
+    height = float(np.max(lm["shoulder"][:, 1])) + 0.15
+    fig, ax = plt.subplots(figsize=(min(1.5 + 2.6 * width / height, 30.0), 3.4))
+    for k, i in enumerate(idx):
+        for chain, style in _CHAIN_STYLE.items():
+            x, z = _chain_xy(lm, chain, i)
+            (line,) = ax.plot(x + k * spacing, z, **style)
+            line.set_gid(f"{chain}@{int(i)}")
+        ax.text(
+            lm["shoulder"][i, 0] + k * spacing,
+            lm["shoulder"][i, 1] + 0.05,
+            f"{result.t[i]:.2f} s",
+            ha="center",
+            fontsize=7,
+        )
+    x0, x1 = float(xs.min()), float(xs.max()) + spacing * (n - 1)
+    (ground,) = ax.plot([x0 - 0.1, x1 + 0.1], [0.0, 0.0], color="0.5", lw=1.0)
+    ground.set_gid("ground")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m] (figures shifted by k × spacing)")
+    ax.set_ylabel("z [m]")
+    ax.set_title(
+        f"the step: {result.average_speed:.3f} m/s, {result.step_time:.3f} s "
+        "(blue: right / stance leg, orange: left leg)",
+        fontsize=9,
+    )
+    fig.tight_layout()
+    return fig
+
+
+def animation_frames(result, fps: float = 25.0) -> np.ndarray:
+    """Times of the animation's frames: ``0, 1/fps, ...`` up to the step time [s], shape (F,)."""
+    n = int(np.floor(result.step_time * fps + 1e-9)) + 1
+    return np.arange(n) / fps
+
+
+def animation(result, path, *, fps: float = 25.0, dpi: int = 80):
+    """Animated GIF of the step in real time (matplotlib's PillowWriter).
+
+    Frame k shows the body at ``t = k / fps`` [s], the landmarks interpolated linearly in time
+    between the grid points of ``result.t``; each frame lasts ``1 / fps`` s, so the GIF plays
+    the step at its own speed (and loops).
+
+    Parameters
+    ----------
+    result : Result
+    path : str or path-like
+        Output file (``.gif``).
+    fps : float, default 25
+        Frames per second, in [1, 100].
+    dpi : int, default 80
+
+    Returns
+    -------
+    pathlib.Path
+        The file written; it has ``len(animation_frames(result, fps))`` frames.
+    """
+    if isinstance(fps, bool) or not isinstance(fps, (int, float)) or not 1 <= fps <= 100:
+        raise ConfigError(f"fps = {fps!r} must be a number in [1, 100] [frames/s].")
+    plt = _pyplot()
+    from matplotlib.animation import FuncAnimation, PillowWriter
+
+    path = pathlib.Path(path)
+    times = animation_frames(result, fps)
+    lm = {
+        p: np.stack([np.interp(times, result.t, v[:, 0]), np.interp(times, result.t, v[:, 1])], 1)
+        for p, v in result.landmarks.items()
+    }
+    xs = np.concatenate([v[:, 0] for v in result.landmarks.values()])
+    zs = np.concatenate([v[:, 1] for v in result.landmarks.values()])
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.plot([xs.min() - 0.1, xs.max() + 0.1], [0.0, 0.0], color="0.5", lw=1.0)
+    lines = {c: ax.plot([], [], **style)[0] for c, style in _CHAIN_STYLE.items()}
+    label = ax.text(0.02, 0.95, "", transform=ax.transAxes, fontsize=9, va="top")
+    ax.set_xlim(xs.min() - 0.1, xs.max() + 0.1)
+    ax.set_ylim(min(zs.min(), 0.0) - 0.05, zs.max() + 0.1)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("z [m]")
+    ax.set_title(f"{result.average_speed:.3f} m/s, step time {result.step_time:.3f} s")
+
+    def draw(k):
+        for chain, line in lines.items():
+            line.set_data(*_chain_xy(lm, chain, k))
+        label.set_text(f"t = {times[k]:.3f} s")
+        return [*lines.values(), label]
+
+    anim = FuncAnimation(fig, draw, frames=len(times), blit=False)
+    anim.save(str(path), writer=PillowWriter(fps=fps), dpi=dpi)
+    plt.close(fig)
+    logger.info("wrote %s (%d frames at %g fps)", path, len(times), fps)
+    return path
+
+
+# --------------------------------------------------------------------------------------------
+# All figures
+# --------------------------------------------------------------------------------------------
+
+
+def report(result, out_dir, *, dpi: int = 100, fps: float = 25.0) -> list:
+    """Draw every figure of a result into a folder.
+
+    Files: ``phase_plane.png``, ``torques_{hip,knee,ankle,toe}.png``, ``zmp.png``,
+    ``friction_use.png``, ``saturation.png``, ``stick_figure.png`` and ``step.gif``
+    (:func:`animation`). Everything is drawn from the result's arrays.
+
+    Parameters
+    ----------
+    result : Result
+    out_dir : str or path-like
+        Created if missing; existing files of the same name are overwritten.
+    dpi : int, default 100
+        Resolution of the PNG files.
+    fps : float, default 25
+        Frame rate of the GIF.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written, in the order above.
+    """
+    plt = _pyplot()
+    out = pathlib.Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    figures = [("phase_plane", lambda: phase_plane(result))]
+    figures += [
+        (f"torques_{j}", lambda j=j: joint_torques(result, j))
+        for j in ("hip", "knee", "ankle", "toe")
+    ]
+    figures += [
+        ("zmp", lambda: zmp(result)),
+        ("friction_use", lambda: friction_use(result)),
+        ("saturation", lambda: saturation(result)),
+        ("stick_figure", lambda: stick_figure(result)),
+    ]
+    paths = []
+    for name, draw in figures:
+        fig = draw()
+        path = out / f"{name}.png"
+        fig.savefig(path, dpi=dpi)
+        plt.close(fig)
+        paths.append(path)
+    paths.append(animation(result, out / "step.gif", fps=fps))
+    logger.info("wrote %d figures to %s", len(paths), out)
+    return paths

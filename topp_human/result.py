@@ -76,6 +76,10 @@ class Result:
         Wall time [s] spent on the path (``path``), the dynamics and constraint rows of all
         fixed-point iterations (``assembly``), the TOPP-RA passes or SOCP solves (``passes``)
         and building and verifying this result (``result``).
+    subject : Subject
+        The subject that was solved for.
+    path : StepPath
+        The step path (pattern, step length, phases) the motion follows.
     """
 
     average_speed: float
@@ -101,6 +105,8 @@ class Result:
     saturation: dict
     settings: dict
     timings: dict
+    subject: object = field(repr=False, compare=False)
+    path: object = field(repr=False, compare=False)
     _ctx: dict = field(repr=False, compare=False)
 
     def verify(self, n_dense: int | None = None) -> dict:
@@ -299,6 +305,8 @@ def build_result(
         saturation=MappingProxyType(saturation),
         settings=MappingProxyType(dict(settings)),
         timings=MappingProxyType(timings),
+        subject=subject,
+        path=path,
         _ctx={
             "stages": stages,
             "profile": profile,

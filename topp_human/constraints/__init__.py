@@ -2,9 +2,10 @@
 
 from .base import PathConstraint, Rows, stack_rows
 from .contact import ContactConditions, support_groups
-from .torque import TORQUE_MODELS, TorqueLimits
+from .torque import TOE_MODELS, TORQUE_MODELS, TorqueLimits
 
 __all__ = [
+    "TOE_MODELS",
     "TORQUE_MODELS",
     "ContactConditions",
     "PathConstraint",

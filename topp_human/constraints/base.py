@@ -6,10 +6,10 @@ A constraint answers one question: at these path points of a phase, which linear
 
 hold, where ``w = [tau, lam, F]`` stacks the phase's actuated joint torques, locked-joint torques
 and contact force components (:class:`~topp_human.dynamics.PhaseDynamics`)? The stage assembly
-(:mod:`topp_human.solver.stages`) substitutes the equations of motion ``A w = a s̈ + b ṡ² + c`` to
-obtain toppra's canonical rows in (s̈, ṡ², extra variables). Velocity-dependent limits are
-linearised in x around a reference ``x_ref`` (one value per point); ``x_ref = None`` means the
-static limits (ṡ = 0).
+(:mod:`topp_human.solver.assembly`) substitutes the equations of motion
+``A w = a s̈ + b ṡ² + c`` to obtain toppra's canonical rows in (s̈, ṡ², extra variables).
+Velocity-dependent limits are linearised in x around a reference ``x_ref`` (one value per
+point); ``x_ref = None`` means the static limits (ṡ = 0).
 
 Every constraint can also re-check a finished motion exactly (:meth:`PathConstraint.violation`).
 """

@@ -48,23 +48,38 @@ class ContactConditions(PathConstraint):
 
     Parameters
     ----------
-    friction : float
-        Coulomb friction coefficient mu [-] (the paper: 0.67), in (0, 5].
+    friction : float or None
+        Coulomb friction coefficient mu [-] (the paper: 0.67), in (0, 5]. ``None``: no friction
+        rows at all (the feet never slip, whatever the tangential force); the normal-force rows
+        are kept.
+    zmp : bool, default True
+        ``True``: every normal force component is non-negative (rows ``zmp:<point>``), i.e. the
+        centre of pressure of each supporting body stays between its contact points. ``False``
+        drops those rows and keeps one row per supporting body, ``sum of its normal forces >= 0``
+        (rows ``normal:<body>``): the body still presses on the ground as a whole (it is never
+        pulled up), but its centre of pressure, hence the ZMP, may leave the support, as if the
+        foot were glued to the ground against tipping.
     """
 
     family = "contact"
 
-    def __init__(self, friction: float = 0.67):
-        if isinstance(friction, bool) or not isinstance(friction, (int, float)):
-            raise ConfigError(
-                f"friction = {friction!r} is not a number (a coefficient, e.g. 0.67)."
-            )
-        friction = float(friction)
-        if not math.isfinite(friction) or not 0.0 < friction <= 5.0:
-            raise ConfigError(
-                f"friction = {friction} is outside the valid range (0, 5]; the paper uses 0.67."
-            )
+    def __init__(self, friction: float | None = 0.67, zmp: bool = True):
+        if friction is not None:
+            if isinstance(friction, bool) or not isinstance(friction, (int, float)):
+                raise ConfigError(
+                    f"friction = {friction!r} is not a number (a coefficient, e.g. 0.67) "
+                    "or None (no friction limit)."
+                )
+            friction = float(friction)
+            if not math.isfinite(friction) or not 0.0 < friction <= 5.0:
+                raise ConfigError(
+                    f"friction = {friction} is outside the valid range (0, 5] (or None for no "
+                    "friction limit); the paper uses 0.67."
+                )
+        if not isinstance(zmp, bool):
+            raise ConfigError(f"zmp = {zmp!r} must be True (ZMP rows) or False (dropped).")
         self.friction = friction
+        self.zmp = zmp
 
     def rows(self, dyn, x_ref=None) -> Rows:
         n = dyn.s.size
@@ -73,12 +88,18 @@ class ContactConditions(PathConstraint):
         rows, names = [], []
         weight = float(np.sum(np.abs(dyn.c[:, 1]))) / max(n, 1)  # ~ body weight [N]
         for label, normals, tangent in support_groups(dyn.spec):
-            for k in normals:
+            if self.zmp:
+                for k in normals:
+                    r = np.zeros(n_w)
+                    r[offset + k] = -1.0  # -Fz <= 0
+                    rows.append(r)
+                    names.append(f"zmp:{dyn.spec.contacts[k][0]}")
+            else:
                 r = np.zeros(n_w)
-                r[offset + k] = -1.0  # -Fz <= 0
+                r[[offset + k for k in normals]] = -1.0  # -(sum of the body's Fz) <= 0
                 rows.append(r)
-                names.append(f"zmp:{dyn.spec.contacts[k][0]}")
-            if tangent is not None:
+                names.append(f"normal:{label}")
+            if tangent is not None and self.friction is not None:
                 for sign in (1.0, -1.0):
                     r = np.zeros(n_w)
                     r[offset + tangent] = sign

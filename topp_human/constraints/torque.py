@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..dynamics.conventions import JOINT_ANGLE_JACOBIAN, JOINTS
@@ -10,10 +12,12 @@ from ..errors import ConfigError
 from ..subject.strength import isometric_constant_limits
 from .base import PathConstraint, Rows
 
-__all__ = ["TorqueLimits", "TORQUE_MODELS"]
+__all__ = ["TorqueLimits", "TORQUE_MODELS", "TOE_MODELS"]
 
 #: Names of the torque-limit models.
 TORQUE_MODELS = ("anderson2007", "isometric")
+#: Toe-joint models: the strength's torque box, a rigid (unbounded) or a passive (zero) joint.
+TOE_MODELS = ("limited", "locked", "free")
 
 
 class TorqueLimits(PathConstraint):
@@ -28,6 +32,17 @@ class TorqueLimits(PathConstraint):
         ``theta_dot = theta'(s) ṡ`` (hip, knee, ankle); ``"isometric"``: the constant peak
         isometric torques of :func:`~topp_human.subject.strength.isometric_constant_limits`
         (the paper's comparison case). The toe joint uses ``strength.toe`` in both models.
+    velocity_dependent : bool, default True
+        ``False`` evaluates the Anderson limits at ``theta_dot = 0`` at every speed (angle
+        dependent only; no linearisation, so the solver needs no fixed point). No effect on
+        ``"isometric"``, which does not depend on velocity.
+    toe : {"limited", "locked", "free"}, default "limited"
+        The toe (metatarsophalangeal) joint where it is actuated (the rear foot in DSP, the
+        stance foot in SSP_FR): ``"limited"`` the constant box of ``strength.toe``;
+        ``"locked"`` no torque rows (the joint transmits any torque it must, as a rigid foot
+        would; limits reported as -inf, +inf); ``"free"`` a passive hinge, ``tau_toe = 0``
+        (both limits 0), so the toe link carries no moment and the stance foot pivots freely
+        about the toe joint.
 
     Notes
     -----
@@ -41,23 +56,53 @@ class TorqueLimits(PathConstraint):
 
     family = "torque"
 
-    def __init__(self, strength, model: str = "anderson2007"):
+    def __init__(
+        self,
+        strength,
+        model: str = "anderson2007",
+        *,
+        velocity_dependent: bool = True,
+        toe: str = "limited",
+    ):
         if model not in TORQUE_MODELS:
             raise ConfigError(
                 f"torque_limits = {model!r} is not one of {TORQUE_MODELS}: 'anderson2007' "
                 "(angle and velocity dependent) or 'isometric' (constant peak torques)."
             )
+        if not isinstance(velocity_dependent, bool):
+            raise ConfigError(
+                f"velocity_dependent = {velocity_dependent!r} must be True (Anderson limits at "
+                "the joint velocity) or False (at theta_dot = 0)."
+            )
+        if toe not in TOE_MODELS:
+            raise ConfigError(
+                f"toe = {toe!r} is not one of {TOE_MODELS}: 'limited' (toe torque box), "
+                "'locked' (unbounded toe torque, rigid foot) or 'free' (zero toe torque, "
+                "passive hinge)."
+            )
         self.strength = strength
         self.model = model
+        self.velocity_dependent = velocity_dependent
+        self.toe = toe
         self._constant = isometric_constant_limits(strength) if model == "isometric" else None
+
+    @property
+    def depends_on_velocity(self) -> bool:
+        """Whether the limits change with the joint velocity (the solver then iterates)."""
+        return self._constant is None and self.velocity_dependent
 
     def limits(self, joint: str, theta, thetadot):
         """True limits (tau_min, tau_max) [N·m] of an anatomical joint such as ``"ankle_r"``."""
         base = joint.rsplit("_", 1)[0]
         theta = np.asarray(theta, dtype=float)
+        if base == "toe" and self.toe != "limited":
+            bound = math.inf if self.toe == "locked" else 0.0
+            return np.full(theta.shape, -bound), np.full(theta.shape, bound)
         if self._constant is not None:
             lo, hi = self._constant[base]
             return np.full(theta.shape, lo), np.full(theta.shape, hi)
+        if not self.velocity_dependent:
+            thetadot = np.zeros(np.broadcast_shapes(theta.shape, np.shape(thetadot)))
         return self.strength.limits(base, theta, thetadot)
 
     def _limits_and_slopes(self, joint, theta, dtheta, x_ref):
@@ -69,7 +114,7 @@ class TorqueLimits(PathConstraint):
         sdot = np.sqrt(np.maximum(x_ref, 0.0))
         lo, hi = self.limits(joint, theta, dtheta * sdot)
         base = joint.rsplit("_", 1)[0]
-        if self._constant is not None or base == "toe":
+        if not self.depends_on_velocity or base == "toe":
             return lo, hi, np.zeros(n), np.zeros(n)
         side = np.where(dtheta >= 0.0, 1.0, -1.0)
         dlo, dhi = self.strength.limit_derivatives(base, theta, dtheta * sdot, side=side)
@@ -81,6 +126,8 @@ class TorqueLimits(PathConstraint):
         n = dyn.s.size
         n_w = dyn.A.shape[2]
         actuated = dyn.spec.actuated
+        if self.toe == "locked":  # no rows for the toe: its torque is unbounded
+            actuated = tuple(j for j in actuated if not j.startswith("toe_"))
         angles = _joint_angles(dyn.q)
         dangles = dyn.dq @ np.asarray(JOINT_ANGLE_JACOBIAN).T
         m = 2 * len(actuated)
@@ -89,18 +136,19 @@ class TorqueLimits(PathConstraint):
         d = np.zeros((n, m))
         names, scale = [], []
         peak = self.strength.torque_unit * 0.1  # ~ 0.1 m g h, a typical peak torque [N·m]
-        for k, joint in enumerate(actuated):
+        for r, joint in enumerate(actuated):
+            k = dyn.spec.actuated.index(joint)  # column of its torque in w
             j = JOINTS.index(joint)
             lo, hi, slo, shi = self._limits_and_slopes(joint, angles[:, j], dangles[:, j], x_ref)
             xr = np.zeros(n) if x_ref is None else np.maximum(np.asarray(x_ref, float), 0.0)
             # tau - shi x <= hi - shi x_ref
-            Cw[:, 2 * k, k] = 1.0
-            Cx[:, 2 * k] = -shi
-            d[:, 2 * k] = hi - shi * xr
+            Cw[:, 2 * r, k] = 1.0
+            Cx[:, 2 * r] = -shi
+            d[:, 2 * r] = hi - shi * xr
             # -tau + slo x <= -lo + slo x_ref
-            Cw[:, 2 * k + 1, k] = -1.0
-            Cx[:, 2 * k + 1] = slo
-            d[:, 2 * k + 1] = -lo + slo * xr
+            Cw[:, 2 * r + 1, k] = -1.0
+            Cx[:, 2 * r + 1] = slo
+            d[:, 2 * r + 1] = -lo + slo * xr
             names += [f"torque:{joint}:max", f"torque:{joint}:min"]
             scale += [peak, peak]
         return Rows(Cw, Cx, d, tuple(names), np.asarray(scale))

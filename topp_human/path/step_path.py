@@ -53,6 +53,13 @@ COORDINATES = (
 #: Anatomical joints (Anderson 2007 convention: hip/knee flexion +, ankle/toe dorsiflexion +).
 JOINTS = ("hip_r", "knee_r", "ankle_r", "toe_r", "hip_l", "knee_l", "ankle_l", "toe_l")
 
+#: Bisection steps per end of the valid step-length range quoted in a PathError (from
+#: [0.05, 1] or [1, 3] times the pattern's step length: 14 steps give about 0.1 mm).
+VALID_RANGE_BISECTIONS = 14
+
+#: How many phi(s) evaluations a StepPath keeps (memoised per grid, oldest dropped first).
+PHI_CACHE_SIZE = 16
+
 #: Smallest knee flexion the closed-chain (rear leg) inverse kinematics accepts [rad]. At full
 #: extension the leg is singular (the knee angle's derivative with respect to the hip position
 #: diverges); below this the step is rejected with an explanation.
@@ -416,7 +423,22 @@ class StepPath:
         return J.compose(self._ch_trunk_raw_l, phi) + J.compose(self._ch_hip_l, phi) - math.pi
 
     def _phi(self, s: np.ndarray) -> Jet:
-        """phi(s) as a jet in s: the inverse of the hip-progress map, by Newton's method."""
+        """phi(s) as a jet in s: the inverse of the hip-progress map, by Newton's method.
+
+        Memoised on the bytes of ``s`` (the phase formulas ask for the same grid several times);
+        jets are never modified in place, so sharing the cached one is safe.
+        """
+        key = (s.shape, s.tobytes())
+        cache = self.__dict__.setdefault("_phi_cache", {})
+        hit = cache.get(key)
+        if hit is None:
+            hit = self._phi_newton(s)
+            if len(cache) >= PHI_CACHE_SIZE:
+                cache.pop(next(iter(cache)))
+            cache[key] = hit
+        return hit
+
+    def _phi_newton(self, s: np.ndarray) -> Jet:
         phi = np.interp(s, self._s_table, self._phi_table)
         for _ in range(8):
             xp = self._progress(J.variable(phi))
@@ -778,7 +800,7 @@ def _valid_range(subject, pattern, k_max: float = 3.0) -> tuple[float, float]:
         return not ref._check()
 
     def edge(lo: float, hi: float) -> float:  # lo valid, hi invalid
-        for _ in range(30):
+        for _ in range(VALID_RANGE_BISECTIONS):
             mid = 0.5 * (lo + hi)
             if ok(mid):
                 lo = mid
@@ -832,11 +854,16 @@ def step_path(subject=None, pattern=None, step_length: float | None = None) -> S
     adapt. Step lengths a leg cannot reach raise :class:`~topp_human.errors.PathError` with the
     valid range.
     """
-    from ..pattern import load_pattern
+    from ..pattern import GaitPattern, load_pattern
     from ..subject import Subject
 
     if subject is None:
         subject = Subject.default()
-    if pattern is None or isinstance(pattern, (str, bytes)) or hasattr(pattern, "__fspath__"):
-        pattern = load_pattern(pattern)
+    elif not isinstance(subject, Subject):
+        raise ConfigError(
+            f"subject = {subject!r} must be a topp_human.Subject (or None for the default "
+            "subject), e.g. Subject(mass=70.0, height=1.70, sex='male', age_group='18-25')."
+        )
+    if not isinstance(pattern, GaitPattern):
+        pattern = load_pattern(pattern)  # a name, a path, or None; ConfigError otherwise
     return StepPath(subject, pattern, step_length)

@@ -162,7 +162,9 @@ def load_pattern(
     Raises
     ------
     ConfigError
-        If `source` is neither a built-in name nor an existing file.
+        If `source` is neither a built-in name nor an existing file, `order` is not an integer
+        in [1, 30] (:data:`ORDER_RANGE`), or `heel_off_threshold` is not in (0, 0.5] rad
+        (:data:`HEEL_OFF_THRESHOLD_RANGE`; a larger value looks like degrees).
     PatternError
         If the data are malformed (see :func:`read_pattern_csv`).
     """
@@ -170,8 +172,14 @@ def load_pattern(
         return source
     if source is None:
         source = DEFAULT_PATTERN
+    order, heel_off_threshold = _check_fit_options(order, heel_off_threshold)
+    if not isinstance(source, (str, os.PathLike)):
+        raise ConfigError(
+            f"gait pattern source = {source!r} must be a built-in pattern name "
+            f"({', '.join(BUILTIN_PATTERNS)}), the path of a CSV pattern file, or a GaitPattern."
+        )
     if isinstance(source, str) and source.strip().lower() in BUILTIN_PATTERNS:
-        return _load_builtin(source.strip().lower(), int(order), float(heel_off_threshold))
+        return _load_builtin(source.strip().lower(), order, heel_off_threshold)
     path = Path(source)
     if not path.is_file():
         raise ConfigError(
@@ -179,6 +187,39 @@ def load_pattern(
             f"({', '.join(BUILTIN_PATTERNS)}) and no file at {str(path.absolute())!r}."
         )
     return read_pattern_csv(path, order=order, heel_off_threshold=heel_off_threshold)
+
+
+#: Accepted orders of the Fourier fits (the paper uses 8).
+ORDER_RANGE = (1, 30)
+#: Accepted heel-off thresholds [rad] (default 2 deg = 0.035 rad; 0.5 rad = 28.6 deg).
+HEEL_OFF_THRESHOLD_RANGE = (0.0, 0.5)
+
+
+def _check_fit_options(order, heel_off_threshold) -> tuple[int, float]:
+    """Validate the fit order and the heel-off threshold of the pattern loaders."""
+    lo, hi = ORDER_RANGE
+    if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or not lo <= order <= hi:
+        raise ConfigError(
+            f"order = {order!r} is not an integer in [{lo}, {hi}]; it is the order of the "
+            f"Fourier fits of the pattern (the paper uses {DEFAULT_ORDER})."
+        )
+    t_lo, t_hi = HEEL_OFF_THRESHOLD_RANGE
+    ok = not isinstance(heel_off_threshold, bool) and isinstance(
+        heel_off_threshold, (int, float, np.integer, np.floating)
+    )
+    if not ok or not (np.isfinite(heel_off_threshold) and t_lo < heel_off_threshold <= t_hi):
+        hint = ""
+        if ok and np.isfinite(heel_off_threshold) and heel_off_threshold > t_hi:
+            hint = (
+                f" It looks like degrees: {heel_off_threshold:g} deg is "
+                f"{np.radians(heel_off_threshold):.4f} rad."
+            )
+        raise ConfigError(
+            f"heel_off_threshold = {heel_off_threshold!r} is outside the valid range "
+            f"({t_lo:g}, {t_hi:g}] rad; it is the foot-to-ground angle below which the heel is "
+            f"off, in radians (default {HEEL_OFF_THRESHOLD:.4f} rad = 2 deg).{hint}"
+        )
+    return int(order), float(heel_off_threshold)
 
 
 @functools.lru_cache(maxsize=8)
@@ -331,12 +372,18 @@ def read_pattern_csv(
         an angle column seems to be in the other unit, the cycle does not close, or the
         events are out of order. The message names the file, row and column.
     """
+    order, heel_off_threshold = _check_fit_options(order, heel_off_threshold)
     path = Path(path)
     where = f"{path.name}: "
     try:
         text = path.read_text(encoding="utf-8-sig")
     except OSError as exc:
         raise PatternError(f"{where}cannot read the pattern file {str(path)!r}: {exc}") from exc
+    except UnicodeDecodeError as exc:
+        raise PatternError(
+            f"{where}the pattern file {str(path)!r} is not UTF-8 text ({exc.reason} at byte "
+            f"{exc.start}); save it as a UTF-8 CSV file (schema: topp_human.pattern.io)."
+        ) from None
     meta: dict[str, str] = {}
     header: list[str] | None = None
     body: list[tuple[int, list[str]]] = []

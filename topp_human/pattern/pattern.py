@@ -59,6 +59,8 @@ __all__ = [
     "CLOSURE_TOL_ANGLE",
     "CLOSURE_TOL_HEIGHT",
     "UPRIGHT",
+    "ANGLE_RANGES",
+    "MAX_PERCENT_GAP",
 ]
 
 logger = logging.getLogger(__name__)
@@ -85,6 +87,19 @@ CLOSURE_TOL_HEIGHT = 0.01
 TRUNK_RANGE = (float(np.radians(45.0)), float(np.radians(135.0)))
 #: Plausible range of the hip height [m].
 HIP_HEIGHT_RANGE = (0.2, 3.0)
+#: Plausible ranges of the joint angles over a gait cycle [rad] (hip flexion, knee flexion,
+#: ankle dorsiflexion). Normal walking stays well inside (Winter 2009: hip -6..23 deg, knee
+#: -3..67, ankle -20..7); a sample outside is a sign or unit error (for example knee extension
+#: given as positive). The trunk and foot angles have their own checks (TRUNK_RANGE, the
+#: foot's flat-stance mean).
+ANGLE_RANGES = {
+    "hip": (float(np.radians(-60.0)), float(np.radians(100.0))),
+    "knee": (float(np.radians(-30.0)), float(np.radians(130.0))),
+    "ankle": (float(np.radians(-70.0)), float(np.radians(60.0))),
+}
+#: Largest gap between consecutive samples (around the cycle, 100 % back to 0 %) [% of the
+#: cycle]: the Fourier fit of a cycle with a larger hole is not determined by the data there.
+MAX_PERCENT_GAP = 25.0
 #: An angle column in degrees whose max |value| is below this is taken to be in radians.
 DEG_LOOKS_LIKE_RAD = 2.0
 #: Number of grid points per cycle used to bracket event roots before refining them.
@@ -610,6 +625,23 @@ def _check_percent(percent: np.ndarray, rows: Sequence[str], where: str) -> None
             f"{where}cycle_percent, {rows[i]}: value {percent[i]:g} does not increase (previous "
             f"{percent[i - 1]:g}); cycle_percent must be strictly increasing."
         )
+    if percent.size > 2 and percent[-1] <= 1.0:
+        raise PatternError(
+            f"{where}cycle_percent runs from {percent[0]:g} to {percent[-1]:g}: it looks like a "
+            "cycle fraction (0..1); give the percent of the gait cycle (0..100), i.e. multiply "
+            "by 100."
+        )
+    if percent.size >= 2:
+        gaps = np.diff(np.concatenate((percent, [percent[0] + 100.0])))
+        j = int(np.argmax(gaps))
+        if gaps[j] > MAX_PERCENT_GAP:
+            end = percent[(j + 1) % percent.size]
+            raise PatternError(
+                f"{where}cycle_percent has a gap of {gaps[j]:g} % of the cycle, from "
+                f"{percent[j]:g} % ({rows[j]}) to {end:g} %, larger than {MAX_PERCENT_GAP:g} %: "
+                "the samples must cover the whole gait cycle (0..100 %, 0 = right heel strike). "
+                "Supply the missing part of the cycle."
+            )
 
 
 def build_pattern(
@@ -688,6 +720,19 @@ def build_pattern(
         if bad.size:
             raise PatternError(
                 f"{where}column {labels[key]!r}, {rows[int(bad[0])]}: value is not finite."
+            )
+    for key, (lo, hi) in ANGLE_RANGES.items():
+        if key not in data:
+            continue
+        bad = np.flatnonzero((data[key] < lo) | (data[key] > hi))
+        if bad.size:
+            i = int(bad[0])
+            raise PatternError(
+                f"{where}column {labels[key]!r}, {rows[i]}: {key} angle "
+                f"{np.degrees(data[key][i]):.2f} deg is outside the plausible range "
+                f"[{np.degrees(lo):.0f}, {np.degrees(hi):.0f}] deg for walking. Check the sign "
+                "convention (hip and knee flexion +, ankle dorsiflexion +) and "
+                "the unit of the column."
             )
     if "trunk" in data:
         lo, hi = TRUNK_RANGE

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import logging
 import math
+import os
 import time
 
 import numpy as np
@@ -39,12 +40,36 @@ ENGINES = ("toppra", "socp")
 DEFAULT_N_GRID = 200
 
 
+_INT_HINTS = {
+    "n_grid": "the number of stages over the step; None picks the default grid",
+    "max_iterations": "the iteration budget of the velocity fixed point",
+}
+
+
 def _check_int(name, value, lo, hi):
+    hint = f" ({_INT_HINTS[name]})" if name in _INT_HINTS else ""
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise ConfigError(f"{name} = {value!r} must be an integer in [{lo}, {hi}].")
+        raise ConfigError(f"{name} = {value!r} must be an integer in [{lo}, {hi}]{hint}.")
     if not lo <= int(value) <= hi:
-        raise ConfigError(f"{name} = {value} is outside the valid range [{lo}, {hi}].")
+        raise ConfigError(
+            f"{name} = {value} is outside the valid range [{lo}, {hi}]; give an integer in "
+            f"that range{hint}."
+        )
     return int(value)
+
+
+def _check_grid(n_grid):
+    """Validate ``n_grid``: a total number of stages, or stages per phase (a dict)."""
+    from ..path.step_path import PHASES
+
+    if not isinstance(n_grid, dict):
+        return _check_int("n_grid", n_grid, 12, 20000)
+    if set(n_grid) != set(PHASES):
+        raise ConfigError(
+            f"n_grid = {n_grid!r}: a per-phase grid needs exactly the keys {PHASES} "
+            "(stages per phase), or give one integer for the whole step."
+        )
+    return {p: _check_int(f"n_grid[{p!r}]", n_grid[p], 4, 20000) for p in PHASES}
 
 
 def _profile(stages, backend, periodic, engine="toppra", v_guess=None):
@@ -81,7 +106,7 @@ def solve(
     *,
     pattern=None,
     step_length=None,
-    friction: float = 0.67,
+    friction: float | None = 0.67,
     torque_limits: str = "anderson2007",
     n_grid=None,
     solver=None,
@@ -89,6 +114,10 @@ def solve(
     tol: float = 1e-6,
     max_iterations: int = 50,
     engine: str = "toppra",
+    zmp: bool = True,
+    velocity_dependent: bool = True,
+    toe: str = "limited",
+    explain: bool = True,
 ):
     """The fastest step of a subject along the normal pattern of motion.
 
@@ -100,12 +129,15 @@ def solve(
         Normal pattern of motion (default ``"winter2009"``).
     step_length : float, optional
         Step length D_s [m] (default: the pattern's own, see :func:`~topp_human.step_path`).
-    friction : float, default 0.67
-        Coulomb friction coefficient [-] (the paper's value).
+    friction : float or None, default 0.67
+        Coulomb friction coefficient [-] (the paper's value), in (0, 5]. ``None`` drops the
+        friction rows (no slipping whatever the tangential force); the normal-force rows stay.
     torque_limits : {"anderson2007", "isometric"}
         Angle- and velocity-dependent Anderson limits, or constant peak isometric torques.
-    n_grid : int, optional
-        Number of stages over the step, in [12, 20000]. By default :data:`DEFAULT_N_GRID`,
+    n_grid : int or dict, optional
+        Number of stages over the step, in [12, 20000] (split over the phases in proportion
+        to their length), or a dict ``{"DSP": m1, "SSP_FF": m2, "SSP_FR": m3}`` of stages per
+        phase, each in [4, 20000]. By default :data:`DEFAULT_N_GRID`,
         doubled (up to :data:`MAX_REFINEMENTS` times) while the solution fails its re-check
         between grid points; an explicit ``n_grid`` is used as given.
     solver : str, optional
@@ -125,6 +157,28 @@ def solve(
         :func:`~topp_human.solver.passes.periodic_profile`; ``"socp"``: the whole step as one
         second-order cone program solved by clarabel (:mod:`topp_human.solver.socp`), an
         independent check of the first. Both use the same constraint rows.
+    zmp : bool, default True
+        ``False`` drops the unilateral normal-force rows of each contact point (which keep the
+        centre of pressure, hence the ZMP, inside the support) and keeps one row per supporting
+        body, ``sum of its normal forces >= 0``, so that no foot is pulled up from the ground
+        (see :class:`~topp_human.constraints.ContactConditions`). For ablation studies.
+    velocity_dependent : bool, default True
+        ``False`` evaluates the Anderson limits at zero joint velocity at every speed (angle
+        dependence only; one TOPP-RA solve, no fixed point). Ignored by ``"isometric"``.
+    toe : {"limited", "locked", "free"}, default "limited"
+        The actuated toe joint (rear foot in DSP, stance foot in SSP_FR): ``"limited"`` the
+        subject's toe torque box (:class:`~topp_human.subject.strength.ToeLimits`);
+        ``"locked"`` unbounded toe torque (a rigid foot: the joint transmits whatever torque
+        the motion needs); ``"free"`` zero toe torque (a passive hinge: the toe link carries no
+        moment, so the centre of pressure of the stance toe link sits at the toe joint up to
+        the toe link's own weight and inertia). The toe's prescribed motion is the same in all
+        three; only its torque limits change.
+    explain : bool, default True
+        On infeasibility, search (by bisection, a few extra coarse solves) the smallest
+        uniform strength factor and/or friction coefficient that would allow a step, and put
+        them in the error (``err.strength_scale``, ``err.friction_required``) and its message;
+        see :func:`topp_human.solver.required.explain_infeasible`. ``False`` raises at once
+        (a feasible solve costs the same either way).
 
     Returns
     -------
@@ -132,17 +186,22 @@ def solve(
 
     Raises
     ------
+    ConfigError
+        An invalid argument (the message names it, its value and the valid range or options).
     InfeasibleError
-        No (periodic) step satisfies the constraints; the message names where and which
-        constraints bind.
+        No (periodic) step satisfies the constraints; the message names where (``err.phase``,
+        ``err.s``) and which constraints bind (``err.binding``), and, with ``explain``, the
+        strength factor or friction coefficient at which a step becomes possible.
     ConvergenceError
         The velocity fixed point did not converge.
     """
+    options = dict(locals())  # the call's arguments (first statement), to explain infeasibility
     from ..errors import VerificationError
 
+    _check_arguments(options)
     if engine not in ENGINES:
         raise ConfigError(f"engine = {engine!r} is not one of {ENGINES}.")
-    n = DEFAULT_N_GRID if n_grid is None else _check_int("n_grid", n_grid, 12, 20000)
+    n = DEFAULT_N_GRID if n_grid is None else _check_grid(n_grid)
     refinements = 0 if n_grid is not None else MAX_REFINEMENTS
     for attempt in range(refinements + 1):
         try:
@@ -158,17 +217,71 @@ def solve(
                 tol,
                 max_iterations,
                 engine,
+                zmp=zmp,
+                velocity_dependent=velocity_dependent,
+                toe=toe,
             )
+        except InfeasibleError as exc:
+            if not explain:
+                raise
+            from .required import explain_infeasible
+
+            raise explain_infeasible(exc, options) from exc
         except VerificationError as exc:
             if attempt == refinements:
                 raise
-            logger.info("verification failed at n_grid = %d (%s); doubling the grid", n, exc)
+            logger.info("verification failed at n_grid = %s (%s); doubling the grid", n, exc)
             n *= 2
     raise AssertionError("unreachable")
 
 
 #: With the default grid, how often solve doubles the grid when the dense re-check fails.
 MAX_REFINEMENTS = 2
+
+
+def _check_arguments(options: dict) -> None:
+    """Type checks of solve's arguments that the stages below do not make themselves."""
+    from ..pattern import GaitPattern
+    from ..subject import Subject
+
+    subject = options.get("subject")
+    if subject is not None and not isinstance(subject, Subject):
+        raise ConfigError(
+            f"subject = {subject!r} must be a topp_human.Subject (or None for the default "
+            "subject), e.g. Subject(mass=70.0, height=1.70, sex='male', age_group='18-25')."
+        )
+    pattern = options.get("pattern")
+    if pattern is not None and not isinstance(pattern, (str, os.PathLike, GaitPattern)):
+        raise ConfigError(
+            f"pattern = {pattern!r} must be a built-in pattern name ('winter2009', "
+            "'winter1991'), the path of a CSV pattern file, or a GaitPattern."
+        )
+    for name in ("periodic", "explain", "zmp", "velocity_dependent"):
+        value = options.get(name, True)
+        if not isinstance(value, (bool, np.bool_)):
+            raise ConfigError(f"{name} = {value!r} must be True or False.")
+    engine = options.get("engine")
+    if not isinstance(engine, str) or engine not in ENGINES:
+        raise ConfigError(
+            f"engine = {engine!r} is not one of {ENGINES}: 'toppra' (TOPP-RA passes) or "
+            "'socp' (the whole step as one second-order cone program)."
+        )
+    solver = options.get("solver")
+    if solver is not None and not isinstance(solver, str):
+        raise ConfigError(
+            f"solver = {solver!r} must be None or the name of a stage LP back end (a string, "
+            "e.g. 'auto', 'clarabel', 'highs'); see topp_human.solver.backends."
+        )
+    tol = options.get("tol")
+    if (
+        isinstance(tol, bool)
+        or not isinstance(tol, (int, float, np.floating))
+        or not (math.isfinite(tol) and 0.0 < tol < 1.0)
+    ):
+        raise ConfigError(
+            f"tol = {tol!r} is outside the valid range (0, 1); it is the relative convergence "
+            "tolerance of the velocity fixed point, max |Δṡ| / ṡ (default 1e-6)."
+        )
 
 
 def _solve_once(
@@ -183,6 +296,10 @@ def _solve_once(
     tol,
     max_iterations,
     engine="toppra",
+    *,
+    zmp=True,
+    velocity_dependent=True,
+    toe="limited",
 ):
     from ..path import step_path
     from ..result import build_result
@@ -197,8 +314,10 @@ def _solve_once(
     max_iterations = _check_int("max_iterations", max_iterations, 1, 1000)
     path = step_path(subject, pattern, step_length)
     model = PlanarHumanModel.from_subject(subject)
-    torque = TorqueLimits(subject.strength, torque_limits)
-    contact = ContactConditions(friction)
+    torque = TorqueLimits(
+        subject.strength, torque_limits, velocity_dependent=velocity_dependent, toe=toe
+    )
+    contact = ContactConditions(friction, zmp=zmp)
     constraints = [torque, contact]
     grids = make_grid(path, n_grid)
     timings["path"] = time.perf_counter() - t0
@@ -207,10 +326,10 @@ def _solve_once(
     except SolverError as exc:
         raise ConfigError(str(exc)) from exc
 
-    velocity_dependent = torque_limits == "anderson2007"
-    x_ref = None
+    iterate = torque.depends_on_velocity  # fixed point only for velocity-dependent limits
+    x_ref = v_guess = None
     history = []
-    prof = stages = prepared = v_guess = None
+    prof = stages = prepared = None
     change = math.inf
     for it in range(max_iterations):
         t1 = time.perf_counter()
@@ -233,7 +352,7 @@ def _solve_once(
                 history.append(sdot)
                 break
         history.append(sdot)
-        if not velocity_dependent:
+        if not iterate:
             break
         x_ref = _per_phase(stages, prof.x)
         v_guess = v
@@ -256,13 +375,18 @@ def _solve_once(
         solve_time=time.perf_counter() - t0,
         timings=timings,
         settings={
-            "friction": float(friction),
+            "step_length": path.step_length,
+            "pattern": getattr(path.pattern, "name", None),
+            "friction": None if friction is None else float(friction),
             "torque_limits": torque_limits,
             "n_grid": n_grid,
             "solver": backend.name,
             "periodic": periodic,
             "engine": engine,
             "tol": tol,
+            "zmp": zmp,
+            "velocity_dependent": velocity_dependent,
+            "toe": toe,
         },
     )
     return result

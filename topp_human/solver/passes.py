@@ -310,11 +310,10 @@ def periodic_profile(stages, backend, rtol: float = 1e-10, max_iter: int = 100, 
         # largest root of f(v) = e(v) - v: Illinois (regula falsi) on the bracket [lo, hi]
         # with f(lo) >= 0 > f(hi), keeping the feasible side lo; bisection if it stalls
         f_lo = None
-        if v_guess is not None and 0.0 < v_guess * (1 + 1e-3) < vmax:
-            a, b = v_guess * (1 - 1e-3), v_guess * (1 + 1e-3)
-            f_a, f_b = end(a) - a, end(b) - b
-            if f_a >= 0.0 > f_b:
-                lo, f_lo, hi, f_hi = a, f_a, b, f_b
+        if v_guess is not None and 0.0 < v_guess < vmax:
+            bracket = _bracket_near(lambda w: end(w) - w, v_guess, vmax, f_hi)
+            if bracket is not None:
+                lo, f_lo, hi, f_hi = bracket
         if f_lo is None:
             f_lo = end(lo) - lo
         side = 0
@@ -340,30 +339,7 @@ def periodic_profile(stages, backend, rtol: float = 1e-10, max_iter: int = 100, 
     if fail is not None or not (Kv[0, 0] - 1e-8 * v <= v <= Kv[0, 1] + 1e-8 * v):
         # v is not controllable from itself: the lowest reachable end exceeds v; look below
         # for l(v) <= v <= e(v)
-        grid = [v] + [v * (1.0 - d) for d in (1e-3, 1e-2, 0.03, 0.1, 0.2, 0.35, 0.5, 0.7, 0.9)]
-        ok = []
-        for g in grid[1:]:
-            if feasible(g):
-                ok = [g]
-                break
-        if not ok:
-            l_v = end(v, smallest=True)
-            raise InfeasibleError(
-                f"no periodic step: starting at the highest admissible ṡ(0) = {math.sqrt(v):.4f} "
-                f"/s the step cannot end slower than ṡ(1) = {math.sqrt(l_v):.4f} /s (and from "
-                "lower starts no better), so ṡ(0) = ṡ(1) cannot hold"
-            )
-        good = ok[0]
-        bad = grid[grid.index(good) - 1]
-        for _ in range(max_iter):
-            mid = 0.5 * (good + bad)
-            if feasible(mid):
-                good = mid
-            else:
-                bad = mid
-            if abs(bad - good) <= rtol * max(good, 1e-12):
-                break
-        v = good
+        v = _largest_periodic_below(v, v_guess, end, feasible, rtol, max_iter)
         Kv, fail = controllable_sets(stages, (v * (1 - 1e-9), v * (1 + 1e-9)), backend)
         if fail is not None or not (Kv[0, 0] - 1e-8 * v <= v <= Kv[0, 1] + 1e-8 * v):
             raise InfeasibleError(f"periodic boundary ṡ² = {v:.6g} is not controllable")
@@ -371,6 +347,98 @@ def periodic_profile(stages, backend, rtol: float = 1e-10, max_iter: int = 100, 
     prof = forward_pass(stages, x0, Kv, backend)
     logger.debug("periodic v = %.9g, end %.9g", v, prof.x[-1])
     return prof, Kv, v
+
+
+def _largest_periodic_below(v_top, v_guess, end, feasible, rtol, max_iter):
+    """The largest v < v_top with l(v) <= v <= e(v), when l(v_top) > v_top.
+
+    g(v) = v - l(v) is negative at v_top. A bracket g(good) >= 0 > g(bad) is taken near
+    ``v_guess`` (:func:`_bracket_near`) or else from a fixed ladder below v_top; then Illinois
+    (regula falsi) on g, one smallest-s̈ forward pass per step, with bisection if it stalls.
+    The result is checked with both ends (``feasible``).
+    """
+
+    def g(w):
+        return w - end(w, smallest=True)
+
+    bracket = None
+    if v_guess is not None and 0.0 < v_guess < v_top:
+        bracket = _bracket_near(g, v_guess, v_top, g(v_top))
+    if bracket is None:
+        ladder = [v_top] + [v_top * (1.0 - d) for d in (1e-3, 1e-2, 0.03, 0.1, 0.2, 0.35, 0.5)]
+        ladder += [v_top * (1.0 - d) for d in (0.7, 0.9)]
+        prev = (v_top, g(v_top))
+        for w in ladder[1:]:
+            gw = g(w)
+            if gw >= 0.0 and feasible(w):
+                bracket = (w, gw, prev[0], prev[1])
+                break
+            prev = (w, gw)
+    if bracket is None:
+        l_v = end(v_top, smallest=True)
+        raise InfeasibleError(
+            f"no periodic step: starting at the highest admissible ṡ(0) = {math.sqrt(v_top):.4f} "
+            f"/s the step cannot end slower than ṡ(1) = {math.sqrt(l_v):.4f} /s (and from "
+            "lower starts no better), so ṡ(0) = ṡ(1) cannot hold"
+        )
+    good, g_good, bad, g_bad = bracket
+    side = 0
+    for _ in range(max_iter):
+        if abs(bad - good) <= rtol * max(good, 1e-12):
+            break
+        mid = (good * g_bad - bad * g_good) / (g_bad - g_good) if g_bad != g_good else 0.0
+        if not min(good, bad) < mid < max(good, bad) or abs(bad - good) < 1e-3 * bad and side == 0:
+            mid = 0.5 * (good + bad)
+        g_mid = g(mid)
+        if g_mid >= 0.0:
+            good, g_good = mid, g_mid
+            if side == 1:
+                g_bad *= 0.5
+            side = 1
+        else:
+            bad, g_bad = mid, g_mid
+            if side == -1:
+                g_good *= 0.5
+            side = -1
+    if not feasible(good):  # not expected (both ends grow with v); keep the old safe search
+        raise InfeasibleError(
+            f"periodic boundary search: ṡ² = {good:.6g} with l(v) <= v fails e(v) >= v"
+        )
+    return good
+
+
+def _bracket_near(f, guess, vmax, f_vmax, eps=1e-3, grow=4.0, eps_max=0.5):
+    """A bracket ``(a, f(a), b, f(b))`` with f(a) >= 0 > f(b) around ``guess``, or None.
+
+    Starts at guess (1 +- eps) and widens the side where the sign change lies by ``grow`` per
+    step (one forward pass each) until it brackets, up to guess (1 +- eps_max); ``f(vmax) =
+    f_vmax < 0`` is known. A good guess (the previous fixed-point iterate's v, within 0.1 %)
+    costs two passes; a rough one (a coarser grid's, within a few %) a few more, instead of a
+    bisection over [0, vmax].
+    """
+    a, b = guess * (1.0 - eps), guess * (1.0 + eps)
+    if b >= vmax:
+        b, f_b = vmax, f_vmax
+    else:
+        f_b = f(b)
+    f_a = f(a)
+    while True:
+        if f_a >= 0.0 > f_b:
+            return a, f_a, b, f_b
+        eps *= grow
+        if eps > eps_max:
+            return None
+        if f_a < 0.0:  # the sign change is below a
+            b, f_b = a, f_a
+            a = guess * (1.0 - eps)
+            f_a = f(a)
+        else:  # f(b) >= 0: the sign change is above b
+            a, f_a = b, f_b
+            b = guess * (1.0 + eps)
+            if b >= vmax:
+                b, f_b = vmax, f_vmax
+            else:
+                f_b = f(b)
 
 
 def stage_mvc(stages, i, backend):

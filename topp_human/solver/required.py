@@ -1,43 +1,168 @@
-"""How much stronger (or how much more friction) would make a step possible?"""
+"""How much stronger (or how much more friction) would make a step possible?
+
+Two public searches, :func:`minimum_strength_scale` and :func:`minimum_friction`, and the
+explanation that :func:`~topp_human.solve` attaches to its :class:`~topp_human.InfeasibleError`
+(:func:`explain_infeasible`).
+
+Both searches are geometric bisections on whether :func:`~topp_human.solve` finds a step, which
+assumes feasibility is monotone in the factor (more strength or more friction never removes a
+step). Every evaluation is one solve.
+
+Which factor explains an infeasible step (:func:`explain_infeasible`):
+
+* the friction coefficient, if a friction row (``friction:...``) binds at the bottleneck;
+* the uniform strength factor, if a torque row (``torque:...``) binds there, or if neither
+  family does (ZMP or normal-force rows only: the torques move the centre of pressure);
+* both, if both families bind.
+
+Each search first tries its upper bound (one solve), so "no factor up to the bound" costs a
+single solve; otherwise it bisects to :data:`EXPLAIN_RTOL` on a coarse grid of
+:data:`EXPLAIN_N_GRID` stages (or the caller's grid if that is coarser), at most
+:data:`EXPLAIN_MAX_SOLVES` solves per factor. The factor is exact (to the tolerance) for that
+grid; on the default grid of 200 stages it differs by the discretisation error (measured: a few
+per cent for strength, < 1 % for friction). For the value on another grid call
+:func:`minimum_strength_scale` or :func:`minimum_friction` with that ``n_grid``. When the
+caller's grid is coarser than :data:`COARSE_N_GRID` stages, one solve on the default grid first
+tells whether the grid alone is the cause (the message then says so).
+"""
 
 from __future__ import annotations
 
 import logging
 import math
+from dataclasses import replace
 
-from ..errors import ConfigError, InfeasibleError, ToppHumanError
+from ..errors import (
+    ConfigError,
+    ConvergenceError,
+    InfeasibleError,
+    ToppHumanError,
+    VerificationError,
+)
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["minimum_strength_scale", "minimum_friction"]
+__all__ = [
+    "minimum_strength_scale",
+    "minimum_friction",
+    "explain_infeasible",
+    "EXPLAIN_N_GRID",
+    "EXPLAIN_RTOL",
+    "EXPLAIN_MAX_SCALE",
+    "EXPLAIN_MAX_FRICTION",
+    "EXPLAIN_MAX_SOLVES",
+    "EXPLAIN_TOL",
+]
+
+#: Grid of the bisection behind the explanation of an InfeasibleError (stages over the step).
+EXPLAIN_N_GRID = 80
+#: Relative precision of the explained factors (hi / lo <= 1 + rtol).
+EXPLAIN_RTOL = 0.01
+#: Largest uniform strength factor searched by the explanation [-].
+EXPLAIN_MAX_SCALE = 8.0
+#: Largest friction coefficient searched by the explanation [-].
+EXPLAIN_MAX_FRICTION = 3.0
+#: Convergence tolerance of the fixed point in the explanation's solves (or the caller's, if
+#: looser).
+EXPLAIN_TOL = 1e-3
+#: Largest number of solves per explained factor (the bracket is reported if it is reached).
+EXPLAIN_MAX_SOLVES = 12
+#: Below this many stages, the explanation first checks whether the default grid has a step.
+COARSE_N_GRID = 50
+#: Largest friction coefficient solve accepts (see ContactConditions).
+FRICTION_LIMIT = 5.0
+#: Largest strength scale factor a Subject accepts (see topp_human.subject.strength).
+SCALE_LIMIT = 50.0
 
 
-def _feasible(fn) -> bool:
+# ---------------------------------------------------------------------------------- bisection
+def _has_step(fn) -> bool:
+    """Whether ``fn()`` (a solve) finds a step.
+
+    A :class:`VerificationError` counts as a step: the discretised problem has a solution,
+    only its re-check between grid points fails (refining the grid fixes that). A
+    :class:`ConvergenceError` counts as no step (none was found).
+    """
     try:
         fn()
     except InfeasibleError:
         return False
+    except VerificationError:
+        return True
+    except ConvergenceError as exc:
+        logger.info("no step found (fixed point did not converge: %s)", exc)
+        return False
     return True
 
 
-def _bisect(feasible, lo: float, hi: float, rtol: float, what: str) -> float:
-    """Smallest value in [lo, hi] at which ``feasible`` holds (assumed monotone)."""
-    if feasible(lo):
-        return lo
+class _NotFound(Exception):
+    """No value up to the search bound gives a step (internal)."""
+
+
+def _bisect(
+    feasible,
+    lo: float,
+    hi: float,
+    rtol: float,
+    *,
+    lo_known_infeasible: bool = False,
+    max_solves: int | None = None,
+) -> tuple[float, float, int]:
+    """Smallest value in [lo, hi] at which ``feasible`` holds (assumed monotone).
+
+    Returns
+    -------
+    (value, lower, solves)
+        ``value`` is the smallest value found feasible, ``lower`` the largest found infeasible
+        (``value`` itself if ``lo`` is feasible), ``solves`` the number of evaluations.
+
+    Raises
+    ------
+    _NotFound
+        If ``hi`` is infeasible.
+    """
+    solves = 1
     if not feasible(hi):
-        raise InfeasibleError(
-            f"no step even with {what} = {hi:g}; the limiting constraints are not the ones "
-            f"{what} scales"
-        )
-    while hi - lo > rtol * hi:
-        mid = math.sqrt(lo * hi) if lo > 0 else 0.5 * hi
+        raise _NotFound
+    if not lo_known_infeasible:
+        solves += 1
+        if feasible(lo):
+            return lo, lo, solves
+    while hi > (1.0 + rtol) * lo and (max_solves is None or solves < max_solves):
+        mid = math.sqrt(lo * hi)
+        solves += 1
         if feasible(mid):
             hi = mid
         else:
             lo = mid
-    return hi
+    return hi, lo, solves
 
 
+def _check_rtol(rtol) -> float:
+    if isinstance(rtol, bool) or not isinstance(rtol, (int, float)) or not 1e-6 <= rtol <= 0.5:
+        raise ConfigError(
+            f"rtol = {rtol!r} is outside the valid range [1e-06, 0.5]; it is the relative "
+            "precision of the bisection (e.g. 0.01 for 1 %)."
+        )
+    return float(rtol)
+
+
+def _scaled_subject(subject, k: float):
+    """The subject with every active-torque factor and both toe limits multiplied by k."""
+    toe = subject.strength.toe
+    return subject.replace(
+        strength_scale={key: v * k for key, v in subject.strength.scale.items()},
+        toe_limits=replace(toe, flexion=toe.flexion * k, extension=toe.extension * k),
+    )
+
+
+def _scale_bound(subject, max_scale: float) -> float:
+    """Largest k <= max_scale that keeps every scale factor within :data:`SCALE_LIMIT`."""
+    top = max(subject.strength.scale.values())
+    return max_scale if top <= 0.0 else min(max_scale, SCALE_LIMIT / top)
+
+
+# ---------------------------------------------------------------------------------- public
 def minimum_strength_scale(subject=None, *, max_scale: float = 4.0, rtol: float = 0.01, **kw):
     """Smallest uniform strength factor (all joints, both directions) that allows a step.
 
@@ -45,63 +170,262 @@ def minimum_strength_scale(subject=None, *, max_scale: float = 4.0, rtol: float 
     and both toe-joint limits are multiplied by the same factor k; k is found by bisection
     (relative tolerance ``rtol``) on whether :func:`~topp_human.solve` finds a step. If the
     subject already walks, k <= 1 tells how much weaker they could be; k > 1 how much stronger
-    they must be. Each evaluation is one
-    solve, so this takes about ten solves.
+    they must be. Each evaluation is one solve, so this takes about ten solves.
 
     Parameters
     ----------
     subject : Subject, optional
+        Defaults to :meth:`Subject.default`.
     max_scale : float, default 4
-        Search range [1 / max_scale, max_scale].
+        Search range [1 / max_scale, max_scale], > 1 (reduced if a scaled factor would exceed
+        the largest accepted scale factor, 50).
     rtol : float, default 0.01
-        Relative precision of k.
+        Relative precision of k, in [1e-6, 0.5].
     **kw
-        Passed to :func:`~topp_human.solve` (pattern, step_length, friction, ...).
+        Passed to :func:`~topp_human.solve` (pattern, step_length, friction, n_grid, ...).
+        Pass ``n_grid`` for a fixed grid; the explanation of infeasibility is switched off in
+        the inner solves.
 
     Returns
     -------
     float
         The smallest factor k with a step [-].
+
+    Raises
+    ------
+    ConfigError
+        On an invalid ``max_scale`` or ``rtol`` (or a solve option, from the first solve).
+    InfeasibleError
+        If there is no step even at ``max_scale``.
     """
     from ..subject import Subject
     from .engine import solve
 
     if subject is None:
         subject = Subject.default()
-    if not (isinstance(max_scale, (int, float)) and max_scale > 1.0):
-        raise ConfigError(f"max_scale = {max_scale!r} must be a number > 1.")
-    from dataclasses import replace
-
-    base = dict(subject.strength.scale)
-    toe = subject.strength.toe
+    if (
+        isinstance(max_scale, bool)
+        or not isinstance(max_scale, (int, float))
+        or not (math.isfinite(max_scale) and max_scale > 1.0)
+    ):
+        raise ConfigError(
+            f"max_scale = {max_scale!r} must be a finite number > 1 (the search range is "
+            "[1 / max_scale, max_scale]), e.g. 4."
+        )
+    rtol = _check_rtol(rtol)
+    kw["explain"] = False
+    hi = _scale_bound(subject, float(max_scale))
 
     def feasible(k: float) -> bool:
-        scaled = subject.replace(
-            strength_scale={key: v * k for key, v in base.items()},
-            toe_limits=replace(toe, flexion=toe.flexion * k, extension=toe.extension * k),
-        )
-        return _feasible(lambda: solve(scaled, **kw))
+        return _has_step(lambda: solve(_scaled_subject(subject, k), **kw))
 
-    return _bisect(feasible, 1.0 / max_scale, float(max_scale), rtol, "strength scale")
+    try:
+        return _bisect(feasible, 1.0 / max_scale, hi, rtol)[0]
+    except _NotFound:
+        raise InfeasibleError(
+            f"no step even with every strength scale factor multiplied by {hi:g} "
+            "(max_scale); the limiting constraints are not (only) the ones strength scales. "
+            "Try another step_length or more friction."
+        ) from None
 
 
 def minimum_friction(subject=None, *, max_friction: float = 3.0, rtol: float = 0.01, **kw):
     """Smallest friction coefficient that allows a step (bisection, see
     :func:`minimum_strength_scale`).
 
+    Parameters
+    ----------
+    subject : Subject, optional
+        Defaults to :meth:`Subject.default`.
+    max_friction : float, default 3
+        Upper end of the search range, from 0.01 to max_friction (dimensionless), in (0.01, 5].
+    rtol : float, default 0.01
+        Relative precision of the coefficient, in [1e-6, 0.5].
+    **kw
+        Passed to :func:`~topp_human.solve` (any ``friction`` is ignored).
+
     Returns
     -------
     float
         The smallest mu with a step [-], in [0.01, max_friction].
+
+    Raises
+    ------
+    ConfigError
+        On an invalid ``max_friction`` or ``rtol`` (or a solve option).
+    InfeasibleError
+        If there is no step even at ``max_friction``.
     """
     from .engine import solve
 
+    if (
+        isinstance(max_friction, bool)
+        or not isinstance(max_friction, (int, float))
+        or not 0.01 < max_friction <= FRICTION_LIMIT
+    ):
+        raise ConfigError(
+            f"max_friction = {max_friction!r} is outside the valid range (0.01, "
+            f"{FRICTION_LIMIT:g}]; it is the largest friction coefficient searched, e.g. 3."
+        )
+    rtol = _check_rtol(rtol)
     kw.pop("friction", None)
+    kw["explain"] = False
 
     def feasible(mu: float) -> bool:
-        try:
-            return _feasible(lambda: solve(subject, friction=mu, **kw))
-        except ToppHumanError:
-            return False
+        return _has_step(lambda: solve(subject, friction=mu, **kw))
 
-    return _bisect(feasible, 0.01, float(max_friction), rtol, "friction")
+    try:
+        return _bisect(feasible, 0.01, float(max_friction), rtol)[0]
+    except _NotFound:
+        raise InfeasibleError(
+            f"no step even with friction = {max_friction:g} (max_friction); the limiting "
+            "constraints are not (only) friction. Try more strength or another step_length."
+        ) from None
+
+
+# ---------------------------------------------------------------------------------- explain
+def _families(binding) -> set[str]:
+    return {str(b).split(":", 1)[0] for b in binding}
+
+
+def explain_infeasible(err: InfeasibleError, options: dict) -> InfeasibleError:
+    """The error of an infeasible solve, with the strength or friction that would allow a step.
+
+    Parameters
+    ----------
+    err : InfeasibleError
+        The error of :func:`~topp_human.solve` (with ``phase``, ``s``, ``binding``).
+    options : dict
+        The arguments of that solve call (``subject``, ``friction``, ``n_grid``, ...).
+
+    Returns
+    -------
+    InfeasibleError
+        A new error with the same ``phase``, ``s`` and ``binding``, and ``strength_scale``,
+        ``friction_required`` (float or None) and their ``*_reason`` set; ``str()`` of it
+        states them. See the module docstring for which factor is searched.
+    """
+    from ..subject import Subject
+    from .engine import solve
+
+    opts = dict(options)
+    subject = opts.pop("subject", None)
+    if subject is None:
+        subject = Subject.default()
+    opts["explain"] = False
+    user_n = opts.get("n_grid")
+    if isinstance(user_n, dict):  # stages per phase: keep the caller's grid
+        n = user_n
+        total = sum(int(v) for v in user_n.values())
+    else:
+        n = EXPLAIN_N_GRID if user_n is None else min(int(user_n), EXPLAIN_N_GRID)
+        total = n if user_n is None else int(user_n)
+    opts["n_grid"] = n
+    # Feasibility only: a fixed point converged to 0.1 % in ṡ decides it except within about
+    # 0.1 % of the threshold, well inside EXPLAIN_RTOL; it saves a third of a feasible solve.
+    opts["tol"] = max(float(opts.get("tol", 1e-6)), EXPLAIN_TOL)
+    families = _families(getattr(err, "binding", ()) or ())
+    want_friction = "friction" in families
+    want_strength = "torque" in families or not want_friction
+    if options.get("toe") in ("locked", "free"):
+        toe_note = f" (toe={options.get('toe')!r}: the toe limits are not scaled)"
+    else:
+        toe_note = ""
+
+    k_value = k_reason = mu_value = mu_reason = None
+    coarse = False
+    parts = []
+    if user_n is not None and total < COARSE_N_GRID:
+        # A coarse grid alone can make a feasible step infeasible (one stage spans too much of
+        # the path): one solve on the default grid tells.
+        fine = {**opts, "n_grid": None, "tol": options.get("tol", 1e-6)}
+        coarse = _has_step(lambda: solve(subject, **fine))
+        if coarse:
+            parts.append(
+                f"A step exists on the default grid: n_grid = {user_n} is too coarse for this "
+                f"step (use n_grid >= {COARSE_N_GRID}, or the default); any factor that follows "
+                "is for the coarse grid."
+            )
+    stages = total if isinstance(n, dict) else n
+    grid = f"bisection on a grid of {stages} stages, {100 * EXPLAIN_RTOL:g} %"
+    if want_strength:
+        hi = _scale_bound(subject, EXPLAIN_MAX_SCALE)
+
+        def strong(k: float) -> bool:
+            return _has_step(lambda: solve(_scaled_subject(subject, k), **opts))
+
+        try:
+            k_value, k_lo, used = _bisect(
+                strong, 1.0, hi, EXPLAIN_RTOL, lo_known_infeasible=True,
+                max_solves=EXPLAIN_MAX_SOLVES,
+            )  # fmt: skip
+            parts.append(
+                f"A step becomes possible with every strength scale factor multiplied by "
+                f"{k_value:.3g} (no step at {k_lo:.3g}; {grid}, {used} solves){toe_note}."
+            )
+        except _NotFound:
+            k_reason = (
+                f"no step even with every strength scale factor multiplied by {hi:g} (the "
+                "search bound): strength alone does not make this step possible"
+            )
+            parts.append(f"Strength: {k_reason}{toe_note}.")
+        except ToppHumanError as exc:
+            k_reason = f"the strength search failed: {type(exc).__name__}: {exc}"
+            parts.append(f"Strength: {k_reason}.")
+    else:
+        k_reason = "not searched: no torque row binds at the bottleneck"
+    mu0 = opts.get("friction", 0.67)
+    if want_friction and mu0 is None:
+        mu_reason = "not searched: friction = None (no friction rows)"
+    elif want_friction:
+        mu0 = float(mu0)
+        hi = EXPLAIN_MAX_FRICTION
+        if mu0 >= hi:
+            mu_reason = f"not searched: friction = {mu0:g} is already >= the search bound {hi:g}"
+            parts.append(f"Friction: {mu_reason}.")
+        else:
+
+            def grippy(mu: float) -> bool:
+                return _has_step(lambda: solve(subject, **{**opts, "friction": mu}))
+
+            try:
+                mu_value, mu_lo, used = _bisect(
+                    grippy, mu0, hi, EXPLAIN_RTOL, lo_known_infeasible=True,
+                    max_solves=EXPLAIN_MAX_SOLVES,
+                )  # fmt: skip
+                parts.append(
+                    f"A step becomes possible with friction >= {mu_value:.3g} (no step at "
+                    f"{mu_lo:.3g}; {grid}, {used} solves)."
+                )
+            except _NotFound:
+                mu_reason = (
+                    f"no step even with friction = {hi:g} (the search bound): friction alone "
+                    "does not make this step possible"
+                )
+                parts.append(f"Friction: {mu_reason}.")
+            except ToppHumanError as exc:
+                mu_reason = f"the friction search failed: {type(exc).__name__}: {exc}"
+                parts.append(f"Friction: {mu_reason}.")
+    else:
+        mu_reason = "not searched: no friction row binds at the bottleneck"
+    if k_value is None and mu_value is None:
+        parts.append(
+            "Try another step_length"
+            + (", or both more strength and more friction" if want_friction else "")
+            + "; solve(..., periodic=False) tells whether a single (non-repeating) step exists."
+        )
+    if (k_value is not None or mu_value is not None) and user_n is None:
+        parts.append(
+            "For the factor on your own grid use topp_human.minimum_strength_scale or "
+            "topp_human.minimum_friction with n_grid."
+        )
+    out = InfeasibleError(f"{err} " + " ".join(parts))
+    out.phase = getattr(err, "phase", None)
+    out.s = getattr(err, "s", None)
+    out.binding = tuple(getattr(err, "binding", ()) or ())
+    out.strength_scale = k_value
+    out.strength_scale_reason = k_reason
+    out.friction_required = mu_value
+    out.friction_reason = mu_reason
+    out.grid_too_coarse = coarse
+    return out

@@ -578,14 +578,28 @@ def _parse_scale_key(key) -> tuple[str, str]:
     return candidate
 
 
+#: Largest accepted strength scale factor [-]: no one is 50 times as strong as Anderson's mean;
+#: a larger value is almost surely a percentage (100 meaning 1.0).
+MAX_SCALE = 50.0
+
+
 def _parse_scale_value(key, value) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ConfigError(f"Strength scale[{key!r}] = {value!r} is not a number.")
-    value = float(value)
-    if not math.isfinite(value) or value < 0.0:
         raise ConfigError(
-            f"Strength scale[{key!r}] = {value} must be finite and >= 0 (it multiplies the "
-            "active torque of that joint and direction; 1 = Anderson's mean)."
+            f"Strength scale[{key!r}] = {value!r} is not a number; give a factor in "
+            f"[0, {MAX_SCALE:g}] (1 = Anderson's mean)."
+        )
+    value = float(value)
+    if not math.isfinite(value) or not 0.0 <= value <= MAX_SCALE:
+        hint = (
+            f" (a factor, not a percentage: {value:g} % would be {value / 100:g})"
+            if math.isfinite(value) and value > MAX_SCALE
+            else ""
+        )
+        raise ConfigError(
+            f"Strength scale[{key!r}] = {value} must be finite and >= 0 and <= {MAX_SCALE:g} "
+            f"(valid range [0, {MAX_SCALE:g}]){hint}; it multiplies the active torque of that "
+            "joint and direction (1 = Anderson's mean, 0 = no active torque)."
         )
     return value
 
@@ -666,8 +680,8 @@ class Strength:
     scale : mapping, optional
         Factor per (joint, action) multiplying the **active** torque of that joint and direction
         (passive torque unchanged); keys ``(joint, action)`` tuples or ``"joint_action"`` strings
-        such as ``"ankle_plantarflexion"``. Missing keys default to 1.0. Each factor must be
-        finite and >= 0.
+        such as ``"ankle_plantarflexion"``. Missing keys default to 1.0. Each factor must be in
+        [0, 50] (:data:`MAX_SCALE`).
     toe : ToeLimits, optional
         Limits of the toe joint (default :class:`ToeLimits` ``()``).
 

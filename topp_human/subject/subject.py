@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import logging
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+
+import numpy as np
 
 from ..errors import ConfigError
 from .anthropometry import FootDimensions, FootGeometry, Segment, build_segments
@@ -12,24 +15,84 @@ from .strength import AGE_GROUPS, SEXES, Strength, ToeLimits
 
 __all__ = ["Subject"]
 
-#: Valid ranges of the body size. Anderson et al. (2007) tested adults; Table 1's proportions are
-#: adult proportions. Outside these ranges the model is not meant to be used.
+logger = logging.getLogger(__name__)
+
+#: Accepted ranges of the body size (a ConfigError outside). Anderson et al. (2007) tested
+#: adults; Table 1's segment fractions (Winter, after Dempster) are adult proportions, and the
+#: strength model scales linearly with m g H. Outside these ranges the model is not meant to be
+#: used at all.
 MASS_RANGE = (30.0, 200.0)  # [kg]
 HEIGHT_RANGE = (1.20, 2.30)  # [m]
+#: Tested ranges (the property-based tests cover them; a warning is logged outside): linear
+#: scaling of segment masses and of strength with body mass is plausible for non-obese adults.
+TESTED_MASS_RANGE = (40.0, 120.0)  # [kg]
+TESTED_HEIGHT_RANGE = (1.45, 2.00)  # [m]
+#: Body-mass index outside which a warning is logged [kg/m²]: strength scales with total mass in
+#: Anderson's model, which overestimates the strength of subjects with much fat mass and
+#: underestimates it for very lean ones.
+TESTED_BMI_RANGE = (15.0, 40.0)
 
 
 def _check_number(name: str, value, valid: tuple[float, float], unit: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ConfigError(f"Subject {name} = {value!r} is not a number; give it in {unit}.")
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ConfigError(
+            f"Subject {name} = {value!r} is not a number; give the {name} as a number in {unit}, "
+            f"within [{valid[0]}, {valid[1]}] {unit}."
+        )
     value = float(value)
     lo, hi = valid
     if not math.isfinite(value) or not lo <= value <= hi:
+        hint = ""
+        if name == "height" and math.isfinite(value) and value > hi:
+            hint = f" (not centimetres: {value:g} cm would be {value / 100:g} m)"
+        elif name == "mass" and math.isfinite(value) and value > hi:
+            hint = f" (not pounds: {value:g} lb would be {value * 0.45359237:.1f} kg)"
         raise ConfigError(
             f"Subject {name} = {value} {unit} is outside the valid range [{lo}, {hi}] {unit}. "
-            f"Give the {name} in {unit}"
-            + (" (not centimetres)." if name == "height" and value > hi else ".")
+            f"Give the {name} in {unit}{hint}."
         )
     return value
+
+
+def _suggest(value, options: tuple[str, ...], aliases: Mapping[str, str]) -> str:
+    """' Did you mean ...?' for a near miss (case, common aliases), else ''."""
+    if isinstance(value, str):
+        key = value.strip().lower()
+        match = key if key in options else aliases.get(key)
+        if match is not None:
+            return f" Did you mean {match!r}?"
+    return ""
+
+
+_SEX_ALIASES = {"m": "male", "man": "male", "f": "female", "w": "female", "woman": "female"}
+_AGE_ALIASES = {
+    "young": "18-25",
+    "middle": "55-65",
+    "middle-aged": "55-65",
+    "old": ">65",
+    "older": ">65",
+    "elderly": ">65",
+    "65+": ">65",
+    ">=65": ">65",
+}
+
+
+def _warn_untested(mass: float, height: float) -> None:
+    """Log a warning when the body size is accepted but outside the tested ranges."""
+    bmi = mass / height**2
+    notes = []
+    if not TESTED_MASS_RANGE[0] <= mass <= TESTED_MASS_RANGE[1]:
+        notes.append(f"mass {mass:g} kg outside {TESTED_MASS_RANGE} kg")
+    if not TESTED_HEIGHT_RANGE[0] <= height <= TESTED_HEIGHT_RANGE[1]:
+        notes.append(f"height {height:g} m outside {TESTED_HEIGHT_RANGE} m")
+    if not TESTED_BMI_RANGE[0] <= bmi <= TESTED_BMI_RANGE[1]:
+        notes.append(f"BMI {bmi:.1f} kg/m² outside {TESTED_BMI_RANGE} kg/m²")
+    if notes:
+        logger.warning(
+            "Subject: %s; the anthropometric and strength scaling is untested there "
+            "(results are extrapolated, check them).",
+            "; ".join(notes),
+        )
 
 
 @dataclass(frozen=True)
@@ -39,21 +102,31 @@ class Subject:
     Parameters
     ----------
     mass : float, default 70.0
-        Body mass [kg], in [30, 200].
+        Body mass [kg], accepted in [30, 200] (:data:`MASS_RANGE`); tested in [40, 120]
+        (:data:`TESTED_MASS_RANGE`, a warning is logged outside).
     height : float, default 1.70
-        Stature [m], in [1.20, 2.30].
+        Stature [m], accepted in [1.20, 2.30] (:data:`HEIGHT_RANGE`); tested in [1.45, 2.00]
+        (:data:`TESTED_HEIGHT_RANGE`). A warning is also logged for a body-mass index outside
+        [15, 40] kg/m² (:data:`TESTED_BMI_RANGE`).
     sex : {"male", "female"}, default "male"
-        Selects the Anderson et al. (2007) strength parameters.
+        Selects the Anderson et al. (2007) strength parameters (exact, lower-case spelling).
     age_group : {"18-25", "55-65", ">65"}, default "18-25"
-        Selects the Anderson et al. (2007) strength parameters.
+        Selects the Anderson et al. (2007) strength parameters (exact spelling).
     strength_scale : mapping, optional
-        Scale factors of the active torque per (joint, action), e.g.
-        ``{("ankle", "plantarflexion"): 1.2}``; see :class:`~topp_human.subject.Strength`.
-        Unlisted entries keep 1.0.
+        Scale factors [-] of the active torque per (joint, action), e.g.
+        ``{("ankle", "plantarflexion"): 1.2}`` or ``{"ankle_plantarflexion": 1.2}``; each in
+        [0, 50] (0 = no active torque; a factor, not a percentage); see
+        :class:`~topp_human.subject.Strength`. Unlisted entries keep 1.0.
     foot : FootGeometry, optional
-        Foot proportions (defaults documented in :class:`FootGeometry`).
+        Foot proportions (defaults and valid ranges documented in :class:`FootGeometry`).
     toe_limits : ToeLimits, optional
         Toe-joint torque limits (default: see :class:`~topp_human.subject.strength.ToeLimits`).
+
+    Raises
+    ------
+    ConfigError
+        On any invalid argument; the message names the field, the bad value and the valid
+        range or options. Nothing is clipped.
 
     Attributes
     ----------
@@ -97,21 +170,30 @@ class Subject:
     ) -> None:
         mass = _check_number("mass", mass, MASS_RANGE, "kg")
         height = _check_number("height", height, HEIGHT_RANGE, "m")
-        if sex not in SEXES:
-            raise ConfigError(f"Subject sex = {sex!r} is not one of {SEXES}.")
-        if age_group not in AGE_GROUPS:
+        if not isinstance(sex, str) or sex not in SEXES:
+            raise ConfigError(
+                f"Subject sex = {sex!r} is not one of {SEXES}; give one of them."
+                + _suggest(sex, SEXES, _SEX_ALIASES)
+            )
+        if not isinstance(age_group, str) or age_group not in AGE_GROUPS:
             raise ConfigError(
                 f"Subject age_group = {age_group!r} is not one of {AGE_GROUPS} "
-                "(the groups of Anderson et al. 2007)."
+                "(the groups of Anderson et al. 2007); give one of them (a string)."
+                + _suggest(age_group, AGE_GROUPS, _AGE_ALIASES)
             )
         if foot is None:
             foot = FootGeometry()
         elif not isinstance(foot, FootGeometry):
             raise ConfigError(
-                f"Subject foot = {foot!r} must be a FootGeometry (fractions of the foot length)."
+                f"Subject foot = {foot!r} must be a FootGeometry (fractions of the foot length), "
+                "e.g. foot=FootGeometry(toe_mass_fraction=0.15)."
             )
         if toe_limits is not None and not isinstance(toe_limits, ToeLimits):
-            raise ConfigError(f"Subject toe_limits = {toe_limits!r} must be a ToeLimits.")
+            raise ConfigError(
+                f"Subject toe_limits = {toe_limits!r} must be a ToeLimits, e.g. "
+                "toe_limits=ToeLimits(flexion=14.2, extension=14.2) [N·m]."
+            )
+        _warn_untested(mass, height)
         strength = Strength.for_group(
             sex, age_group, mass, height, scale=strength_scale, toe=toe_limits
         )

@@ -1,0 +1,221 @@
+"""The command line: exit codes a shell user can act on, options with units, output files."""
+
+import argparse
+import json
+import subprocess
+import sys
+
+import pytest
+
+import topp_human
+from topp_human import cli
+from topp_human.__main__ import main
+from topp_human.config import RunConfig
+
+# A run that has a step (0.55 m, small grid) and one that cannot have one (5 % strength).
+FEASIBLE = ["--step-length", "0.55", "--n-grid", "80"]
+WEAK = [*FEASIBLE, "--strength-scale", "0.05"]
+
+
+def _subparser(name):
+    parser = cli.build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    return sub.choices[name]
+
+
+def test_help_documents_exit_codes_and_units(capsys):
+    assert main(["--help"]) == 0
+    out = capsys.readouterr().out
+    for code in ("0  success", "2  bad input", "3  no step exists", "4  the solver"):
+        assert code in out
+    for name in ("solve", "path", "study"):
+        for action in _subparser(name)._actions:
+            if action.type in (float, int):  # every numeric option states its unit
+                assert "[" in action.help, action.option_strings
+
+
+def test_python_m_help_subprocess():
+    proc = subprocess.run(
+        [sys.executable, "-m", "topp_human", "solve", "--help"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert "--step-length M" in proc.stdout and "exit codes" in proc.stdout
+
+
+def test_no_arguments_exits_0(capsys):
+    # the CI job: either the default step exists, or the reason is printed with the path
+    assert main([]) == 0
+    out = capsys.readouterr().out
+    assert "average speed" in out or ("no step exists" in out and "step path" in out)
+
+
+def test_no_step_exit_codes(capsys):
+    assert main(["solve", *WEAK]) == 3
+    err = capsys.readouterr().err
+    assert "no step exists" in err
+    assert "bottleneck: phase" in err and "binding constraints:" in err
+    # without a subcommand the same run reports and succeeds; the old --solve flag does not
+    assert main(WEAK) == 0
+    out = capsys.readouterr().out
+    assert "note: no step exists" in out and "joint ranges" in out
+    assert main(["--solve", *WEAK]) == 3
+
+
+def test_infeasible_extra_attributes_are_printed(monkeypatch, capsys):
+    def no_step(self, **kwargs):
+        err = topp_human.InfeasibleError("no step")
+        err.phase, err.s, err.binding = "SSP_FR", 0.8, ("torque:ankle_r:min",)
+        err.strength_scale, err.friction_required = 1.25, 0.81
+        raise err
+
+    monkeypatch.setattr(RunConfig, "solve", no_step)
+    assert main(["solve"]) == 3
+    err = capsys.readouterr().err
+    assert "phase SSP_FR, s = 0.8000" in err
+    assert "torque:ankle_r:min" in err
+    assert "1.250" in err and "0.810" in err
+
+
+@pytest.mark.parametrize(
+    ("exc", "code"),
+    [
+        (topp_human.ConvergenceError("no convergence"), 4),
+        (topp_human.SolverError("back end crashed"), 4),
+        (topp_human.VerificationError("re-check failed"), 4),
+        (topp_human.PathError("leg cannot reach"), 2),
+        (topp_human.PatternError("bad pattern"), 2),
+        (RuntimeError("a bug"), 1),
+    ],
+)
+def test_error_exit_codes(monkeypatch, capsys, exc, code):
+    def fail(self, **kwargs):
+        raise exc
+
+    monkeypatch.setattr(RunConfig, "solve", fail)
+    assert main(["solve"]) == code
+    assert str(exc) in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    ("argv", "needle"),
+    [
+        (["solve", "--height", "170"], "subject.height (from --height)"),
+        (["solve", "--sex", "m"], "subject.sex (from --sex)"),
+        (["solve", "--engine", "cvx"], "run.engine (from --engine)"),
+        (["solve", "--export", "xls"], "unknown export format"),
+        (["solve", "--n-grid", "many"], "--n-grid"),
+        (["solve", "no_such_file.toml"], "no_such_file.toml"),
+        (["study", "no_such_study"], "no_such_study"),
+        (["slove", "--step-length", "0.55"], "invalid choice: 'slove'"),
+    ],
+)
+def test_bad_input_exits_2(capsys, argv, needle):
+    assert main(argv) == 2
+    assert needle in capsys.readouterr().err
+
+
+def test_config_file_and_override(tmp_path, monkeypatch, capsys):
+    path = tmp_path / "run.toml"
+    path.write_text("[subject]\nmass = 80.0\n[run]\nfriction = 0.5\nstep_length = 0.6\n")
+    seen = {}
+
+    def record(self, **kwargs):
+        seen.update(subject=self.subject, **self.solve_options)
+        raise topp_human.ConvergenceError("stop here")
+
+    monkeypatch.setattr(RunConfig, "solve", record)
+    assert main(["solve", str(path), "--friction", "0.9", "--free-ends"]) == 4
+    assert seen["subject"].mass == 80.0
+    assert (seen["friction"], seen["step_length"], seen["periodic"]) == (0.9, 0.6, False)
+
+
+def test_solve_writes_exports_and_figures(tmp_path, capsys):
+    from topp_human import plots
+
+    argv = ["solve", *FEASIBLE, "--export", "csv,json,mot", "--out", str(tmp_path)]
+    with_plots = hasattr(plots, "report")
+    if with_plots:
+        argv.append("--plots")
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert "average speed" in out and "step length D_s = 0.5500 m" in out
+    assert (tmp_path / "csv" / "profile.csv").is_file()
+    assert (tmp_path / "csv" / "torques.csv").read_text().startswith("s [-],t [s],torque_")
+    doc = json.loads((tmp_path / "result.json").read_text())
+    assert doc["inputs"]["config"]["run"] == {"step_length": 0.55, "n_grid": 80}
+    assert doc["inputs"]["settings"]["n_grid"] == 80
+    mot = (tmp_path / "step.mot").read_text()
+    assert "inDegrees=yes" in mot and "endheader" in mot
+    if with_plots:
+        figures = sorted((tmp_path / "figures").iterdir())
+        assert figures
+        for f in figures:
+            assert str(f) in out
+            magic = {".png": b"\x89PNG\r\n\x1a\n", ".gif": b"GIF8"}.get(f.suffix)
+            if magic is not None:
+                assert f.read_bytes()[: len(magic)] == magic, f.name
+
+
+def test_plots_checked_before_solving(monkeypatch, capsys):
+    from topp_human import plots
+
+    monkeypatch.delattr(plots, "report", raising=False)
+
+    def must_not_solve(self, **kwargs):
+        raise AssertionError("solved before checking --plots")
+
+    monkeypatch.setattr(RunConfig, "solve", must_not_solve)
+    assert main(["solve", "--plots"]) == 2
+    assert "--plots" in capsys.readouterr().err
+
+
+def test_path_command(tmp_path, capsys):
+    argv = ["path", "--step-length", "0.6", "--export", "csv,json", "--out", str(tmp_path)]
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert "step length D_s = 0.6000 m" in out and "phases: DSP" in out
+    header = (tmp_path / "path.csv").read_text().splitlines()[0].split(",")
+    assert header[:3] == ["s [-]", "x_hip [m]", "z_hip [m]"]
+    assert "angle_knee_r [rad]" in header
+    doc = json.loads((tmp_path / "path.json").read_text())
+    assert doc["step_length [m]"] == pytest.approx(0.6)
+    assert len(doc["columns"]["s [-]"]) == 201
+
+
+class _FakeTable:
+    name = "fake"
+    columns = ("joint", "speed [m/s]")
+    records = [{"joint": "ankle", "speed [m/s]": 1.0}]
+
+    def to_text(self):
+        return "joint  speed [m/s]\nankle  1.0"
+
+    def to_csv(self, path):
+        path.write_text("joint,speed [m/s]\nankle,1.0\n")
+        return path
+
+
+def test_study_wiring(tmp_path, monkeypatch, capsys):
+    from topp_human import studies
+
+    calls = {}
+
+    def fake(subject=None, *, n_jobs=None, progress=None, **options):
+        calls.update(subject=subject, n_jobs=n_jobs, progress=progress, **options)
+        return _FakeTable()
+
+    monkeypatch.setitem(studies.STUDIES, "fake", fake)
+    argv = ["study", "fake", "--jobs", "2", "--friction", "0.8", "--mass", "60"]
+    argv += ["--param", "factor=1.5", "--param", 'joints=["ankle"]', "--out", str(tmp_path)]
+    argv += ["--no-progress"]
+    assert main(argv) == 0
+    assert "ankle  1.0" in capsys.readouterr().out
+    assert (tmp_path / "study_fake.csv").read_text().startswith("joint,speed")
+    assert calls["n_jobs"] == 2 and calls["progress"] is False
+    assert calls["subject"].mass == 60.0
+    assert (calls["friction"], calls["factor"], calls["joints"]) == (0.8, 1.5, ["ankle"])
+    # a study option given twice is an input error
+    assert main(["study", "fake", "--friction", "0.8", "--param", "friction=0.7"]) == 2

@@ -1,0 +1,101 @@
+"""Infeasibility explained: the InfeasibleError carries where, what binds, and what would help.
+
+The oracle of a reported factor is two more solves on the explanation's grid
+(:data:`~topp_human.solver.required.EXPLAIN_N_GRID` stages): just above the factor a step exists
+(and passes its re-check), just below it does not.
+"""
+
+import pytest
+
+import topp_human as th
+from topp_human.solver.required import (
+    EXPLAIN_MAX_SCALE,
+    EXPLAIN_N_GRID,
+    EXPLAIN_RTOL,
+    _scaled_subject,
+)
+from topp_human.subject.strength import ACTION_KEYS
+
+ABOVE, BELOW = 1.0 + 1.5 * EXPLAIN_RTOL, 1.0 / (1.0 + 1.5 * EXPLAIN_RTOL)
+
+
+def _explained(**kw):
+    with pytest.raises(th.InfeasibleError) as info:
+        th.solve(**kw)
+    err = info.value
+    assert err.phase in ("DSP", "SSP_FF", "SSP_FR") and 0.0 <= err.s <= 1.0
+    assert err.binding and all(":" in b for b in err.binding)
+    return err
+
+
+def _oracle(**kw):
+    """Whether a step exists on the explanation's grid (a found one must verify)."""
+    try:
+        result = th.solve(n_grid=EXPLAIN_N_GRID, explain=False, **kw)
+    except th.InfeasibleError:
+        return False
+    report = result.verify()
+    assert report["torque_grid"] < 1e-6 and report["contact_grid"] < 1e-6
+    return True
+
+
+@pytest.mark.parametrize(
+    ("scale", "expected"),
+    [
+        pytest.param(dict.fromkeys(ACTION_KEYS, 0.3), 3.33, id="every-joint-0.3"),
+        pytest.param({"knee_extension": 0.2}, 2.42, id="knee-extension-0.2"),
+    ],
+)
+def test_weak_subject_gets_the_strength_factor(scale, expected):
+    weak = th.Subject(strength_scale=scale)
+    err = _explained(subject=weak, step_length=0.55)
+    assert any(b.startswith("torque:") for b in err.binding)
+    k = err.strength_scale
+    assert k == pytest.approx(expected, rel=0.03)
+    assert err.strength_scale_reason is None
+    assert err.friction_required is None and "not searched" in err.friction_reason
+    assert f"multiplied by {k:.3g}" in str(err)
+    assert _oracle(subject=_scaled_subject(weak, k * ABOVE), step_length=0.55)
+    assert not _oracle(subject=_scaled_subject(weak, k * BELOW), step_length=0.55)
+
+
+def test_slippery_floor_gets_the_friction_coefficient():
+    err = _explained(step_length=0.55, friction=0.05)
+    assert any(b.startswith("friction:") for b in err.binding)
+    mu = err.friction_required
+    assert mu == pytest.approx(0.175, rel=0.03)
+    assert f"friction >= {mu:.3g}" in str(err)
+    # a torque row binds too, so strength was searched: it does not help on this floor
+    assert err.strength_scale is None
+    assert f"multiplied by {EXPLAIN_MAX_SCALE:g}" in err.strength_scale_reason
+    assert _oracle(step_length=0.55, friction=mu * ABOVE)
+    assert not _oracle(step_length=0.55, friction=mu * BELOW)
+
+
+def test_no_factor_up_to_the_bound_is_said_so():
+    """The default subject at the default step length (0.703 m): not even 8x strength helps."""
+    err = _explained(n_grid=60)
+    assert err.strength_scale is None and err.friction_required is None
+    assert "no step even with every strength scale factor multiplied by 8" in str(err)
+    assert "strength alone does not make this step possible" in err.strength_scale_reason
+    assert "another step_length" in str(err)
+    assert err.binding[0] in str(err)
+
+
+def test_explain_false_raises_at_once_without_factors():
+    weak = th.Subject(strength_scale=dict.fromkeys(ACTION_KEYS, 0.3))
+    with pytest.raises(th.InfeasibleError) as info:
+        th.solve(weak, step_length=0.55, n_grid=60, explain=False)
+    err = info.value
+    assert err.binding and err.phase
+    assert err.strength_scale is None and err.friction_required is None
+    assert "becomes possible" not in str(err)
+
+
+def test_both_factors_when_friction_and_torque_rows_bind():
+    """Friction 0.15 on a coarse grid of 60 stages: more grip or more strength both help."""
+    err = _explained(step_length=0.55, friction=0.15, n_grid=60)
+    assert {b.split(":")[0] for b in err.binding} >= {"friction", "torque"}
+    assert err.friction_required == pytest.approx(0.177, rel=0.03)
+    assert err.strength_scale == pytest.approx(1.84, rel=0.03)
+    assert "grid of 60 stages" in str(err)  # the caller's (coarser) grid is used

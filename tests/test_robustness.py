@@ -1,0 +1,168 @@
+"""Numerical robustness at the conditions where TOPP-RA implementations are known to fail.
+
+toppra users report: the path velocity driven to zero at one position (hungpham2511/toppra#44),
+failures at the first grid point of the forward pass (#226), and trouble at singular points,
+where a constraint's coefficient of s̈ vanishes (zero inertia along the path), and at the
+ends of the grid. Here the same conditions are set up on the step path: grid points exactly at
+the phase boundaries s_c1 and s_c2, very fine (2000 stages) and very coarse (12-20 stages)
+grids, the zero crossings of the s̈ coefficients of the torque rows, step lengths at the edges
+of the path's valid range (a nearly straight stance knee), strength just above the threshold
+of feasibility, and strengths so small that no step exists. Every solve either passes its own
+re-check with finite arrays or raises a typed error that says why.
+"""
+
+import numpy as np
+import pytest
+from test_properties import assert_finite_and_verified
+
+import topp_human as th
+from topp_human.solver.required import _scaled_subject
+from topp_human.subject.strength import ACTION_KEYS
+
+STEP = 0.5  # [m], inside the feasible band of the default subject on the current path
+
+
+@pytest.fixture(scope="module")
+def fine():
+    """2000 stages: grid points very close to every singular point of the path."""
+    return th.solve(step_length=STEP, n_grid=2000)
+
+
+@pytest.fixture(scope="module")
+def regular():
+    return th.solve(step_length=STEP, n_grid=200)
+
+
+def test_phase_boundaries_are_grid_points(regular):
+    r = regular
+    (_, _, sc1), (_, _, sc2), _ = r.phases
+    for sc in (sc1, sc2):
+        i = int(np.argmin(np.abs(r.s - sc)))
+        assert r.s[i] == sc  # exactly on the grid, shared by both phases
+        assert np.isfinite(r.sdot[i]) and r.sdot[i] > 0
+        for tau in (r.torques[j][i] for j in ("hip_r", "knee_r", "ankle_r", "hip_l", "knee_l")):
+            assert np.isfinite(tau)
+    # the rear toe leaves the ground at s_c1: its normal force is zero from there on
+    i1 = int(np.argmin(np.abs(r.s - sc1)))
+    fz = np.asarray(r.contact_forces["toe_l"])[:, 1]
+    assert abs(fz[i1]) < 1e-6 * 9.81 * 70.0
+    assert np.all(np.abs(fz[i1 + 1 :]) < 1e-9)
+    assert_finite_and_verified(r)
+
+
+def test_first_and_last_grid_points(regular):
+    r = regular
+    assert r.s[0] == 0.0 and r.s[-1] == 1.0
+    assert r.t[0] == 0.0 and r.t[-1] == pytest.approx(r.step_time)
+    assert r.sdot[0] == pytest.approx(r.sdot[-1], rel=1e-9)  # periodic (Eq. 33)
+    assert r.sddot[-1] == r.sddot[-2]  # the last point repeats the last stage's s̈
+    for forces in r.contact_forces.values():
+        assert np.all(np.isfinite(np.asarray(forces)[[0, -1]]))
+
+
+def test_very_fine_grid(fine, regular):
+    assert_finite_and_verified(fine)
+    assert fine.s.size >= 2001
+    # the discretisation converges: 200 -> 2000 stages changes the step time by < 2 %
+    assert fine.step_time == pytest.approx(regular.step_time, rel=0.02)
+
+
+def test_zero_inertia_points_are_crossed(fine):
+    """The s̈ coefficient of single-support torque rows changes sign: singular points exist
+    along the path, and the solution passes through them with finite, positive ṡ."""
+    stages = fine._ctx["stages"]
+    crossings = 0
+    for p, phase in enumerate(stages.phases):
+        if phase.name == "DSP":
+            continue  # free force components: the s̈ coefficient is not a single number
+        idx = np.flatnonzero(stages.phase_index == p)
+        names = stages.names[p]
+        m = len(names)
+        a = np.array([stages.G[i][:m, 0] for i in idx])  # (stages, rows)
+        for j, name in enumerate(names):
+            if not name.startswith("torque:") or name.startswith("torque:toe"):
+                continue
+            signs = np.sign(a[:, j])
+            flips = np.flatnonzero(signs[:-1] * signs[1:] < 0)
+            crossings += flips.size
+            for f in flips:
+                k = idx[f]
+                assert np.isfinite(fine.sdot[k]) and fine.sdot[k] > 0.1 * fine.sdot.max()
+    assert crossings > 0
+
+
+@pytest.mark.parametrize("n_grid", [12, 14, 16, 20])
+def test_very_coarse_grids_are_verified_or_explained(n_grid):
+    try:
+        r = th.solve(step_length=STEP, n_grid=n_grid, explain=False)
+    except th.InfeasibleError as err:
+        assert err.binding and err.phase in ("DSP", "SSP_FF", "SSP_FR")
+        assert 0.0 <= err.s <= 1.0
+        return
+    assert_finite_and_verified(r)
+
+
+@pytest.mark.parametrize("n_grid", [12, {"DSP": 4, "SSP_FF": 4, "SSP_FR": 6}])
+def test_coarse_grid_infeasibility_names_the_grid(n_grid):
+    """12 to 14 stages make this step infeasible; the explanation says the grid is the cause."""
+    with pytest.raises(th.InfeasibleError) as info:
+        th.solve(step_length=STEP, n_grid=n_grid)
+    err = info.value
+    assert err.grid_too_coarse
+    assert f"n_grid = {n_grid} is too coarse" in str(err)
+    assert err.strength_scale is None or err.strength_scale > 1.0
+
+
+@pytest.mark.parametrize("step_length", [0.036, 0.95])
+def test_edges_of_the_valid_step_range(step_length):
+    """Near the edges of the path's valid range (default subject: about 0.035 to 0.952 m); at
+    the upper edge the legs are nearly straight (Jacobians near singular)."""
+    path = th.step_path(None, None, step_length)
+    s = np.linspace(0.0, 1.0, 2001)
+    for arr in path.evaluate(s):
+        assert np.all(np.isfinite(arr))
+    try:
+        r = th.solve(step_length=step_length, n_grid=60, explain=False)
+    except th.InfeasibleError as err:
+        assert err.binding and str(err)
+        return
+    assert_finite_and_verified(r)
+
+
+def test_the_upper_edge_is_near_knee_extension():
+    path = th.step_path(None, None, 0.95)
+    knees = path.joint_angles(np.linspace(0.0, 1.0, 2001))
+    straightest = min(float(np.min(knees[j])) for j in ("knee_r", "knee_l"))
+    assert np.degrees(straightest) < 12.0  # within a few degrees of full extension
+
+
+def test_just_above_the_strength_threshold():
+    """The weakest subject that still walks (0.1 % above the factor of test_infeasible)."""
+    weak = th.Subject(strength_scale=dict.fromkeys(ACTION_KEYS, 0.3))
+    r = th.solve(_scaled_subject(weak, 3.3274 * 1.001), step_length=0.55, n_grid=80)
+    assert_finite_and_verified(r)
+
+
+def test_slow_single_step_keeps_positive_velocity():
+    """periodic=False at 0.6 m: the slowest point of the fastest step has ṡ about 0.1 /s."""
+    r = th.solve(step_length=0.6, n_grid=100, periodic=False)
+    assert_finite_and_verified(r)
+    assert 0.0 < r.sdot.min() < 0.3
+    assert np.isfinite(r.step_time)
+
+
+@pytest.mark.parametrize("factor", [0.01, 0.0])
+def test_tiny_or_zero_strength_is_explained(factor):
+    subject = th.Subject(strength_scale=dict.fromkeys(ACTION_KEYS, factor))
+    with pytest.raises(th.InfeasibleError) as info:
+        th.solve(subject, step_length=STEP, n_grid=60)
+    err = info.value
+    assert err.strength_scale is None
+    assert "no step even with every strength scale factor multiplied by" in str(err)
+
+
+def test_no_toe_torque_is_explained():
+    subject = th.Subject(toe_limits=th.subject.strength.ToeLimits(0.0, 0.0))
+    with pytest.raises(th.InfeasibleError) as info:
+        th.solve(subject, step_length=STEP, n_grid=60, explain=False)
+    assert any("toe" in b or "zmp" in b for b in info.value.binding)

@@ -1,0 +1,656 @@
+"""The ``topp-human`` command line (also ``python -m topp_human``).
+
+Subcommands:
+
+``topp-human solve [CONFIG]``
+    Solve the minimum-time step of the subject and run of a TOML file (default subject and
+    run without one), print its speed, step time and most saturated constraints; with
+    ``--plots`` draw the figures and with ``--export csv,json,mot`` write the result files
+    into ``--out DIR``.
+``topp-human path [CONFIG]``
+    Show the prescribed step path: phases, step length, hip height and joint ranges.
+``topp-human study NAME [CONFIG]``
+    Run a study of :mod:`topp_human.studies` (``ablation``, ``strength``, ``friction``,
+    ``step_length``, ``groups``), print its table and write it as CSV into ``--out DIR``.
+
+Without a subcommand, ``topp-human [options]`` is ``topp-human solve [options]``, except that
+when no step exists it prints the explanation and the step path and exits with 0 (``solve``
+exits with 3).
+
+Exit codes: 0 success; 1 unexpected error; 2 bad input or configuration (ConfigError,
+PatternError, PathError, bad command line); 3 no step exists (InfeasibleError); 4 the solver or
+an iteration failed (ConvergenceError, SolverError, VerificationError).
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+import textwrap
+import traceback
+from pathlib import Path
+
+from .errors import (
+    ConfigError,
+    ConvergenceError,
+    InfeasibleError,
+    PathError,
+    PatternError,
+    SolverError,
+    ToppHumanError,
+    VerificationError,
+)
+
+__all__ = [
+    "main",
+    "build_parser",
+    "EXIT_OK",
+    "EXIT_UNEXPECTED",
+    "EXIT_INPUT",
+    "EXIT_INFEASIBLE",
+    "EXIT_SOLVER",
+    "DEFAULT_OUT",
+]
+
+EXIT_OK = 0
+EXIT_UNEXPECTED = 1
+EXIT_INPUT = 2
+EXIT_INFEASIBLE = 3
+EXIT_SOLVER = 4
+
+#: Default output folder of ``--out`` (relative to the current directory). Files are written
+#: only with ``--plots``, ``--export`` or by ``study``.
+DEFAULT_OUT = "topp-human-out"
+
+COMMANDS = ("solve", "path", "study")
+EXPORT_FORMATS = ("csv", "json", "mot")
+
+EPILOG = f"""\
+exit codes:
+  0  success
+  1  unexpected error (a bug: please report it with the traceback)
+  2  bad input: configuration file, option value, gait pattern or unreachable step length
+     (the message names the key and the valid values)
+  3  no step exists for this subject and run (the message names the phase, the path
+     position s and the binding constraints; try a shorter --step-length, a larger
+     --strength-scale or a higher --friction)
+  4  the solver or an iteration failed (convergence, LP back end, self-check); try another
+     --solver, --engine or a finer --n-grid
+
+Without a subcommand, `topp-human [options]` runs `solve`; if no step exists it prints why,
+shows the step path and exits with 0 (an explicit `topp-human solve` exits with 3).
+Output files go to --out DIR (default ./{DEFAULT_OUT}/): figures in DIR/figures/, CSV tables in
+DIR/csv/, DIR/result.json, DIR/step.mot, study tables in DIR/study_NAME.csv.
+
+examples:
+  topp-human                                   the default subject (young male, 70 kg, 1.70 m)
+  topp-human solve --step-length 0.55 --plots --export csv,json,mot
+  topp-human solve examples/subject.toml --friction 0.5
+  topp-human path --step-length 0.6
+  topp-human study strength --jobs 2
+"""
+
+
+def _wrap(text: str) -> str:
+    return textwrap.fill(text, 92)
+
+
+def _export_list(text: str) -> tuple[str, ...]:
+    items = tuple(dict.fromkeys(x.strip().lower() for x in text.split(",") if x.strip()))
+    bad = [x for x in items if x not in EXPORT_FORMATS]
+    if bad or not items:
+        raise argparse.ArgumentTypeError(
+            f"unknown export format(s) {', '.join(bad) or repr(text)}; valid: "
+            f"{', '.join(EXPORT_FORMATS)} (comma-separated, e.g. csv,json,mot)"
+        )
+    return items
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{value} must be >= 1")
+    return value
+
+
+def _study_param(text: str) -> tuple[str, object]:
+    from .config import tomllib
+
+    key, sep, value = text.partition("=")
+    key = key.strip()
+    if not sep or not key.isidentifier():
+        raise argparse.ArgumentTypeError(f"{text!r} is not KEY=VALUE (e.g. factor=1.5)")
+    try:
+        parsed = tomllib.loads(f"v = {value.strip()}")["v"]
+    except tomllib.TOMLDecodeError:
+        parsed = value.strip()  # a bare word: a string
+    return key, parsed
+
+
+def _add_config_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "config",
+        nargs="?",
+        metavar="CONFIG",
+        help="TOML file with [subject] and [run] tables (schema: examples/subject.toml); "
+        "default: the default subject and run. Options below override the file.",
+    )
+    g = p.add_argument_group("subject (override the [subject] table)")
+    g.add_argument("--mass", type=float, metavar="KG", help="body mass [kg], 30..200 (70)")
+    g.add_argument("--height", type=float, metavar="M", help="stature [m], 1.20..2.30 (1.70)")
+    g.add_argument("--sex", metavar="SEX", help="male or female (male)")
+    g.add_argument("--age-group", metavar="GROUP", help="18-25, 55-65 or >65 (18-25)")
+    g.add_argument(
+        "--strength-scale",
+        type=float,
+        metavar="FACTOR",
+        help="uniform scale factor [-] of every joint's active torque, 0..10 (1 = Anderson "
+        "2007 mean); multiplies the per-joint factors of [subject.strength]",
+    )
+    g = p.add_argument_group("run (override the [run] table)")
+    g.add_argument(
+        "--pattern",
+        metavar="NAME|CSV",
+        help="normal pattern of motion: winter2009 (default), winter1991 or a CSV file",
+    )
+    g.add_argument(
+        "--step-length",
+        type=float,
+        metavar="M",
+        help="step length D_s [m], > 0 (default: the pattern's own, 0.703 m for the default "
+        "subject)",
+    )
+    g.add_argument(
+        "--friction",
+        type=float,
+        metavar="MU",
+        help="Coulomb friction coefficient [-], (0, 5] (0.67)",
+    )
+    g.add_argument(
+        "--torque-limits",
+        metavar="MODEL",
+        help="anderson2007 (angle- and velocity-dependent, default) or isometric (constant)",
+    )
+    g.add_argument(
+        "--n-grid",
+        type=int,
+        metavar="N",
+        help="number of stages over the step [-], 12..20000 (default 200, refined "
+        "automatically while the self-check fails)",
+    )
+    g.add_argument("--engine", metavar="ENGINE", help="toppra (default) or socp")
+    g.add_argument(
+        "--solver",
+        metavar="NAME",
+        help="stage LP back end: auto (default), exact, daqp, highs, clarabel, osqp, scipy, ...",
+    )
+    g.add_argument(
+        "--free-ends",
+        action="store_true",
+        default=None,
+        help="do not impose the periodic step ṡ(0) = ṡ(1) (fastest single step)",
+    )
+    p.add_argument("-v", "--verbose", action="store_true", help="log progress to stderr")
+
+
+def _add_output_options(p, *, plots=True, formats=EXPORT_FORMATS) -> None:
+    g = p.add_argument_group("output")
+    g.add_argument(
+        "--out",
+        type=Path,
+        metavar="DIR",
+        default=Path(DEFAULT_OUT),
+        help=f"folder for the files written (default ./{DEFAULT_OUT}/, created when needed)",
+    )
+    if plots:
+        g.add_argument(
+            "--plots",
+            action="store_true",
+            help="draw the figures (phase plane, torques, ZMP, saturation, ...) as image files "
+            "into DIR/figures/ (needs matplotlib: pip install 'topp-human[plot]')",
+        )
+    if formats:
+        g.add_argument(
+            "--export",
+            type=_export_list,
+            metavar="FORMATS",
+            default=(),
+            help="comma-separated: "
+            + ", ".join(
+                {
+                    "csv": "csv (tidy tables with units in DIR/csv/)",
+                    "json": "json (DIR/result.json: arrays, inputs, package versions)",
+                    "mot": "mot (DIR/step.mot: OpenSim motion, joint angles [deg] vs time [s])",
+                }[f]
+                for f in formats
+            ),
+        )
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``topp-human`` (subcommands ``solve``, ``path``, ``study``)."""
+    from . import __version__
+
+    fmt = argparse.RawDescriptionHelpFormatter
+    parser = argparse.ArgumentParser(
+        prog="topp-human",
+        description=_wrap(
+            "Minimum-time walking of a nine-link planar human: how fast can this "
+            "person walk, and which joint or balance condition stops them? Units are SI (kg, m, "
+            "s, rad, N, N*m) unless stated."
+        ),
+        epilog=EPILOG,
+        formatter_class=fmt,
+    )
+    parser.add_argument("--version", action="version", version=f"topp-human {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    p = sub.add_parser(
+        "solve",
+        help="solve the minimum-time step (default when no command is given)",
+        description=_wrap(
+            "Solve the minimum-time step of a subject along the normal pattern of "
+            "motion and print the speed [m/s, km/h], the step time [s] and the most saturated "
+            "constraints of each phase."
+        ),
+        epilog=EPILOG,
+        formatter_class=fmt,
+    )
+    _add_config_options(p)
+    _add_output_options(p)
+    p.add_argument("--solve", action="store_true", help=argparse.SUPPRESS)  # old flag
+
+    p = sub.add_parser(
+        "path",
+        help="show the prescribed step path (phases, step length, joint ranges)",
+        description=_wrap(
+            "Build the prescribed step path and print its phases (s_c1, s_c2), step "
+            "length [m], hip height [m] and joint ranges [deg]. With --export csv/json write the "
+            "path q(s) and joint angles on 201 points of s."
+        ),
+        epilog=EPILOG,
+        formatter_class=fmt,
+    )
+    _add_config_options(p)
+    _add_output_options(p, plots=False, formats=("csv", "json"))
+
+    p = sub.add_parser(
+        "study",
+        help="run a study (ablation, strength, friction, step_length, groups)",
+        description=_wrap(
+            "Run one of the studies of topp_human.studies on the subject and run of "
+            "CONFIG, print its table (with units) and write it as DIR/study_NAME.csv."
+        ),
+        epilog=EPILOG,
+        formatter_class=fmt,
+    )
+    p.add_argument(
+        "name",
+        metavar="NAME",
+        help="ablation, strength, friction, step_length or groups",
+    )
+    _add_config_options(p)
+    _add_output_options(p, plots=False, formats=())
+    p.add_argument(
+        "--jobs",
+        type=_positive_int,
+        metavar="N",
+        help="parallel processes [-] (default: the study's choice, about the CPU count)",
+    )
+    p.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        type=_study_param,
+        metavar="KEY=VALUE",
+        help="an argument of the study function, VALUE in TOML syntax (repeatable), e.g. "
+        "--param factor=1.5 (strength), --param 'values=[0.5, 0.55, 0.6]' (step_length [m]), "
+        "--param 'joints=[\"ankle\"]'",
+    )
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    return parser
+
+
+# ---------------------------------------------------------------------------------------------
+# configuration from the arguments
+# ---------------------------------------------------------------------------------------------
+
+_OVERRIDES = {
+    "mass": "subject.mass",
+    "height": "subject.height",
+    "sex": "subject.sex",
+    "age_group": "subject.age_group",
+    "strength_scale": "subject.strength.uniform",
+    "pattern": "run.pattern",
+    "step_length": "run.step_length",
+    "friction": "run.friction",
+    "torque_limits": "run.torque_limits",
+    "n_grid": "run.n_grid",
+    "engine": "run.engine",
+    "solver": "run.solver",
+}
+
+
+def _config(args):
+    """The RunConfig of the CONFIG file (or the defaults) with the command-line overrides."""
+    from .config import config_from_dict, load_config
+
+    overrides: dict = {}
+    origins: dict = {}
+    for attr, dotted in _OVERRIDES.items():
+        value = getattr(args, attr, None)
+        if value is None:
+            continue
+        node = overrides
+        *parents, leaf = dotted.split(".")
+        for key in parents:
+            node = node.setdefault(key, {})
+        node[leaf] = value
+        origins[dotted] = "--" + attr.replace("_", "-")
+    if getattr(args, "free_ends", None):
+        overrides.setdefault("run", {})["periodic"] = False
+        origins["run.periodic"] = "--free-ends"
+    if "pattern" in overrides.get("run", {}):
+        # a pattern file on the command line is relative to the current directory
+        from .pattern.io import BUILTIN_PATTERNS
+
+        value = overrides["run"]["pattern"]
+        if value.strip().lower() not in BUILTIN_PATTERNS:
+            overrides["run"]["pattern"] = str(Path(value).absolute())
+    if args.config:
+        return load_config(args.config, overrides=overrides, origins=origins)
+    return config_from_dict({}, source="command line", overrides=overrides, origins=origins)
+
+
+# ---------------------------------------------------------------------------------------------
+# error reporting
+# ---------------------------------------------------------------------------------------------
+
+
+def exit_code(exc: BaseException) -> int:
+    """The exit code for an exception (see the module docstring)."""
+    if isinstance(exc, InfeasibleError):
+        return EXIT_INFEASIBLE
+    if isinstance(exc, (ConvergenceError, SolverError, VerificationError)):
+        return EXIT_SOLVER
+    if isinstance(exc, (ConfigError, PatternError, PathError)):
+        return EXIT_INPUT
+    return EXIT_UNEXPECTED
+
+
+def _infeasible_text(exc: InfeasibleError) -> str:
+    lines = ["no step exists for this subject and run.", f"  {exc}"]
+    phase, s = getattr(exc, "phase", None), getattr(exc, "s", None)
+    if phase is not None or s is not None:
+        where = f"  bottleneck: phase {phase}" if phase is not None else "  bottleneck:"
+        if s is not None:
+            where += f", s = {float(s):.4f}"
+        lines.append(where)
+    binding = getattr(exc, "binding", None)
+    if binding:
+        lines.append("  binding constraints: " + ", ".join(binding))
+    scale = getattr(exc, "strength_scale", None)
+    if scale is not None:
+        lines.append(
+            f"  a step exists with every joint's active strength scaled by {float(scale):.3f} "
+            "(--strength-scale)"
+        )
+    mu = getattr(exc, "friction_required", None)
+    if mu is not None:
+        lines.append(f"  friction coefficient required: {float(mu):.3f} (--friction)")
+    todo = ["a shorter --step-length (0.55 m has a step for the default subject)"]
+    # the error says when strength or friction alone was searched and cannot help
+    if scale is not None or getattr(exc, "strength_scale_reason", None) is None:
+        todo.append("a larger --strength-scale")
+    if mu is not None or getattr(exc, "friction_reason", None) is None:
+        todo.append("a higher --friction")
+    todo.append("--free-ends (a single, non-repeating step)")
+    lines.append("  what to do: try " + ", ".join(todo))
+    return "\n".join(lines)
+
+
+def _report_error(exc: BaseException) -> int:
+    code = exit_code(exc)
+    if isinstance(exc, InfeasibleError):
+        print(f"topp-human: {_infeasible_text(exc)}", file=sys.stderr)
+    elif code == EXIT_UNEXPECTED:
+        traceback.print_exception(type(exc), exc, exc.__traceback__, file=sys.stderr)
+        print(
+            f"topp-human: unexpected error {type(exc).__name__}: {exc} (please report it with "
+            "the traceback above)",
+            file=sys.stderr,
+        )
+    else:
+        print(f"topp-human: error: {type(exc).__name__}: {exc}", file=sys.stderr)
+    return code
+
+
+# ---------------------------------------------------------------------------------------------
+# commands
+# ---------------------------------------------------------------------------------------------
+
+
+def _write_outputs(result, cfg, args) -> list[Path]:
+    from . import export
+
+    out = Path(args.out)
+    files: list[Path] = []
+    formats = args.export or ()
+    if "csv" in formats:
+        files += export.to_csv(result, out / "csv")
+    if "json" in formats:
+        inputs = cfg.as_dict()
+        inputs["source"] = None if cfg.source is None else str(cfg.source)
+        files.append(export.to_json(result, out / "result.json", inputs=inputs))
+    if "mot" in formats:
+        files.append(export.to_mot(result, out / "step.mot"))
+    if args.plots:
+        files += [Path(f) for f in _plot_report()(result, out / "figures")]
+    return files
+
+
+def _plot_report():
+    """``topp_human.plots.report``, checked before solving (matplotlib, the function)."""
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        raise ConfigError(
+            "--plots needs matplotlib, which is not installed: pip install 'topp-human[plot]'"
+        ) from None
+    from . import plots
+
+    report = getattr(plots, "report", None)
+    if report is None:
+        raise ConfigError(
+            "--plots needs topp_human.plots.report, which this version does not have; "
+            "draw single figures with topp_human.plots from Python"
+        )
+    return report
+
+
+def _cmd_solve(args, implicit: bool) -> int:
+    cfg = _config(args)
+    if args.plots:
+        _plot_report()
+    try:
+        result = cfg.solve()
+    except InfeasibleError as exc:
+        if implicit and not args.solve:
+            print(f"topp-human: {_infeasible_text(exc)}")
+            print()
+            print(cfg.step_path().summary())
+            print()
+            print(
+                "note: no step exists at these settings. Without a subcommand topp-human "
+                "reports this and exits with 0; `topp-human solve` exits with 3. A step that "
+                "exists: `topp-human solve --step-length 0.55`."
+            )
+            return EXIT_OK
+        raise
+    opts = cfg.solve_options
+    step_length = result.average_speed * result.step_time
+    print(
+        f"subject: {cfg.subject.sex}, {cfg.subject.age_group}, {cfg.subject.mass:.1f} kg, "
+        f"{cfg.subject.height:.2f} m; pattern {opts.get('pattern', 'winter2009')}, "
+        f"step length D_s = {step_length:.4f} m"
+    )
+    print(result.summary())
+    files = _write_outputs(result, cfg, args)
+    if files:
+        print(f"wrote {len(files)} file(s) to {Path(args.out)}/:")
+        for f in files:
+            print(f"  {f}")
+    return EXIT_OK
+
+
+def _write_path(path, args) -> list[Path]:
+    import json
+
+    import numpy as np
+
+    from .dynamics.conventions import COORDINATES
+    from .export import _jsonable, _write_table
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    s = np.linspace(0.0, 1.0, 201)
+    q = path.q(s)
+    ang = path.joint_angles(s)
+    units = {"x_hip": "m", "z_hip": "m"}
+    columns = ["s [-]"] + [f"{c} [{units.get(c, 'rad')}]" for c in COORDINATES]
+    columns += [f"angle_{j} [rad]" for j in ang]
+    data = [s] + [q[:, i] for i in range(q.shape[1])] + [np.asarray(v) for v in ang.values()]
+    files = []
+    if "csv" in (args.export or ()):
+        f = out / "path.csv"
+        _write_table(f, columns, data)
+        files.append(f)
+    if "json" in (args.export or ()):
+        f = out / "path.json"
+        doc = {
+            "step_length [m]": path.step_length,
+            "phases": [{"name": n, "s_start": a, "s_end": b} for n, a, b in path.phases],
+            "columns": dict(zip(columns, data, strict=True)),
+        }
+        f.write_text(json.dumps(_jsonable(doc), indent=1, allow_nan=False) + "\n")
+        files.append(f)
+    return files
+
+
+def _cmd_path(args) -> int:
+    cfg = _config(args)
+    path = cfg.step_path()
+    print(path.summary())
+    files = _write_path(path, args) if args.export else []
+    if files:
+        print(f"wrote {len(files)} file(s) to {Path(args.out)}/:")
+        for f in files:
+            print(f"  {f}")
+    return EXIT_OK
+
+
+def _cmd_study(args) -> int:
+    try:
+        from . import studies
+    except ImportError as exc:
+        print(f"topp-human: error: the studies module is not available ({exc})", file=sys.stderr)
+        return EXIT_UNEXPECTED
+    registry = getattr(studies, "STUDIES", {})
+    if args.name not in registry:
+        raise ConfigError(
+            f"study {args.name!r} is unknown; valid: {', '.join(registry)} "
+            "(e.g. `topp-human study strength`)"
+        )
+    cfg = _config(args)
+    progress = False if args.no_progress else None
+    params = dict(args.param)
+    clash = sorted(set(params) & {*cfg.solve_options, "n_jobs", "progress"})
+    if clash:
+        raise ConfigError(
+            f"--param {clash[0]} is also a run option (CONFIG [run] or its own command-line "
+            "option); give it once"
+        )
+    table = registry[args.name](
+        cfg.subject, n_jobs=args.jobs, progress=progress, **dict(cfg.solve_options), **params
+    )
+    print(table.to_text())
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    f = out / f"study_{args.name}.csv"
+    table.to_csv(f)
+    print(f"wrote {f}")
+    return EXIT_OK
+
+
+# ---------------------------------------------------------------------------------------------
+# entry point
+# ---------------------------------------------------------------------------------------------
+
+
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null so that the interpreter's final flush does not fail again."""
+    import os
+
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):  # pragma: no cover - no real stdout
+        pass
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run ``topp-human`` with the given arguments.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        The exit code: 0 success, 1 unexpected error, 2 bad input or configuration, 3 no
+        step exists, 4 solver or convergence failure.
+    """
+    argv = list(sys.argv[1:] if argv is None else argv)
+    first = argv[0] if argv else None
+    # no subcommand: options, or a CONFIG file, come first (a bare word is a mistyped command)
+    implicit = first is None or (
+        first not in COMMANDS
+        and first not in ("-h", "--help", "--version")
+        and (first.startswith("-") or first.endswith(".toml") or Path(first).is_file())
+    )
+    if implicit:
+        argv = ["solve", *argv]
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # --help, --version, or a usage error (argparse exits with 2)
+        return int(exc.code or 0) if not isinstance(exc.code, str) else EXIT_INPUT
+    if args.command is None:
+        parser.print_help()
+        return EXIT_OK
+    logging.basicConfig(
+        level=logging.INFO if args.verbose else logging.WARNING,
+        format="%(levelname)s %(name)s: %(message)s",
+    )
+    try:
+        if args.command == "solve":
+            return _cmd_solve(args, implicit)
+        if args.command == "path":
+            return _cmd_path(args)
+        return _cmd_study(args)
+    except KeyboardInterrupt:
+        print("topp-human: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:  # output piped into a reader that stopped (e.g. `| head`)
+        _silence_stdout()
+        return 141
+    except ToppHumanError as exc:
+        return _report_error(exc)
+    except Exception as exc:  # noqa: BLE001 - the last resort of a command line
+        return _report_error(exc)

@@ -1,0 +1,491 @@
+"""Subject and run configuration in TOML: :func:`load_config` and :class:`RunConfig`.
+
+A configuration file has two tables, both optional; every key is optional and takes the default
+shown. Unknown keys, wrong types and out-of-range values raise
+:class:`~topp_human.errors.ConfigError` naming the key by its dotted path (for example
+``subject.strength.ankle_plantarflexion``), the bad value, the valid options or range and what to
+do. Nothing is silently ignored. ``examples/subject.toml`` is a complete, commented example.
+
+Schema
+------
+``[subject]`` -- the person (:class:`~topp_human.subject.Subject`)
+
+========================  =========  ===================  ======================================
+key                       unit       valid                meaning
+========================  =========  ===================  ======================================
+``mass``                  kg         [30, 200]            body mass (default 70)
+``height``                m          [1.2, 2.3]           stature (default 1.70)
+``sex``                   --         "male", "female"     Anderson et al. (2007) strength group
+``age_group``             --         "18-25", "55-65",    Anderson et al. (2007) strength group
+                                     ">65"                (default "18-25")
+========================  =========  ===================  ======================================
+
+``[subject.strength]`` -- scale factors of the *active* joint torque (Anderson 2007 mean = 1),
+dimensionless, each in [0, 10]: ``hip_extension``, ``hip_flexion``, ``knee_extension``,
+``knee_flexion``, ``ankle_plantarflexion``, ``ankle_dorsiflexion`` (default 1.0 each), and
+``uniform`` [-] (default 1.0), which multiplies all six (for example ``uniform = 1.2`` and
+``ankle_plantarflexion = 1.5`` give the plantarflexors 1.8).
+
+``[subject.toe]`` -- toe (metatarsophalangeal) joint limits
+(:class:`~topp_human.subject.strength.ToeLimits`): ``flexion`` and ``extension`` [N·m] in
+[0, 1000] (default 14.2 each), capacities of the toe flexors and extensors; with
+``relative_to_ankle = true`` (bool, default false) they are fractions [-] of the ankle
+plantarflexion peak isometric torque instead.
+
+``[subject.foot]`` -- foot proportions (:class:`~topp_human.subject.FootGeometry`), in foot
+lengths [-] (the foot length is 0.158 x height): ``heel_back`` (0.287), ``toe_forward``
+(0.385), ``toe_length`` (0.328), ``ankle_height`` (0.247), each in (0, 1), with
+``heel_back + toe_forward + toe_length`` in [0.8, 1.2]; ``toe_mass_fraction`` [-] of the foot
+mass in the toe link, in (0, 0.5) (0.1).
+
+``[run]`` -- the solve (keyword arguments of :func:`topp_human.solve`)
+
+==================  ======  ========================  =======================================
+key                 unit    valid                     meaning
+==================  ======  ========================  =======================================
+``pattern``         --      "winter2009",             normal pattern of motion: a built-in
+                            "winter1991" or a path    name or a CSV file, relative to the
+                                                      TOML file's folder
+``step_length``     m       (0, 2]                    step length D_s (default: the
+                                                      pattern's own)
+``friction``        --      (0, 5]                    Coulomb friction coefficient (0.67)
+``torque_limits``   --      "anderson2007",           angle/velocity-dependent Anderson
+                            "isometric"               limits or constant peak isometric
+``n_grid``          --      integer in [12, 20000]    stages over the step (default: 200,
+                                                      doubled while the re-check fails)
+``engine``          --      "toppra", "socp"          TOPP-RA passes or one SOCP (clarabel)
+``solver``          --      "auto" or an installed    stage LP back end
+                            back end                  (``available_backends()``)
+``periodic``        --      bool                      impose ṡ(0) = ṡ(1) (default true)
+``tol``             --      (0, 1)                    fixed-point tolerance max |Δṡ|/ṡ (1e-6)
+``max_iterations``  --      integer in [1, 1000]      fixed-point iteration budget (50)
+==================  ======  ========================  =======================================
+
+Examples
+--------
+>>> from topp_human.config import config_from_dict
+>>> cfg = config_from_dict({"subject": {"mass": 80.0}, "run": {"step_length": 0.55}})
+>>> cfg.subject.mass, cfg.solve_options["step_length"]
+(80.0, 0.55)
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import MappingProxyType
+
+from .errors import ConfigError, ToppHumanError
+
+try:  # Python >= 3.11
+    import tomllib
+except ModuleNotFoundError:  # pragma: no cover - Python 3.10
+    import tomli as tomllib
+
+logger = logging.getLogger(__name__)
+
+__all__ = ["RunConfig", "load_config", "config_from_dict", "SCHEMA", "STRENGTH_KEYS"]
+
+#: The six scale-factor keys of ``[subject.strength]`` (``joint_action``).
+STRENGTH_KEYS = (
+    "hip_extension",
+    "hip_flexion",
+    "knee_extension",
+    "knee_flexion",
+    "ankle_plantarflexion",
+    "ankle_dorsiflexion",
+)
+
+_EXAMPLE = "examples/subject.toml"
+
+
+@dataclass(frozen=True)
+class _Field:
+    """One configuration key: type, unit, valid values and a one-line description."""
+
+    kind: str  # "float", "int", "str", "bool", "path"
+    unit: str
+    doc: str
+    lo: float | None = None
+    hi: float | None = None
+    lo_open: bool = False
+    hi_open: bool = False
+    choices: tuple | None = None
+
+    def valid(self) -> str:
+        """The valid values, as text."""
+        if self.choices is not None:
+            return "one of " + ", ".join(repr(c) for c in self.choices)
+        if self.kind == "bool":
+            return "true or false"
+        if self.lo is not None or self.hi is not None:
+            left = "(" if self.lo_open else "["
+            right = ")" if self.hi_open else "]"
+            kind = "an integer" if self.kind == "int" else "a number"
+            unit = "" if self.unit == "-" else f" {self.unit}"
+            return f"{kind} in {left}{self.lo:g}, {self.hi:g}{right}{unit}"
+        return {"str": "a string", "path": "a built-in name or a file path"}.get(self.kind, "")
+
+
+def _num(unit, doc, lo, hi, lo_open=False, hi_open=False):
+    return _Field("float", unit, doc, lo, hi, lo_open, hi_open)
+
+
+def _schema():
+    from .constraints.torque import TORQUE_MODELS
+    from .pattern.io import BUILTIN_PATTERNS
+    from .solver.engine import ENGINES
+    from .subject.strength import AGE_GROUPS, SEXES
+
+    foot = dict.fromkeys(("heel_back", "toe_forward", "toe_length", "ankle_height"))
+    foot_docs = {
+        "heel_back": "ankle back to heel",
+        "toe_forward": "ankle forward to toe joint",
+        "toe_length": "toe joint to toe tip",
+        "ankle_height": "ankle above the sole",
+    }
+    for key in foot:
+        foot[key] = _num("foot lengths", foot_docs[key], 0.0, 1.0, True, True)
+    foot["toe_mass_fraction"] = _num("-", "share of the foot mass in the toe", 0.0, 0.5, True, True)
+    strength = {
+        key: _num("-", f"scale of the active {key.replace('_', ' ')} torque", 0.0, 10.0)
+        for key in STRENGTH_KEYS
+    }
+    strength["uniform"] = _num("-", "multiplies all six scale factors", 0.0, 10.0)
+    return {
+        "subject": {
+            "mass": _num("kg", "body mass", 30.0, 200.0),
+            "height": _num("m", "stature", 1.20, 2.30),
+            "sex": _Field("str", "-", "strength group", choices=SEXES),
+            "age_group": _Field("str", "-", "strength group", choices=AGE_GROUPS),
+            "strength": strength,
+            "toe": {
+                "flexion": _num("N*m", "toe flexor capacity", 0.0, 1000.0),
+                "extension": _num("N*m", "toe extensor capacity", 0.0, 1000.0),
+                "relative_to_ankle": _Field("bool", "-", "toe limits as ankle fractions"),
+            },
+            "foot": foot,
+        },
+        "run": {
+            "pattern": _Field("path", "-", f"built-in ({', '.join(BUILTIN_PATTERNS)}) or CSV file"),
+            "step_length": _num("m", "step length D_s", 0.0, 2.0, lo_open=True),
+            "friction": _num("-", "Coulomb friction coefficient", 0.0, 5.0, lo_open=True),
+            "torque_limits": _Field("str", "-", "torque-limit model", choices=TORQUE_MODELS),
+            "n_grid": _Field("int", "-", "stages over the step", 12, 20000),
+            "engine": _Field("str", "-", "solver engine", choices=ENGINES),
+            "solver": _Field("str", "-", "stage LP back end"),
+            "periodic": _Field("bool", "-", "impose a repeating step"),
+            "tol": _num("-", "fixed-point tolerance", 0.0, 1.0, True, True),
+            "max_iterations": _Field("int", "-", "fixed-point iteration budget", 1, 1000),
+        },
+    }
+
+
+#: The schema: nested dict of section -> key -> field (type, unit, valid range, description).
+SCHEMA = _schema()
+
+
+def _fail(where: str, key: str, value, problem: str, valid: str, todo: str, origin=None) -> None:
+    shown = f"{key} (from {origin})" if origin else key
+    raise ConfigError(
+        f"{where}: {shown} = {value!r} {problem}; valid: {valid}. {todo}".replace(" .", ".")
+    )
+
+
+def _check_value(where, key, f: _Field, value, origin=None):
+    unit = "dimensionless" if f.unit == "-" else f"unit {f.unit}"
+    todo = f"Fix {key} ({f.doc}, {unit}) or remove it to use the default."
+    if f.kind == "bool":
+        if not isinstance(value, bool):
+            _fail(where, key, value, "is not a boolean", f.valid(), todo, origin)
+        return value
+    if f.kind in ("str", "path"):
+        if not isinstance(value, str) or not value.strip():
+            _fail(where, key, value, "is not a non-empty string", f.valid(), todo, origin)
+        if f.choices is not None and value not in f.choices:
+            _fail(where, key, value, "is not a valid option", f.valid(), todo, origin)
+        return value
+    if f.kind == "int":
+        if isinstance(value, bool) or not isinstance(value, int):
+            _fail(where, key, value, "is not an integer", f.valid(), todo, origin)
+    elif isinstance(value, bool) or not isinstance(value, (int, float)):
+        _fail(where, key, value, "is not a number", f.valid(), todo, origin)
+    x = float(value)
+    if not math.isfinite(x):
+        _fail(where, key, value, "is not finite", f.valid(), todo, origin)
+    too_low = f.lo is not None and (x <= f.lo if f.lo_open else x < f.lo)
+    too_high = f.hi is not None and (x >= f.hi if f.hi_open else x > f.hi)
+    if too_low or too_high:
+        extra = ""
+        if key == "subject.height" and x > 3.0:
+            extra = " (give the height in metres, not centimetres)"
+        if key == "subject.mass" and x > 200.0:
+            extra = " (give the mass in kilograms)"
+        _fail(where, key, value, f"is out of range{extra}", f.valid(), todo, origin)
+    return int(value) if f.kind == "int" else x
+
+
+def _validate(where, prefix, schema, data, origins):
+    """Check a table against its schema; return the plain validated dict."""
+    if not isinstance(data, Mapping):
+        _fail(
+            where,
+            prefix,
+            data,
+            "is not a table",
+            "a TOML table [" + prefix + "]",
+            f"Write it as a [{prefix}] section with keys {', '.join(schema)}.",
+        )
+    out = {}
+    for key, value in data.items():
+        dotted = f"{prefix}.{key}" if prefix else key
+        if key not in schema:
+            valid = ", ".join(schema)
+            _fail(
+                where,
+                dotted,
+                value,
+                "is an unknown key",
+                valid,
+                f"Remove or rename it (spelling? see {_EXAMPLE}).",
+                origins.get(dotted),
+            )
+        spec = schema[key]
+        if isinstance(spec, dict):
+            out[key] = _validate(where, dotted, spec, value, origins)
+        else:
+            out[key] = _check_value(where, dotted, spec, value, origins.get(dotted))
+    return out
+
+
+def _resolve_pattern(where, value, base_dir, origin):
+    from .pattern.io import BUILTIN_PATTERNS
+
+    if value.strip().lower() in BUILTIN_PATTERNS:
+        return value.strip().lower()
+    path = Path(os.path.expanduser(value))
+    if not path.is_absolute():
+        path = (Path(base_dir) if base_dir is not None else Path.cwd()) / path
+    if not path.is_file():
+        _fail(
+            where,
+            "run.pattern",
+            value,
+            f"is neither a built-in pattern nor an existing file (looked at {str(path)!r})",
+            f"{', '.join(BUILTIN_PATTERNS)} or a CSV path relative to the configuration file",
+            "Fix the path or use a built-in name.",
+            origin,
+        )
+    return str(path)
+
+
+def _merge(base: Mapping, extra: Mapping) -> dict:
+    out = dict(base)
+    for key, value in extra.items():
+        if isinstance(value, Mapping) and isinstance(out.get(key), Mapping):
+            out[key] = _merge(out[key], value)
+        else:
+            out[key] = value
+    return out
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """A validated configuration: a subject and the keyword arguments of :func:`~topp_human.solve`.
+
+    Attributes
+    ----------
+    subject : Subject
+        The person (body size, strength groups and scale factors, toe limits, foot).
+    solve_options : mapping of str to object
+        Keyword arguments of :func:`topp_human.solve` (only the keys given, so that the solver's
+        defaults apply to the others). ``pattern`` is a built-in name or an absolute path.
+    source : pathlib.Path or None
+        The TOML file it came from (None when built from a dict).
+    data : mapping
+        The validated configuration as nested plain dicts (the inputs, for records and JSON).
+    """
+
+    subject: object
+    solve_options: Mapping = field(default_factory=lambda: MappingProxyType({}))
+    source: Path | None = None
+    data: Mapping = field(default_factory=lambda: MappingProxyType({}), repr=False)
+
+    def solve(self, **overrides):
+        """Solve the minimum-time step of this configuration.
+
+        Parameters
+        ----------
+        **overrides
+            Keyword arguments of :func:`topp_human.solve` that replace the configured ones.
+
+        Returns
+        -------
+        Result
+        """
+        from .solver.engine import solve
+
+        return solve(self.subject, **{**self.solve_options, **overrides})
+
+    def step_path(self):
+        """The prescribed step path of this configuration (:func:`topp_human.step_path`)."""
+        from .path import step_path
+
+        return step_path(
+            self.subject, self.solve_options.get("pattern"), self.solve_options.get("step_length")
+        )
+
+    def as_dict(self) -> dict:
+        """The validated configuration as nested plain dicts (JSON- and TOML-friendly)."""
+
+        def plain(m):
+            return {k: plain(v) if isinstance(v, Mapping) else v for k, v in m.items()}
+
+        return plain(self.data)
+
+
+def config_from_dict(
+    data: Mapping | None = None,
+    *,
+    base_dir: str | os.PathLike | None = None,
+    source: str | os.PathLike | None = None,
+    overrides: Mapping | None = None,
+    origins: Mapping[str, str] | None = None,
+) -> RunConfig:
+    """Validate a configuration given as nested mappings (the parsed TOML).
+
+    Parameters
+    ----------
+    data : mapping, optional
+        ``{"subject": {...}, "run": {...}}`` as described in the module docstring.
+    base_dir : path-like, optional
+        Folder against which a relative ``run.pattern`` path is resolved (default: the current
+        directory).
+    source : path-like, optional
+        Name of the file the data came from, used in error messages.
+    overrides : mapping, optional
+        Same layout as ``data``; merged over it before validation (command-line options).
+    origins : mapping of str to str, optional
+        Dotted key -> where its value came from (e.g. ``{"run.friction": "--friction"}``), named
+        in error messages.
+
+    Returns
+    -------
+    RunConfig
+
+    Raises
+    ------
+    ConfigError
+        On an unknown key, a wrong type or an out-of-range value (the message names the dotted
+        key, the value, the valid values and what to do).
+    """
+    from .subject import FootGeometry, Subject
+    from .subject.strength import ToeLimits
+
+    where = str(source) if source is not None else "configuration"
+    raw = _merge(data or {}, overrides or {})
+    origins = dict(origins or {})
+    clean = _validate(where, "", SCHEMA, raw, origins)
+    sub = clean.get("subject", {})
+    run = dict(clean.get("run", {}))
+
+    if "pattern" in run:
+        run["pattern"] = _resolve_pattern(
+            where, run["pattern"], base_dir, origins.get("run.pattern")
+        )
+    if "solver" in run and run["solver"] != "auto":
+        from .solver.backends import available_backends
+
+        names = available_backends()
+        if run["solver"] not in names:
+            _fail(
+                where,
+                "run.solver",
+                run["solver"],
+                "is not an installed stage LP back end",
+                "'auto', " + ", ".join(repr(n) for n in names),
+                "Choose one of these, or install the back end (pip install qpsolvers[NAME]).",
+                origins.get("run.solver"),
+            )
+
+    strength = dict(sub.get("strength", {}))
+    uniform = strength.pop("uniform", 1.0)
+    scale = None
+    if strength or uniform != 1.0:
+        scale = {key: uniform * strength.get(key, 1.0) for key in STRENGTH_KEYS}
+
+    def build(section, fn, *args, **kwargs):
+        try:
+            return fn(*args, **kwargs)
+        except ConfigError as exc:
+            raise ConfigError(f"{where}: {section}: {exc} Fix the [{section}] table.") from exc
+
+    foot = build("subject.foot", FootGeometry, **sub.get("foot", {})) if "foot" in sub else None
+    toe = build("subject.toe", ToeLimits, **sub.get("toe", {})) if "toe" in sub else None
+    body = {k: sub[k] for k in ("mass", "height", "sex", "age_group") if k in sub}
+    subject = build("subject", Subject, **body, strength_scale=scale, foot=foot, toe_limits=toe)
+    return RunConfig(
+        subject=subject,
+        solve_options=MappingProxyType(run),
+        source=None if source is None else Path(source),
+        data=MappingProxyType({"subject": sub, "run": run}),
+    )
+
+
+def load_config(
+    path: str | os.PathLike,
+    *,
+    overrides: Mapping | None = None,
+    origins: Mapping[str, str] | None = None,
+) -> RunConfig:
+    """Read and validate a TOML configuration file.
+
+    Parameters
+    ----------
+    path : path-like
+        The TOML file (schema in the module docstring; example: ``examples/subject.toml``).
+    overrides, origins : mapping, optional
+        See :func:`config_from_dict` (values that replace the file's, and where they came from).
+
+    Returns
+    -------
+    RunConfig
+
+    Raises
+    ------
+    ConfigError
+        The file is missing or unreadable, is not valid TOML, or has an unknown key or a bad
+        value (the message names the dotted key).
+    """
+    path = Path(os.path.expanduser(os.fspath(path)))
+    if not path.is_file():
+        raise ConfigError(
+            f"configuration file {str(path)!r} does not exist (looked at "
+            f"{str(path.absolute())!r}); give the path of a TOML file (see {_EXAMPLE})."
+        )
+    try:
+        with path.open("rb") as fh:
+            data = tomllib.load(fh)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(
+            f"{path}: not valid TOML: {exc}. Fix the syntax (see {_EXAMPLE})."
+        ) from exc
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"{path}: cannot be read: {exc}.") from exc
+    logger.info("configuration read from %s", path)
+    try:
+        return config_from_dict(
+            data,
+            base_dir=path.parent,
+            source=path,
+            overrides=overrides,
+            origins=origins,
+        )
+    except ConfigError:
+        raise
+    except ToppHumanError as exc:  # pragma: no cover - defensive
+        raise ConfigError(f"{path}: {exc}") from exc

@@ -1,0 +1,528 @@
+"""Exports of a :class:`~topp_human.Result`: tidy CSV tables, JSON and an OpenSim ``.mot`` motion.
+
+* :func:`to_csv` writes one tidy table per quantity (one row per grid point or per item, one
+  column per variable) with the unit in every column header, e.g. ``torque_hip_r [N*m]``.
+  Missing values (a joint that is not actuated in a phase) are written as ``NaN``.
+* :func:`to_json` writes the result's arrays, its inputs (the solve settings, the subject and,
+  when given, the run configuration) and the versions of the packages that computed it. NaN and
+  infinities are written as JSON ``null``, so the file is strict JSON.
+* :func:`to_mot` writes the time-optimal motion as an OpenSim motion file (joint angles in
+  degrees against time in seconds), to be loaded onto a sagittal-plane OpenSim model.
+
+Every value is SI (m, kg, s, rad, N, N·m) except the ``.mot`` angles, which OpenSim expects in
+degrees (``inDegrees=yes``); that file is the only place where degrees are written.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib.metadata
+import json
+import logging
+import math
+import os
+import platform
+from pathlib import Path
+
+import numpy as np
+
+from .dynamics.conventions import JOINTS
+
+logger = logging.getLogger(__name__)
+
+__all__ = [
+    "to_csv",
+    "to_json",
+    "to_mot",
+    "read_csv",
+    "result_tables",
+    "package_versions",
+    "MOT_COLUMNS",
+    "CSV_FORMAT_VERSION",
+    "JSON_FORMAT_VERSION",
+]
+
+#: Version of the CSV layout (tables, column names) written by :func:`to_csv`.
+CSV_FORMAT_VERSION = 1
+#: Version of the JSON layout written by :func:`to_json`.
+JSON_FORMAT_VERSION = 1
+
+#: Distributions whose versions :func:`package_versions` records.
+_PACKAGES = ("topp-human", "numpy", "scipy", "toppra", "qpsolvers", "clarabel")
+
+#: ``.mot`` column name of each joint angle (``names="opensim"``): the coordinate names of
+#: OpenSim's full-body gait models (Rajagopal et al. 2016). The values keep topp_human's
+#: anatomical signs (hip and knee flexion, ankle and toe dorsiflexion positive), which are those
+#: of the Rajagopal model for hip, knee and ankle; gait2392's ``knee_angle`` is negative in
+#: flexion (negate that column for it).
+MOT_COLUMNS = {
+    "hip_r": "hip_flexion_r",
+    "knee_r": "knee_angle_r",
+    "ankle_r": "ankle_angle_r",
+    "toe_r": "mtp_angle_r",
+    "hip_l": "hip_flexion_l",
+    "knee_l": "knee_angle_l",
+    "ankle_l": "ankle_angle_l",
+    "toe_l": "mtp_angle_l",
+}
+
+
+# ---------------------------------------------------------------------------------------------
+# helpers
+# ---------------------------------------------------------------------------------------------
+
+
+def _fmt(x) -> str:
+    """A float as the shortest text that reads back to the same float; NaN / Inf spelled out."""
+    if isinstance(x, str):
+        return x
+    x = float(x)
+    if math.isnan(x):
+        return "NaN"
+    if math.isinf(x):
+        return "Inf" if x > 0 else "-Inf"
+    return repr(x)
+
+
+def _phase_of(result) -> list[str]:
+    """Phase name of each grid point (the phase of the stage that starts there)."""
+    names = []
+    for s in np.asarray(result.s):
+        name = result.phases[-1][0]
+        for ph, a, b in result.phases:
+            if a - 1e-12 <= s < b - 1e-12:
+                name = ph
+                break
+        names.append(name)
+    return names
+
+
+def _subject(result):
+    return result.subject
+
+
+def _step_length(result) -> float:
+    return float(result.path.step_length)
+
+
+def result_tables(result) -> dict[str, tuple[list[str], list]]:
+    """The tidy tables written by :func:`to_csv`, without writing them.
+
+    Parameters
+    ----------
+    result : Result
+
+    Returns
+    -------
+    dict of str to (list of str, list of sequence)
+        Table name -> (column headers with units, columns). Grid tables have one row per grid
+        point of the solve.
+    """
+    s, t = np.asarray(result.s), np.asarray(result.t)
+    head = (["s [-]", "t [s]"], [s, t])
+
+    def grid(cols, data):
+        return head[0] + cols, head[1] + data
+
+    tables: dict[str, tuple[list[str], list]] = {}
+    tables["profile"] = grid(
+        ["sdot [1/s]", "sddot [1/s^2]", "sdot_max [1/s]", "phase [-]", "active [-]"],
+        [
+            np.asarray(result.sdot),
+            np.asarray(result.sddot),
+            np.asarray(result.sdot_max),
+            _phase_of(result),
+            [";".join(a) for a in result.active],
+        ],
+    )
+    tables["torques"] = grid(
+        [f"torque_{j} [N*m]" for j in result.torques],
+        [np.asarray(v) for v in result.torques.values()],
+    )
+    cols, data = [], []
+    for j, lim in result.torque_limits.items():
+        lim = np.asarray(lim)
+        cols += [f"torque_min_{j} [N*m]", f"torque_max_{j} [N*m]"]
+        data += [lim[:, 0], lim[:, 1]]
+    tables["torque_limits"] = grid(cols, data)
+    tables["joint_angles"] = grid(
+        [f"angle_{j} [rad]" for j in result.joint_angles],
+        [np.asarray(v) for v in result.joint_angles.values()],
+    )
+    tables["joint_velocities"] = grid(
+        [f"velocity_{j} [rad/s]" for j in result.joint_velocities],
+        [np.asarray(v) for v in result.joint_velocities.values()],
+    )
+    cols, data = [], []
+    for p, f in result.contact_forces.items():
+        f = np.asarray(f)
+        cols += [f"force_x_{p} [N]", f"force_z_{p} [N]"]
+        data += [f[:, 0], f[:, 1]]
+    tables["contact_forces"] = grid(cols, data)
+    tables["zmp"] = grid(["zmp_x [m]"], [np.asarray(result.zmp)])
+    cols, data = [], []
+    for p, xy in result.landmarks.items():
+        xy = np.asarray(xy)
+        cols += [f"{p}_x [m]", f"{p}_z [m]"]
+        data += [xy[:, 0], xy[:, 1]]
+    tables["landmarks"] = grid(cols, data)
+    cols, data = [], []
+    for link, props in result.links.items():
+        com = np.asarray(props["com"])
+        cols += [f"com_x_{link} [m]", f"com_z_{link} [m]", f"angle_{link} [rad]"]
+        data += [com[:, 0], com[:, 1], np.asarray(props["angle"])]
+    tables["links"] = grid(cols, data)
+    links = list(result.links)
+    tables["link_properties"] = (
+        ["link [-]", "mass [kg]", "inertia [kg*m^2]"],
+        [
+            links,
+            [float(result.links[k]["mass"]) for k in links],
+            [float(result.links[k]["inertia"]) for k in links],
+        ],
+    )
+    rows = [(ph, c, v) for ph, shares in result.saturation.items() for c, v in shares.items()]
+    tables["saturation"] = (
+        ["phase [-]", "constraint [-]", "share [-]"],
+        [[r[0] for r in rows], [r[1] for r in rows], [float(r[2]) for r in rows]],
+    )
+    tables["phases"] = (
+        ["phase [-]", "s_start [-]", "s_end [-]"],
+        [
+            [p[0] for p in result.phases],
+            [float(p[1]) for p in result.phases],
+            [float(p[2]) for p in result.phases],
+        ],
+    )
+    tables["switch_points"] = (["s [-]"], [[float(x) for x in result.switch_points]])
+    summary = [
+        ("average_speed", result.average_speed, "m/s"),
+        ("step_time", result.step_time, "s"),
+        ("step_length", _step_length(result), "m"),
+        ("iterations", result.iterations, "-"),
+        ("solve_time", result.solve_time, "s"),
+    ]
+    tables["summary"] = (
+        ["quantity [-]", "value", "unit [-]"],
+        [[r[0] for r in summary], [float(r[1]) for r in summary], [r[2] for r in summary]],
+    )
+    return tables
+
+
+def _write_table(path: Path, columns: list[str], data: list) -> None:
+    import csv
+
+    n = len(data[0]) if data else 0
+    with path.open("w", newline="", encoding="utf-8") as fh:
+        w = csv.writer(fh, lineterminator="\n")
+        w.writerow(columns)
+        for i in range(n):
+            w.writerow([_fmt(col[i]) for col in data])
+
+
+# ---------------------------------------------------------------------------------------------
+# CSV
+# ---------------------------------------------------------------------------------------------
+
+
+def to_csv(result, out_dir: str | os.PathLike) -> list[Path]:
+    """Write the result as tidy CSV tables, one per quantity.
+
+    Parameters
+    ----------
+    result : Result
+    out_dir : path-like
+        Folder (created if needed). Files: ``profile.csv`` (s [-], t [s], ṡ [1/s], s̈ [1/s²],
+        ṡ_max [1/s], phase, binding constraints separated by ``;``), ``torques.csv`` [N·m],
+        ``torque_limits.csv`` [N·m], ``joint_angles.csv`` [rad], ``joint_velocities.csv``
+        [rad/s], ``contact_forces.csv`` [N], ``zmp.csv`` [m], ``landmarks.csv`` [m],
+        ``links.csv`` (CoM [m], angle [rad]), ``link_properties.csv`` (mass [kg], inertia
+        [kg·m²]), ``saturation.csv`` (share of each phase's duration [-]), ``phases.csv``,
+        ``switch_points.csv`` and ``summary.csv`` (speed, step time, step length, ...).
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written.
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    files = []
+    for name, (columns, data) in result_tables(result).items():
+        path = out / f"{name}.csv"
+        _write_table(path, columns, data)
+        files.append(path)
+    logger.info("wrote %d CSV tables to %s", len(files), out)
+    return files
+
+
+def read_csv(path: str | os.PathLike) -> dict[str, np.ndarray | list]:
+    """Read back a table written by :func:`to_csv`.
+
+    Parameters
+    ----------
+    path : path-like
+
+    Returns
+    -------
+    dict of str to ndarray or list of str
+        Column header (with its unit) -> float array, or list of strings for text columns.
+    """
+    import csv
+
+    with Path(path).open(newline="", encoding="utf-8") as fh:
+        rows = list(csv.reader(fh))
+    header, body = rows[0], rows[1:]
+    out: dict[str, np.ndarray | list] = {}
+    for k, name in enumerate(header):
+        col = [r[k] for r in body]
+        try:
+            out[name] = np.array([float(v) for v in col], dtype=float)
+        except ValueError:
+            out[name] = col
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# JSON
+# ---------------------------------------------------------------------------------------------
+
+
+def package_versions() -> dict[str, str | None]:
+    """Versions of topp_human and of the numerical packages it uses (None when missing).
+
+    Returns
+    -------
+    dict of str to str or None
+        Keys ``topp_human``, ``numpy``, ``scipy``, ``toppra``, ``qpsolvers``, ``clarabel`` and
+        ``python``.
+    """
+    from . import __version__
+
+    out: dict[str, str | None] = {}
+    for dist in _PACKAGES:
+        key = dist.replace("-", "_")
+        try:
+            out[key] = importlib.metadata.version(dist)
+        except importlib.metadata.PackageNotFoundError:
+            out[key] = __version__ if key == "topp_human" else None
+    out["python"] = platform.python_version()
+    return out
+
+
+def _jsonable(x):
+    """Plain JSON values: arrays to lists, NaN / Inf to None, mappings and tuples recursed."""
+    if isinstance(x, np.ndarray):
+        return _jsonable(x.tolist())
+    if isinstance(x, dict) or hasattr(x, "items"):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, (bool, np.bool_)):
+        return bool(x)
+    if isinstance(x, (int, np.integer)):
+        return int(x)
+    if isinstance(x, (float, np.floating)):
+        x = float(x)
+        return x if math.isfinite(x) else None
+    if isinstance(x, Path):
+        return str(x)
+    if x is None or isinstance(x, str):
+        return x
+    return repr(x)
+
+
+def _subject_record(subject) -> dict | None:
+    if subject is None:
+        return None
+    scale = {f"{j}_{a}": float(v) for (j, a), v in subject.strength.scale.items()}
+    return {
+        "mass": subject.mass,
+        "height": subject.height,
+        "sex": subject.sex,
+        "age_group": subject.age_group,
+        "strength_scale": scale,
+        "foot": dataclasses.asdict(subject.foot_geometry),
+        "toe_limits": dataclasses.asdict(subject.toe_limits),
+    }
+
+
+#: Units of the JSON arrays and scalars.
+_UNITS = {
+    "average_speed": "m/s",
+    "step_time": "s",
+    "step_length": "m",
+    "solve_time": "s",
+    "s": "-",
+    "t": "s",
+    "sdot": "1/s",
+    "sddot": "1/s^2",
+    "sdot_max": "1/s",
+    "torques": "N*m",
+    "torque_limits": "N*m ([min, max] per grid point)",
+    "joint_angles": "rad",
+    "joint_velocities": "rad/s",
+    "contact_forces": "N ([Fx, Fz] per grid point, world frame)",
+    "landmarks": "m ([x, z] per grid point)",
+    "links.mass": "kg",
+    "links.inertia": "kg*m^2",
+    "links.com": "m ([x, z] per grid point)",
+    "links.angle": "rad",
+    "zmp": "m",
+    "saturation": "- (share of the phase's duration)",
+    "timings": "s",
+}
+
+
+def to_json(result, path: str | os.PathLike, *, inputs=None, subject=None) -> Path:
+    """Write the result, its inputs and the package versions as one strict-JSON file.
+
+    Parameters
+    ----------
+    result : Result
+    path : path-like
+        Output file (its folder is created if needed).
+    inputs : mapping, optional
+        The run configuration (e.g. :meth:`topp_human.config.RunConfig.as_dict`), stored under
+        ``inputs.config``.
+    subject : Subject, optional
+        The subject (default: the one the result was solved for).
+
+    Returns
+    -------
+    pathlib.Path
+        The file written. Its keys: ``format``, ``format_version``, ``versions``, ``inputs``
+        (``settings``, ``subject``, ``config``), ``units``, ``scalars``, ``phases``,
+        ``switch_points``, ``arrays`` (every grid array of the result, NaN as ``null``),
+        ``saturation`` and ``timings``.
+    """
+    subject = _subject(result) if subject is None else subject
+    links = {
+        name: {
+            "mass": props["mass"],
+            "inertia": props["inertia"],
+            "com": props["com"],
+            "angle": props["angle"],
+        }
+        for name, props in result.links.items()
+    }
+    doc = {
+        "format": "topp_human.result",
+        "format_version": JSON_FORMAT_VERSION,
+        "versions": package_versions(),
+        "inputs": {
+            "settings": dict(result.settings),
+            "subject": _subject_record(subject),
+            "config": inputs,
+        },
+        "units": _UNITS,
+        "scalars": {
+            "average_speed": result.average_speed,
+            "step_time": result.step_time,
+            "step_length": _step_length(result),
+            "iterations": result.iterations,
+            "solve_time": result.solve_time,
+        },
+        "phases": [{"name": n, "s_start": a, "s_end": b} for n, a, b in result.phases],
+        "switch_points": list(result.switch_points),
+        "arrays": {
+            "s": result.s,
+            "t": result.t,
+            "sdot": result.sdot,
+            "sddot": result.sddot,
+            "sdot_max": result.sdot_max,
+            "zmp": result.zmp,
+            "torques": result.torques,
+            "torque_limits": result.torque_limits,
+            "joint_angles": result.joint_angles,
+            "joint_velocities": result.joint_velocities,
+            "contact_forces": result.contact_forces,
+            "landmarks": result.landmarks,
+            "links": links,
+            "active": [list(a) for a in result.active],
+        },
+        "saturation": result.saturation,
+        "timings": result.timings,
+    }
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    text = json.dumps(_jsonable(doc), indent=1, allow_nan=False)
+    path.write_text(text + "\n", encoding="utf-8")
+    logger.info("wrote %s", path)
+    return path
+
+
+# ---------------------------------------------------------------------------------------------
+# OpenSim .mot
+# ---------------------------------------------------------------------------------------------
+
+
+def to_mot(result, path: str | os.PathLike, *, names: str = "opensim") -> Path:
+    """Write the time-optimal motion as an OpenSim motion (``.mot``) file.
+
+    The header is OpenSim's storage header (name, ``version=1``, ``nRows``, ``nColumns``,
+    ``inDegrees=yes``, ``endheader``), then a tab-separated table: ``time`` [s], the pelvis
+    (trunk) tilt [deg] and the hip-joint position ``pelvis_tx``, ``pelvis_ty`` [m], and one column
+    per joint angle [deg].
+
+    Parameters
+    ----------
+    result : Result
+    path : path-like
+        Output file (its folder is created if needed).
+    names : {"opensim", "topp_human"}
+        Column names: OpenSim's gait-model coordinate names (:data:`MOT_COLUMNS`,
+        ``pelvis_tilt``, ``pelvis_tx``, ``pelvis_ty``) or topp_human's own (``hip_r``, ...,
+        ``trunk``, ``x_hip``, ``z_hip``).
+
+    Returns
+    -------
+    pathlib.Path
+
+    Notes
+    -----
+    ``pelvis_tilt`` is the trunk's angle from the vertical, positive when it leans backwards
+    (OpenSim's rotation about the lateral axis, x forward, y up); the planar model has one
+    trunk link, so pelvis and trunk tilt are the same. ``pelvis_tx`` and ``pelvis_ty`` are the
+    hip joint's position, not the origin of an OpenSim pelvis body (offset it for a given
+    model). The joint angles keep topp_human's anatomical signs (see :data:`MOT_COLUMNS`). The
+    file holds one step (right leg in stance), not a whole stride.
+    """
+    from .errors import ConfigError
+
+    if names not in ("opensim", "topp_human"):
+        raise ConfigError(f"names = {names!r} is not one of ('opensim', 'topp_human').")
+    opensim = names == "opensim"
+    hip = np.asarray(result.landmarks["hip"])
+    trunk = np.asarray(result.links["trunk"]["angle"])
+    columns = ["time"]
+    data = [np.asarray(result.t)]
+    columns += ["pelvis_tilt", "pelvis_tx", "pelvis_ty"] if opensim else ["trunk", "x_hip", "z_hip"]
+    data += [np.degrees(trunk - 0.5 * math.pi), hip[:, 0], hip[:, 1]]
+    for joint in JOINTS:
+        columns.append(MOT_COLUMNS[joint] if opensim else joint)
+        data.append(np.degrees(np.asarray(result.joint_angles[joint])))
+    table = np.column_stack(data)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    from . import __version__
+
+    header = [
+        path.stem,
+        "version=1",
+        f"nRows={table.shape[0]}",
+        f"nColumns={table.shape[1]}",
+        "inDegrees=yes",
+        "",
+        "Units are S.I. units (second, meters, Newtons, ...)",
+        "Angles are in degrees.",
+        f"Time-optimal walking step computed by topp_human {__version__}: "
+        f"average speed {result.average_speed:.4f} m/s, step time {result.step_time:.4f} s.",
+        "",
+        "endheader",
+    ]
+    lines = header + ["\t".join(columns)]
+    lines += ["\t".join(_fmt(x) for x in row) for row in table]
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    logger.info("wrote %s", path)
+    return path

@@ -1,0 +1,656 @@
+"""Studies: many solves that differ in one thing, as one table.
+
+Every study has the signature ``f(subject=None, *, n_jobs=None, progress=None, **solve_options)``
+(plus its own keyword arguments, such as ``factor`` or ``values``) and returns a
+:class:`StudyTable`. ``solve_options`` are passed to :func:`topp_human.solve` for every variant,
+so the defaults of a study are the defaults of ``solve``; a variant only changes what the study
+is about.
+
+* :func:`ablation` -- each constraint family off, velocity dependence off, isometric limits, toe
+  joint locked or free;
+* :func:`strength` -- one joint's strength (both directions) scaled by ``factor``;
+* :func:`friction` -- the friction coefficient;
+* :func:`step_length` -- the step length;
+* :func:`groups` -- the six Anderson et al. (2007) groups (sex x age group) at the subject's size.
+
+A variant without a step is a row like any other: speed ``None``, ``status`` ``"infeasible"``,
+and the bottleneck's ``phase``, ``s`` and ``binding`` constraints from the
+:class:`~topp_human.InfeasibleError` (other failures of the solve, such as a step path that
+cannot be built, give ``status`` = the error's class name). Nothing is dropped.
+
+Variants run in parallel processes (:class:`concurrent.futures.ProcessPoolExecutor`; ``n_jobs``
+processes, ``None`` = ``os.cpu_count()``, ``1`` = in this process), with a tqdm progress bar when
+``progress`` is true, or when it is ``None`` and stderr is a terminal (no bar, and no error, when
+tqdm is not installed). The registry :data:`STUDIES` maps each study's name to its function.
+
+Examples
+--------
+>>> from topp_human import studies
+>>> table = studies.strength(step_length=0.55, n_grid=60, n_jobs=1)  # doctest: +SKIP
+>>> print(table.to_text())                                           # doctest: +SKIP
+"""
+
+from __future__ import annotations
+
+import csv
+import inspect
+import logging
+import math
+import os
+import pathlib
+import pickle
+import sys
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from dataclasses import replace as _dc_replace
+
+from .errors import ConfigError, InfeasibleError, ToppHumanError
+
+logger = logging.getLogger(__name__)
+
+__all__ = [
+    "STUDIES",
+    "StudyTable",
+    "ablation",
+    "friction",
+    "groups",
+    "step_length",
+    "strength",
+]
+
+#: Result columns shared by every study (after the study's own columns).
+RESULT_COLUMNS = (
+    "speed [m/s]",
+    "speed [km/h]",
+    "step time [s]",
+    "change [%]",
+    "status",
+    "phase",
+    "s [-]",
+    "binding",
+    "strength needed [-]",
+    "friction needed [-]",
+    "reason",
+)
+
+
+# --------------------------------------------------------------------------------------------
+# The table
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class StudyTable:
+    """The outcome of a study: one record per variant, in the study's order.
+
+    Attributes
+    ----------
+    name : str
+        The study's name (a key of :data:`STUDIES`).
+    columns : tuple of str
+        Column names, with their unit in brackets where they have one (``"speed [m/s]"``).
+        Every record has exactly these keys.
+    records : list of dict
+        One dict per variant. Result columns: ``speed [m/s]``, ``speed [km/h]``,
+        ``step time [s]`` (``None`` without a step); ``change [%]``, the speed change relative
+        to the study's reference variant (``None`` when either has no step); ``status``
+        (``"ok"``, ``"infeasible"`` or the error's class name); ``phase``, ``s [-]``: the
+        bottleneck (of an infeasible variant, from the error; of a feasible one, where ṡ is
+        lowest); ``binding``: the binding constraints (of an infeasible variant, at its
+        bottleneck; of a feasible one, the three that bind longest, with their share of the
+        step time); ``strength needed [-]``, ``friction needed [-]``: of an infeasible variant,
+        the smallest uniform strength factor and friction coefficient with a step, when the
+        solve searched them (``explain=True``, the default of :func:`topp_human.solve`; pass
+        ``explain=False`` for a faster study); ``reason``: the error message, or ``""``.
+    settings : dict
+        The solve options common to all variants and the subject (for the record).
+    """
+
+    name: str
+    columns: tuple
+    records: list
+    settings: dict = field(default_factory=dict)
+
+    def to_text(self, max_width: int = 44) -> str:
+        """The table as aligned text (floats to 4 significant digits, ``-`` for None).
+
+        Parameters
+        ----------
+        max_width : int, default 44
+            Cells longer than this are cut (the full text stays in :attr:`records`).
+
+        Returns
+        -------
+        str
+        """
+        cells = [[_cell(r.get(c), max_width) for c in self.columns] for r in self.records]
+        widths = [
+            max([len(c)] + [len(row[k]) for row in cells]) for k, c in enumerate(self.columns)
+        ]
+        lines = [
+            "  ".join(c.ljust(w) for c, w in zip(self.columns, widths, strict=True)).rstrip(),
+            "  ".join("-" * w for w in widths),
+        ]
+        for row in cells:
+            lines.append(
+                "  ".join(
+                    (v.rjust(w) if _is_number_cell(v) else v.ljust(w))
+                    for v, w in zip(row, widths, strict=True)
+                ).rstrip()
+            )
+        return f"{self.name}\n" + "\n".join(lines)
+
+    def to_csv(self, path) -> pathlib.Path:
+        """Write the records as CSV (header = :attr:`columns`, empty cell for None).
+
+        Parameters
+        ----------
+        path : str or path-like
+
+        Returns
+        -------
+        pathlib.Path
+            The file written.
+        """
+        path = pathlib.Path(path)
+        with path.open("w", newline="", encoding="utf-8") as fh:
+            writer = csv.writer(fh)
+            writer.writerow(self.columns)
+            for r in self.records:
+                writer.writerow(["" if r.get(c) is None else r.get(c) for c in self.columns])
+        return path
+
+    def to_dataframe(self):
+        """The records as a pandas DataFrame (columns in :attr:`columns` order).
+
+        Raises
+        ------
+        ConfigError
+            If pandas is not installed (``pip install "topp-human[studies]"``).
+        """
+        try:
+            import pandas as pd
+        except ImportError as exc:
+            raise ConfigError(
+                'StudyTable.to_dataframe needs pandas: pip install "topp-human[studies]" '
+                "(or use .records, .to_text(), .to_csv())"
+            ) from exc
+        return pd.DataFrame.from_records(self.records, columns=list(self.columns))
+
+    def __str__(self) -> str:
+        return self.to_text()
+
+
+def _is_number_cell(v: str) -> bool:
+    try:
+        float(v)
+    except ValueError:
+        return False
+    return True
+
+
+def _cell(v, max_width: int) -> str:
+    if v is None:
+        return "-"
+    if isinstance(v, bool):
+        return str(v)
+    if isinstance(v, float):
+        return f"{v:.4g}" if math.isfinite(v) else str(v)
+    text = str(v)
+    return text if len(text) <= max_width else text[: max_width - 1] + "…"
+
+
+# --------------------------------------------------------------------------------------------
+# Running variants
+# --------------------------------------------------------------------------------------------
+
+
+def _subject_spec(subject) -> dict:
+    """Constructor arguments of a Subject (Subjects hold mapping proxies, which do not pickle)."""
+    return dict(
+        mass=subject.mass,
+        height=subject.height,
+        sex=subject.sex,
+        age_group=subject.age_group,
+        strength_scale=None if subject.strength_scale is None else dict(subject.strength_scale),
+        foot=subject.foot_geometry,
+        toe_limits=subject.toe_limits,
+    )
+
+
+def _solve_parameters() -> tuple[str, ...]:
+    from .solver.engine import solve
+
+    return tuple(p for p in inspect.signature(solve).parameters if p != "subject")
+
+
+def _check_options(study: str, solve_options: dict, reserved: Sequence[str] = ()) -> None:
+    valid = _solve_parameters()
+    unknown = sorted(set(solve_options) - set(valid))
+    if unknown:
+        raise ConfigError(
+            f"{study}: unknown solve option(s) {unknown}; valid: {list(valid)} "
+            "(and n_jobs, progress)."
+        )
+    clash = sorted(set(solve_options) & set(reserved))
+    if clash:
+        raise ConfigError(
+            f"{study}: {clash[0]} = {solve_options[clash[0]]!r} cannot be a common option, it is "
+            f"what the study varies; pass the study's own argument instead (see help({study}))."
+        )
+
+
+def _bottleneck(result) -> tuple[str, float, str]:
+    """Where ṡ is lowest (phase, s) and the three constraints binding longest over the step."""
+    import numpy as np
+
+    totals: dict[str, float] = {}
+    for name, a, b in result.phases:
+        duration = float(np.interp(b, result.s, result.t) - np.interp(a, result.s, result.t))
+        for k, share in result.saturation.get(name, {}).items():
+            totals[k] = totals.get(k, 0.0) + share * duration
+    top = sorted(totals.items(), key=lambda kv: -kv[1])[:3]
+    text = ", ".join(f"{k} {100 * v / result.step_time:.0f}%" for k, v in top)
+    i = int(np.argmin(result.sdot))
+    s = float(result.s[i])
+    phase = next((n for n, a, b in result.phases if a <= s <= b), result.phases[-1][0])
+    return phase, s, text
+
+
+def _run_variant(task: tuple[dict, dict, dict]) -> dict:
+    """Solve one variant; a record of its labels and outcome (runs in a worker process)."""
+    from .solver.engine import solve
+    from .subject import Subject
+
+    labels, spec, options = task
+    record = dict(labels)
+    record.update({c: None for c in RESULT_COLUMNS})
+    record["reason"] = ""
+    try:
+        result = solve(Subject(**spec), **options)
+    except ConfigError:
+        raise
+    except InfeasibleError as exc:
+        record["status"] = "infeasible"
+        record["phase"] = getattr(exc, "phase", None)
+        s = getattr(exc, "s", None)
+        record["s [-]"] = None if s is None else float(s)
+        binding = getattr(exc, "binding", None)
+        record["binding"] = ", ".join(binding) if binding else None
+        record["strength needed [-]"] = getattr(exc, "strength_scale", None)
+        record["friction needed [-]"] = getattr(exc, "friction_required", None)
+        record["reason"] = str(exc)
+        return record
+    except ToppHumanError as exc:
+        record["status"] = type(exc).__name__
+        record["reason"] = str(exc)
+        return record
+    record["status"] = "ok"
+    record["speed [m/s]"] = float(result.average_speed)
+    record["speed [km/h]"] = 3.6 * float(result.average_speed)
+    record["step time [s]"] = float(result.step_time)
+    record["phase"], record["s [-]"], record["binding"] = _bottleneck(result)
+    return record
+
+
+def _resolve_jobs(n_jobs, n_tasks: int) -> int:
+    if n_jobs is None:
+        n_jobs = os.cpu_count() or 1
+    if isinstance(n_jobs, bool) or not isinstance(n_jobs, int) or n_jobs < 1:
+        raise ConfigError(
+            f"n_jobs = {n_jobs!r} must be a positive integer (1 = in this process) or None "
+            "(one process per CPU)."
+        )
+    return max(1, min(n_jobs, n_tasks))
+
+
+def _progress_bar(progress, total: int, desc: str):
+    """A tqdm bar, or None (not asked for, not a terminal, or tqdm not installed)."""
+    if progress is None:
+        progress = bool(getattr(sys.stderr, "isatty", lambda: False)())
+    if progress not in (True, False):
+        raise ConfigError(f"progress = {progress!r} must be True, False or None (auto).")
+    if not progress:
+        return None
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:
+        logger.debug("tqdm is not installed: no progress bar")
+        return None
+    return tqdm(total=total, desc=desc, unit="solve", file=sys.stderr)
+
+
+def _run(name: str, tasks: list, n_jobs, progress) -> list[dict]:
+    """Records of all tasks, in order; parallel unless ``n_jobs`` resolves to 1."""
+    jobs = _resolve_jobs(n_jobs, len(tasks))
+    bar = _progress_bar(progress, len(tasks), name)
+    if jobs > 1:
+        try:
+            pickle.dumps(tasks)
+        except Exception as exc:  # e.g. a pattern object that does not pickle
+            logger.warning("%s: options do not pickle (%s); running in this process", name, exc)
+            jobs = 1
+    logger.info("study %s: %d variants on %d process(es)", name, len(tasks), jobs)
+    records: list = [None] * len(tasks)
+    try:
+        if jobs == 1:
+            for i, task in enumerate(tasks):
+                records[i] = _run_variant(task)
+                if bar is not None:
+                    bar.update(1)
+        else:
+            from concurrent.futures import ProcessPoolExecutor, as_completed
+
+            with ProcessPoolExecutor(max_workers=jobs) as pool:
+                futures = {pool.submit(_run_variant, t): i for i, t in enumerate(tasks)}
+                for fut in as_completed(futures):
+                    records[futures[fut]] = fut.result()
+                    if bar is not None:
+                        bar.update(1)
+    finally:
+        if bar is not None:
+            bar.close()
+    return records
+
+
+def _relative(records: list[dict], reference: int | None) -> None:
+    """Fill ``change [%]`` relative to ``records[reference]``."""
+    if reference is None:
+        return
+    ref = records[reference]["speed [m/s]"]
+    for r in records:
+        v = r["speed [m/s]"]
+        r["change [%]"] = None if v is None or ref is None else 100.0 * (v / ref - 1.0)
+
+
+def _table(name, own_columns, records, subject, solve_options) -> StudyTable:
+    settings = {"subject": _subject_spec(subject), **solve_options}
+    return StudyTable(name, tuple(own_columns) + RESULT_COLUMNS, records, settings)
+
+
+def _subject(subject):
+    from .subject import Subject
+
+    if subject is None:
+        return Subject.default()
+    if not isinstance(subject, Subject):
+        raise ConfigError(f"subject = {subject!r} must be a topp_human.Subject or None.")
+    return subject
+
+
+# --------------------------------------------------------------------------------------------
+# The studies
+# --------------------------------------------------------------------------------------------
+
+#: The variants of :func:`ablation`: (label, what changes, solve options).
+ABLATIONS = (
+    ("baseline", "-", {}),
+    ("no friction", "friction=None", {"friction": None}),
+    ("no ZMP", "zmp=False", {"zmp": False}),
+    ("no friction, no ZMP", "friction=None, zmp=False", {"friction": None, "zmp": False}),
+    ("static limits", "velocity_dependent=False", {"velocity_dependent": False}),
+    ("isometric limits", "torque_limits='isometric'", {"torque_limits": "isometric"}),
+    ("toe locked", "toe='locked'", {"toe": "locked"}),
+    ("toe free", "toe='free'", {"toe": "free"}),
+)
+
+
+def ablation(subject=None, *, n_jobs=None, progress=None, **solve_options) -> StudyTable:
+    """Which constraint family limits the speed: solve with each one relaxed or changed.
+
+    Variants (:data:`ABLATIONS`), each on top of ``solve_options``: the baseline; no friction
+    limit (``friction=None``); no ZMP rows (``zmp=False``: only the total normal force of each
+    supporting body must be >= 0); neither; Anderson limits at zero joint velocity
+    (``velocity_dependent=False``); constant peak isometric limits
+    (``torque_limits="isometric"``, the paper's comparison case); the toe joint ``"locked"``
+    (unbounded torque) or ``"free"`` (zero torque). See :func:`topp_human.solve` for each.
+
+    Dropping a constraint family can only keep or raise the speed; the static, isometric and
+    toe variants change limits in both directions and can go either way.
+
+    Parameters
+    ----------
+    subject : Subject, optional
+        Default :meth:`Subject.default`.
+    n_jobs : int, optional
+        Worker processes (None: one per CPU; 1: in this process).
+    progress : bool, optional
+        Progress bar (None: when stderr is a terminal).
+    **solve_options
+        Passed to :func:`topp_human.solve` for every variant (step_length, n_grid, ...).
+
+    Returns
+    -------
+    StudyTable
+        Columns ``variant``, ``option`` and the result columns; ``change [%]`` relative to the
+        baseline.
+    """
+    subject = _subject(subject)
+    _check_options("ablation", solve_options)
+    spec = _subject_spec(subject)
+    tasks = [
+        ({"variant": label, "option": what}, spec, {**solve_options, **change})
+        for label, what, change in ABLATIONS
+    ]
+    records = _run("ablation", tasks, n_jobs, progress)
+    _relative(records, 0)
+    return _table("ablation", ("variant", "option"), records, subject, solve_options)
+
+
+#: Joints of :func:`strength`.
+STRENGTH_JOINTS = ("hip", "knee", "ankle", "toe")
+
+
+def _scaled_subject(subject, joint: str, factor: float):
+    """The subject with one joint's strength (both directions) multiplied by ``factor``."""
+    from .subject.strength import ACTIONS
+
+    if joint == "toe":
+        toe = subject.strength.toe
+        return subject.replace(
+            toe_limits=_dc_replace(
+                toe, flexion=toe.flexion * factor, extension=toe.extension * factor
+            )
+        )
+    scale = dict(subject.strength.scale)
+    for action in ACTIONS[joint]:
+        scale[(joint, action)] = scale[(joint, action)] * factor
+    return subject.replace(strength_scale=scale)
+
+
+def strength(
+    subject=None,
+    *,
+    factor: float = 1.2,
+    joints: Sequence[str] = STRENGTH_JOINTS,
+    n_jobs=None,
+    progress=None,
+    **solve_options,
+) -> StudyTable:
+    """Speed gained by making one joint stronger (both legs, both directions).
+
+    For each joint the active-torque scale factors of both directions (hip extension and
+    flexion, knee extension and flexion, ankle plantarflexion and dorsiflexion) are multiplied
+    by ``factor``; for the toe, both toe-joint limits. The paper concludes that the stance
+    ankle limits the speed most.
+
+    Parameters
+    ----------
+    subject : Subject, optional
+        Default :meth:`Subject.default`.
+    factor : float, default 1.2
+        Strength factor [-] (1.2 = 20 % stronger), in (0, 10].
+    joints : sequence of {"hip", "knee", "ankle", "toe"}
+        Joints to scale, one variant each.
+    n_jobs, progress, **solve_options
+        See :func:`ablation`.
+
+    Returns
+    -------
+    StudyTable
+        Columns ``joint`` (``"-"`` for the baseline), ``scale [-]`` and the result columns;
+        ``change [%]`` relative to the baseline.
+    """
+    subject = _subject(subject)
+    _check_options("strength", solve_options)
+    if isinstance(factor, bool) or not isinstance(factor, (int, float)) or not 0 < factor <= 10:
+        raise ConfigError(f"factor = {factor!r} must be a number in (0, 10] (1.2 = +20 %).")
+    joints = tuple(joints)
+    bad = [j for j in joints if j not in STRENGTH_JOINTS]
+    if bad or not joints:
+        raise ConfigError(f"joints = {joints!r}: each must be one of {STRENGTH_JOINTS}.")
+    tasks = [({"joint": "-", "scale [-]": 1.0}, _subject_spec(subject), dict(solve_options))]
+    for joint in joints:
+        scaled = _scaled_subject(subject, joint, float(factor))
+        tasks.append(
+            (
+                {"joint": joint, "scale [-]": float(factor)},
+                _subject_spec(scaled),
+                dict(solve_options),
+            )
+        )
+    records = _run("strength", tasks, n_jobs, progress)
+    _relative(records, 0)
+    return _table("strength", ("joint", "scale [-]"), records, subject, solve_options)
+
+
+#: Friction coefficients of :func:`friction` (None = no friction limit).
+FRICTION_VALUES = (0.2, 0.3, 0.4, 0.5, 0.67, 0.8, 1.0, None)
+
+
+def friction(
+    subject=None,
+    *,
+    values: Sequence[float | None] = FRICTION_VALUES,
+    n_jobs=None,
+    progress=None,
+    **solve_options,
+) -> StudyTable:
+    """Speed against the Coulomb friction coefficient.
+
+    Parameters
+    ----------
+    subject : Subject, optional
+        Default :meth:`Subject.default`.
+    values : sequence of float or None
+        Friction coefficients mu [-] in (0, 5]; ``None`` = no friction limit.
+    n_jobs, progress, **solve_options
+        See :func:`ablation` (``friction`` itself is not a common option here).
+
+    Returns
+    -------
+    StudyTable
+        Columns ``friction [-]`` and the result columns; ``change [%]`` relative to the
+        paper's mu = 0.67 when it is among the values, else to the first value.
+    """
+    subject = _subject(subject)
+    _check_options("friction", solve_options, reserved=("friction",))
+    values = tuple(values)
+    if not values:
+        raise ConfigError("friction: values is empty; give friction coefficients, e.g. (0.5, 1).")
+    spec = _subject_spec(subject)
+    tasks = [({"friction [-]": mu}, spec, {**solve_options, "friction": mu}) for mu in values]
+    records = _run("friction", tasks, n_jobs, progress)
+    _relative(records, values.index(0.67) if 0.67 in values else 0)
+    return _table("friction", ("friction [-]",), records, subject, solve_options)
+
+
+#: Step lengths of :func:`step_length`, relative to the pattern's own.
+STEP_LENGTH_FACTORS = (0.7, 0.8, 0.9, 1.0, 1.1)
+
+
+def step_length(
+    subject=None,
+    *,
+    values: Sequence[float] | None = None,
+    n_jobs=None,
+    progress=None,
+    **solve_options,
+) -> StudyTable:
+    """Speed against the step length.
+
+    Parameters
+    ----------
+    subject : Subject, optional
+        Default :meth:`Subject.default`.
+    values : sequence of float, optional
+        Step lengths D_s [m]. Default: :data:`STEP_LENGTH_FACTORS` times the pattern's own step
+        length on this subject (the default of :func:`topp_human.solve`).
+    n_jobs, progress, **solve_options
+        See :func:`ablation` (``step_length`` itself is not a common option here).
+
+    Returns
+    -------
+    StudyTable
+        Columns ``step length [m]``, ``relative [-]`` (to the pattern's own step length) and
+        the result columns; ``change [%]`` relative to the pattern's own step length when it is
+        among the values, else to the first value.
+    """
+    from .path import step_path
+
+    subject = _subject(subject)
+    _check_options("step_length", solve_options, reserved=("step_length",))
+    own = float(step_path(subject, solve_options.get("pattern")).step_length)
+    if values is None:
+        values = tuple(f * own for f in STEP_LENGTH_FACTORS)
+    values = tuple(float(v) for v in values)
+    if not values or any(not math.isfinite(v) or v <= 0 for v in values):
+        raise ConfigError(f"step_length: values = {values!r} must be positive lengths [m].")
+    spec = _subject_spec(subject)
+    tasks = [
+        ({"step length [m]": v, "relative [-]": v / own}, spec, {**solve_options, "step_length": v})
+        for v in values
+    ]
+    records = _run("step_length", tasks, n_jobs, progress)
+    ref = next((i for i, v in enumerate(values) if abs(v - own) <= 1e-9 * own), 0)
+    _relative(records, ref)
+    return _table(
+        "step_length", ("step length [m]", "relative [-]"), records, subject, solve_options
+    )
+
+
+def groups(subject=None, *, n_jobs=None, progress=None, **solve_options) -> StudyTable:
+    """The six Anderson et al. (2007) strength groups (sex x age group) at the subject's size.
+
+    Every variant keeps the subject's mass, height, foot, scale factors and toe limits and
+    changes only the sex and age group (hence the Anderson parameters).
+
+    Parameters
+    ----------
+    subject : Subject, optional
+        Default :meth:`Subject.default`.
+    n_jobs, progress, **solve_options
+        See :func:`ablation`.
+
+    Returns
+    -------
+    StudyTable
+        Columns ``sex``, ``age group`` and the result columns; ``change [%]`` relative to the
+        subject's own group.
+    """
+    from .subject.strength import AGE_GROUPS, SEXES
+
+    subject = _subject(subject)
+    _check_options("groups", solve_options)
+    tasks, ref = [], 0
+    for sex in SEXES:
+        for age in AGE_GROUPS:
+            if (sex, age) == (subject.sex, subject.age_group):
+                ref = len(tasks)
+            variant = subject.replace(sex=sex, age_group=age)
+            tasks.append(
+                ({"sex": sex, "age group": age}, _subject_spec(variant), dict(solve_options))
+            )
+    records = _run("groups", tasks, n_jobs, progress)
+    _relative(records, ref)
+    return _table("groups", ("sex", "age group"), records, subject, solve_options)
+
+
+#: Study name to function, for the command line (``topp-human study NAME``).
+STUDIES: dict[str, Callable[..., StudyTable]] = {
+    "ablation": ablation,
+    "strength": strength,
+    "friction": friction,
+    "step_length": step_length,
+    "groups": groups,
+}
