@@ -241,7 +241,8 @@ def test_table_outputs(strength_serial, tmp_path, monkeypatch):
     assert float(rows[1][table.columns.index("speed [m/s]")]) == pytest.approx(
         table.records[0]["speed [m/s]"]
     )
-    pd = pytest.importorskip("pandas")
+    import pandas as pd  # in the dev extra: the test must not vanish without it
+
     df = table.to_dataframe()
     assert isinstance(df, pd.DataFrame) and list(df.columns) == list(table.columns)
     assert df["speed [m/s]"].tolist() == [r["speed [m/s]"] for r in table.records]
