@@ -488,3 +488,15 @@ def test_load_pattern_unknown_source(tmp_path):
         load_pattern(tmp_path / "absent.csv")
     with pytest.raises(ConfigError):
         write_pattern_csv(load_pattern(), tmp_path / "x.csv", n=10)
+
+
+def test_fourier_derivatives_at_once_match_single_evaluations():
+    """FourierSeries.derivatives (one cos/sin evaluation, used by the path's jets) equals the
+    three separate evaluations to rounding (1e-13 of the channel's scale)."""
+    from topp_human.pattern import load_pattern
+
+    series = load_pattern().channels["knee"]
+    phi = np.linspace(-0.3, 1.3, 257)
+    for k, values in enumerate(series.derivatives(phi)):
+        ref = series(phi, k)
+        np.testing.assert_allclose(values, ref, rtol=0, atol=1e-13 * np.abs(ref).max())

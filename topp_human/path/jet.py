@@ -151,5 +151,12 @@ def arccos(a: Jet) -> Jet:
 
 
 def compose(series, x: Jet) -> Jet:
-    """Evaluate a differentiable function ``series(x, deriv=k)`` (k = 0, 1, 2) at a jet."""
+    """Evaluate a differentiable function ``series(x, deriv=k)`` (k = 0, 1, 2) at a jet.
+
+    A function with a ``derivatives(x)`` method returning the three at once (one evaluation of
+    the trigonometric terms for a Fourier series) is evaluated through it.
+    """
+    both = getattr(series, "derivatives", None)
+    if both is not None:
+        return x.chain(*both(x.v))
     return x.chain(series(x.v, 0), series(x.v, 1), series(x.v, 2))

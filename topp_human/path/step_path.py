@@ -184,6 +184,10 @@ class _Channel:
     def __call__(self, phi, deriv=0):
         return self._series(np.asarray(phi) + self._shift, deriv)
 
+    def derivatives(self, phi):
+        """Value, first and second derivative at once (see :func:`~topp_human.path.jet.compose`)."""
+        return self._series.derivatives(np.asarray(phi) + self._shift)
+
 
 @dataclass(frozen=True)
 class PhasePath:

@@ -198,6 +198,32 @@ class FourierSeries:
             out = out + self.a0
         return float(out) if out.ndim == 0 else out
 
+    def derivatives(self, phi: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The value and the first two derivatives at once (one cos/sin evaluation).
+
+        Parameters
+        ----------
+        phi : array_like, any shape
+            Cycle fractions.
+
+        Returns
+        -------
+        y, dy, ddy : ndarray, shape of ``phi``
+            ``self(phi, 0)``, ``self(phi, 1)``, ``self(phi, 2)`` (to rounding).
+        """
+        phi_arr = np.asarray(phi, dtype=float)
+        omega = _TWO_PI * np.arange(1, self.order + 1)
+        arg = phi_arr[..., None] * omega
+        c, s = np.cos(arg), np.sin(arg)
+        a, b = self.cosine, self.sine
+        even = a * c + b * s
+        odd = b * c - a * s
+        return (
+            even.sum(axis=-1) + self.a0,
+            (omega * odd).sum(axis=-1),
+            -(omega**2 * even).sum(axis=-1),
+        )
+
     # ------------------------------------------------------------------ transformations
     def even(self) -> FourierSeries:
         r"""Return the half-cycle-periodic part :math:`(y(\varphi) + y(\varphi + 1/2)) / 2`.

@@ -154,6 +154,63 @@ def stage_rows_to(stages, i, k_next):
     return GG, _relax(np.concatenate([h, [k_next[1], -k_next[0]]]), GG)
 
 
+def _relaxed_h(stages, i):
+    """Stage i's right-hand sides relaxed by ROW_TOL (as in :func:`stage_rows_to`), cached."""
+    cache = stages.__dict__.setdefault("_relaxed_h_cache", {})
+    if i not in cache:
+        cache[i] = _relax(stages.h[i], stages.G[i])
+    return cache[i]
+
+
+def _unit_base_rows(stages, i):
+    """Stage i's rows relaxed by ROW_TOL and scaled to unit normals, for the two-variable fast
+    path of the backward pass; cached on ``stages`` (its rows never change). None when the
+    stage has extra variables or a (near-)zero row (then the general path handles it)."""
+    cache = stages.__dict__.setdefault("_unit_rows_cache", {})
+    if i in cache:
+        return cache[i]
+    G = stages.G[i]
+    out = None
+    if G.shape[1] == 2:
+        norms = np.hypot(G[:, 0], G[:, 1])
+        if norms.size and norms.min() > _FAST_ZERO_ROW * max(norms.max(), 1.0):
+            out = (G / norms[:, None], _relaxed_h(stages, i) / norms)
+    cache[i] = out
+    return out
+
+
+#: A stage row with a normal this small (relative to the largest, or to 1) sends the stage to
+#: the general solver, which handles zero rows exactly.
+_FAST_ZERO_ROW = 1e-9
+
+
+def _x_range_2d(stages, i, k_next):
+    """(min x, max x) of stage i's rows with ``k_next[0] <= x + 2 Δ u <= k_next[1]``, by the
+    exact two-variable solver's cutting plane on cached unit rows; None when the cutting plane
+    defers (infeasible, unbounded or degenerate: the caller then takes the general path, which
+    settles those cases exactly)."""
+    from .stage import LP2D_TOL, StageStatus, _cutting_plane
+
+    base = _unit_base_rows(stages, i)
+    if base is None:
+        return None
+    Nb, bb = base
+    d = stages.delta[i]
+    band = np.array([[2.0 * d, 1.0], [-2.0 * d, -1.0]])
+    hb = np.array([k_next[1], -k_next[0]])
+    hb = hb + ROW_TOL * (1.0 + np.abs(hb) + np.abs(band).sum(axis=1))
+    nb = math.hypot(2.0 * d, 1.0)
+    N = np.vstack([Nb, band / nb])
+    b = np.concatenate([bb, hb / nb])
+    out = []
+    for c1 in (1.0, -1.0):
+        res = _cutting_plane(np.array([0.0, c1]), N, b, LP2D_TOL)
+        if res is None or res[0] != StageStatus.OPTIMAL:
+            return None
+        out.append(float(res[1][1]))
+    return out[1], out[0]
+
+
 def controllable_sets(stages, terminal, backend):
     """Backward pass: K_i for i = N..0, shape (N + 1, 2) [1/s²]; NaN rows where empty.
 
@@ -163,11 +220,25 @@ def controllable_sets(stages, terminal, backend):
     terminal : (float, float)
         K_N (x bounds at s = 1).
     backend : LPBackend
+
+    Notes
+    -----
+    Two-variable stages (single support) with the ``"auto"`` back end take a fast path: the
+    exact solver's cutting plane on rows normalised once per stage; whatever it cannot settle
+    goes through :meth:`LPBackend.solve` as every other stage does.
     """
     n = len(stages.G)
     K = np.full((n + 1, 2), np.nan)
     K[n] = terminal
+    fast = backend.name == "auto"
     for i in range(n - 1, -1, -1):
+        if fast and stages.G[i].shape[1] == 2:
+            rng = _x_range_2d(stages, i, K[i + 1])
+            if rng is not None:
+                K[i] = [max(rng[0], 0.0), min(rng[1], X_CAP)]
+                if K[i, 0] > K[i, 1]:
+                    K[i, 0] = K[i, 1]
+                continue
         GG, hh = stage_rows_to(stages, i, K[i + 1])
         nv = GG.shape[1]
         c = np.zeros(nv)
@@ -187,12 +258,14 @@ def _forward_step(stages, i, x, k_next, backend, smallest=False):
     """Largest (or smallest) u at stage i from x, staying in k_next; returns (u, y) or None."""
     # the same relaxed rows as the backward pass, so that every x it declared controllable
     # passes here too
-    full, hh_full = stage_rows_to(stages, i, k_next)
-    nv = full.shape[1]
-    GG = np.delete(full, 1, axis=1)  # variables [u, z...]
-    hh = hh_full - full[:, 1] * x
-    if nv == 2:
-        a = GG[:, 0]
+    if stages.G[i].shape[1] == 2:
+        G = stages.G[i]
+        d = stages.delta[i]
+        hr = _relaxed_h(stages, i)
+        kb = np.array([k_next[1], -k_next[0]])
+        kb = kb + ROW_TOL * (1.0 + np.abs(kb) + 2.0 * d + 1.0)
+        a = np.concatenate([G[:, 0], [2.0 * d, -2.0 * d]])
+        hh = np.concatenate([hr - G[:, 1] * x, kb - np.array([1.0, -1.0]) * x])
         up = a > 0
         dn = a < 0
         if np.any(hh[~(up | dn)] < 0):
@@ -207,6 +280,10 @@ def _forward_step(stages, i, x, k_next, backend, smallest=False):
             u_hi = u_lo = 0.5 * (u_lo + u_hi)
         u = u_lo if smallest else u_hi
         return u, np.array([u, x])
+    full, hh_full = stage_rows_to(stages, i, k_next)
+    nv = full.shape[1]
+    GG = np.delete(full, 1, axis=1)  # variables [u, z...]
+    hh = hh_full - full[:, 1] * x
     c = np.zeros(nv - 1)
     c[0] = 1.0 if smallest else -1.0
     y = backend.solve(c, GG, hh)
