@@ -66,6 +66,8 @@ class LPBackend:
     def __init__(self, name: str = "auto"):
         from .backends import available_backends, get_backend
 
+        self._daqp_cache = {}
+
         if name == "auto":
             from .backends import _auto_backend
 
@@ -81,6 +83,42 @@ class LPBackend:
                 )
             self.name = name
             self._backend = get_backend(name)
+
+    def _daqp(self, c, G, h):
+        """DAQP called on the stage LP in its own layout (the box rows first), without building
+        a qpsolvers problem; the same options and the same HiGHS confirmation of "not found" as
+        the registry's ``daqp_direct`` back end."""
+        import daqp
+
+        from .backends import _DAQP_INF
+
+        n, m = G.shape[1], G.shape[0]
+        key = (n, m)
+        fixed = self._daqp_cache.get(key)
+        if fixed is None:
+            fixed = (
+                np.zeros((n, n)),
+                np.concatenate([np.full(n, -LP_BOX), np.full(m, -_DAQP_INF)]),
+                np.zeros(n + m, dtype=np.intc),
+            )
+            self._daqp_cache[key] = fixed
+        P, blower, sense = fixed
+        bupper = np.concatenate([np.full(n, LP_BOX), np.minimum(h, _DAQP_INF)])
+        try:
+            x, _, exitflag, _ = daqp.solve(
+                P,
+                np.asarray(c, dtype=float),
+                np.array(G, dtype=float),
+                bupper,
+                blower.copy(),
+                sense.copy(),
+                **self._backend.options,
+            )
+        except Exception as exc:  # any failure inside the third-party solver
+            raise SolverError(f"stage solver 'daqp_direct' raised {exc!r}") from exc
+        if exitflag > 0:
+            return np.asarray(x)
+        return self._scipy(c, G, h)
 
     def _scipy(self, c, G, h):
         from scipy.optimize import linprog
@@ -105,6 +143,8 @@ class LPBackend:
             raise SolverError(f"two-variable stage LP: {res.status.value} ({res.message})")
         if self._backend.name == "scipy":
             return self._scipy(c, G, h)
+        if self._backend.name == "daqp_direct":
+            return self._daqp(c, G, h)
         import qpsolvers
 
         n = len(c)
