@@ -107,6 +107,14 @@ enforces each stage's constraints at both of its ends with one constant s̈; whe
 tightens with ṡ² along a braking arc, the stage is limited by its end point, which acts like an
 implicit Euler step and lets ṡ stay slightly too high (error proportional to the stage width).
 The grid points themselves satisfy every constraint exactly, which `Result.verify()` re-checks.
+
+Why not a second-order scheme: letting s̈ vary linearly within each stage (trapezoidal
+integration of ṡ², constraints at both ends with each end's own s̈) converges faster on an
+analytic braking problem and agrees with this scheme's limit in single support, but in double
+support it converges to a step 18 % faster: with the two end accelerations free, ṡ² can dip
+between the grid points, where neither the constraints nor the stage-time formula see it. A
+consistent second-order scheme needs s̈ continuous across grid points, which makes the TOPP-RA
+state two-dimensional; it was not pursued.
 """
     target = Path(__file__).resolve().parent.parent / "docs" / "grid-convergence.md"
     target.write_text(doc)

@@ -50,6 +50,39 @@ def _toppra_baseline(path, n):
     return time.perf_counter() - t0
 
 
+def _groups_table() -> str:
+    """Both engines on each of the six Anderson groups at the default grid."""
+    lines = [
+        "| group | limits | TOPP-RA step time [s] | SOCP step time [s] | relative difference |",
+        "|---|---|---|---|---|",
+    ]
+    for sex in ("male", "female"):
+        for age in ("18-25", "55-65", ">65"):
+            subject = th.Subject(mass=70.0, height=1.70, sex=sex, age_group=age)
+            for limits in ("anderson2007", "isometric"):
+                times = []
+                for engine in ENGINES:
+                    try:
+                        r = th.solve(
+                            subject, engine=engine, torque_limits=limits, explain=False, **CASE
+                        )
+                        times.append(r.step_time)
+                    except th.InfeasibleError:
+                        times.append(None)
+                if None in times:
+                    verdict = "both no step" if times == [None, None] else "DISAGREE"
+                    cells = ["-" if t is None else f"{t:.6f}" for t in times]
+                    row = f"| {sex} {age} | {limits} | {cells[0]} | {cells[1]} | {verdict} |"
+                    lines.append(row)
+                else:
+                    rel = abs(times[1] - times[0]) / times[0]
+                    lines.append(
+                        f"| {sex} {age} | {limits} | {times[0]:.6f} | {times[1]:.6f} | {rel:.1e} |"
+                    )
+                print(lines[-1], file=sys.stderr, flush=True)
+    return "\n".join(lines)
+
+
 def main() -> int:
     path = th.step_path(step_length=CASE["step_length"])
     rows = []
@@ -96,6 +129,8 @@ def main() -> int:
         )
     table = "\n".join(lines)
     print(table)
+    groups = _groups_table()
+    print(groups)
     doc = f"""# Benchmarks
 
 Measured by `python benchmarks/solve.py` on {datetime.date.today().isoformat()},
@@ -110,6 +145,13 @@ between grid points. Ratio: our full solve over one bare toppra seidel pass (joi
 acceleration limits) on the same path and grid, measured in the same run.
 
 {table}
+
+## Both engines for the six Anderson groups (default grid, D_s = 0.55 m)
+
+One solve per group, limit model and engine (70 kg, 1.70 m, `n_grid` default); "no step" means
+both engines raise `InfeasibleError`. The relative difference is between the two step times.
+
+{groups}
 """
     out = Path(__file__).resolve().parent.parent / "docs" / "benchmarks.md"
     out.write_text(doc)

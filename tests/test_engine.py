@@ -378,3 +378,14 @@ def test_minimum_strength_scale_brackets_feasibility():
 def test_fixed_point_budget_is_reported():
     with pytest.raises(th.ConvergenceError, match="did not converge"):
         solve(step_length=0.55, n_grid=100, max_iterations=2)
+
+
+def test_grid_convergence_is_first_order():
+    """The step time converges to first order in the stage width (docs/grid-convergence.md):
+    each doubling of the grid halves the change. Measured ratios of successive changes at
+    D_s = 0.55 m (Anderson): 1.95, 1.89, 1.95, 1.96, 2.0 for N = 100 ... 6400; the test
+    allows [1.5, 2.5] on N = 100, 200, 400 (a second-order scheme would give about 4)."""
+    t = [solve(step_length=0.55, n_grid=n, explain=False).step_time for n in (100, 200, 400)]
+    ratio = (t[1] - t[0]) / (t[2] - t[1])
+    assert 1.5 < ratio < 2.5, (t, ratio)
+    assert t[0] < t[1] < t[2]  # coarse grids are optimistic here (double support dominates)
