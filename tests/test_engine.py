@@ -389,3 +389,49 @@ def test_grid_convergence_is_first_order():
     ratio = (t[1] - t[0]) / (t[2] - t[1])
     assert 1.5 < ratio < 2.5, (t, ratio)
     assert t[0] < t[1] < t[2]  # coarse grids are optimistic here (double support dominates)
+
+
+@pytest.mark.parametrize("linearisation", ["tangent", "secant"])
+def test_linearised_limits_are_exact_at_the_reference(linearisation):
+    """Both linearisations of the velocity-dependent limits equal the true Anderson limits at
+    x = x_ref (so a converged fixed point meets the true limits), and the secant equals the
+    static limits at x = 0 (the chord through both)."""
+    from topp_human.dynamics.phases import phase_dynamics
+
+    subject = th.Subject.default()
+    path = th.step_path(subject, step_length=0.55)
+    model = PlanarHumanModel.from_subject(subject)
+    _, a, b = path.phases[2]
+    dyn = phase_dynamics(model, path, "SSP_FR", np.linspace(a, b, 9))
+    torque = TorqueLimits(subject.strength, "anderson2007")
+    torque.linearisation = linearisation
+    x_ref = np.linspace(0.5, 3.0, 9)  # ṡ² [1/s²]
+    rows = torque.rows(dyn, x_ref)
+    angles = path.joint_angles(dyn.s, phase="SSP_FR")
+    rates = path.joint_angles(dyn.s, deriv=1, phase="SSP_FR")
+    for r, joint in enumerate(n.split(":")[1] for n in rows.names[::2]):
+        lo, hi = torque.limits(joint, angles[joint], rates[joint] * np.sqrt(x_ref))
+        # row 2r: tau <= d + (-Cx) x ... evaluated at x = x_ref gives the true bound
+        np.testing.assert_allclose(rows.d[:, 2 * r] - rows.Cx[:, 2 * r] * x_ref, hi, atol=1e-9)
+        np.testing.assert_allclose(
+            -rows.d[:, 2 * r + 1] + rows.Cx[:, 2 * r + 1] * x_ref, lo, atol=1e-9
+        )
+        if linearisation == "secant":
+            lo0, hi0 = torque.limits(joint, angles[joint], np.zeros(9))
+            np.testing.assert_allclose(rows.d[:, 2 * r], hi0, atol=1e-9)
+            np.testing.assert_allclose(-rows.d[:, 2 * r + 1], lo0, atol=1e-9)
+
+
+def test_secant_fallback_when_a_tangent_iteration_is_infeasible():
+    """With the toe locked on a coarse grid the first tangent iteration has no admissible
+    motion (the tangent under-estimates a convex limit below x_ref); the solver redoes it with
+    the secant and converges to a verified step. The 80-stage solve of the same case needs
+    no fallback; both are checked against the true limits by verify()."""
+    r = solve(step_length=0.55, n_grid=60, toe="locked", explain=False)
+    assert r.settings["secant_fallbacks"] == 1
+    report = r.verify()
+    assert report["torque_grid"] < 1e-6
+    assert (
+        solve(step_length=0.55, n_grid=80, toe="locked", explain=False).settings["secant_fallbacks"]
+        == 0
+    )

@@ -52,6 +52,8 @@ class TorqueLimits(PathConstraint):
     exact at ``x = x_ref``; with ``x_ref = None`` (or where ``x_ref <= 0``) the static limits
     (theta_dot = 0) are used. The fixed point in :mod:`topp_human.solver` moves ``x_ref`` to the
     solution until it no longer changes, so the converged solution satisfies the true limits.
+    With ``linearisation = "secant"`` the chord through the static limit (x = 0) and the limit at
+    x_ref is used instead (also exact at x_ref; see the attribute).
     """
 
     family = "torque"
@@ -85,6 +87,13 @@ class TorqueLimits(PathConstraint):
         self.velocity_dependent = velocity_dependent
         self.toe = toe
         self._constant = isometric_constant_limits(strength) if model == "isometric" else None
+        #: How the velocity-dependent limits are linearised in x around x_ref: "tangent"
+        #: (the default; Newton-like, quadratic convergence of the fixed point) or "secant"
+        #: (the chord through the static limit at x = 0 and the limit at x_ref). Both are exact
+        #: at x_ref, so a converged fixed point meets the true limits either way; the solver
+        #: falls back to the secant when a tangent iteration leaves no admissible motion (the
+        #: tangent under-estimates a convex limit below x_ref).
+        self.linearisation = "tangent"
 
     @property
     def depends_on_velocity(self) -> bool:
@@ -116,9 +125,13 @@ class TorqueLimits(PathConstraint):
         base = joint.rsplit("_", 1)[0]
         if not self.depends_on_velocity or base == "toe":
             return lo, hi, np.zeros(n), np.zeros(n)
+        moving = x_ref > 0.0
+        if self.linearisation == "secant":
+            lo0, hi0 = self.limits(joint, theta, np.zeros(n))
+            inv = np.where(moving, 1.0 / np.where(moving, x_ref, 1.0), 0.0)
+            return lo, hi, (lo - lo0) * inv, (hi - hi0) * inv
         side = np.where(dtheta >= 0.0, 1.0, -1.0)
         dlo, dhi = self.strength.limit_derivatives(base, theta, dtheta * sdot, side=side)
-        moving = x_ref > 0.0
         factor = np.where(moving, dtheta / (2.0 * np.where(moving, sdot, 1.0)), 0.0)
         return lo, hi, dlo * factor, dhi * factor
 

@@ -329,6 +329,7 @@ def _solve_once(
     iterate = torque.depends_on_velocity  # fixed point only for velocity-dependent limits
     x_ref = v_guess = None
     history = []
+    secant_fallbacks = 0
     prof = stages = prepared = None
     change = math.inf
     for it in range(max_iterations):
@@ -342,7 +343,23 @@ def _solve_once(
             prof, K, v = _profile(stages, backend, periodic, engine, v_guess)
             timings["passes"] += time.perf_counter() - t2
         except InfeasibleError as exc:
-            raise _explain(exc, stages, it, torque_limits, backend) from exc
+            if x_ref is None or torque.linearisation == "secant":
+                raise _explain(exc, stages, it, torque_limits, backend) from exc
+            # a tangent (linearised) iteration left no admissible motion although the previous
+            # iterate was admissible: redo it with the secant through the static limits; the
+            # next iteration tries the tangent again (quadratic convergence), and after a
+            # second failure the secant is kept
+            secant_fallbacks += 1
+            logger.info("iteration %d infeasible with tangent limits; secant instead", it)
+            torque.linearisation = "secant"
+            stages = build_stages(model, path, grids, constraints, x_ref, prepared)
+            try:
+                prof, K, v = _profile(stages, backend, periodic, engine, v_guess)
+            except InfeasibleError as exc2:
+                raise _explain(exc2, stages, it, torque_limits, backend) from exc2
+            timings["passes"] += time.perf_counter() - t2
+            if secant_fallbacks < 2:
+                torque.linearisation = "tangent"
         sdot = np.sqrt(prof.x)
         if history:
             prev = history[-1]
@@ -387,6 +404,7 @@ def _solve_once(
             "zmp": zmp,
             "velocity_dependent": velocity_dependent,
             "toe": toe,
+            "secant_fallbacks": secant_fallbacks,
         },
     )
     return result

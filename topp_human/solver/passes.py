@@ -433,25 +433,7 @@ def periodic_profile(stages, backend, rtol: float = 1e-10, max_iter: int = 100, 
                 lo, f_lo, hi, f_hi = bracket
         if f_lo is None:
             f_lo = end(lo) - lo
-        side = 0
-        for _ in range(max_iter):
-            if hi - lo <= rtol * max(hi, 1e-12):
-                break
-            mid = (lo * f_hi - hi * f_lo) / (f_hi - f_lo) if f_lo != f_hi else 0.5 * (lo + hi)
-            if not lo < mid < hi or (hi - lo) < 1e-3 * hi and side == 0:
-                mid = 0.5 * (lo + hi)
-            f_mid = end(mid) - mid
-            if f_mid >= 0.0:
-                lo, f_lo = mid, f_mid
-                if side == 1:
-                    f_hi *= 0.5
-                side = 1
-            else:
-                hi, f_hi = mid, f_mid
-                if side == -1:
-                    f_lo *= 0.5
-                side = -1
-        v = lo
+        v = _illinois(lambda w: end(w) - w, lo, f_lo, hi, f_hi, rtol, max_iter)
     Kv, fail = controllable_sets(stages, (v * (1 - 1e-9), v * (1 + 1e-9)), backend)
     if fail is not None or not (Kv[0, 0] - 1e-8 * v <= v <= Kv[0, 1] + 1e-8 * v):
         # v is not controllable from itself: the lowest reachable end exceeds v; look below
@@ -498,29 +480,44 @@ def _largest_periodic_below(v_top, v_guess, end, feasible, rtol, max_iter):
             f"/s the step cannot end slower than ṡ(1) = {math.sqrt(l_v):.4f} /s (and from "
             "lower starts no better), so ṡ(0) = ṡ(1) cannot hold"
         )
-    good, g_good, bad, g_bad = bracket
-    side = 0
-    for _ in range(max_iter):
-        if abs(bad - good) <= rtol * max(good, 1e-12):
-            break
-        mid = (good * g_bad - bad * g_good) / (g_bad - g_good) if g_bad != g_good else 0.0
-        if not min(good, bad) < mid < max(good, bad) or abs(bad - good) < 1e-3 * bad and side == 0:
-            mid = 0.5 * (good + bad)
-        g_mid = g(mid)
-        if g_mid >= 0.0:
-            good, g_good = mid, g_mid
-            if side == 1:
-                g_bad *= 0.5
-            side = 1
-        else:
-            bad, g_bad = mid, g_mid
-            if side == -1:
-                g_good *= 0.5
-            side = -1
+    good = _illinois(g, *bracket, rtol, max_iter)
     if not feasible(good):  # not expected (both ends grow with v); keep the old safe search
         raise InfeasibleError(
             f"periodic boundary search: ṡ² = {good:.6g} with l(v) <= v fails e(v) >= v"
         )
+    return good
+
+
+def _illinois(f, good, f_good, bad, f_bad, rtol, max_iter):
+    """The root of f between ``good`` (f >= 0) and ``bad`` (f < 0), from the ``good`` side.
+
+    Illinois (regula falsi that halves the stale end's value when one end repeats), with a
+    bisection step when the secant leaves the bracket or stalls; stops when the bracket is
+    ``rtol`` (relative) wide. Returns the last point with f >= 0. Works for good < bad and for
+    good > bad.
+    """
+    side = 0
+    for _ in range(max_iter):
+        if abs(bad - good) <= rtol * max(abs(good), abs(bad), 1e-12):
+            break
+        if f_bad != f_good:
+            mid = (good * f_bad - bad * f_good) / (f_bad - f_good)
+        else:
+            mid = 0.5 * (good + bad)
+        stalled = abs(bad - good) < 1e-3 * max(abs(good), abs(bad)) and side == 0
+        if not min(good, bad) < mid < max(good, bad) or stalled:
+            mid = 0.5 * (good + bad)
+        f_mid = f(mid)
+        if f_mid >= 0.0:
+            good, f_good = mid, f_mid
+            if side == 1:
+                f_bad *= 0.5
+            side = 1
+        else:
+            bad, f_bad = mid, f_mid
+            if side == -1:
+                f_good *= 0.5
+            side = -1
     return good
 
 
