@@ -11,9 +11,10 @@ from topp_human.path import COORDINATES, PHASES, mirror
 CONTACT_TOL = 1e-9  # [m] the issue's requirement; the construction is exact up to rounding
 
 
-@pytest.fixture(scope="module")
-def path():
-    return th.step_path(th.Subject.default())
+@pytest.fixture(scope="module", params=["flat", "rolling"])
+def path(request):
+    """The default path with the paper's flat rear toe in DSP, and with the rolling one."""
+    return th.step_path(th.Subject.default(), rear_toe=request.param)
 
 
 def _grid(path, name, n=300):
@@ -38,8 +39,18 @@ def test_fixed_contacts_stay_put(path):
     np.testing.assert_allclose(
         lm["heel_r"], np.tile([c["heel_r"], 0.0], (300, 1)), atol=CONTACT_TOL
     )
-    np.testing.assert_allclose(lm["toe_l"], np.tile([c["toe_l"], 0.0], (300, 1)), atol=CONTACT_TOL)
-    np.testing.assert_allclose(lm["tip_l"][:, 1], 0.0, atol=CONTACT_TOL)
+    if path.rear_toe == "flat":
+        np.testing.assert_allclose(
+            lm["toe_l"], np.tile([c["toe_l"], 0.0], (300, 1)), atol=CONTACT_TOL
+        )
+        np.testing.assert_allclose(lm["tip_l"][:, 1], 0.0, atol=CONTACT_TOL)
+    else:  # the tip is pinned, the toe joint rises from the ground to l_toe sin(60 deg)
+        tip = c["toe_l"] + path.subject.foot.toe_length
+        np.testing.assert_allclose(lm["tip_l"], np.tile([tip, 0.0], (300, 1)), atol=CONTACT_TOL)
+        rise = lm["toe_l"][:, 1]
+        assert rise[0] == pytest.approx(0.0, abs=CONTACT_TOL) and np.all(np.diff(rise) >= 0)
+        lift = path.subject.foot.toe_length * np.sin(np.radians(60.0))
+        assert rise[-1] == pytest.approx(lift, rel=1e-9)
     # SSP_FF: stance heel fixed, stance toe joint on the ground
     lm = path.landmarks(_grid(path, "SSP_FF"), phase="SSP_FF")
     np.testing.assert_allclose(
@@ -55,7 +66,8 @@ def test_fixed_contacts_stay_put(path):
 def test_contact_velocities_vanish(path):
     """The contacts' velocities J(q) q' are zero (independent check through the dynamics model)."""
     model = PlanarHumanModel.from_subject(path.subject)
-    fixed = {"DSP": ("heel_r", "toe_l"), "SSP_FF": ("heel_r", "toe_r"), "SSP_FR": ("toe_r",)}
+    rear = "toe_l" if path.rear_toe == "flat" else "tip_l"
+    fixed = {"DSP": ("heel_r", rear), "SSP_FF": ("heel_r", "toe_r"), "SSP_FR": ("toe_r",)}
     for name, points in fixed.items():
         q, dq, _ = path.evaluate(_grid(path, name), phase=name)
         for point in points:

@@ -11,10 +11,12 @@ from topp_human.subject import LINKS
 G = 9.81
 
 
-@pytest.fixture(scope="module")
-def setup():
+@pytest.fixture(scope="module", params=["flat", "rolling"])
+def setup(request):
+    """Default subject; the paper's flat rear toe in DSP, and the rolling one."""
     subject = th.Subject.default()
-    return subject, PlanarHumanModel.from_subject(subject), th.step_path(subject)
+    path = th.step_path(subject, rear_toe=request.param)
+    return subject, PlanarHumanModel.from_subject(subject), path
 
 
 def _grid(path, phase, n=25):
@@ -28,6 +30,8 @@ def _grid(path, phase, n=25):
 )
 def test_dimensions_and_rank(setup, phase, n_tau, n_f, n_free):
     _, model, path = setup
+    if phase == "DSP" and path.rear_toe == "rolling":
+        n_f, n_free = 4, 1  # front heel (x, z) and the pinned rear toe tip (x, z)
     d = phase_dynamics(model, path, phase, _grid(path, phase))
     assert d.B.shape == (11, n_tau)
     assert d.J.shape[1:] == (n_f, 11)

@@ -109,8 +109,7 @@ def test_toe_locked_and_free(baseline, ablation_table):
     assert locked.average_speed >= baseline.average_speed * (1 - REL)
     assert np.all(np.isinf(locked.torque_limits["toe_r"]))
     assert not any(n.startswith("torque:toe") for rows in locked.active for n in rows)
-    free = ablation_table.records[-1]
-    assert free["variant"] == "toe free"
+    free = next(r for r in ablation_table.records if r["variant"] == "toe free")
     if free["status"] == "infeasible":  # a passive toe pins the centre of pressure to the MTP
         assert free["phase"] in ("DSP", "SSP_FR")
         assert "toe" in free["binding"]

@@ -184,6 +184,12 @@ def _add_config_options(p: argparse.ArgumentParser) -> None:
     )
     g.add_argument("--engine", metavar="ENGINE", help="toppra (default) or socp")
     g.add_argument(
+        "--rear-toe",
+        metavar="MODEL",
+        help="rear-foot contact in double support: flat (the paper's, default) or rolling "
+        "(the rear toe link rolls about its tip)",
+    )
+    g.add_argument(
         "--solver",
         metavar="NAME",
         help="stage LP back end: auto (default), exact, daqp, highs, clarabel, osqp, scipy, ...",
@@ -332,6 +338,7 @@ _OVERRIDES = {
     "n_grid": "run.n_grid",
     "engine": "run.engine",
     "solver": "run.solver",
+    "rear_toe": "run.rear_toe",
 }
 
 

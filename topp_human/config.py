@@ -136,7 +136,8 @@ def _num(unit, doc, lo, hi, lo_open=False, hi_open=False):
 
 
 def _schema():
-    from .constraints.torque import TORQUE_MODELS
+    from .constraints.torque import TOE_MODELS, TORQUE_MODELS
+    from .path.step_path import REAR_TOE_MODELS
     from .pattern.io import BUILTIN_PATTERNS
     from .solver.engine import ENGINES
     from .subject.strength import AGE_GROUPS, SEXES
@@ -181,6 +182,10 @@ def _schema():
             "periodic": _Field("bool", "-", "impose a repeating step"),
             "tol": _num("-", "fixed-point tolerance", 0.0, 1.0, True, True),
             "max_iterations": _Field("int", "-", "fixed-point iteration budget", 1, 1000),
+            "zmp": _Field("bool", "-", "keep the per-point normal-force (ZMP) rows"),
+            "velocity_dependent": _Field("bool", "-", "Anderson limits at the joint velocity"),
+            "toe": _Field("str", "-", "toe torque model", choices=TOE_MODELS),
+            "rear_toe": _Field("str", "-", "rear-foot contact in DSP", choices=REAR_TOE_MODELS),
         },
     }
 
@@ -336,7 +341,10 @@ class RunConfig:
         from .path import step_path
 
         return step_path(
-            self.subject, self.solve_options.get("pattern"), self.solve_options.get("step_length")
+            self.subject,
+            self.solve_options.get("pattern"),
+            self.solve_options.get("step_length"),
+            rear_toe=self.solve_options.get("rear_toe", "flat"),
         )
 
     def as_dict(self) -> dict:

@@ -392,6 +392,7 @@ ABLATIONS = (
     ("isometric limits", "torque_limits='isometric'", {"torque_limits": "isometric"}),
     ("toe locked", "toe='locked'", {"toe": "locked"}),
     ("toe free", "toe='free'", {"toe": "free"}),
+    ("rear toe rolling", "rear_toe='rolling'", {"rear_toe": "rolling"}),
 )
 
 

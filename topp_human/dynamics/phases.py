@@ -28,7 +28,7 @@ import numpy as np
 from ..errors import ConfigError
 from .conventions import JOINT_ANGLE_JACOBIAN, JOINTS
 
-__all__ = ["PHASE_SPECS", "PhaseSpec", "PhaseDynamics", "phase_dynamics"]
+__all__ = ["PHASE_SPECS", "ROLLING_DSP_SPEC", "PhaseSpec", "PhaseDynamics", "phase_dynamics"]
 
 
 @dataclass(frozen=True)
@@ -79,6 +79,16 @@ PHASE_SPECS = {
         contacts=(("toe_r", "x"), ("toe_r", "z"), ("tip_r", "z")),
     ),
 }
+
+
+#: DSP with the rear toe link rolling about its tip (``step_path(..., rear_toe="rolling")``):
+#: the front heel B (x, z) and the rear toe tip (x, z), a pinned point; the rear toe joint is
+#: actuated and its torque passes to the ground through the tip.
+ROLLING_DSP_SPEC = PhaseSpec(
+    actuated=(*_LEGS, "toe_l"),
+    locked=("toe_r",),
+    contacts=(("heel_r", "x"), ("heel_r", "z"), ("tip_l", "x"), ("tip_l", "z")),
+)
 
 
 @dataclass(frozen=True)
@@ -148,7 +158,7 @@ def phase_dynamics(model, path, phase: str, s) -> PhaseDynamics:
     """
     if phase not in PHASE_SPECS:
         raise ConfigError(f"phase = {phase!r} is not one of {tuple(PHASE_SPECS)}.")
-    spec = PHASE_SPECS[phase]
+    spec = path.phase_spec(phase) if hasattr(path, "phase_spec") else PHASE_SPECS[phase]
     s = np.atleast_1d(np.asarray(s, dtype=float))
     q, dq, ddq = path.evaluate(s, phase=phase)
     mass = model.mass_matrix(q)

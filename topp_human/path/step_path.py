@@ -53,6 +53,17 @@ COORDINATES = (
 #: Anatomical joints (Anderson 2007 convention: hip/knee flexion +, ankle/toe dorsiflexion +).
 JOINTS = ("hip_r", "knee_r", "ankle_r", "toe_r", "hip_l", "knee_l", "ankle_l", "toe_l")
 
+#: Rear-foot contact models of DSP (``step_path(..., rear_toe=...)``): "flat" is the paper's
+#: (rear toe link flat on the ground, toe joint fixed); "rolling" lets the rear toe link roll
+#: about its tip (the tip fixed) from flat at heel strike to ROLLING_TOE_ANGLE at toe-off.
+REAR_TOE_MODELS = ("flat", "rolling")
+
+#: Toe-link angle above the ground at left toe-off in the "rolling" DSP [rad]. In Winter's
+#: trial the rear 5th-metatarsal head rises from 4.0 cm (opposite heel strike) to 9.9 cm
+#: (toe-off) above the floor; 60 deg lifts the toe joint by toe_length * sin(60 deg), 7.6 cm for
+#: the default subject, the rest is left to the hip-height correction.
+ROLLING_TOE_ANGLE = math.radians(60.0)
+
 #: Bisection steps per end of the valid step-length range quoted in a PathError (from
 #: [0.05, 1] or [1, 3] times the pattern's step length: 14 steps give about 0.1 mm).
 VALID_RANGE_BISECTIONS = 14
@@ -252,7 +263,16 @@ class StepPath:
         left heel strike 0.5.
     """
 
-    def __init__(self, subject, pattern, step_length=None, *, validate: bool = True):
+    def __init__(
+        self, subject, pattern, step_length=None, *, validate: bool = True, rear_toe="flat"
+    ):
+        if rear_toe not in REAR_TOE_MODELS:
+            raise ConfigError(
+                f"rear_toe = {rear_toe!r} is not one of {REAR_TOE_MODELS}: 'flat' (the paper's "
+                "DSP: rear toe link flat, toe joint fixed) or 'rolling' (the rear toe link rolls "
+                "about its tip)."
+            )
+        self.rear_toe = rear_toe
         self.subject = subject
         self.pattern = pattern
         seg = subject.segments
@@ -313,7 +333,7 @@ class StepPath:
         self._setup(length)
         problems = self._check() if validate else []
         if problems:
-            lo, hi = _valid_range(subject, pattern)
+            lo, hi = _valid_range(subject, pattern, rear_toe=rear_toe)
             raise PathError(
                 f"No valid step path for step_length = {length:.4f} m: "
                 + "; ".join(problems)
@@ -466,11 +486,40 @@ class StepPath:
         px, pz = _rotate(alpha_r, rx, -self._ha)
         return alpha_r, cx - px, -pz
 
+    def _rear_toe_angle(self, phi: Jet) -> Jet:
+        """Rear toe link's angle above the ground in DSP [rad]: 0 for "flat"; for "rolling" it
+        rises from 0 (zero slope, so the motion joins the previous step's flat stance toe)
+        to ROLLING_TOE_ANGLE at left toe-off with a C2 smoothstep in the gait phase."""
+        if self.rear_toe == "flat":
+            return J.const(np.zeros_like(phi.v))
+        return ROLLING_TOE_ANGLE * _smoothstep(phi * (1.0 / self._phi_lto))
+
     def _rear_ankle(self, phi: Jet):
-        """Left foot angle and left ankle position in DSP (toe link flat, toe joint fixed)."""
+        """Left foot angle and left ankle position in DSP.
+
+        "flat": toe link flat, toe joint fixed at ``contacts["toe_l"]``. "rolling": the toe tip
+        fixed at ``contacts["toe_l"] + toe_length`` and the toe link at
+        :meth:`_rear_toe_angle` above the ground, so the toe joint rises.
+        """
         alpha_l = J.compose(self._ch_foot_l, phi)
         px, pz = _rotate(alpha_l, self._tf, -self._ha)
-        return alpha_l, self.contacts["toe_l"] - px, -pz
+        if self.rear_toe == "flat":
+            return alpha_l, self.contacts["toe_l"] - px, -pz
+        lt = float(self.subject.foot.toe_length)
+        gamma = self._rear_toe_angle(phi)
+        jx = (self.contacts["toe_l"] + lt) - lt * J.cos(gamma)
+        jz = lt * J.sin(gamma)
+        return alpha_l, jx - px, jz - pz
+
+    def phase_spec(self, name: str):
+        """The :class:`~topp_human.dynamics.phases.PhaseSpec` of a phase on this path: the
+        paper's, except that with ``rear_toe="rolling"`` the rear contact of DSP is the toe tip
+        alone (a pinned point, x and z), the toe joint being off the ground."""
+        from ..dynamics.phases import PHASE_SPECS, ROLLING_DSP_SPEC
+
+        if name == "DSP" and self.rear_toe == "rolling":
+            return ROLLING_DSP_SPEC
+        return PHASE_SPECS[name]
 
     def _stance_height(self, s: np.ndarray, phase: str) -> Jet:
         """Hip height of the stance leg with the pattern's knee flexion [m]."""
@@ -567,7 +616,7 @@ class StepPath:
             alpha_l, bx, bz = self._rear_ankle(phi)
             out["thigh_l"], out["shank_l"], out["_cos_knee_l"] = self._leg_ik(x_hip, z_hip, bx, bz)
             out["foot_l"] = alpha_l
-            out["toe_l"] = J.const(np.zeros_like(s))
+            out["toe_l"] = -self._rear_toe_angle(phi)  # toe link pointing down to its tip
         else:
             alpha_l = J.compose(self._ch_foot_l, phi)
             th1l = self._thigh(phi, "l")
@@ -792,9 +841,9 @@ def landmark_positions(subject, q: np.ndarray) -> dict:
     return out
 
 
-def _valid_range(subject, pattern, k_max: float = 3.0) -> tuple[float, float]:
+def _valid_range(subject, pattern, k_max: float = 3.0, rear_toe="flat") -> tuple[float, float]:
     """Approximate valid step-length interval, by bisection on path validity."""
-    ref = StepPath(subject, pattern, None, validate=False)
+    ref = StepPath(subject, pattern, None, validate=False, rear_toe=rear_toe)
     d0 = ref.pattern_step_length
     if ref._check():
         return (float("nan"), float("nan"))
@@ -817,7 +866,9 @@ def _valid_range(subject, pattern, k_max: float = 3.0) -> tuple[float, float]:
     return low, high
 
 
-def step_path(subject=None, pattern=None, step_length: float | None = None) -> StepPath:
+def step_path(
+    subject=None, pattern=None, step_length: float | None = None, *, rear_toe: str = "flat"
+) -> StepPath:
     """Build the prescribed path of one step.
 
     Parameters
@@ -832,6 +883,12 @@ def step_path(subject=None, pattern=None, step_length: float | None = None) -> S
         length on this subject: the hip progress over the stance foot implied by the pattern's
         angles and the subject's segment lengths (0.7 m in the paper, whose pattern and
         subject differ; the default subject with the Winter 2009 pattern gives about 0.66 m).
+    rear_toe : {"flat", "rolling"}, default "flat"
+        The rear foot's contact in DSP. ``"flat"``: the paper's model, the rear toe link flat
+        on the ground with its toe joint fixed (the hip is lowered where the rear leg cannot
+        reach). ``"rolling"``: the rear toe link rolls about its fixed tip, from flat at heel
+        strike to :data:`ROLLING_TOE_ANGLE` at toe-off, as the rear foot does in Winter's data;
+        the rear contact is then the tip alone (``docs/step-path.md``).
 
     Returns
     -------
@@ -870,4 +927,4 @@ def step_path(subject=None, pattern=None, step_length: float | None = None) -> S
         )
     if not isinstance(pattern, GaitPattern):
         pattern = load_pattern(pattern)  # a name, a path, or None; ConfigError otherwise
-    return StepPath(subject, pattern, step_length)
+    return StepPath(subject, pattern, step_length, rear_toe=rear_toe)

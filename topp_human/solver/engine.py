@@ -117,6 +117,7 @@ def solve(
     zmp: bool = True,
     velocity_dependent: bool = True,
     toe: str = "limited",
+    rear_toe: str = "flat",
     explain: bool = True,
 ):
     """The fastest step of a subject along the normal pattern of motion.
@@ -173,6 +174,10 @@ def solve(
         moment, so the centre of pressure of the stance toe link sits at the toe joint up to
         the toe link's own weight and inertia). The toe's prescribed motion is the same in all
         three; only its torque limits change.
+    rear_toe : {"flat", "rolling"}, default "flat"
+        The rear foot's contact in DSP (see :func:`~topp_human.step_path`): the paper's flat
+        rear toe link with its toe joint fixed, or a toe link rolling about its fixed tip
+        (closer to the gait data at long steps; ``docs/reproduction.md``).
     explain : bool, default True
         On infeasibility, search (by bisection, a few extra coarse solves) the smallest
         uniform strength factor and/or friction coefficient that would allow a step, and put
@@ -220,6 +225,7 @@ def solve(
                 zmp=zmp,
                 velocity_dependent=velocity_dependent,
                 toe=toe,
+                rear_toe=rear_toe,
             )
         except InfeasibleError as exc:
             if not explain:
@@ -300,6 +306,7 @@ def _solve_once(
     zmp=True,
     velocity_dependent=True,
     toe="limited",
+    rear_toe="flat",
 ):
     from ..path import step_path
     from ..result import build_result
@@ -312,7 +319,7 @@ def _solve_once(
     if not (isinstance(tol, float) and 0.0 < tol < 1.0):
         raise ConfigError(f"tol = {tol!r} must be a float in (0, 1).")
     max_iterations = _check_int("max_iterations", max_iterations, 1, 1000)
-    path = step_path(subject, pattern, step_length)
+    path = step_path(subject, pattern, step_length, rear_toe=rear_toe)
     model = PlanarHumanModel.from_subject(subject)
     torque = TorqueLimits(
         subject.strength, torque_limits, velocity_dependent=velocity_dependent, toe=toe
@@ -404,6 +411,7 @@ def _solve_once(
             "zmp": zmp,
             "velocity_dependent": velocity_dependent,
             "toe": toe,
+            "rear_toe": rear_toe,
             "secant_fallbacks": secant_fallbacks,
         },
     )
