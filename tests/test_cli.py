@@ -219,3 +219,18 @@ def test_study_wiring(tmp_path, monkeypatch, capsys):
     assert (calls["friction"], calls["factor"], calls["joints"]) == (0.8, 1.5, ["ankle"])
     # a study option given twice is an input error
     assert main(["study", "fake", "--friction", "0.8", "--param", "friction=0.7"]) == 2
+
+
+def test_toe_overrides_reach_solve(monkeypatch, capsys):
+    """--toe and --rear-toe reach the run's solve options (checked on a stub, no solve)."""
+    seen = {}
+
+    def no_step(self, **kwargs):
+        seen.update(self.solve_options)
+        raise topp_human.InfeasibleError("stub: no step")
+
+    monkeypatch.setattr(RunConfig, "solve", no_step)
+    assert main(["solve", "--toe", "locked", "--rear-toe", "rolling"]) == 3
+    assert seen.get("toe") == "locked" and seen.get("rear_toe") == "rolling"
+    assert main(["solve", "--rear-toe", "bent"]) == 2
+    assert "run.rear_toe (from --rear-toe)" in capsys.readouterr().err

@@ -184,6 +184,12 @@ def _add_config_options(p: argparse.ArgumentParser) -> None:
     )
     g.add_argument("--engine", metavar="ENGINE", help="toppra (default) or socp")
     g.add_argument(
+        "--toe",
+        metavar="MODEL",
+        help="toe-joint torque: limited (the subject's toe box, default), locked (unbounded, a "
+        "rigid foot) or free (zero, a passive hinge)",
+    )
+    g.add_argument(
         "--rear-toe",
         metavar="MODEL",
         help="rear-foot contact in double support: flat (the paper's, default) or rolling "
@@ -339,6 +345,7 @@ _OVERRIDES = {
     "engine": "run.engine",
     "solver": "run.solver",
     "rear_toe": "run.rear_toe",
+    "toe": "run.toe",
 }
 
 
