@@ -97,14 +97,6 @@ def _phase_of(result) -> list[str]:
     return names
 
 
-def _subject(result):
-    return result.subject
-
-
-def _step_length(result) -> float:
-    return float(result.path.step_length)
-
-
 def result_tables(result) -> dict[str, tuple[list[str], list]]:
     """The tidy tables written by :func:`to_csv`, without writing them.
 
@@ -198,7 +190,7 @@ def result_tables(result) -> dict[str, tuple[list[str], list]]:
     summary = [
         ("average_speed", result.average_speed, "m/s"),
         ("step_time", result.step_time, "s"),
-        ("step_length", _step_length(result), "m"),
+        ("step_length", float(result.path.step_length), "m"),
         ("iterations", result.iterations, "-"),
         ("solve_time", result.solve_time, "s"),
     ]
@@ -396,7 +388,7 @@ def to_json(result, path: str | os.PathLike, *, inputs=None, subject=None) -> Pa
         ``switch_points``, ``arrays`` (every grid array of the result, NaN as ``null``),
         ``saturation`` and ``timings``.
     """
-    subject = _subject(result) if subject is None else subject
+    subject = result.subject if subject is None else subject
     links = {
         name: {
             "mass": props["mass"],
@@ -419,7 +411,7 @@ def to_json(result, path: str | os.PathLike, *, inputs=None, subject=None) -> Pa
         "scalars": {
             "average_speed": result.average_speed,
             "step_time": result.step_time,
-            "step_length": _step_length(result),
+            "step_length": float(result.path.step_length),
             "iterations": result.iterations,
             "solve_time": result.solve_time,
         },

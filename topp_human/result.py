@@ -311,9 +311,7 @@ def build_result(
             "stages": stages,
             "profile": profile,
             "model": model,
-            "path": path,
             "constraints": constraints,
-            "subject": subject,
         },
     )
     report = res.verify()
@@ -368,9 +366,9 @@ def _switch_points(stages, profile):
 
 def _verify(res: Result, n_dense: int) -> dict:
     ctx = res._ctx
-    stages, prof, model, path = ctx["stages"], ctx["profile"], ctx["model"], ctx["path"]
+    stages, prof, model = ctx["stages"], ctx["profile"], ctx["model"]
     constraints = ctx["constraints"]
-    subject = ctx["subject"]
+    path, subject = res.path, res.subject
     weight = subject.mass * 9.81
     torque_scale = 0.1 * subject.strength.torque_unit
     out = {

@@ -158,7 +158,7 @@ def phase_dynamics(model, path, phase: str, s) -> PhaseDynamics:
     """
     if phase not in PHASE_SPECS:
         raise ConfigError(f"phase = {phase!r} is not one of {tuple(PHASE_SPECS)}.")
-    spec = path.phase_spec(phase) if hasattr(path, "phase_spec") else PHASE_SPECS[phase]
+    spec = path.phase_spec(phase)
     s = np.atleast_1d(np.asarray(s, dtype=float))
     q, dq, ddq = path.evaluate(s, phase=phase)
     mass = model.mass_matrix(q)

@@ -273,6 +273,7 @@ class StepPath:
                 "about its tip)."
             )
         self.rear_toe = rear_toe
+        self._phi_cache: dict = {}  # phi(s) jets by grid, see _phi
         self.subject = subject
         self.pattern = pattern
         seg = subject.segments
@@ -453,7 +454,7 @@ class StepPath:
         jets are never modified in place, so sharing the cached one is safe.
         """
         key = (s.shape, s.tobytes())
-        cache = self.__dict__.setdefault("_phi_cache", {})
+        cache = self._phi_cache
         hit = cache.get(key)
         if hit is None:
             hit = self._phi_newton(s)

@@ -368,14 +368,30 @@ _DAQP_LAYOUT_CACHE: OrderedDict = OrderedDict()
 _DAQP_LAYOUT_CACHE_SIZE = 64
 
 
+def daqp_arrays(G, h, lb, ub):
+    """``min c·x, G x <= h, lb <= x <= ub`` in DAQP's layout: (A, bupper, blower, sense).
+
+    DAQP takes the simple bounds first: ``blower <= [x; A x] <= bupper`` with ``A = G``;
+    infinite bounds become +-1e30 (its "no bound"). Fresh, writable arrays, as DAQP requires.
+    """
+    from ctypes import c_int
+
+    n = lb.size
+    mi = 0 if G is None else G.shape[0]
+    bupper = np.concatenate([ub, h]) if mi else np.array(ub, dtype=float)
+    blower = np.concatenate([lb, np.full(mi, -_DAQP_INF)]) if mi else np.array(lb, dtype=float)
+    np.clip(bupper, -_DAQP_INF, _DAQP_INF, out=bupper)
+    np.clip(blower, -_DAQP_INF, _DAQP_INF, out=blower)
+    A = np.array(G, dtype=float) if mi else np.zeros((0, n))
+    return A, bupper, blower, np.zeros(n + mi, dtype=c_int)
+
+
 def _daqp_layout(problem):
     """Return (A, bupper, blower, sense) in DAQP's layout (box first).
 
     Reused while the problem's arrays are the same objects: ``solve_stage`` builds every call's
     problem from arrays cached on the StageProblem, so repeated calls on one stage skip this.
     """
-    from ctypes import c_int
-
     G, h, lb, ub = problem.G, problem.h, problem.lb, problem.ub
     key = (id(G), id(h), id(lb), id(ub))
     hit = _DAQP_LAYOUT_CACHE.get(key)
@@ -388,14 +404,7 @@ def _daqp_layout(problem):
     ):
         _DAQP_LAYOUT_CACHE.move_to_end(key)
         return hit[1]
-    n = lb.size
-    mi = 0 if G is None else G.shape[0]
-    bupper = np.concatenate([ub, h]) if mi else np.array(ub, dtype=float)
-    blower = np.concatenate([lb, np.full(mi, -_DAQP_INF)]) if mi else np.array(lb, dtype=float)
-    np.clip(bupper, -_DAQP_INF, _DAQP_INF, out=bupper)
-    np.clip(blower, -_DAQP_INF, _DAQP_INF, out=blower)
-    A = np.array(G, dtype=float) if mi else np.zeros((0, n))  # writable, as DAQP requires
-    layout = (A, bupper, blower, np.zeros(n + mi, dtype=c_int))
+    layout = daqp_arrays(G, h, lb, ub)
     _DAQP_LAYOUT_CACHE[key] = ((G, h, lb, ub), layout)  # the refs keep the ids valid
     if len(_DAQP_LAYOUT_CACHE) > _DAQP_LAYOUT_CACHE_SIZE:
         _DAQP_LAYOUT_CACHE.popitem(last=False)

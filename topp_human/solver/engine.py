@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import logging
 import math
-import os
 import time
 
 import numpy as np
@@ -204,8 +203,6 @@ def solve(
     from ..errors import VerificationError
 
     _check_arguments(options)
-    if engine not in ENGINES:
-        raise ConfigError(f"engine = {engine!r} is not one of {ENGINES}.")
     n = DEFAULT_N_GRID if n_grid is None else _check_grid(n_grid)
     refinements = 0 if n_grid is not None else MAX_REFINEMENTS
     for attempt in range(refinements + 1):
@@ -246,22 +243,8 @@ MAX_REFINEMENTS = 2
 
 
 def _check_arguments(options: dict) -> None:
-    """Type checks of solve's arguments that the stages below do not make themselves."""
-    from ..pattern import GaitPattern
-    from ..subject import Subject
-
-    subject = options.get("subject")
-    if subject is not None and not isinstance(subject, Subject):
-        raise ConfigError(
-            f"subject = {subject!r} must be a topp_human.Subject (or None for the default "
-            "subject), e.g. Subject(mass=70.0, height=1.70, sex='male', age_group='18-25')."
-        )
-    pattern = options.get("pattern")
-    if pattern is not None and not isinstance(pattern, (str, os.PathLike, GaitPattern)):
-        raise ConfigError(
-            f"pattern = {pattern!r} must be a built-in pattern name ('winter2009', "
-            "'winter1991'), the path of a CSV pattern file, or a GaitPattern."
-        )
+    """Type checks of solve's arguments that the stages below do not make themselves (the
+    subject and the pattern are checked by :func:`~topp_human.step_path`)."""
     for name in ("periodic", "explain", "zmp", "velocity_dependent"):
         value = options.get(name, True)
         if not isinstance(value, (bool, np.bool_)):
@@ -316,8 +299,6 @@ def _solve_once(
     timings = {"path": 0.0, "assembly": 0.0, "passes": 0.0, "result": 0.0}
     if subject is None:
         subject = Subject.default()
-    if not (isinstance(tol, float) and 0.0 < tol < 1.0):
-        raise ConfigError(f"tol = {tol!r} must be a float in (0, 1).")
     max_iterations = _check_int("max_iterations", max_iterations, 1, 1000)
     path = step_path(subject, pattern, step_length, rear_toe=rear_toe)
     model = PlanarHumanModel.from_subject(subject)
@@ -337,36 +318,32 @@ def _solve_once(
     x_ref = v_guess = None
     history = []
     secant_fallbacks = 0
-    prof = stages = prepared = None
     change = math.inf
+    t1 = time.perf_counter()
+    prepared = prepare_phases(model, path, grids)
+    timings["assembly"] += time.perf_counter() - t1
     for it in range(max_iterations):
-        t1 = time.perf_counter()
-        if prepared is None:
-            prepared = prepare_phases(model, path, grids)
-        stages = build_stages(model, path, grids, constraints, x_ref, prepared)
-        t2 = time.perf_counter()
-        timings["assembly"] += t2 - t1
-        try:
-            prof, K, v = _profile(stages, backend, periodic, engine, v_guess)
-            timings["passes"] += time.perf_counter() - t2
-        except InfeasibleError as exc:
-            if x_ref is None or torque.linearisation == "secant":
-                raise _explain(exc, stages, it, torque_limits, backend) from exc
-            # a tangent (linearised) iteration left no admissible motion although the previous
-            # iterate was admissible: redo it with the secant through the static limits; the
-            # next iteration tries the tangent again (quadratic convergence), and after a
-            # second failure the secant is kept
-            secant_fallbacks += 1
-            logger.info("iteration %d infeasible with tangent limits; secant instead", it)
-            torque.linearisation = "secant"
+        # a tangent-linearised iteration that leaves no admissible motion (although the
+        # previous iterate was admissible) is redone once with the secant through the static
+        # limits; the next iteration tries the tangent again (quadratic convergence), and after
+        # a second such failure the secant is kept
+        while True:
+            t1 = time.perf_counter()
             stages = build_stages(model, path, grids, constraints, x_ref, prepared)
+            t2 = time.perf_counter()
+            timings["assembly"] += t2 - t1
             try:
                 prof, K, v = _profile(stages, backend, periodic, engine, v_guess)
-            except InfeasibleError as exc2:
-                raise _explain(exc2, stages, it, torque_limits, backend) from exc2
-            timings["passes"] += time.perf_counter() - t2
-            if secant_fallbacks < 2:
-                torque.linearisation = "tangent"
+                timings["passes"] += time.perf_counter() - t2
+                break
+            except InfeasibleError as exc:
+                if x_ref is None or torque.linearisation == "secant":
+                    raise _explain(exc, stages, it, torque_limits, backend) from exc
+                secant_fallbacks += 1
+                logger.info("iteration %d infeasible with tangent limits; secant instead", it)
+                torque.linearisation = "secant"
+        if torque.linearisation == "secant" and secant_fallbacks < 2:
+            torque.linearisation = "tangent"
         sdot = np.sqrt(prof.x)
         if history:
             prev = history[-1]

@@ -66,8 +66,6 @@ class LPBackend:
     def __init__(self, name: str = "auto"):
         from .backends import available_backends, get_backend
 
-        self._daqp_cache = {}
-
         if name == "auto":
             from .backends import _auto_backend
 
@@ -85,35 +83,21 @@ class LPBackend:
             self._backend = get_backend(name)
 
     def _daqp(self, c, G, h):
-        """DAQP called on the stage LP in its own layout (the box rows first), without building
-        a qpsolvers problem; the same options and the same HiGHS confirmation of "not found" as
-        the registry's ``daqp_direct`` back end."""
+        """DAQP called on the stage LP directly (:func:`~topp_human.solver.backends.daqp_arrays`),
+        without building a qpsolvers problem per call; the same options and the same HiGHS
+        confirmation of "not found" as the other back ends."""
         import daqp
 
-        from .backends import _DAQP_INF
+        from .backends import daqp_arrays
 
-        n, m = G.shape[1], G.shape[0]
-        key = (n, m)
-        fixed = self._daqp_cache.get(key)
-        if fixed is None:
-            fixed = (
-                np.zeros((n, n)),
-                np.concatenate([np.full(n, -LP_BOX), np.full(m, -_DAQP_INF)]),
-                np.zeros(n + m, dtype=np.intc),
-            )
-            self._daqp_cache[key] = fixed
-        P, blower, sense = fixed
-        bupper = np.concatenate([np.full(n, LP_BOX), np.minimum(h, _DAQP_INF)])
+        n = G.shape[1]
+        box = np.full(n, LP_BOX)
+        A, bupper, blower, sense = daqp_arrays(G, h, -box, box)
         try:
             x, _, exitflag, _ = daqp.solve(
-                P,
-                np.asarray(c, dtype=float),
-                np.array(G, dtype=float),
-                bupper,
-                blower.copy(),
-                sense.copy(),
+                np.zeros((n, n)), np.asarray(c, dtype=float), A, bupper, blower, sense,
                 **self._backend.options,
-            )
+            )  # fmt: skip
         except Exception as exc:  # any failure inside the third-party solver
             raise SolverError(f"stage solver 'daqp_direct' raised {exc!r}") from exc
         if exitflag > 0:
@@ -186,12 +170,18 @@ def stage_rows_to(stages, i, k_next):
     G : ndarray, shape (m + 2, n)
     h : ndarray, shape (m + 2,)
     """
-    G, h, d = stages.G[i], stages.h[i], stages.delta[i]
+    G = stages.G[i]
+    band, hb = _band_rows(stages.delta[i], k_next)
     extra = np.zeros((2, G.shape[1]))
-    extra[0, 0], extra[0, 1] = 2.0 * d, 1.0
-    extra[1, 0], extra[1, 1] = -2.0 * d, -1.0
-    GG = np.vstack([G, extra])
-    return GG, _relax(np.concatenate([h, [k_next[1], -k_next[0]]]), GG)
+    extra[:, :2] = band
+    return np.vstack([G, extra]), np.concatenate([_relaxed_h(stages, i), hb])
+
+
+def _band_rows(delta, k_next):
+    """The next-state rows ``k_next[0] <= x + 2 Δ u <= k_next[1]`` on (u, x), relaxed by
+    ROW_TOL: rows shape (2, 2), right-hand sides shape (2,)."""
+    band = np.array([[2.0 * delta, 1.0], [-2.0 * delta, -1.0]])
+    return band, _relax(np.array([k_next[1], -k_next[0]]), band)
 
 
 def _relaxed_h(stages, i):
@@ -235,11 +225,8 @@ def _x_range_2d(stages, i, k_next):
     if base is None:
         return None
     Nb, bb = base
-    d = stages.delta[i]
-    band = np.array([[2.0 * d, 1.0], [-2.0 * d, -1.0]])
-    hb = np.array([k_next[1], -k_next[0]])
-    hb = hb + ROW_TOL * (1.0 + np.abs(hb) + np.abs(band).sum(axis=1))
-    nb = math.hypot(2.0 * d, 1.0)
+    band, hb = _band_rows(stages.delta[i], k_next)
+    nb = math.hypot(band[0, 0], 1.0)
     N = np.vstack([Nb, band / nb])
     b = np.concatenate([bb, hb / nb])
     out = []
@@ -300,12 +287,9 @@ def _forward_step(stages, i, x, k_next, backend, smallest=False):
     # passes here too
     if stages.G[i].shape[1] == 2:
         G = stages.G[i]
-        d = stages.delta[i]
-        hr = _relaxed_h(stages, i)
-        kb = np.array([k_next[1], -k_next[0]])
-        kb = kb + ROW_TOL * (1.0 + np.abs(kb) + 2.0 * d + 1.0)
-        a = np.concatenate([G[:, 0], [2.0 * d, -2.0 * d]])
-        hh = np.concatenate([hr - G[:, 1] * x, kb - np.array([1.0, -1.0]) * x])
+        band, hb = _band_rows(stages.delta[i], k_next)
+        a = np.concatenate([G[:, 0], band[:, 0]])
+        hh = np.concatenate([_relaxed_h(stages, i) - G[:, 1] * x, hb - band[:, 1] * x])
         up = a > 0
         dn = a < 0
         if np.any(hh[~(up | dn)] < 0):
