@@ -388,7 +388,7 @@ def test_grid_convergence_is_first_order():
     t = [solve(step_length=0.55, n_grid=n, explain=False).step_time for n in (100, 200, 400)]
     ratio = (t[1] - t[0]) / (t[2] - t[1])
     assert 1.5 < ratio < 2.5, (t, ratio)
-    assert t[0] < t[1] < t[2]  # coarse grids are optimistic here (double support dominates)
+    assert t[0] > t[1] > t[2]  # coarse grids are conservative (s̈ constant over each stage)
 
 
 @pytest.mark.parametrize("linearisation", ["tangent", "secant"])
@@ -425,13 +425,15 @@ def test_linearised_limits_are_exact_at_the_reference(linearisation):
 def test_secant_fallback_when_a_tangent_iteration_is_infeasible():
     """With the toe locked on a coarse grid the first tangent iteration has no admissible
     motion (the tangent under-estimates a convex limit below x_ref); the solver redoes it with
-    the secant and converges to a verified step. The 80-stage solve of the same case needs
+    the secant and converges to a verified step. The 100-stage solve of the same case needs
     no fallback; both are checked against the true limits by verify()."""
     r = solve(step_length=0.55, n_grid=60, toe="locked", explain=False)
     assert r.settings["secant_fallbacks"] == 1
     report = r.verify()
     assert report["torque_grid"] < 1e-6
     assert (
-        solve(step_length=0.55, n_grid=80, toe="locked", explain=False).settings["secant_fallbacks"]
+        solve(step_length=0.55, n_grid=100, toe="locked", explain=False).settings[
+            "secant_fallbacks"
+        ]
         == 0
     )

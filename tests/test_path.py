@@ -97,6 +97,25 @@ def test_derivatives_match_finite_differences(path, name):
     np.testing.assert_allclose(ddq, (dqp - dqm) / (2 * h), rtol=1e-5, atol=1e-5)
 
 
+@pytest.mark.parametrize("name", PHASES)
+def test_phase_end_points_use_their_own_phase_formulas(path, name):
+    """At a phase's first and last points, q'' is the limit from inside that phase: one-sided
+    second-order differences of q' from inside agree with it. The path is only C1 at the
+    events (the stance foot lands flat, the heel rises), so the other phase's q'' differs by
+    O(1) (the foot angle's q'' is 11.4 /1 in DSP at left toe-off and 0 in SSP_FF); evaluating
+    an end point with the neighbour's formula puts a phantom constraint on ṡ² there that no
+    grid refinement removes. Truncation ~h^2 q^(4) / 3 with h = 1e-5: well below atol."""
+    _, a, b = next(p for p in path.phases if p[0] == name)
+    h = 1e-5
+    for end, sign in ((a, 1.0), (b, -1.0)):
+        s = end + sign * h * np.arange(3)
+        _, dq, ddq = path.evaluate(s, phase=name)
+        one_sided = sign * (-3.0 * dq[0] + 4.0 * dq[1] - dq[2]) / (2.0 * h)
+        np.testing.assert_allclose(
+            ddq[0], one_sided, rtol=1e-4, atol=1e-3, err_msg=f"{name} at s = {end:.6f}"
+        )
+
+
 def test_configuration_is_continuous_across_phase_boundaries(path):
     for (a, _, end), (b, _, _) in zip(path.phases[:-1], path.phases[1:], strict=True):
         qa = path.q([end], phase=a)

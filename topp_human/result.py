@@ -365,19 +365,26 @@ def _switch_points(stages, profile):
 
 
 def _verify(res: Result, n_dense: int) -> dict:
+    per_stage = _stage_violations(res, n_dense)
+    out = {fam: float(arr.max()) for fam, arr in per_stage.items()}
+    if res.settings["periodic"]:
+        out["periodicity"] = abs(res.sdot[-1] - res.sdot[0]) / res.sdot[0]
+        out["periodicity_grid"] = out["periodicity"]
+    return out
+
+
+def _stage_violations(res: Result, n_dense: int) -> dict:
+    """Largest relative violation per family and stage, shape (N,) each (see ``verify``)."""
     ctx = res._ctx
     stages, prof, model = ctx["stages"], ctx["profile"], ctx["model"]
     constraints = ctx["constraints"]
     path, subject = res.path, res.subject
     weight = subject.mass * 9.81
     torque_scale = 0.1 * subject.strength.torque_unit
+    n_st = len(stages.G)
     out = {
-        "torque": 0.0,
-        "contact": 0.0,
-        "eom": 0.0,
-        "torque_grid": 0.0,
-        "contact_grid": 0.0,
-        "eom_grid": 0.0,
+        key: np.zeros(n_st)
+        for key in ("torque", "contact", "eom", "torque_grid", "contact_grid", "eom_grid")
     }
     starts = np.cumsum([0] + [ph.s.size - 1 for ph in stages.phases])
     theta = np.linspace(0.0, 1.0, max(n_dense, 2))
@@ -422,7 +429,7 @@ def _verify(res: Result, n_dense: int) -> dict:
         else:
             zz = None
         w = elim.w(uu, xx, zz)
-        eom = np.max(np.abs(dyn.residual(uu, xx, w))) / weight
+        eom = np.max(np.abs(dyn.residual(uu, xx, w)), axis=1) / weight
         on_grid = np.isin(np.arange(ss.size) % theta.size, [0, theta.size - 1])
         sd = np.sqrt(np.maximum(xx, 0.0))
         families = {}
@@ -437,14 +444,11 @@ def _verify(res: Result, n_dense: int) -> dict:
             best = _best_distribution(dyn, elim, constraints, uu, xx, torque_scale, weight)
             for fam, arr in best.items():
                 families[fam] = np.where(on_grid, families[fam], np.minimum(families[fam], arr))
+        families["eom"] = eom
+        shape = (idx.size, theta.size)
         for fam, arr in families.items():
-            out[fam] = max(out[fam], float(arr.max()))
-            out[fam + "_grid"] = max(out[fam + "_grid"], float(arr[on_grid].max()))
-        out["eom"] = max(out["eom"], float(eom))
-        out["eom_grid"] = max(out["eom_grid"], float(eom))
-    if res.settings["periodic"]:
-        out["periodicity"] = abs(res.sdot[-1] - res.sdot[0]) / res.sdot[0]
-        out["periodicity_grid"] = out["periodicity"]
+            out[fam][idx] = arr.reshape(shape).max(axis=1)
+            out[fam + "_grid"][idx] = np.where(on_grid, arr, 0.0).reshape(shape).max(axis=1)
     return out
 
 

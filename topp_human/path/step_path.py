@@ -354,8 +354,8 @@ class StepPath:
             "toe_r": c4,
             "heel_l_strike": length,
         }
-        self._sc1 = float(self._s_of_phi(self._phi_lto))
-        self._sc2 = float(self._s_of_phi(self._phi_ho))
+        self._sc1 = self._s_at_event(self._phi_lto, "DSP")
+        self._sc2 = self._s_at_event(self._phi_ho, "SSP_FR")
         self.phases = (
             ("DSP", 0.0, self._sc1),
             ("SSP_FF", self._sc1, self._sc2),
@@ -406,10 +406,13 @@ class StepPath:
         corr["toe_l"] = (float(toe_df.v[0]), float(toe_df.d1[0]), 0.0, 0.0)
         self._corr = corr
 
-    def _s_of_phi(self, phi):
-        return np.interp(phi, self._phi_table, self._s_table)
+    def _s_at_event(self, phi: float, phase: str) -> float:
+        """s of a gait event at phase phi, from the progress map itself (not the table), so
+        that phi(s_event) is the event's phi to rounding."""
+        xp = self._progress(J.variable(np.array([phi])), phase)
+        return float((xp.v[0] - self._xp0) / self.pattern_step_length)
 
-    def _foot_r(self, phi: Jet) -> Jet:
+    def _foot_r(self, phi: Jet, phase: str | None = None) -> Jet:
         """Right foot-to-ground angle, made flat between left toe-off and right heel-off.
 
         DSP: the pattern's angle minus its tangent line at left toe-off blended in with a C2
@@ -417,6 +420,10 @@ class StepPath:
         keeps its heel-strike angle and derivatives. SSP_FF: 0. SSP_FR: the pattern's angle minus
         its tangent at heel-off, blended out by s = 1, so the heel rises from flat with zero
         angular velocity and the angle at left heel strike is the pattern's.
+
+        With ``phase`` given, that phase's formula is used for every phi, so that a phase's
+        end points take its own side of the (C1, not C2) boundary even where rounding puts
+        phi a hair past the event; without it, the formula of the phase phi lies in.
         """
         raw = J.compose(self._ch_foot_r, phi)
         p1, p2 = self._phi_lto, self._phi_ho
@@ -425,20 +432,26 @@ class StepPath:
         dsp = raw - _smoothstep(phi * (1.0 / p1)) * (a1 + da1 * (phi - p1))
         fr = raw - (1.0 - _smoothstep((phi - p2) * (1.0 / (0.5 - p2)))) * (a2 + da2 * (phi - p2))
         zero = J.const(np.zeros_like(phi.v))
+        if phase is not None:
+            return {"DSP": dsp, "SSP_FF": zero, "SSP_FR": fr}[phase]
         out = _pick(phi.v <= p1, dsp, zero)
         return _pick(phi.v >= p2, fr, out)
 
-    def _progress(self, phi: Jet) -> Jet:
-        """Pattern hip position relative to the fixed stance contact (heel at x = 0) [m]."""
+    def _progress(self, phi: Jet, phase: str | None = None) -> Jet:
+        """Pattern hip position relative to the fixed stance contact (heel at x = 0) [m].
+
+        ``phase``: that phase's formulas for every phi (see :meth:`_foot_r`)."""
         l1, l2 = self._l1, self._l2
         th1 = self._thigh(phi, "r")
         th2 = th1 - J.compose(self._ch_knee_r, phi)
-        alpha = self._foot_r(phi)
+        alpha = self._foot_r(phi, phase)
         ank_x = l1 * J.cos(th1) + l2 * J.cos(th2)
         heel_x, _ = _rotate(alpha, -self._hb, -self._ha)
         toe_x, _ = _rotate(alpha, self._tf, -self._ha)
         from_heel = -(ank_x + heel_x)
         from_toe = (self._hb + self._tf) - (ank_x + toe_x)
+        if phase is not None:
+            return from_toe if phase == "SSP_FR" else from_heel
         return _pick(phi.v < self._phi_ho, from_heel, from_toe)
 
     def _thigh(self, phi: Jet, side: str) -> Jet:
@@ -447,31 +460,33 @@ class StepPath:
             return J.compose(self._ch_trunk_raw, phi) + J.compose(self._ch_hip_r, phi) - math.pi
         return J.compose(self._ch_trunk_raw_l, phi) + J.compose(self._ch_hip_l, phi) - math.pi
 
-    def _phi(self, s: np.ndarray) -> Jet:
-        """phi(s) as a jet in s: the inverse of the hip-progress map, by Newton's method.
+    def _phi(self, s: np.ndarray, phase: str) -> Jet:
+        """phi(s) as a jet in s: the inverse of the hip-progress map, by Newton's method, with
+        ``phase``'s formulas (the map is C1 but not C2 at the events, so a phase's end point
+        needs its own side's second derivative).
 
-        Memoised on the bytes of ``s`` (the phase formulas ask for the same grid several times);
-        jets are never modified in place, so sharing the cached one is safe.
+        Memoised on the phase and the bytes of ``s`` (the phase formulas ask for the same grid
+        several times); jets are never modified in place, so sharing the cached one is safe.
         """
-        key = (s.shape, s.tobytes())
+        key = (phase, s.shape, s.tobytes())
         cache = self._phi_cache
         hit = cache.get(key)
         if hit is None:
-            hit = self._phi_newton(s)
+            hit = self._phi_newton(s, phase)
             if len(cache) >= PHI_CACHE_SIZE:
                 cache.pop(next(iter(cache)))
             cache[key] = hit
         return hit
 
-    def _phi_newton(self, s: np.ndarray) -> Jet:
+    def _phi_newton(self, s: np.ndarray, phase: str) -> Jet:
         phi = np.interp(s, self._s_table, self._phi_table)
         for _ in range(8):
-            xp = self._progress(J.variable(phi))
+            xp = self._progress(J.variable(phi), phase)
             resid = (xp.v - self._xp0) / self.pattern_step_length - s
             phi = phi - resid / (xp.d1 / self.pattern_step_length)
             if np.max(np.abs(resid), initial=0.0) < 1e-13:
                 break
-        xp = self._progress(J.variable(phi))
+        xp = self._progress(J.variable(phi), phase)
         ds = xp.d1 / self.pattern_step_length
         dds = xp.d2 / self.pattern_step_length
         return Jet(phi, 1.0 / ds, -dds / ds**3)
@@ -479,7 +494,7 @@ class StepPath:
     # ----------------------------------------------------------------------------------------
     def _stance_ankle(self, phi: Jet, phase: str):
         """Right foot angle and right ankle position (x, z) with the stance contact fixed."""
-        alpha_r = self._foot_r(phi)
+        alpha_r = self._foot_r(phi, phase)
         if phase == "SSP_FR":
             cx, rx = self.contacts["toe_r"], self._tf
         else:
@@ -525,7 +540,7 @@ class StepPath:
     def _stance_height(self, s: np.ndarray, phase: str) -> Jet:
         """Hip height of the stance leg with the pattern's knee flexion [m]."""
         l1, l2 = self._l1, self._l2
-        phi = self._phi(s)
+        phi = self._phi(s, phase)
         x_hip = self.x_initial + self.step_length * J.variable(s)
         _, ank_x, ank_z = self._stance_ankle(phi, phase)
         knee = J.compose(self._ch_knee_r, phi)
@@ -555,7 +570,7 @@ class StepPath:
         l1, l2 = self._l1, self._l2
         reach2 = l1**2 + l2**2 + 2.0 * l1 * l2 * math.cos(MIN_IK_KNEE_FLEXION + 0.01)
         rear2 = l1**2 + l2**2 + 2.0 * l1 * l2 * math.cos(MIN_REAR_KNEE_FLEXION + 0.01)
-        phi = self._phi(s)
+        phi = self._phi(s, phase)
         x_hip = self.x_initial + self.step_length * s
         _, ax, az = self._stance_ankle(phi, phase)
         zmax = az.v + np.sqrt(np.maximum(reach2 - (x_hip - ax.v) ** 2, 0.0))
@@ -594,7 +609,7 @@ class StepPath:
     def _raw(self, phase: str, s: np.ndarray) -> dict:
         """Link angles and hip position as jets in s for one phase's formulas."""
         sj = J.variable(s)
-        phi = self._phi(s)
+        phi = self._phi(s, phase)
         corr = self._corr
         out = {}
         x_hip = self.x_initial + self.step_length * sj
