@@ -26,6 +26,15 @@ def _stages(rows_u, rows_x, rhs, n, extra=None):
     return Stages(s, delta, np.zeros(n, int), G, h, np.zeros(n, int), [], [()])
 
 
+def _trap_stages(n, bound):
+    """Stages in the solver's own layout y = [u, x, d] (s̈ = u - d at a stage's start, u + d at
+    its end) with the single row ``s̈ <= bound(s)`` at both ends, plus x >= 0."""
+    s = np.linspace(0.0, 1.0, n + 1)
+    G = [np.array([[1.0, 0.0, -1.0], [1.0, 0.0, 1.0], [0.0, -1.0, 0.0]]) for _ in range(n)]
+    h = [np.array([bound(s[i]), bound(s[i + 1]), 0.0]) for i in range(n)]
+    return Stages(s, np.diff(s), np.zeros(n, int), G, h, np.zeros(n, int), [], [()])
+
+
 def _time(x, delta):
     sd = np.sqrt(np.maximum(x, 0.0))
     return float(np.sum(2 * delta / (sd[1:] + sd[:-1])))
@@ -87,7 +96,11 @@ def ssp_stages():
 
 
 def test_controllable_sets_agree_with_toppra_seidel(ssp_stages):
-    """Single phase without extra variables (SSP_FF): toppra's seidel solver on the same rows."""
+    """Single phase without extra variables (SSP_FF): toppra's seidel solver on the same rows.
+
+    toppra's "interpolation" scheme has one s̈ per stage at both ends; ours is that scheme with
+    the s̈ half-difference d as an extra column, so with the column dropped (d = 0) our passes
+    must reproduce toppra's controllable sets."""
     toppra = pytest.importorskip("toppra")
     from toppra.constraint import DiscretizationType, LinearConstraint
     from toppra.constraint.linear_constraint import canlinear_colloc_to_interpolate
@@ -124,7 +137,7 @@ def test_controllable_sets_agree_with_toppra_seidel(ssp_stages):
         grid,
         np.diff(grid),
         np.zeros(idx.size, int),
-        [st.G[i] for i in idx],
+        [st.G[i][:, :-1] for i in idx],  # without d: s̈ constant over each stage
         [st.h[i] for i in idx],
         np.zeros(idx.size, int),
         [],
@@ -380,15 +393,36 @@ def test_fixed_point_budget_is_reported():
         solve(step_length=0.55, n_grid=100, max_iterations=2)
 
 
-def test_grid_convergence_is_first_order():
-    """The step time converges to first order in the stage width (docs/grid-convergence.md):
-    each doubling of the grid halves the change. Measured ratios of successive changes at
-    D_s = 0.55 m (Anderson): 1.95, 1.89, 1.95, 1.96, 2.0 for N = 100 ... 6400; the test
-    allows [1.5, 2.5] on N = 100, 200, 400 (a second-order scheme would give about 4)."""
-    t = [solve(step_length=0.55, n_grid=n, explain=False).step_time for n in (100, 200, 400)]
-    ratio = (t[1] - t[0]) / (t[2] - t[1])
-    assert 1.5 < ratio < 2.5, (t, ratio)
-    assert t[0] > t[1] > t[2]  # coarse grids are conservative (s̈ constant over each stage)
+def test_trapezoidal_stages_follow_a_moving_bound_to_second_order():
+    """s̈ <= 1 + s from ṡ(0) = 1: the greedy profile is ṡ² = (1 + s)², T = ln 2. With s̈ free to
+    differ at a stage's two ends the stages integrate ṡ²' = 2 s̈ exactly at the grid points
+    (to ROW_TOL's relaxation, 1e-8 here), and the step time converges to second order (error
+    ratio 4.00 per doubling, measured; a constant s̈ per stage must meet the smaller bound, an
+    O(Δ) loss, first order)."""
+    be = LPBackend()
+    errors = []
+    for n in (10, 20, 40):
+        st = _trap_stages(n, lambda s: 1.0 + s)
+        K, _ = controllable_sets(st, (0.0, 1e4), be)
+        prof = forward_pass(st, 1.0, K, be)
+        np.testing.assert_allclose(prof.x, (1.0 + st.s) ** 2, atol=2e-8)
+        errors.append(_time(prof.x, st.delta) / math.log(2.0) - 1.0)
+    ratios = np.array(errors[:-1]) / np.array(errors[1:])
+    assert np.all((3.5 < ratios) & (ratios < 4.5)), (errors, ratios)
+
+
+@pytest.mark.parametrize("torque_limits", ["anderson2007", "isometric"])
+def test_doubling_the_default_grid_changes_the_speed_below_0_1_percent(torque_limits):
+    """The grid criterion of docs/grid-convergence.md on the documented case (default subject,
+    D_s = 0.55 m): the speed on the default grid and on twice as many stages differ by less
+    than 0.1 % (measured: 0.007 % Anderson, 0.015 % isometric)."""
+    from topp_human.solver.engine import DEFAULT_N_GRID
+
+    v = [
+        solve(step_length=0.55, n_grid=n, torque_limits=torque_limits, explain=False).average_speed
+        for n in (DEFAULT_N_GRID, 2 * DEFAULT_N_GRID)
+    ]
+    assert abs(v[1] / v[0] - 1.0) < 1e-3, v
 
 
 @pytest.mark.parametrize("linearisation", ["tangent", "secant"])
@@ -423,17 +457,12 @@ def test_linearised_limits_are_exact_at_the_reference(linearisation):
 
 
 def test_secant_fallback_when_a_tangent_iteration_is_infeasible():
-    """With the toe locked on a coarse grid the first tangent iteration has no admissible
-    motion (the tangent under-estimates a convex limit below x_ref); the solver redoes it with
-    the secant and converges to a verified step. The 100-stage solve of the same case needs
-    no fallback; both are checked against the true limits by verify()."""
-    r = solve(step_length=0.55, n_grid=60, toe="locked", explain=False)
+    """The young female at D_s = 0.55 m on 60 stages: a tangent-linearised iteration has no
+    admissible motion (the tangent under-estimates a convex limit below x_ref); the solver
+    redoes it with the secant and converges to a verified step. The default subject on the
+    same grid needs no fallback; both are checked against the true limits by verify()."""
+    r = solve(th.Subject(sex="female"), step_length=0.55, n_grid=60, explain=False)
     assert r.settings["secant_fallbacks"] == 1
     report = r.verify()
     assert report["torque_grid"] < 1e-6
-    assert (
-        solve(step_length=0.55, n_grid=100, toe="locked", explain=False).settings[
-            "secant_fallbacks"
-        ]
-        == 0
-    )
+    assert solve(step_length=0.55, n_grid=60, explain=False).settings["secant_fallbacks"] == 0

@@ -113,7 +113,7 @@ def test_toe_locked_and_free(baseline, ablation_table):
     if free["status"] == "infeasible":  # a passive toe pins the centre of pressure to the MTP
         assert free["phase"] in ("DSP", "SSP_FR")
         assert "toe" in free["binding"]
-    else:  # pragma: no cover - not the case at D_s = 0.55 m
+    else:  # at D_s = 0.55 m a step exists with a passive toe
         res = th.solve(step_length=0.55, n_grid=100, toe="free")
         for joint in ("toe_r", "toe_l"):
             assert np.nanmax(np.abs(res.torques[joint])) < 1e-6

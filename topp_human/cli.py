@@ -179,7 +179,7 @@ def _add_config_options(p: argparse.ArgumentParser) -> None:
         "--n-grid",
         type=int,
         metavar="N",
-        help="number of stages over the step [-], 12..20000 (default 200, refined "
+        help="number of stages over the step [-], 12..20000 (default 100, refined "
         "automatically while the self-check fails)",
     )
     g.add_argument("--engine", metavar="ENGINE", help="toppra (default) or socp")

@@ -11,7 +11,7 @@ from .dynamics.conventions import JOINT_ANGLE_JACOBIAN, JOINTS
 from .dynamics.conventions import joint_angles as _joint_angles
 from .dynamics.phases import phase_dynamics
 from .errors import VerificationError
-from .solver.assembly import eliminate
+from .solver.assembly import eliminate, end_accelerations
 from .subject import LINKS
 
 __all__ = ["Result", "build_result", "VERIFY_GRID_TOL", "VERIFY_DENSE_TOL"]
@@ -45,8 +45,11 @@ class Result:
     solve_time : float
         Wall time of the solve [s].
     s, sdot, sddot, t : ndarray, shape (N,)
-        Path position [-], velocity [1/s], acceleration [1/s²] (of the stage starting at each
-        point; the last point repeats the last stage's) and time [s].
+        Path position [-], velocity [1/s], acceleration [1/s²] and time [s]. s̈ varies
+        linearly over each stage and may jump at a grid point (a switch); ``sddot`` is its
+        value just after each point (the last point: just before it), the one the point's
+        torques and forces belong to. ``t`` takes each stage at its mean acceleration,
+        2 Δs / (ṡ_i + ṡ_{i+1}) (second-order accurate, as the discretisation).
     phases : tuple of (str, float, float)
     sdot_max : ndarray, shape (N,)
         Maximum velocity curve (non-feasible boundary) at the converged limits [1/s].
@@ -113,9 +116,10 @@ class Result:
         """Re-check every constraint, the equations of motion and periodicity.
 
         The motion between grid points is the discretisation's own: on each stage s̈ is
-        constant, ṡ² linear in s, and the free force components interpolate linearly between
-        the stage's ends. Torque limits are evaluated exactly (true Anderson curves at the
-        motion's joint velocity), not linearised.
+        linear in s (from its start value to its end value), ṡ² its quadratic integral, and
+        the free force components interpolate linearly between the stage's ends. Torque
+        limits are evaluated exactly (true Anderson curves at the motion's joint velocity),
+        not linearised.
 
         Parameters
         ----------
@@ -161,7 +165,7 @@ def _stage_w(stages, prof):
         y = prof.y[st]
         k = stages.k[st]
         z = y[2 + k : 2 + 2 * k] if i == n else y[2 : 2 + k]
-        u = prof.u[st]
+        u = prof.u[st] + (y[-1] if i == n else -y[-1])  # s̈ at the stage's end or start
         x = prof.x[i]
         e = ph.elim
         w = e.Wu[j] * u + e.Wx[j] * x + e.Wc[j] + (e.Nz[j] @ z if k else 0.0)
@@ -195,7 +199,8 @@ def build_result(
         from .errors import InfeasibleError
 
         raise InfeasibleError("the optimal profile stops (ṡ = 0) somewhere on the step")
-    u = np.concatenate([profile.u, profile.u[-1:]])
+    u_start, u_end = end_accelerations(profile)
+    u = np.concatenate([u_start, u_end[-1:]])  # s̈ just after each grid point (the last: before)
     dt = 2.0 * stages.delta / (sdot[1:] + sdot[:-1])
     t = np.concatenate([[0.0], np.cumsum(dt)])
     step_time = float(t[-1])
@@ -388,14 +393,18 @@ def _stage_violations(res: Result, n_dense: int) -> dict:
     }
     starts = np.cumsum([0] + [ph.s.size - 1 for ph in stages.phases])
     theta = np.linspace(0.0, 1.0, max(n_dense, 2))
+    u_start, u_end = end_accelerations(prof)
     for p, ph in enumerate(stages.phases):
         idx = np.arange(starts[p], starts[p] + ph.s.size - 1)
         s0 = stages.s[idx]
         d = stages.delta[idx]
         ss = (s0[:, None] + theta[None, :] * d[:, None]).ravel()
-        uu = np.repeat(prof.u[idx], theta.size)
+        # s̈ linear over the stage, ṡ² its integral: x(θ) = x_i + 2 Δ (u_s θ + (u_e - u_s) θ²/2)
+        us, ue = u_start[idx][:, None], u_end[idx][:, None]
+        uu = (us + (ue - us) * theta[None, :]).ravel()
         xx = (
-            prof.x[idx][:, None] + 2.0 * prof.u[idx][:, None] * theta[None, :] * d[:, None]
+            prof.x[idx][:, None]
+            + 2.0 * d[:, None] * (us * theta[None, :] + 0.5 * (ue - us) * theta[None, :] ** 2)
         ).ravel()
         k = stages.k[idx[0]]
         dyn = phase_dynamics(model, path, ph.name, ss)
@@ -410,13 +419,13 @@ def _stage_violations(res: Result, n_dense: int) -> dict:
             ze = np.stack([prof.y[i][2 + k : 2 + 2 * k] for i in idx])
             x_end = prof.x[idx] + 2.0 * prof.u[idx] * d
             ws = (
-                e0.Wu[j0] * prof.u[idx, None]
+                e0.Wu[j0] * us
                 + e0.Wx[j0] * prof.x[idx, None]
                 + e0.Wc[j0]
                 + np.einsum("njk,nk->nj", e0.Nz[j0], zs)
             )
             we = (
-                e0.Wu[j0 + 1] * prof.u[idx, None]
+                e0.Wu[j0 + 1] * ue
                 + e0.Wx[j0 + 1] * x_end[:, None]
                 + e0.Wc[j0 + 1]
                 + np.einsum("njk,nk->nj", e0.Nz[j0 + 1], ze)

@@ -527,6 +527,28 @@ class StepPath:
         jz = lt * J.sin(gamma)
         return alpha_l, jx - px, jz - pz
 
+    @property
+    def knots(self) -> tuple[float, ...]:
+        """s inside the phases where the path is less smooth than elsewhere [-], sorted.
+
+        The ends of the blending windows: the swing leg's start correction (s_c1 +
+        SWING_START_WINDOW) and landing correction (1 - SWING_END_WINDOW) and the periodic
+        stance-height window (C2: the third derivative of q jumps there), and the end of the
+        swing toe's return to neutral (C1: q'' jumps there).
+        :func:`~topp_human.solver.assembly.make_grid` puts a grid point on each, so that every
+        stage's rows are smooth in s (the discretisation's second order needs that).
+        """
+        sc1 = self._sc1
+        sign = self._zperiod[2]
+        candidates = (
+            sc1 + SWING_START_WINDOW,
+            1.0 - SWING_END_WINDOW,
+            sc1 + 0.5 * (1.0 - sc1),  # swing toe back to neutral (see _raw's toe_end)
+            PERIODIC_WINDOW if sign > 0 else 1.0 - PERIODIC_WINDOW,
+        )
+        inner = [k for k in candidates if any(a + 1e-6 < k < b - 1e-6 for _, a, b in self.phases)]
+        return tuple(sorted(set(inner)))
+
     def phase_spec(self, name: str):
         """The :class:`~topp_human.dynamics.phases.PhaseSpec` of a phase on this path: the
         paper's, except that with ``rear_toe="rolling"`` the rear contact of DSP is the toe tip
@@ -641,7 +663,7 @@ class StepPath:
             if corr is not None:
                 th1l = th1l + self._swing_correction(sj, corr["thigh_l"])
                 knee_l = knee_l + self._swing_correction(sj, corr["knee_l"])
-                toe_end = self._sc1 + 0.5 * (1.0 - self._sc1)
+                toe_end = self._sc1 + 0.5 * (1.0 - self._sc1)  # one of the knots
                 toe_df = _hermite(sj, self._sc1, toe_end, *corr["toe_l"])
             out["thigh_l"] = th1l
             out["shank_l"] = th1l - knee_l

@@ -1,13 +1,22 @@
 """Stage problems of the whole step: constraint rows in (s̈, ṡ², extra variables).
 
-Discretisation (toppra's "interpolation" scheme, applied per stage): stage i spans
-[s_i, s_{i+1}] inside one phase, with constant path acceleration u_i = s̈ and
-x_{i+1} = x_i + 2 Δ_i u_i (x = ṡ²). Its rows are the phase's constraints at BOTH ends, at s_i with
-x_i and at s_{i+1} with x_i + 2 Δ_i u_i, each with its own free contact-force components (in DSP:
-two per end). So every grid point of the motion satisfies the constraints of the stages on both
-sides of it, phase boundaries included, and the stages' variables are
+Discretisation (trapezoidal): stage i spans [s_i, s_{i+1}] inside one phase; s̈ varies linearly
+over it, from u_i - d_i at s_i to u_i + d_i at s_{i+1}, so that ṡ² = x is quadratic in s and
+x_{i+1} = x_i + 2 Δ_i u_i exactly (u_i is the stage's mean s̈, as in TOPP-RA). The stage's rows
+are the phase's constraints at BOTH ends: at s_i with (u_i - d_i, x_i) and at s_{i+1} with
+(u_i + d_i, x_i + 2 Δ_i u_i), each end with its own free contact-force components (in DSP: two
+per end). So every grid point satisfies the constraints of the stages on both sides of it,
+phase boundaries included, and s̈ may jump at a grid point (a switch) but not inside a stage.
+The stages' variables are
 
-    y = [u, x, z_start (k), z_end (k)],     k = 2 in DSP, 0 in SSP.
+    y = [u, x, z_start (k), z_end (k), d],     k = 2 in DSP, 0 in SSP.
+
+Why not constant s̈ per stage (d = 0, TOPP-RA's own "interpolation" scheme): along an arc where
+an acceleration bound binds and moves with s, a constant s̈ must meet the tighter of its two
+ends, which loses O(Δ) in s̈ all along the arc; the step time then converges to first order
+(2 % at 200 stages for the default subject). With the end accelerations free the scheme is the
+trapezoidal rule for ṡ²' = 2 s̈ and converges to second order (0.01 % at 100 stages;
+``docs/grid-convergence.md``).
 
 The unknowns of the equations of motion ``A w = a u + b x + c`` are eliminated: in SSP, A is
 square and ``w = A^{-1}(a u + b x + c)``; in DSP (11 equations, 13 unknowns),
@@ -24,6 +33,7 @@ from ..constraints import stack_rows
 from ..dynamics.phases import phase_dynamics
 
 __all__ = [
+    "end_accelerations",
     "Elimination",
     "PhaseGrid",
     "Stages",
@@ -83,7 +93,11 @@ class PhaseGrid:
 
 
 def make_grid(path, n_grid: int | dict) -> list[np.ndarray]:
-    """Per-phase grids: uniform in s, the phase boundaries shared by neighbouring phases.
+    """Per-phase grids: nearly uniform in s, the phase boundaries shared by neighbouring phases
+    and a grid point on each of the path's :attr:`~topp_human.path.StepPath.knots`.
+
+    A phase is cut at its knots into pieces; its stages are shared among the pieces in
+    proportion to their length (at least one each, largest remainders), each piece uniform.
 
     Parameters
     ----------
@@ -92,13 +106,25 @@ def make_grid(path, n_grid: int | dict) -> list[np.ndarray]:
         Total number of stages over the step (split over the phases in proportion to their
         length, at least 4 each), or a dict phase name -> number of stages.
     """
+    knots = np.asarray(getattr(path, "knots", ()), dtype=float)
     grids = []
     for name, a, b in path.phases:
         if isinstance(n_grid, dict):
             m = int(n_grid[name])
         else:
             m = max(4, int(round(n_grid * (b - a))))
-        grids.append(np.linspace(a, b, m + 1))
+        cuts = np.concatenate([[a], knots[(knots > a) & (knots < b)], [b]])
+        lengths = np.diff(cuts)
+        share = lengths / (b - a) * max(m, lengths.size)
+        counts = np.maximum(np.floor(share).astype(int), 1)
+        order = np.argsort(-(share - np.floor(share)))
+        for j in order[: max(m - counts.sum(), 0)]:
+            counts[j] += 1
+        pieces = [
+            np.linspace(lo, hi, c + 1)[:-1]
+            for lo, hi, c in zip(cuts[:-1], cuts[1:], counts, strict=True)
+        ]
+        grids.append(np.concatenate(pieces + [[b]]))
     return grids
 
 
@@ -114,8 +140,9 @@ class Stages:
         Stage widths [-].
     phase_index : ndarray of int, shape (N,)
         Phase of each stage (0 DSP, 1 SSP_FF, 2 SSP_FR).
-    G : list of ndarray, shape (m_i, 2 + 2 k_i)
-        Rows of stage i in y = [u, x, z_start, z_end], ``G y <= h``.
+    G : list of ndarray, shape (m_i, 3 + 2 k_i)
+        Rows of stage i in y = [u, x, z_start, z_end, d], ``G y <= h`` (s̈ = u - d at the
+        stage's start, u + d at its end).
     h : list of ndarray, shape (m_i,)
     k : ndarray of int, shape (N,)
         Number of free force components per end of each stage.
@@ -178,13 +205,15 @@ def build_stages(model, path, grids, constraints, x_ref=None, prepared=None) -> 
         m = hh.shape[1]
         delta = np.diff(s)
         n_st = s.size - 1
-        G = np.zeros((n_st, 2 * m + 1, 2 + 2 * k))
-        G[:, :m, 0] = Gu[:-1]
+        G = np.zeros((n_st, 2 * m + 1, 3 + 2 * k))
+        G[:, :m, 0] = Gu[:-1]  # start: s̈ = u - d
         G[:, :m, 1] = Gx[:-1]
         G[:, :m, 2 : 2 + k] = Gz[:-1]
-        G[:, m : 2 * m, 0] = Gu[1:] + 2.0 * delta[:, None] * Gx[1:]
+        G[:, :m, -1] = -Gu[:-1]
+        G[:, m : 2 * m, 0] = Gu[1:] + 2.0 * delta[:, None] * Gx[1:]  # end: s̈ = u + d
         G[:, m : 2 * m, 1] = Gx[1:]
-        G[:, m : 2 * m, 2 + k :] = Gz[1:]
+        G[:, m : 2 * m, 2 + k : 2 + 2 * k] = Gz[1:]
+        G[:, m : 2 * m, -1] = Gu[1:]
         G[:, 2 * m, 1] = -1.0  # x >= 0
         H = np.concatenate([hh[:-1], hh[1:], np.zeros((n_st, 1))], axis=1)
         G_all.extend(G)
@@ -204,3 +233,12 @@ def build_stages(model, path, grids, constraints, x_ref=None, prepared=None) -> 
         phases=list(prepared),
         names=names,
     )
+
+
+def end_accelerations(profile) -> tuple[np.ndarray, np.ndarray]:
+    """s̈ at the start and at the end of every stage, shapes (N,) and (N,) [1/s²].
+
+    From the stage solutions ``y = [u, x, ..., d]``: ``u - d`` and ``u + d``."""
+    d = np.array([float(y[-1]) for y in profile.y])
+    u = np.asarray(profile.u, dtype=float)
+    return u - d, u + d

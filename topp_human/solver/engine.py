@@ -35,8 +35,11 @@ __all__ = ["solve", "DEFAULT_N_GRID"]
 #: Names of the engines.
 ENGINES = ("toppra", "socp")
 
-#: Default number of stages over the step (split over the phases by length).
-DEFAULT_N_GRID = 200
+#: Default number of stages over the step (split over the phases by length, a grid point on
+#: each phase boundary and path knot). Chosen by the convergence study of
+#: docs/grid-convergence.md: for the default subject at D_s = 0.55 m the speed changes by
+#: 0.007 % (Anderson) and 0.015 % (isometric) when it is doubled.
+DEFAULT_N_GRID = 100
 
 
 _INT_HINTS = {
@@ -232,9 +235,14 @@ def solve(
             raise explain_infeasible(exc, options) from exc
         except VerificationError as exc:
             if attempt == refinements:
-                raise
+                finer = (
+                    {k: 2 * v for k, v in n.items()} if isinstance(n, dict) else 2 * n
+                )  # fmt: skip
+                raise VerificationError(
+                    f"with n_grid = {n} {exc}; try a finer grid, for example n_grid = {finer}"
+                ) from exc
             logger.info("verification failed at n_grid = %s (%s); doubling the grid", n, exc)
-            n *= 2
+            n = {k: 2 * v for k, v in n.items()} if isinstance(n, dict) else 2 * n
     raise AssertionError("unreachable")
 
 

@@ -1,6 +1,7 @@
 """TOPP-RA passes over the stage problems: controllable sets, greedy forward pass, periodic step.
 
-Notation: x_i = ṡ² at grid point i, u_i = s̈ on stage i, x_{i+1} = x_i + 2 Δ_i u_i.
+Notation: x_i = ṡ² at grid point i, u_i = the mean s̈ on stage i, x_{i+1} = x_i + 2 Δ_i u_i
+(see :mod:`~topp_human.solver.assembly` for the stages' other variables).
 
 * Controllable sets (backward): K_N is given; K_i is the interval of x_i from which some
   admissible u_i reaches K_{i+1}. Two LPs per stage (min and max of x).
@@ -327,7 +328,7 @@ class Profile:
     u : ndarray, shape (N,)
         s̈ on the stages [1/s²].
     y : list of ndarray
-        The stage LP solution of each stage (u, x, z_start, z_end).
+        The stage LP solution of each stage (u, x, z_start, z_end, d).
     """
 
     x: np.ndarray
@@ -350,11 +351,16 @@ def forward_pass(stages, x0, K, backend, smallest=False):
     for i in range(n):
         res = _forward_step(stages, i, x[i], K[i + 1], backend, smallest)
         if res is None:
-            # rounding at a tight controllable bound: retry from marginally lower states
+            # rounding at a tight controllable bound: retry from marginally lower states (at
+            # the upper bound of K_i) or higher ones (at its lower bound, where the
+            # smallest-s̈ pass runs), staying inside K_i
+            lo, hi = K[i]
+            sign = 1.0 if x[i] - lo < hi - x[i] else -1.0
             for shrink in (1e-9, 1e-7, 1e-5):
-                res = _forward_step(stages, i, x[i] * (1 - shrink), K[i + 1], backend, smallest)
+                xi = x[i] * (1.0 + sign * shrink)
+                res = _forward_step(stages, i, xi, K[i + 1], backend, smallest)
                 if res is not None:
-                    x[i] *= 1 - shrink
+                    x[i] = xi
                     break
             if res is None:
                 raise InfeasibleError(

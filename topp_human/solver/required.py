@@ -19,8 +19,8 @@ Each search first tries its upper bound (one solve), so "no factor up to the bou
 single solve; otherwise it bisects to :data:`EXPLAIN_RTOL` on a coarse grid of
 :data:`EXPLAIN_N_GRID` stages (or the caller's grid if that is coarser), at most
 :data:`EXPLAIN_MAX_SOLVES` solves per factor. The factor is exact (to the tolerance) for that
-grid; on the default grid of 200 stages it differs by the discretisation error (measured: a few
-per cent for strength, < 1 % for friction). For the value on another grid call
+grid; on the default grid (:data:`~topp_human.solver.engine.DEFAULT_N_GRID` stages) it
+differs by the discretisation error between the two grids. For the value on another grid call
 :func:`minimum_strength_scale` or :func:`minimum_friction` with that ``n_grid``. When the
 caller's grid is coarser than :data:`COARSE_N_GRID` stages, one solve on the default grid first
 tells whether the grid alone is the cause (the message then says so).

@@ -1,13 +1,13 @@
 """A second, independent engine: the whole step as one second-order cone program.
 
 After Verscheure et al. (2009), "Time-optimal path tracking for robots: a convex optimization
-approach". Variables, stacked in this order (N stages, N + 1 grid points, k_i free force
-components per stage end)::
+approach". Variables, stacked in this order (N stages, N + 1 grid points, e_i extra
+variables per stage: the free force components of both ends and the s̈ half-difference d)::
 
     v = [u_0 .. u_{N-1},  b_0 .. b_N,  c_0 .. c_N,  t_0 .. t_{N-1},  z_0 .. z_{N-1}]
 
-with u_i = s̈ on stage i, b_i = ṡ² at point i, c_i <= sqrt(b_i), t_i the time spent on stage i
-and z_i = [z_start, z_end] the stage's free force components. The problem:
+with u_i the mean s̈ on stage i, b_i = ṡ² at point i, c_i <= sqrt(b_i), t_i the time spent on stage i
+and z_i = [z_start, z_end, d] the stage's extra variables. The problem:
 
 * minimise sum_i t_i;
 * the stage rows of :mod:`topp_human.solver.assembly` (the same constraints as the TOPP-RA
@@ -15,8 +15,9 @@ and z_i = [z_start, z_end] the stage's free force components. The problem:
 * b_{i+1} = b_i + 2 Δ_i u_i, and b_0 = b_N for a periodic step;
 * c_i² <= b_i, i.e. ``||(2 c_i, b_i - 1)|| <= b_i + 1`` (a second-order cone);
 * t_i (c_i + c_{i+1}) >= 2 Δ_i, i.e. ``||(2 sqrt(2 Δ_i), t_i - c_i - c_{i+1})|| <=
-  t_i + c_i + c_{i+1}``; at the optimum c_i = sqrt(b_i), so t_i is the exact time of a stage with
-  constant acceleration, 2 Δ_i / (ṡ_i + ṡ_{i+1}).
+  t_i + c_i + c_{i+1}``; at the optimum c_i = sqrt(b_i), so t_i = 2 Δ_i / (ṡ_i + ṡ_{i+1}),
+  the stage's time at its mean acceleration (exact for d = 0, second-order accurate otherwise;
+  the TOPP-RA engine's result uses the same).
 
 Solved with clarabel's own Python API (interior point). The engine shares only the stage rows
 with the TOPP-RA passes; the optimum is global (convex problem), which is what makes it an
@@ -41,7 +42,7 @@ def solve_socp(stages, periodic: bool = True, settings: dict | None = None) -> P
     Parameters
     ----------
     stages : Stages
-        The stage problems (rows in y = [u, x, z_start, z_end]).
+        The stage problems (rows in y = [u, x, z_start, z_end, d]).
     periodic : bool
         Impose b_0 = b_N.
     settings : dict, optional
@@ -50,18 +51,18 @@ def solve_socp(stages, periodic: bool = True, settings: dict | None = None) -> P
     Returns
     -------
     Profile
-        x = b (N + 1,), u (N,), y per stage ([u, b_i, z_start, z_end]).
+        x = b (N + 1,), u (N,), y per stage ([u, b_i, z_start, z_end, d]).
     """
     import clarabel
     from scipy import sparse
 
     n = len(stages.G)
-    k = np.asarray(stages.k)
     iu = np.arange(n)
     ib = n + np.arange(n + 1)
     ic = 2 * n + 1 + np.arange(n + 1)
     it = 3 * n + 2 + np.arange(n)
-    zoff = 4 * n + 2 + np.concatenate([[0], np.cumsum(2 * k)])
+    ne = np.array([G.shape[1] - 2 for G in stages.G])  # extra variables per stage
+    zoff = 4 * n + 2 + np.concatenate([[0], np.cumsum(ne)])
     nvar = int(zoff[-1])
 
     rows, cols, vals, rhs = [], [], [], []
@@ -90,10 +91,10 @@ def solve_socp(stages, periodic: bool = True, settings: dict | None = None) -> P
     for i in range(n):
         G, h = stages.G[i], stages.h[i]
         scale = 1.0 + np.abs(G).sum(axis=1)  # rows in N and N·m: scale to O(1)
-        zcols = zoff[i] + np.arange(2 * k[i])
+        zcols = zoff[i] + np.arange(ne[i])
         for j in range(G.shape[0]):
             entries = [(iu[i], G[j, 0] / scale[j]), (ib[i], G[j, 1] / scale[j])]
-            entries += [(zcols[q], G[j, 2 + q] / scale[j]) for q in range(2 * k[i])]
+            entries += [(zcols[q], G[j, 2 + q] / scale[j]) for q in range(ne[i])]
             add([e for e in entries if e[1] != 0.0], h[j] / scale[j])
             n_ineq += 1
     for i in range(n + 1):  # c_i >= 0
@@ -138,5 +139,5 @@ def solve_socp(stages, periodic: bool = True, settings: dict | None = None) -> P
     v = np.asarray(sol.x)
     x = np.maximum(v[ib], 0.0)
     u = v[iu]
-    ys = [np.concatenate([[u[i], x[i]], v[zoff[i] : zoff[i] + 2 * k[i]]]) for i in range(n)]
+    ys = [np.concatenate([[u[i], x[i]], v[zoff[i] : zoff[i] + ne[i]]]) for i in range(n)]
     return Profile(x, u, ys)

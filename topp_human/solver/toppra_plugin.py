@@ -47,7 +47,7 @@ def StageSolverWrapper(stages, backend: LPBackend | None = None):  # noqa: N802 
     Parameters
     ----------
     stages : Stages
-        Stage rows ``G_i y <= h_i`` with ``y = [u, x, z_start, z_end]``.
+        Stage rows ``G_i y <= h_i`` with ``y = [u, x, extra variables...]``.
     backend : LPBackend, optional
         Stage LP solver (default ``LPBackend("auto")``).
     """
@@ -60,7 +60,7 @@ def StageSolverWrapper(stages, backend: LPBackend | None = None):  # noqa: N802 
             self.N = len(stages.G)
             self.path_discretization = np.asarray(stages.s)
             self.deltas = np.asarray(stages.delta)
-            self.nV = 2 + 2 * int(max(stages.k))
+            self.nV = max(G.shape[1] for G in stages.G)
             self.constraints = []
 
         def get_no_vars(self):
