@@ -401,15 +401,19 @@ def periodic_profile(stages, backend, rtol: float = 1e-10, max_iter: int = 100, 
             f"no admissible motion through the step: from s = {stages.s[fail]:.4f} on, no state "
             "can reach the end of the step (empty controllable set)",
         )
-    vmax = K[0, 1]
+    v_min, vmax = K[0]
 
     def end(v, smallest=False):
+        # outside K_0 no motion reaches the end of the step: no end state (the searches below
+        # read -inf / +inf as "not periodic-feasible")
+        if not v_min * (1 - 1e-9) - 1e-12 <= v <= vmax * (1 + 1e-9):
+            return math.inf if smallest else -math.inf
         return forward_pass(stages, v, K, backend, smallest).x[-1]
 
     def feasible(v):
         return end(v, smallest=True) <= v * (1 + 1e-9) + 1e-12 and end(v) >= v * (1 - 1e-9)
 
-    lo, hi = 0.0, vmax
+    lo, hi = v_min, vmax
     f_hi = end(hi) - hi
     if f_hi >= -rtol * hi:
         v = hi
@@ -428,7 +432,7 @@ def periodic_profile(stages, backend, rtol: float = 1e-10, max_iter: int = 100, 
     if fail is not None or not (Kv[0, 0] - 1e-8 * v <= v <= Kv[0, 1] + 1e-8 * v):
         # v is not controllable from itself: the lowest reachable end exceeds v; look below
         # for l(v) <= v <= e(v)
-        v = _largest_periodic_below(v, v_guess, end, feasible, rtol, max_iter)
+        v = _largest_periodic_below(v, v_guess, end, feasible, rtol, max_iter, v_min)
         Kv, fail = controllable_sets(stages, (v * (1 - 1e-9), v * (1 + 1e-9)), backend)
         if fail is not None or not (Kv[0, 0] - 1e-8 * v <= v <= Kv[0, 1] + 1e-8 * v):
             raise InfeasibleError(f"periodic boundary ṡ² = {v:.6g} is not controllable")
@@ -438,7 +442,7 @@ def periodic_profile(stages, backend, rtol: float = 1e-10, max_iter: int = 100, 
     return prof, Kv, v
 
 
-def _largest_periodic_below(v_top, v_guess, end, feasible, rtol, max_iter):
+def _largest_periodic_below(v_top, v_guess, end, feasible, rtol, max_iter, v_min=0.0):
     """The largest v < v_top with l(v) <= v <= e(v), when l(v_top) > v_top.
 
     g(v) = v - l(v) is negative at v_top. A bracket g(good) >= 0 > g(bad) is taken near
@@ -456,6 +460,8 @@ def _largest_periodic_below(v_top, v_guess, end, feasible, rtol, max_iter):
     if bracket is None:
         ladder = [v_top] + [v_top * (1.0 - d) for d in (1e-3, 1e-2, 0.03, 0.1, 0.2, 0.35, 0.5)]
         ladder += [v_top * (1.0 - d) for d in (0.7, 0.9)]
+        # no start below K_0's lower bound v_min is controllable: end the ladder there
+        ladder = [w for w in ladder if w > v_min] + ([v_min] if v_min < v_top else [])
         prev = (v_top, g(v_top))
         for w in ladder[1:]:
             gw = g(w)
