@@ -1,17 +1,19 @@
-"""Grid convergence of the minimum-time step: how the step time changes when the grid doubles.
+"""Grid convergence of the minimum-time step: how the speed changes when the grid doubles.
 
 Run from a clone (after the README's install)::
 
     python benchmarks/grid_convergence.py      # prints the tables, writes docs/grid-convergence.md
 
-Case: the default subject (young male, 70 kg, 1.70 m, Winter 2009 pattern) at D_s = 0.55 m with
-the Anderson limits and the periodic boundary (the default step length has no step on the
-current path, see docs/reproduction.md). Two studies:
+Cases: the default subject (young male, 70 kg, 1.70 m, Winter 2009 pattern) at D_s = 0.55 m
+(the documented case: the pattern's own step length has no step with the paper's contact model,
+see docs/reproduction.md) with Anderson and isometric limits and with a rigid toe; the young
+female at 0.55 m; and the pattern's own step length with the rolling rear toe and a rigid toe.
+Two studies:
 
-1. the whole grid doubled, N = 100 ... 6400 stages split over the phases in proportion to their
+1. the whole grid doubled, N = 25 ... 1600 stages split over the phases in proportion to their
    length (``solve(n_grid=N)``);
-2. one phase's grid doubled at a time from a base grid, the others fixed
-   (``solve(n_grid={"DSP": m1, "SSP_FF": m2, "SSP_FR": m3})``), which shows where the
+2. one phase's grid doubled at a time from the default grid, the others fixed
+   (``solve(n_grid={"DSP": m1, "SSP_FF": m2, "SSP_FR": m3})``), which shows where the remaining
    discretisation error comes from.
 
 Every solve is the full one (velocity fixed point converged, periodic, verified on a denser grid).
@@ -19,6 +21,7 @@ Every solve is the full one (velocity fixed point converged, periodic, verified 
 
 from __future__ import annotations
 
+import csv
 import datetime
 import platform
 import sys
@@ -26,99 +29,167 @@ import time
 from pathlib import Path
 
 import topp_human as th
+from topp_human.solver.assembly import make_grid
+from topp_human.solver.engine import DEFAULT_N_GRID
 
-CASE = dict(step_length=0.55)
-UNIFORM = (100, 200, 400, 800, 1600, 3200, 6400)
-BASE = 400
+CASES = {
+    "default subject, 0.55 m, Anderson": dict(step_length=0.55),
+    "default subject, 0.55 m, isometric": dict(step_length=0.55, torque_limits="isometric"),
+    "default subject, 0.55 m, rigid toe": dict(step_length=0.55, toe="locked"),
+    "young female, 0.55 m, Anderson": dict(subject=th.Subject(sex="female"), step_length=0.55),
+    "default subject, 0.703 m, rolling rear toe, rigid toe": dict(rear_toe="rolling", toe="locked"),
+}
+UNIFORM = (25, 50, 100, 200, 400, 800, 1600)
+CRITERION = 1e-3  # the issue's: speed change below 0.1 % when the grid is doubled
 
 
-def _solve(n_grid):
+def _solve(kwargs, n_grid):
     t0 = time.perf_counter()
-    r = th.solve(n_grid=n_grid, **CASE)
-    return r, time.perf_counter() - t0
+    try:
+        r = th.solve(n_grid=n_grid, explain=False, **kwargs)
+    except th.ToppHumanError as exc:
+        return None, time.perf_counter() - t0, type(exc).__name__
+    return r, time.perf_counter() - t0, None
+
+
+def _uniform(name, kwargs, data):
+    rows = [
+        "| N (stages) | DSP / SSP_FF / SSP_FR | speed [km/h] | change vs N/2 | solve [s] |",
+        "|---:|---|---:|---:|---:|",
+    ]
+    path = th.step_path(
+        kwargs.get("subject"),
+        step_length=kwargs.get("step_length"),
+        rear_toe=kwargs.get("rear_toe", "flat"),
+    )
+    prev, first_ok = None, None
+    for n in UNIFORM:
+        counts = " / ".join(str(g.size - 1) for g in make_grid(path, n))
+        r, wall, err = _solve(kwargs, n)
+        if r is None:
+            rows.append(f"| {n} | {counts} | ({err}) | | {wall:.2f} |")
+            data.append([name, n, *counts.split(" / "), "", "", f"{wall:.3f}"])
+            prev = None
+        else:
+            v = 3.6 * r.average_speed
+            change = "" if prev is None else f"{100 * (v - prev) / prev:+.3f} %"
+            if prev is not None and abs(v / prev - 1) < CRITERION and first_ok is None:
+                first_ok = n // 2
+            rows.append(f"| {n} | {counts} | {v:.5f} | {change} | {wall:.2f} |")
+            rel = "" if prev is None else f"{100 * (v - prev) / prev:.6f}"
+            data.append([name, n, *counts.split(" / "), f"{v:.7f}", rel, f"{wall:.3f}"])
+            prev = v
+        print(name, rows[-1], flush=True)
+    return "\n".join(rows), first_ok
+
+
+def _per_phase(kwargs):
+    path = th.step_path(kwargs.get("subject"), step_length=kwargs.get("step_length"))
+    base = {
+        name: g.size - 1
+        for (name, _, _), g in zip(path.phases, make_grid(path, DEFAULT_N_GRID), strict=True)
+    }
+    r0, _, _ = _solve(kwargs, base)
+    rows = ["| doubled phase | stages | speed [km/h] | change |", "|---|---:|---:|---:|"]
+    rows.append(f"| none (default grid) | {sum(base.values())} | {3.6 * r0.average_speed:.5f} | |")
+    for p in base:
+        grid = dict(base)
+        grid[p] *= 2
+        r, _, _ = _solve(kwargs, grid)
+        ch = 100 * (r.average_speed - r0.average_speed) / r0.average_speed
+        rows.append(
+            f"| {p} ({base[p]} -> {grid[p]}) | {sum(grid.values())} | "
+            f"{3.6 * r.average_speed:.5f} | {ch:+.3f} % |"
+        )
+        print(rows[-1], flush=True)
+    return "\n".join(rows)
 
 
 def main() -> int:
-    path = th.step_path(**CASE)
-    lengths = {name: b - a for name, a, b in path.phases}
-    out = []
-    out.append(
-        "| N (stages) | DSP / SSP_FF / SSP_FR | step time [s] | speed [km/h] | "
-        "change vs N/2 | solve [s] |"
-    )
-    out.append("|---:|---|---:|---:|---:|---:|")
-    prev = None
-    uniform = []
-    for n in UNIFORM:
-        r, wall = _solve(n)
-        counts = [int(round(max(4, n * lengths[p]))) for p in lengths]
-        change = "" if prev is None else f"{100 * (r.step_time - prev) / prev:+.3f} %"
-        uniform.append((n, r.step_time, change))
-        out.append(
-            f"| {n} | {' / '.join(map(str, counts))} | {r.step_time:.6f} | "
-            f"{3.6 * r.average_speed:.4f} | {change} | {wall:.2f} |"
+    sections, summary = [], []
+    data = [["case", "N", "DSP stages", "SSP_FF stages", "SSP_FR stages"]]
+    data[0] += ["speed [km/h]", "change vs N/2 [%]", "solve [s]"]
+    for name, kwargs in CASES.items():
+        table, first_ok = _uniform(name, kwargs, data)
+        sections.append(f"### {name}\n\n{table}\n")
+        summary.append(
+            f"| {name} | {first_ok if first_ok is not None else '> ' + str(UNIFORM[-2])} |"
         )
-        print(out[-1], flush=True)
-        prev = r.step_time
-    table1 = "\n".join(out)
-
-    base = {p: max(4, int(round(BASE * lengths[p]))) for p in lengths}
-    r0, _ = _solve(base)
-    rows = ["| doubled phase | stages | step time [s] | change |", "|---|---:|---:|---:|"]
-    rows.append(f"| none (base) | {sum(base.values())} | {r0.step_time:.6f} | |")
-    for p in lengths:
-        grid = dict(base)
-        grid[p] *= 2
-        r, _ = _solve(grid)
-        ch = 100 * (r.step_time - r0.step_time) / r0.step_time
-        rows.append(
-            f"| {p} ({base[p]} -> {grid[p]}) | {sum(grid.values())} | "
-            f"{r.step_time:.6f} | {ch:+.3f} % |"
-        )
-        print(rows[-1], flush=True)
-    table2 = "\n".join(rows)
-
-    # first-order fit T(N) = T_inf - C / N from the two finest uniform grids
-    (n1, t1, _), (n2, t2, _) = uniform[-2], uniform[-1]
-    t_inf = t2 + (t2 - t1) * n1 / (n2 - n1)
+    per_phase = _per_phase(CASES["default subject, 0.55 m, Anderson"])
     doc = f"""# Grid convergence
 
 Measured by `python benchmarks/grid_convergence.py` on {datetime.date.today()}
-({platform.machine()}, Python {platform.python_version()}): the default subject at
-D_s = {CASE["step_length"]} m, Anderson limits, periodic step. Each row is one full solve
-(velocity fixed point converged, verified on a denser grid); "change" is the relative change
-of the step time against the previous (half as fine) grid.
+({platform.machine()}, Python {platform.python_version()}). Each row is one full solve (velocity
+fixed point converged, periodic, verified on a denser grid); "change" is the relative change of
+the speed against the previous (half as fine) grid.
+
+## The default grid
+
+`solve` uses {DEFAULT_N_GRID} stages by default (`topp_human.solver.engine.DEFAULT_N_GRID`),
+split over the phases in proportion to their length, with a grid point on each phase boundary
+and on each of the path's knots (`StepPath.knots`). On the documented case (the default subject
+at D_s = 0.55 m) doubling it changes the speed by less than 0.1 % with either limit model
+(tables below; `tests/test_engine.py` checks it). Smallest N from which doubling changes the
+speed by less than {100 * CRITERION:g} %:
+
+| case | N |
+|---|---:|
+{chr(10).join(summary)}
+
+Other cases can converge more slowly (here the young female and the rolling rear toe at the
+pattern's step length need 200 stages for the same criterion): pass `n_grid` and compare with
+`2 * n_grid` when the answer matters to 0.1 %.
 
 ## Whole grid doubled
 
-{table1}
+The same numbers as plot data: `docs/grid-convergence.csv` (one row per solve).
 
-The step time converges to first order in the stage width (each doubling halves the change).
-The two finest grids extrapolate to T = {t_inf:.5f} s (first-order Richardson estimate, not a
-solved trajectory).
+{chr(10).join(sections)}
+## One phase doubled at a time (default subject, 0.55 m, Anderson, default grid)
 
-## One phase doubled at a time (base N = {BASE})
+{per_phase}
 
-{table2}
+## The discretisation
 
-Where the error comes from: the double-support stages converge *from below* (a coarse DSP grid
-is optimistic), single support (SSP_FR) from above. TOPP-RA's interpolation discretisation
-enforces each stage's constraints at both of its ends with one constant s̈; where a bound on s̈
-tightens with ṡ² along a braking arc, the stage is limited by its end point, which acts like an
-implicit Euler step and lets ṡ stay slightly too high (error proportional to the stage width).
-The grid points themselves satisfy every constraint exactly, which `Result.verify()` re-checks.
+Each stage [s_i, s_(i+1)] lies inside one phase. The path acceleration s̈ varies linearly over
+it, from u_i - d_i at its start to u_i + d_i at its end, so ṡ² is quadratic in s and
+ṡ²(s_(i+1)) = ṡ²(s_i) + 2 Δ u_i exactly (the trapezoidal rule for d(ṡ²)/ds = 2 s̈). The
+constraints are imposed at both ends of every stage, each end with its own s̈ and its own free
+contact-force components, so every grid point satisfies every constraint of the stages on both
+of its sides (checked to 1e-6 by `Result.verify()`), and s̈ may jump at a grid point (a switch
+of the bang-bang solution) but not inside a stage. The stage time is 2 Δ / (ṡ_i + ṡ_(i+1)).
 
-Why not a second-order scheme: letting s̈ vary linearly within each stage (trapezoidal
-integration of ṡ², constraints at both ends with each end's own s̈) converges faster on an
-analytic braking problem and agrees with this scheme's limit in single support, but in double
-support it converges to a step 18 % faster: with the two end accelerations free, ṡ² can dip
-between the grid points, where neither the constraints nor the stage-time formula see it. A
-consistent second-order scheme needs s̈ continuous across grid points, which makes the TOPP-RA
-state two-dimensional; it was not pursued.
+Why not one constant s̈ per stage (TOPP-RA's own "interpolation" discretisation, used here
+before): where an acceleration bound binds and moves along the path, a constant s̈ must meet the
+tighter of its two ends and loses O(Δ) along the whole arc, so the speed converged to first
+order (about 2 % low at 100 stages). With the two ends free the error is second order on such
+arcs: on the analytic problem s̈ <= 1 + s the stages reproduce ṡ² = (1 + s)² exactly at the
+grid points and the step time's error falls by 4.00 per doubling
+(`tests/test_engine.py::test_trapezoidal_stages_follow_a_moving_bound_to_second_order`).
+
+Two conditions make that hold on the step path:
+
+* each phase's end points are evaluated with that phase's own formulas: the path is only C1 at
+  the gait events (the stance foot lands flat at s_c1, the heel rises at s_c2), so the other
+  side's q'' is wrong there by O(1)
+  (`tests/test_path.py::test_phase_end_points_use_their_own_phase_formulas`).
+  Before this was fixed, DSP's last point took SSP_FF's q'' (the front foot's angular
+  acceleration 0 instead of 11.4 /1), a phantom bound on ṡ² at one point that no refinement
+  removes; the speeds published before (1.67 km/h at 0.55 m, converging to 1.64) were held
+  back by it;
+* a grid point sits on every knot of the path (ends of the blending windows of the swing leg,
+  the periodic stance height and the swing toe), where q'' or its derivative jumps: inside a
+  stage a kink of the rows cannot be followed by a linear s̈, and the motion between the grid
+  points would break a constraint by an amount that does not shrink with the stage width.
+
+The speed then converges from either side within a few hundredths of a per cent; the remaining
+error comes from the switch points, which fall inside stages.
 """
     target = Path(__file__).resolve().parent.parent / "docs" / "grid-convergence.md"
     target.write_text(doc)
-    print(f"wrote {target}")
+    with target.with_suffix(".csv").open("w", newline="") as fh:
+        csv.writer(fh).writerows(data)
+    print(f"wrote {target} and {target.with_suffix('.csv')}")
     return 0
 
 
