@@ -101,3 +101,25 @@ def test_both_factors_when_friction_and_torque_rows_bind():
     assert 0.15 < err.friction_required < 3.0
     assert 1.0 < err.strength_scale < EXPLAIN_MAX_SCALE
     assert "grid of 60 stages" in str(err)  # the caller's (coarser) grid is used
+
+
+def test_bisection_treats_an_unconverged_fixed_point_as_no_answer():
+    """A ConvergenceError is neither "step" nor "no step": at the upper bound the search comes
+    down until a solve answers, inside the bracket it counts as no step found, so the value
+    returned always has a step. Oracle: a predicate with a known threshold (1.6) that gives no
+    answer above 3, as the fixed point does for very strong subjects."""
+    from topp_human.solver.required import _bisect, _NotFound
+
+    def feasible(k):
+        if k > 3.0:
+            return None
+        return k >= 1.6
+
+    value, lower, _ = _bisect(feasible, 0.25, 4.0, 1e-3)
+    assert lower < 1.6 <= value <= 1.6 * (1 + 1e-3)
+    with pytest.raises(_NotFound) as info:
+        _bisect(lambda k: None if k > 3.0 else False, 0.25, 4.0, 1e-3)
+    assert info.value.unconverged and info.value.bound <= 3.0
+    with pytest.raises(_NotFound) as info:
+        _bisect(lambda k: False, 0.25, 4.0, 1e-3)
+    assert not info.value.unconverged and info.value.bound == 4.0

@@ -49,10 +49,11 @@ class LPBackend:
     Parameters
     ----------
     name : str, default "auto"
-        ``"auto"``: two-variable LPs (single support) by the exact solver
-        :func:`~topp_human.solver.stage.solve_lp2d`, larger ones (double support, with the free
-        contact-force components) by DAQP called directly (``"daqp_direct"``), or scipy's HiGHS
-        when DAQP is missing. Any name of
+        ``"auto"``: two-variable LPs by the exact solver
+        :func:`~topp_human.solver.stage.solve_lp2d` (the forward steps of single support, in
+        (u, d) at a fixed x), larger ones (the backward pass, and double support with its free
+        contact-force components) by DAQP called directly (``"daqp_direct"``), or scipy's
+        HiGHS when DAQP is missing. Any name of
         :func:`~topp_human.solver.backends.available_backends` (``"clarabel"``, ``"highs"``,
         ``"osqp"``, ``"scipy"``, ...) forces that back end for the larger LPs.
 
@@ -251,9 +252,10 @@ def controllable_sets(stages, terminal, backend):
 
     Notes
     -----
-    Two-variable stages (single support) with the ``"auto"`` back end take a fast path: the
-    exact solver's cutting plane on rows normalised once per stage; whatever it cannot settle
-    goes through :meth:`LPBackend.solve` as every other stage does.
+    Two-variable stages (rows in (u, x) only: constant-s̈ stages such as the analytic test
+    problems; the step's own stages carry the extra variable d) with the ``"auto"`` back end
+    take a fast path: the exact solver's cutting plane on rows normalised once per stage;
+    whatever it cannot settle goes through :meth:`LPBackend.solve` as every other stage does.
     """
     n = len(stages.G)
     K = np.full((n + 1, 2), np.nan)

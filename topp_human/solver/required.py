@@ -76,12 +76,13 @@ SCALE_LIMIT = 50.0
 
 
 # ---------------------------------------------------------------------------------- bisection
-def _has_step(fn) -> bool:
-    """Whether ``fn()`` (a solve) finds a step.
+def _has_step(fn) -> bool | None:
+    """Whether ``fn()`` (a solve) finds a step: True, False, or None when it cannot tell.
 
     A :class:`VerificationError` counts as a step: the discretised problem has a solution,
     only its re-check between grid points fails (refining the grid fixes that). A
-    :class:`ConvergenceError` counts as no step (none was found).
+    :class:`ConvergenceError` (the velocity fixed point did not settle) says nothing about
+    existence: None.
     """
     try:
         fn()
@@ -90,13 +91,26 @@ def _has_step(fn) -> bool:
     except VerificationError:
         return True
     except ConvergenceError as exc:
-        logger.info("no step found (fixed point did not converge: %s)", exc)
-        return False
+        logger.info("no answer (fixed point did not converge: %s)", exc)
+        return None
     return True
 
 
 class _NotFound(Exception):
-    """No value up to the search bound gives a step (internal)."""
+    """No value up to the search bound gives a step (internal).
+
+    ``bound`` is the largest value that was decided (infeasible); ``unconverged`` is true when
+    the velocity fixed point did not converge at the values above it."""
+
+    def __init__(self, bound: float, unconverged: bool = False):
+        super().__init__(bound)
+        self.bound = bound
+        self.unconverged = unconverged
+
+
+#: When the fixed point does not converge at the search's upper bound, the bound is divided by
+#: this factor until a solve gives an answer.
+_BOUND_STEP = 1.5
 
 
 def _bisect(
@@ -110,28 +124,43 @@ def _bisect(
 ) -> tuple[float, float, int]:
     """Smallest value in [lo, hi] at which ``feasible`` holds (assumed monotone).
 
+    ``feasible`` returns True, False, or None (no answer: the fixed point did not converge).
+    A None at the upper bound lowers the bound by :data:`_BOUND_STEP` until a solve answers;
+    a None inside the bracket is taken as "no step found" there, so the value returned always
+    has a step.
+
     Returns
     -------
     (value, lower, solves)
-        ``value`` is the smallest value found feasible, ``lower`` the largest found infeasible
-        (``value`` itself if ``lo`` is feasible), ``solves`` the number of evaluations.
+        ``value`` is the smallest value found feasible, ``lower`` the largest found without a
+        step (infeasible, or not converged; ``value`` itself if ``lo`` is feasible), ``solves``
+        the number of evaluations.
 
     Raises
     ------
     _NotFound
-        If ``hi`` is infeasible.
+        If ``hi`` (or the highest value that gave an answer) is infeasible.
     """
     solves = 1
-    if not feasible(hi):
-        raise _NotFound
+    top = feasible(hi)
+    unconverged = False
+    while top is None:
+        unconverged = True
+        if hi / _BOUND_STEP <= lo:
+            raise _NotFound(hi, unconverged=True)
+        hi /= _BOUND_STEP
+        solves += 1
+        top = feasible(hi)
+    if not top:
+        raise _NotFound(hi, unconverged=unconverged)
     if not lo_known_infeasible:
         solves += 1
-        if feasible(lo):
+        if feasible(lo) is True:
             return lo, lo, solves
     while hi > (1.0 + rtol) * lo and (max_solves is None or solves < max_solves):
         mid = math.sqrt(lo * hi)
         solves += 1
-        if feasible(mid):
+        if feasible(mid) is True:
             hi = mid
         else:
             lo = mid
@@ -216,12 +245,19 @@ def minimum_strength_scale(subject=None, *, max_scale: float = 4.0, rtol: float 
     kw["explain"] = False
     hi = _scale_bound(subject, float(max_scale))
 
-    def feasible(k: float) -> bool:
+    def feasible(k: float) -> bool | None:
         return _has_step(lambda: solve(_scaled_subject(subject, k), **kw))
 
     try:
         return _bisect(feasible, 1.0 / max_scale, hi, rtol)[0]
-    except _NotFound:
+    except _NotFound as exc:
+        if exc.unconverged:
+            raise InfeasibleError(
+                f"no step found with every strength scale factor multiplied by up to "
+                f"{exc.bound:.3g}; above that (up to {hi:g}, max_scale) the velocity fixed "
+                "point did not converge, so no answer there. Raise max_iterations, or try "
+                "velocity_dependent=False for the angle-dependent limits alone."
+            ) from None
         raise InfeasibleError(
             f"no step even with every strength scale factor multiplied by {hi:g} "
             "(max_scale); the limiting constraints are not (only) the ones strength scales. "
@@ -271,12 +307,17 @@ def minimum_friction(subject=None, *, max_friction: float = 3.0, rtol: float = 0
     kw.pop("friction", None)
     kw["explain"] = False
 
-    def feasible(mu: float) -> bool:
+    def feasible(mu: float) -> bool | None:
         return _has_step(lambda: solve(subject, friction=mu, **kw))
 
     try:
         return _bisect(feasible, 0.01, float(max_friction), rtol)[0]
-    except _NotFound:
+    except _NotFound as exc:
+        if exc.unconverged:
+            raise InfeasibleError(
+                f"no step found with friction up to {exc.bound:.3g}; above that (to "
+                f"{max_friction:g}, max_friction) the velocity fixed point did not converge."
+            ) from None
         raise InfeasibleError(
             f"no step even with friction = {max_friction:g} (max_friction); the limiting "
             "constraints are not (only) friction. Try more strength or another step_length."
@@ -339,7 +380,7 @@ def explain_infeasible(err: InfeasibleError, options: dict) -> InfeasibleError:
         # A coarse grid alone can make a feasible step infeasible (one stage spans too much of
         # the path): one solve on the default grid tells.
         fine = {**opts, "n_grid": None, "tol": options.get("tol", 1e-6)}
-        coarse = _has_step(lambda: solve(subject, **fine))
+        coarse = _has_step(lambda: solve(subject, **fine)) is True
         if coarse:
             parts.append(
                 f"A step exists on the default grid: n_grid = {user_n} is too coarse for this "
@@ -351,7 +392,7 @@ def explain_infeasible(err: InfeasibleError, options: dict) -> InfeasibleError:
     if want_strength:
         hi = _scale_bound(subject, EXPLAIN_MAX_SCALE)
 
-        def strong(k: float) -> bool:
+        def strong(k: float) -> bool | None:
             return _has_step(lambda: solve(_scaled_subject(subject, k), **opts))
 
         try:
@@ -363,11 +404,18 @@ def explain_infeasible(err: InfeasibleError, options: dict) -> InfeasibleError:
                 f"A step becomes possible with every strength scale factor multiplied by "
                 f"{k_value:.3g} (no step at {k_lo:.3g}; {grid}, {used} solves){toe_note}."
             )
-        except _NotFound:
-            k_reason = (
-                f"no step even with every strength scale factor multiplied by {hi:g} (the "
-                "search bound): strength alone does not make this step possible"
-            )
+        except _NotFound as exc:
+            if exc.unconverged:
+                k_reason = (
+                    f"no step found with every strength scale factor multiplied by up to "
+                    f"{exc.bound:.3g}, and above that (to {hi:g}, the search bound) the "
+                    "velocity fixed point did not converge"
+                )
+            else:
+                k_reason = (
+                    f"no step even with every strength scale factor multiplied by {hi:g} (the "
+                    "search bound): strength alone does not make this step possible"
+                )
             parts.append(f"Strength: {k_reason}{toe_note}.")
         except ToppHumanError as exc:
             k_reason = f"the strength search failed: {type(exc).__name__}: {exc}"
@@ -397,10 +445,13 @@ def explain_infeasible(err: InfeasibleError, options: dict) -> InfeasibleError:
                     f"A step becomes possible with friction >= {mu_value:.3g} (no step at "
                     f"{mu_lo:.3g}; {grid}, {used} solves)."
                 )
-            except _NotFound:
+            except _NotFound as exc:
                 mu_reason = (
-                    f"no step even with friction = {hi:g} (the search bound): friction alone "
-                    "does not make this step possible"
+                    f"no step found with friction up to {exc.bound:.3g}; above that the "
+                    "velocity fixed point did not converge"
+                    if exc.unconverged
+                    else f"no step even with friction = {hi:g} (the search bound): friction "
+                    "alone does not make this step possible"
                 )
                 parts.append(f"Friction: {mu_reason}.")
             except ToppHumanError as exc:
