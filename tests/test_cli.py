@@ -234,3 +234,49 @@ def test_toe_overrides_reach_solve(monkeypatch, capsys):
     assert seen.get("toe") == "locked" and seen.get("rear_toe") == "rolling"
     assert main(["solve", "--rear-toe", "bent"]) == 2
     assert "run.rear_toe (from --rear-toe)" in capsys.readouterr().err
+
+
+def test_no_step_with_outputs_writes_why(tmp_path, capsys):
+    """The README's `topp-human solve --plots --export csv,json,mot` when no step exists: exit 3,
+    and the files say why: the explanation as JSON (the same phase, s and binding constraints
+    as an independent solve's InfeasibleError), the prescribed path as CSV (as `topp-human
+    path` writes it) and a PNG of the path with the bottleneck; no .mot (no motion in time)."""
+    pytest.importorskip("matplotlib")
+    out = tmp_path / "out"
+    code = main(["solve", *WEAK, "--plots", "--export", "csv,json,mot", "--out", str(out)])
+    assert code == 3
+    printed = capsys.readouterr().out
+    assert "step.mot not written" in printed and "no_step.json" in printed
+    assert not (out / "step.mot").exists()
+    doc = json.loads((out / "no_step.json").read_text())
+    assert doc["format"] == "topp_human.no_step"
+    with pytest.raises(topp_human.InfeasibleError) as info:
+        cli._config(cli.build_parser().parse_args(["solve", *WEAK])).solve()
+    ref = info.value
+    assert doc["phase"] == ref.phase and doc["s"] == pytest.approx(ref.s)
+    assert doc["binding"] == list(ref.binding)
+    assert doc["inputs"]["subject"] is not None and doc["versions"]["topp_human"]
+    header = (out / "path.csv").read_text().splitlines()[0]
+    assert header.startswith("s [-]") and "angle_knee_l [rad]" in header
+    png = (out / "figures" / "no_step.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_no_step_figure_marks_the_bottleneck():
+    """plots.no_step draws the path's landmarks at the error's s in red (gid 'bottleneck:...'),
+    from the path itself: the red leg's points are the path's landmarks at that s."""
+    pytest.importorskip("matplotlib")
+    import numpy as np
+
+    from topp_human import plots
+
+    path = topp_human.step_path(step_length=0.55)
+    err = topp_human.InfeasibleError("stub")
+    err.s, err.phase, err.binding = 0.3, "SSP_FF", ("torque:ankle_r:max",)
+    fig = plots.no_step(path, err, n=3, spacing=0.0)
+    lines = {ln.get_gid(): ln for ln in fig.axes[0].lines}
+    leg = lines["bottleneck:leg_r"]
+    lm = path.landmarks([0.3])
+    expected = np.array([lm[p][0] for p in plots.CHAINS["leg_r"]])
+    np.testing.assert_allclose(np.column_stack(leg.get_data()), expected, atol=1e-12)
+    assert "SSP_FF" in fig.axes[0].get_title() and "torque:ankle_r:max" in fig.axes[0].get_title()

@@ -493,6 +493,11 @@ def _cmd_solve(args, implicit: bool) -> int:
     try:
         result = cfg.solve()
     except InfeasibleError as exc:
+        files = _write_no_step(exc, cfg, args)
+        if files:
+            print(f"no step: wrote {len(files)} file(s) about why to {Path(args.out)}/:")
+            for f in files:
+                print(f"  {f}")
         if implicit and not args.solve:
             print(f"topp-human: {_infeasible_text(exc)}")
             print()
@@ -519,6 +524,42 @@ def _cmd_solve(args, implicit: bool) -> int:
         for f in files:
             print(f"  {f}")
     return EXIT_OK
+
+
+def _write_no_step(exc, cfg, args) -> list[Path]:
+    """With --export / --plots and no step: the explanation (JSON), the prescribed path (CSV)
+    and a figure of where it fails; a ``.mot`` needs a timed motion, so none is written."""
+    from . import export
+
+    formats = set(args.export or ())
+    if not formats and not args.plots:
+        return []
+    out = Path(args.out)
+    path = cfg.step_path()
+    files: list[Path] = []
+    if "json" in formats:
+        inputs = cfg.as_dict()
+        inputs["source"] = None if cfg.source is None else str(cfg.source)
+        files.append(
+            export.infeasibility_to_json(
+                exc, out / "no_step.json", subject=cfg.subject, inputs=inputs, step_path=path
+            )
+        )
+    if "csv" in formats:
+        files += _write_path(path, argparse.Namespace(out=args.out, export=("csv",)))
+    if "mot" in formats:
+        print("step.mot not written: there is no step, so no motion in time")
+    if args.plots:
+        from . import plots
+
+        plt = plots._pyplot()
+        fig = plots.no_step(path, exc)
+        (out / "figures").mkdir(parents=True, exist_ok=True)
+        target = out / "figures" / "no_step.png"
+        fig.savefig(target, dpi=100)
+        plt.close(fig)
+        files.append(target)
+    return files
 
 
 def _write_path(path, args) -> list[Path]:

@@ -37,6 +37,7 @@ __all__ = [
     "read_csv",
     "result_tables",
     "package_versions",
+    "infeasibility_to_json",
     "MOT_COLUMNS",
     "CSV_FORMAT_VERSION",
     "JSON_FORMAT_VERSION",
@@ -440,6 +441,65 @@ def to_json(result, path: str | os.PathLike, *, inputs=None, subject=None) -> Pa
     path.parent.mkdir(parents=True, exist_ok=True)
     text = json.dumps(_jsonable(doc), indent=1, allow_nan=False)
     path.write_text(text + "\n", encoding="utf-8")
+    logger.info("wrote %s", path)
+    return path
+
+
+def infeasibility_to_json(
+    err, path: str | os.PathLike, *, subject=None, inputs=None, step_path=None
+) -> Path:
+    """Write why no step exists (an :class:`~topp_human.errors.InfeasibleError`) as strict JSON.
+
+    Parameters
+    ----------
+    err : InfeasibleError
+        The error raised by :func:`~topp_human.solve` (with ``explain=True`` it carries the
+        strength factor and friction coefficient searched for).
+    path : path-like
+        Output file (its folder is created if needed).
+    subject : Subject, optional
+        The subject that was solved for.
+    inputs : mapping, optional
+        The run configuration (e.g. :meth:`topp_human.config.RunConfig.as_dict`).
+    step_path : StepPath, optional
+        The path; its step length [m] and phases are recorded.
+
+    Returns
+    -------
+    pathlib.Path
+        The file written. Its keys: ``format`` (``"topp_human.no_step"``), ``format_version``,
+        ``versions``, ``inputs`` (``subject``, ``config``), ``message``, ``phase``, ``s`` [-],
+        ``binding`` (constraint names), ``strength_scale`` [-] and ``strength_scale_reason``,
+        ``friction_required`` [-] and ``friction_reason``, ``grid_too_coarse``, ``step_length``
+        [m] and ``phases``; null where the error does not say.
+    """
+    doc = {
+        "format": "topp_human.no_step",
+        "format_version": JSON_FORMAT_VERSION,
+        "versions": package_versions(),
+        "inputs": {"subject": _subject_record(subject), "config": inputs},
+        "message": str(err),
+    }
+    for key in (
+        "phase",
+        "s",
+        "binding",
+        "strength_scale",
+        "strength_scale_reason",
+        "friction_required",
+        "friction_reason",
+        "grid_too_coarse",
+    ):
+        doc[key] = getattr(err, key, None)
+    doc["step_length"] = None if step_path is None else float(step_path.step_length)
+    doc["phases"] = (
+        None
+        if step_path is None
+        else [{"name": n, "s_start": a, "s_end": b} for n, a, b in step_path.phases]
+    )
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(_jsonable(doc), indent=1, allow_nan=False) + "\n", encoding="utf-8")
     logger.info("wrote %s", path)
     return path
 

@@ -13,6 +13,7 @@ function                    figure
 :func:`friction_use`        |F_x| / F_z of each foot against mu (Fig. 13)
 :func:`saturation`          share of each phase each constraint binds (Fig. 14)
 :func:`stick_figure`        a strip of stick figures of the step (Fig. 6)
+:func:`no_step`             where a run without a step fails, on the path
 :func:`animation`           animated GIF of the step in real time
 :func:`report`              all of the above into a folder
 ==========================  =============================================================
@@ -35,6 +36,7 @@ __all__ = [
     "friction_ratio",
     "friction_use",
     "joint_torques",
+    "no_step",
     "phase_plane",
     "report",
     "saturation",
@@ -288,6 +290,76 @@ def stick_figure(result, n: int = 8, spacing: float = 0.5):
         "(blue: right / stance leg, orange: left leg)",
         fontsize=9,
     )
+    fig.tight_layout()
+    return fig
+
+
+def no_step(path, err, n: int = 9, spacing: float = 0.5):
+    """Where a step fails: stick figures of the prescribed path, the bottleneck in red.
+
+    For a run without a step (an :class:`~topp_human.errors.InfeasibleError`) there is no
+    motion in time, only the path: ``n`` configurations equally spaced in s, and the one at
+    the bottleneck ``err.s`` drawn in red, with the phase and the binding constraints in the
+    title.
+
+    Parameters
+    ----------
+    path : StepPath
+    err : InfeasibleError
+    n : int, default 9
+        Number of figures along the path, in [2, 100].
+    spacing : float, default 0.5
+        Extra horizontal offset [m] between consecutive figures.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One axes; body lines have the gid ``"<chain>@s=<s>"`` (``"bottleneck:<chain>"`` for
+        the red one), the ground line ``"ground"``.
+    """
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 2 <= n <= 100:
+        raise ConfigError(f"n = {n!r} must be an integer in [2, 100] (number of figures).")
+    if not np.isfinite(spacing) or spacing < 0:
+        raise ConfigError(f"spacing = {spacing!r} must be a length >= 0 [m].")
+    plt = _pyplot()
+    s_b = getattr(err, "s", None)
+    s = np.linspace(0.0, 1.0, int(n))
+    if s_b is not None:
+        s = np.sort(np.append(s, float(s_b)))
+    lm = path.landmarks(s)
+    xs = np.concatenate([lm[p][:, 0] for p in lm])
+    width = float(np.ptp(xs)) + spacing * (s.size - 1) + 0.2
+    height = float(np.max(lm["shoulder"][:, 1])) + 0.15
+    fig, ax = plt.subplots(figsize=(min(1.5 + 2.6 * width / height, 30.0), 3.6))
+    for k, sk in enumerate(s):
+        red = s_b is not None and sk == float(s_b)
+        for chain, style in _CHAIN_STYLE.items():
+            x, z = _chain_xy(lm, chain, k)
+            st = dict(style, color="C3", lw=style["lw"] + 0.8) if red else style
+            (line,) = ax.plot(x + k * spacing, z, **st)
+            line.set_gid(f"bottleneck:{chain}" if red else f"{chain}@s={sk:.4f}")
+        ax.text(
+            lm["shoulder"][k, 0] + k * spacing,
+            lm["shoulder"][k, 1] + 0.05,
+            f"s = {sk:.3f}",
+            ha="center",
+            fontsize=7,
+            color="C3" if red else "k",
+        )
+    x0, x1 = float(xs.min()), float(xs.max()) + spacing * (s.size - 1)
+    (ground,) = ax.plot([x0 - 0.1, x1 + 0.1], [0.0, 0.0], color="0.5", lw=1.0)
+    ground.set_gid("ground")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m] (figures shifted by k × spacing)")
+    ax.set_ylabel("z [m]")
+    binding = list(getattr(err, "binding", ()) or ())
+    where = "" if s_b is None else f" at s = {float(s_b):.4f}"
+    phase = getattr(err, "phase", None)
+    title = f"no step: bottleneck{where}" + (f" in {phase}" if phase else "")
+    if binding:
+        shown = ", ".join(binding[:4]) + (", ..." if len(binding) > 4 else "")
+        title += f"\nbinding: {shown}"
+    ax.set_title(title, fontsize=9)
     fig.tight_layout()
     return fig
 
