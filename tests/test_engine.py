@@ -227,6 +227,7 @@ def test_default_subject_has_no_periodic_step_yet():
         ({"torque_limits": "hill"}, "torque_limits"),
         ({"n_grid": 3}, "n_grid"),
         ({"solver": "nope"}, "solver"),
+        ({"solver": "exact"}, "two-variable stage solver"),
     ],
 )
 def test_bad_options_are_explained(kwargs, match):

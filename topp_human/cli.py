@@ -198,7 +198,7 @@ def _add_config_options(p: argparse.ArgumentParser) -> None:
     g.add_argument(
         "--solver",
         metavar="NAME",
-        help="stage LP back end: auto (default), exact, daqp, highs, clarabel, osqp, scipy, ...",
+        help="stage LP back end: auto (default), daqp, highs, clarabel, osqp, scipy, ...",
     )
     g.add_argument(
         "--free-ends",

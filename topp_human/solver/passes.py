@@ -73,6 +73,15 @@ class LPBackend:
 
             self.name = "auto"
             self._backend = get_backend(_auto_backend())
+        elif name == "exact":
+            raise SolverError(
+                "solver = 'exact' is the two-variable stage solver, which 'auto' already uses "
+                "wherever a stage LP has two variables; the step's stage LPs have three or more "
+                "(s̈, ṡ², the s̈ half-difference and contact-force components), so pick 'auto' or "
+                "an LP back end: "
+                + ", ".join(repr(n) for n in available_backends() if n != "exact")
+                + "."
+            )
         else:
             names = available_backends()
             if name not in names:
