@@ -467,3 +467,26 @@ def test_secant_fallback_when_a_tangent_iteration_is_infeasible():
     report = r.verify()
     assert report["torque_grid"] < 1e-6
     assert solve(step_length=0.55, n_grid=60, explain=False).settings["secant_fallbacks"] == 0
+
+
+def test_no_periodic_step_when_every_start_ends_slower():
+    """|s̈| box, ṡ² >= 1.5 at s = 0.5 and ṡ² <= 0.2 at s = 1: every controllable start
+    (ṡ(0)² >= 0.5) ends slower than it starts, so no periodic step exists; the error says so
+    (before, the search ran on a bracket without a sign change and blamed the opposite)."""
+    n = 20
+    s = np.linspace(0.0, 1.0, n + 1)
+    G, h = [], []
+    for i, d in enumerate(np.diff(s)):
+        rows = [[1.0, 0.0], [-1.0, 0.0], [1.0, 0.0], [-1.0, 0.0], [0.0, -1.0]]
+        rhs = [1.0, 10.0, 1.0, 10.0, 0.0]
+        if i == n // 2:
+            rows.append([0.0, -1.0])
+            rhs.append(-1.5)
+        if i == n - 1:
+            rows.append([2.0 * d, 1.0])
+            rhs.append(0.2)
+        G.append(np.array(rows))
+        h.append(np.array(rhs))
+    st = Stages(s, np.diff(s), np.zeros(n, int), G, h, np.zeros(n, int), [], [()])
+    with pytest.raises(th.InfeasibleError, match="ends slower than it starts"):
+        periodic_profile(st, LPBackend())

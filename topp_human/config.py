@@ -51,7 +51,7 @@ key                 unit    valid                     meaning
 ``friction``        --      (0, 5]                    Coulomb friction coefficient (0.67)
 ``torque_limits``   --      "anderson2007",           angle/velocity-dependent Anderson
                             "isometric"               limits or constant peak isometric
-``n_grid``          --      integer in [12, 20000]    stages over the step (default: 200,
+``n_grid``          --      integer in [12, 20000]    stages over the step (default: 100,
                                                       doubled while the re-check fails)
 ``engine``          --      "toppra", "socp"          TOPP-RA passes or one SOCP (clarabel)
 ``solver``          --      "auto" or an installed    stage LP back end

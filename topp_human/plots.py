@@ -324,7 +324,7 @@ def no_step(path, err, n: int = 9, spacing: float = 0.5):
     plt = _pyplot()
     s_b = getattr(err, "s", None)
     s = np.linspace(0.0, 1.0, int(n))
-    if s_b is not None:
+    if s_b is not None and not np.any(s == float(s_b)):
         s = np.sort(np.append(s, float(s_b)))
     lm = path.landmarks(s)
     xs = np.concatenate([lm[p][:, 0] for p in lm])

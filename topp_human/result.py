@@ -329,7 +329,7 @@ def build_result(
     if bad:
         raise VerificationError(
             f"the solution fails its own re-check: {bad} (tolerances: grid {VERIFY_GRID_TOL}, "
-            f"between grid points {VERIFY_DENSE_TOL}); refine the grid (n_grid)"
+            f"between grid points {VERIFY_DENSE_TOL})"
         )
     return res
 

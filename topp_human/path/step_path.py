@@ -546,8 +546,14 @@ class StepPath:
             sc1 + 0.5 * (1.0 - sc1),  # swing toe back to neutral (see _raw's toe_end)
             PERIODIC_WINDOW if sign > 0 else 1.0 - PERIODIC_WINDOW,
         )
-        inner = [k for k in candidates if any(a + 1e-6 < k < b - 1e-6 for _, a, b in self.phases)]
-        return tuple(sorted(set(inner)))
+        inner = sorted(
+            k for k in candidates if any(a + 1e-6 < k < b - 1e-6 for _, a, b in self.phases)
+        )
+        merged: list[float] = []
+        for k in inner:  # knots closer than 1e-6 in s are one grid point
+            if not merged or k - merged[-1] > 1e-6:
+                merged.append(k)
+        return tuple(merged)
 
     def phase_spec(self, name: str):
         """The :class:`~topp_human.dynamics.phases.PhaseSpec` of a phase on this path: the

@@ -97,7 +97,8 @@ def make_grid(path, n_grid: int | dict) -> list[np.ndarray]:
     and a grid point on each of the path's :attr:`~topp_human.path.StepPath.knots`.
 
     A phase is cut at its knots into pieces; its stages are shared among the pieces in
-    proportion to their length (at least one each, largest remainders), each piece uniform.
+    proportion to their length (largest remainders), each piece uniform. Every piece gets at
+    least one stage, so a phase asked for fewer stages than it has pieces gets one per piece.
 
     Parameters
     ----------
@@ -238,7 +239,8 @@ def build_stages(model, path, grids, constraints, x_ref=None, prepared=None) -> 
 def end_accelerations(profile) -> tuple[np.ndarray, np.ndarray]:
     """s̈ at the start and at the end of every stage, shapes (N,) and (N,) [1/s²].
 
-    From the stage solutions ``y = [u, x, ..., d]``: ``u - d`` and ``u + d``."""
-    d = np.array([float(y[-1]) for y in profile.y])
+    From the stage solutions ``y = [u, x, ..., d]``: ``u - d`` and ``u + d``; a stage solved
+    without d (rows in (u, x) only, as in hand-built test problems) has d = 0."""
+    d = np.array([float(y[-1]) if len(y) > 2 else 0.0 for y in profile.y])
     u = np.asarray(profile.u, dtype=float)
     return u - d, u + d

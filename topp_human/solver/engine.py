@@ -145,9 +145,9 @@ def solve(
         between grid points; an explicit ``n_grid`` is used as given.
     solver : str, optional
         Stage LP back end for the double-support stages (see
-        :class:`~topp_human.solver.passes.LPBackend`): ``None`` / ``"auto"`` (exact 2-D solver
-        in single support, DAQP in double support), or a name such as ``"clarabel"``,
-        ``"highs"``, ``"osqp"``, ``"scipy"``.
+        :class:`~topp_human.solver.passes.LPBackend`): ``None`` / ``"auto"`` (DAQP, with the
+        exact two-variable solver for the single-support forward steps), or a name such as
+        ``"clarabel"``, ``"highs"``, ``"osqp"``, ``"scipy"``.
     periodic : bool, default True
         Impose ṡ(0) = ṡ(1) (a step that repeats). ``False`` lets both ends free (the fastest
         single step from and to any admissible velocity), useful to diagnose infeasible cases.
@@ -236,13 +236,15 @@ def solve(
         except VerificationError as exc:
             if attempt == refinements:
                 finer = (
-                    {k: 2 * v for k, v in n.items()} if isinstance(n, dict) else 2 * n
-                )  # fmt: skip
+                    {k: min(2 * v, 20000) for k, v in n.items()}
+                    if isinstance(n, dict)
+                    else min(2 * n, 20000)
+                )
                 raise VerificationError(
                     f"with n_grid = {n} {exc}; try a finer grid, for example n_grid = {finer}"
                 ) from exc
             logger.info("verification failed at n_grid = %s (%s); doubling the grid", n, exc)
-            n = {k: 2 * v for k, v in n.items()} if isinstance(n, dict) else 2 * n
+            n *= 2  # only the default grid (an int) is refined
     raise AssertionError("unreachable")
 
 

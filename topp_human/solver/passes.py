@@ -368,7 +368,7 @@ def forward_pass(stages, x0, K, backend, smallest=False):
             lo, hi = K[i]
             sign = 1.0 if x[i] - lo < hi - x[i] else -1.0
             for shrink in (1e-9, 1e-7, 1e-5):
-                xi = x[i] * (1.0 + sign * shrink)
+                xi = min(max(x[i] * (1.0 + sign * shrink), lo), hi)
                 res = _forward_step(stages, i, xi, K[i + 1], backend, smallest)
                 if res is not None:
                     x[i] = xi
@@ -394,9 +394,12 @@ def periodic_profile(stages, backend, rtol: float = 1e-10, max_iter: int = 100, 
     at s = 1 from x_0 = v form an interval [l(v), e(v)]: e(v) from the greedy (largest s̈)
     forward pass, l(v) from the smallest-s̈ pass. v is periodic-feasible if and only if
     l(v) <= v <= e(v). Both ends grow with v, so the largest v with e(v) >= v is found by
-    bisection on [0, K_0 max]; if l(v) > v there (the step cannot end as slowly as it started, as
-    when the body falls forward over the toe in SSP_FR), the largest v with l(v) <= v <= e(v) is
-    searched below it, and if there is none no periodic step exists. The final profile is the
+    bisection on K_0 = [K_0 min, K_0 max] (no other start reaches the end of the step); if
+    e(v) < v already at K_0 min, a few starts across K_0 are tried for one with e(v) >= v, and
+    without one no periodic step exists (the step ends slower than it starts). If l(v) > v at
+    the v found (the step cannot end as slowly as it started, as when the body falls forward
+    over the toe in SSP_FR), the largest v with l(v) <= v <= e(v) is searched below it, and if
+    there is none no periodic step exists. The final profile is the
     greedy pass inside the controllable sets of the terminal set {v}.
 
     ``v_guess`` (for example the previous fixed-point iterate's v) narrows the first bracket to
@@ -438,6 +441,21 @@ def periodic_profile(stages, backend, rtol: float = 1e-10, max_iter: int = 100, 
                 lo, f_lo, hi, f_hi = bracket
         if f_lo is None:
             f_lo = end(lo) - lo
+        if f_lo < 0.0:
+            # even the lowest controllable start ends slower than it starts: look for any
+            # start in K_0 with e(v) >= v before giving up
+            for w in np.geomspace(max(lo, 1e-9), hi, 10)[1:-1]:
+                f_w = end(w) - w
+                if f_w >= 0.0:
+                    lo, f_lo = w, f_w
+                    break
+            else:
+                raise InfeasibleError(
+                    "no periodic step: from every admissible start tried, ṡ(0) = "
+                    f"{math.sqrt(v_min):.4f} to {math.sqrt(vmax):.4f} /s, the step ends slower "
+                    f"than it starts (from the lowest, ṡ(1) <= {math.sqrt(max(f_lo + lo, 0.0)):.4f}"
+                    " /s), so ṡ(0) = ṡ(1) cannot hold"
+                )
         v = _illinois(lambda w: end(w) - w, lo, f_lo, hi, f_hi, rtol, max_iter)
     Kv, fail = controllable_sets(stages, (v * (1 - 1e-9), v * (1 + 1e-9)), backend)
     if fail is not None or not (Kv[0, 0] - 1e-8 * v <= v <= Kv[0, 1] + 1e-8 * v):

@@ -16,15 +16,16 @@ Which factor explains an infeasible step (:func:`explain_infeasible`):
 * both, if both families bind.
 
 Each search first tries its upper bound (one solve), so "no factor up to the bound" costs a
-single solve; otherwise it bisects to :data:`EXPLAIN_RTOL` on a coarse grid of
-:data:`EXPLAIN_N_GRID` stages (or the caller's grid if that is coarser), at most
-:data:`EXPLAIN_MAX_SOLVES` solves per factor. The factor is exact (to the tolerance) for that
-grid; on the default grid (:data:`~topp_human.solver.engine.DEFAULT_N_GRID` stages) it
-differs by the discretisation error between the two grids. For the value on another grid call
-:func:`minimum_strength_scale` or :func:`minimum_friction` with that ``n_grid``. When the
-caller's grid is coarser than :data:`COARSE_N_GRID` stages, one solve on the default grid first
-tells whether the grid alone is the cause (the message then says so).
-"""
+single solve (a few more when the velocity fixed point does not converge there: the bound then
+comes down by :data:`_BOUND_STEP` until a solve answers); otherwise it bisects to
+:data:`EXPLAIN_RTOL` on a coarse grid of :data:`EXPLAIN_N_GRID` stages (or the caller's grid if
+that is coarser), at most :data:`EXPLAIN_MAX_SOLVES` solves per factor. The factor is exact (to
+the tolerance) for that grid; on the default grid
+(:data:`~topp_human.solver.engine.DEFAULT_N_GRID` stages) it differs by the discretisation error
+between the two grids. For the value on another grid call :func:`minimum_strength_scale` or
+:func:`minimum_friction` with that ``n_grid``. When the caller's grid is coarser than
+:data:`COARSE_N_GRID` stages, one solve on the default grid first tells whether the grid alone
+is the cause (the message then says so)."""
 
 from __future__ import annotations
 
@@ -99,8 +100,9 @@ def _has_step(fn) -> bool | None:
 class _NotFound(Exception):
     """No value up to the search bound gives a step (internal).
 
-    ``bound`` is the largest value that was decided (infeasible); ``unconverged`` is true when
-    the velocity fixed point did not converge at the values above it."""
+    ``bound`` is the largest value that was decided (infeasible), or None when no solve gave
+    an answer; ``unconverged`` is true when the velocity fixed point did not converge at the
+    values above ``bound``."""
 
     def __init__(self, bound: float, unconverged: bool = False):
         super().__init__(bound)
@@ -147,7 +149,7 @@ def _bisect(
     while top is None:
         unconverged = True
         if hi / _BOUND_STEP <= lo:
-            raise _NotFound(hi, unconverged=True)
+            raise _NotFound(None, unconverged=True)
         hi /= _BOUND_STEP
         solves += 1
         top = feasible(hi)
@@ -252,9 +254,13 @@ def minimum_strength_scale(subject=None, *, max_scale: float = 4.0, rtol: float 
         return _bisect(feasible, 1.0 / max_scale, hi, rtol)[0]
     except _NotFound as exc:
         if exc.unconverged:
+            upto = (
+                "at no factor tried"
+                if exc.bound is None
+                else f"with every strength scale factor multiplied by up to {exc.bound:.3g}"
+            )
             raise InfeasibleError(
-                f"no step found with every strength scale factor multiplied by up to "
-                f"{exc.bound:.3g}; above that (up to {hi:g}, max_scale) the velocity fixed "
+                f"no step found {upto}; above that (up to {hi:g}, max_scale) the velocity fixed "
                 "point did not converge, so no answer there. Raise max_iterations, or try "
                 "velocity_dependent=False for the angle-dependent limits alone."
             ) from None
@@ -314,9 +320,10 @@ def minimum_friction(subject=None, *, max_friction: float = 3.0, rtol: float = 0
         return _bisect(feasible, 0.01, float(max_friction), rtol)[0]
     except _NotFound as exc:
         if exc.unconverged:
+            upto = "" if exc.bound is None else f" up to {exc.bound:.3g}"
             raise InfeasibleError(
-                f"no step found with friction up to {exc.bound:.3g}; above that (to "
-                f"{max_friction:g}, max_friction) the velocity fixed point did not converge."
+                f"no step found with friction{upto}; above that (to {max_friction:g}, "
+                "max_friction) the velocity fixed point did not converge."
             ) from None
         raise InfeasibleError(
             f"no step even with friction = {max_friction:g} (max_friction); the limiting "
@@ -402,14 +409,15 @@ def explain_infeasible(err: InfeasibleError, options: dict) -> InfeasibleError:
             )  # fmt: skip
             parts.append(
                 f"A step becomes possible with every strength scale factor multiplied by "
-                f"{k_value:.3g} (no step at {k_lo:.3g}; {grid}, {used} solves){toe_note}."
+                f"{k_value:.3g} (none found at {k_lo:.3g}; {grid}, {used} solves){toe_note}."
             )
         except _NotFound as exc:
             if exc.unconverged:
+                upto = "" if exc.bound is None else f" up to {exc.bound:.3g}"
                 k_reason = (
-                    f"no step found with every strength scale factor multiplied by up to "
-                    f"{exc.bound:.3g}, and above that (to {hi:g}, the search bound) the "
-                    "velocity fixed point did not converge"
+                    f"no step found with every strength scale factor multiplied{upto}, and "
+                    f"above that (to {hi:g}, the search bound) the velocity fixed point did not "
+                    "converge"
                 )
             else:
                 k_reason = (
@@ -433,7 +441,7 @@ def explain_infeasible(err: InfeasibleError, options: dict) -> InfeasibleError:
             parts.append(f"Friction: {mu_reason}.")
         else:
 
-            def grippy(mu: float) -> bool:
+            def grippy(mu: float) -> bool | None:
                 return _has_step(lambda: solve(subject, **{**opts, "friction": mu}))
 
             try:
@@ -442,12 +450,12 @@ def explain_infeasible(err: InfeasibleError, options: dict) -> InfeasibleError:
                     max_solves=EXPLAIN_MAX_SOLVES,
                 )  # fmt: skip
                 parts.append(
-                    f"A step becomes possible with friction >= {mu_value:.3g} (no step at "
+                    f"A step becomes possible with friction >= {mu_value:.3g} (none found at "
                     f"{mu_lo:.3g}; {grid}, {used} solves)."
                 )
             except _NotFound as exc:
                 mu_reason = (
-                    f"no step found with friction up to {exc.bound:.3g}; above that the "
+                    f"no step found with friction up to {exc.bound or 0.0:.3g}; above that the "
                     "velocity fixed point did not converge"
                     if exc.unconverged
                     else f"no step even with friction = {hi:g} (the search bound): friction "

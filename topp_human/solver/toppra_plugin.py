@@ -3,7 +3,7 @@
 toppra's built-in solver wrappers know only the canonical variables (u, x) of each stage; its
 ``n_extra_vars`` is unused. :class:`StageSolverWrapper` implements toppra's
 :class:`toppra.solverwrapper.SolverWrapper` interface on top of the stage problems of
-:mod:`topp_human.solver.assembly` (rows in ``[u, x, z_start, z_end]``) and the stage LP back ends
+:mod:`topp_human.solver.assembly` (rows in ``[u, x, z_start, z_end, d]``) and the stage LP back ends
 of :class:`~topp_human.solver.passes.LPBackend`, so toppra's own algorithms (controllable sets,
 forward pass) run on the whole step, double support with its free contact forces included::
 
