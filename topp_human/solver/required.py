@@ -25,7 +25,8 @@ the tolerance) for that grid; on the default grid
 between the two grids. For the value on another grid call :func:`minimum_strength_scale` or
 :func:`minimum_friction` with that ``n_grid``. When the caller's grid is coarser than
 :data:`COARSE_N_GRID` stages, one solve on the default grid first tells whether the grid alone
-is the cause (the message then says so)."""
+is the cause (the message then says so).
+"""
 
 from __future__ import annotations
 
