@@ -317,6 +317,13 @@ def test_socp_engine_agrees_with_toppra(kwargs):
     assert b.step_time == pytest.approx(a.step_time, rel=1e-5)
     assert b.iterations == a.iterations
     np.testing.assert_allclose(b.sdot, a.sdot, rtol=1e-3, atol=1e-4)
+    # what is not unique at a given (s̈ mean, ṡ²) -- the s̈ split between a stage's ends and
+    # the double-support force distribution -- is chosen the same way after either engine
+    # (passes.continuous_accelerations), so the grid-point torques agree too: measured
+    # <= 8e-4 N·m; allowed 0.05 N·m (4e-4 of 0.1 m g h), the engines' (u, x) differing ~1e-6
+    for joint, tau in a.torques.items():
+        np.testing.assert_allclose(b.torques[joint], tau, atol=0.05, err_msg=joint)
+    np.testing.assert_allclose(b.sddot, a.sddot, atol=1e-3)
 
 
 GROUPS = [(sex, age) for sex in ("male", "female") for age in ("18-25", "55-65", ">65")]
@@ -490,3 +497,25 @@ def test_no_periodic_step_when_every_start_ends_slower():
     st = Stages(s, np.diff(s), np.zeros(n, int), G, h, np.zeros(n, int), [], [()])
     with pytest.raises(th.InfeasibleError, match="ends slower than it starts"):
         periodic_profile(st, LPBackend())
+
+
+def test_continuous_accelerations_keep_the_rows_and_jump_only_where_needed(anderson_result):
+    """After continuous_accelerations every stage's rows still hold (to twice the passes'
+    ROW_TOL = 1e-9 relaxation, relative to the row's scale: the LP back end's own tolerance
+    comes on top), applying it again changes nothing, and s̈ jumps at no more grid points than
+    the step has switch points and phase boundaries."""
+    from topp_human.solver.assembly import end_accelerations
+    from topp_human.solver.passes import continuous_accelerations
+
+    r = anderson_result
+    stages, prof = r._ctx["stages"], r._ctx["profile"]
+    for i, y in enumerate(prof.y):
+        G, h = stages.G[i], stages.h[i]
+        scale = 1.0 + np.abs(h) + np.abs(G).sum(axis=1)
+        assert np.max((G @ y - h) / scale) <= 2e-9
+    again = continuous_accelerations(stages, prof, LPBackend())
+    for y0, y1 in zip(prof.y, again.y, strict=True):
+        np.testing.assert_allclose(y1[-1], y0[-1], atol=1e-7)
+    start, end = end_accelerations(prof)
+    jumps = int(np.sum(np.abs(start[1:] - end[:-1]) > 1e-6))
+    assert jumps <= len(r.switch_points) + 2, (jumps, r.switch_points)

@@ -26,7 +26,13 @@ from ..constraints import ContactConditions, TorqueLimits
 from ..dynamics import PlanarHumanModel
 from ..errors import ConfigError, ConvergenceError, InfeasibleError, SolverError
 from .assembly import build_stages, make_grid, prepare_phases
-from .passes import LPBackend, controllable_sets, forward_pass, periodic_profile
+from .passes import (
+    LPBackend,
+    continuous_accelerations,
+    controllable_sets,
+    forward_pass,
+    periodic_profile,
+)
 
 logger = logging.getLogger(__name__)
 
@@ -374,6 +380,9 @@ def _solve_once(
             "check the limits' velocity dependence"
         )
     iterations = len(history)
+    t1 = time.perf_counter()
+    prof = continuous_accelerations(stages, prof, backend)  # engine-independent s̈ and forces
+    timings["passes"] += time.perf_counter() - t1
     result = build_result(
         subject=subject,
         path=path,

@@ -26,6 +26,7 @@ logger = logging.getLogger(__name__)
 __all__ = [
     "LPBackend",
     "Profile",
+    "continuous_accelerations",
     "controllable_sets",
     "forward_pass",
     "periodic_profile",
@@ -578,6 +579,54 @@ def _bracket_near(f, guess, vmax, f_vmax, eps=1e-3, grow=4.0, eps_max=0.5):
                 b, f_b = vmax, f_vmax
             else:
                 f_b = f(b)
+
+
+def continuous_accelerations(stages, profile, backend) -> Profile:
+    """The same profile (u, x) with each stage's s̈ half-difference d chosen to keep s̈
+    continuous at the grid points wherever the stage admits it.
+
+    A stage's d (and, in double support, its free force components) is not unique at a given
+    (u, x): the TOPP-RA passes and the SOCP return whichever vertex or interior point their
+    solver finds, so s̈ could jump at grid points where the motion does not need it, and the
+    grid-point torques would depend on the engine. Here, stage by stage, the interval of d
+    admitted at the profile's (u, x) is found (two LPs) and d is set to the value closest to
+    ``u_i - s̈_end(i-1)`` (0 for the first stage), so s̈ jumps only where no continuous choice
+    exists (a switch); then the free force components are taken at that d. (u, x), and so the
+    step time, are unchanged. Stages without d (rows in (u, x) only) are kept as they are.
+
+    Returns
+    -------
+    Profile
+    """
+    ys = []
+    end_prev = None
+    for i, y in enumerate(profile.y):
+        y = np.asarray(y, dtype=float)
+        if y.size <= 2:
+            ys.append(y)
+            end_prev = float(y[0])
+            continue
+        u, x = float(y[0]), float(y[1])
+        G, h = stages.G[i], _relaxed_h(stages, i)
+        rows = G[:, 2:]  # [z_start, z_end, d] at the fixed (u, x)
+        rhs = h - G[:, 0] * u - G[:, 1] * x
+        c = np.zeros(rows.shape[1])
+        c[-1] = 1.0
+        lo = backend.solve(c, rows, rhs)
+        c[-1] = -1.0
+        hi = backend.solve(c, rows, rhs)
+        chosen = y
+        if lo is not None and hi is not None:
+            target = 0.0 if end_prev is None else u - end_prev
+            d = min(max(target, float(lo[-1])), float(hi[-1]))
+            z = np.zeros(0)
+            if rows.shape[1] > 1:
+                z = backend.solve(np.zeros(rows.shape[1] - 1), rows[:, :-1], rhs - rows[:, -1] * d)
+            if z is not None:
+                chosen = np.concatenate([[u, x], z, [d]])
+        ys.append(chosen)
+        end_prev = u + float(chosen[-1])
+    return Profile(profile.x, profile.u, ys)
 
 
 def stage_mvc(stages, i, backend):
