@@ -234,6 +234,51 @@ def _chain_xy(landmarks, chain, i):
     return pts[:, 0], pts[:, 1]
 
 
+def _check_strip(n, spacing) -> None:
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 2 <= n <= 100:
+        raise ConfigError(f"n = {n!r} must be an integer in [2, 100] (number of figures).")
+    if not np.isfinite(spacing) or spacing < 0:
+        raise ConfigError(f"spacing = {spacing!r} must be a length >= 0 [m].")
+
+
+def _strip(lm, frames, spacing, labels, gid, red=None, height_in=3.4):
+    """Stick figures at the rows ``frames`` of the landmark arrays ``lm``, the k-th shifted by
+    k × spacing and labelled ``labels[k]``, its lines' gids ``gid(chain, k)``; figure ``red``
+    (an index into frames) drawn in red. Returns (fig, ax) with the ground line and axes set."""
+    plt = _pyplot()
+    xs = np.concatenate([lm[p][:, 0] for p in lm])
+    shift = spacing * (len(frames) - 1)
+    width = float(np.ptp(xs)) + shift + 0.2
+    height = float(np.max(lm["shoulder"][:, 1])) + 0.15
+    fig, ax = plt.subplots(figsize=(min(1.5 + 2.6 * width / height, 30.0), height_in))
+    for k, i in enumerate(frames):
+        hot = k == red
+        for chain, style in _CHAIN_STYLE.items():
+            x, z = _chain_xy(lm, chain, i)
+            (line,) = ax.plot(
+                x + k * spacing,
+                z,
+                **(dict(style, color="C3", lw=style["lw"] + 0.8) if hot else style),
+            )
+            line.set_gid(gid(chain, k))
+        ax.text(
+            lm["shoulder"][i, 0] + k * spacing,
+            lm["shoulder"][i, 1] + 0.05,
+            labels[k],
+            ha="center",
+            fontsize=7,
+            color="C3" if hot else "k",
+        )
+    (ground,) = ax.plot(
+        [float(xs.min()) - 0.1, float(xs.max()) + shift + 0.1], [0.0, 0.0], color="0.5", lw=1.0
+    )
+    ground.set_gid("ground")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m] (figures shifted by k × spacing)")
+    ax.set_ylabel("z [m]")
+    return fig, ax
+
+
 def stick_figure(result, n: int = 8, spacing: float = 0.5):
     """A strip of ``n`` stick figures of the step, equally spaced in time (cf. Fig. 6).
 
@@ -255,36 +300,16 @@ def stick_figure(result, n: int = 8, spacing: float = 0.5):
         ``result.landmarks[...][i] + (k * spacing, 0)``; the ground line has the gid
         ``"ground"``.
     """
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 2 <= n <= 100:
-        raise ConfigError(f"n = {n!r} must be an integer in [2, 100] (number of figures).")
-    if not np.isfinite(spacing) or spacing < 0:
-        raise ConfigError(f"spacing = {spacing!r} must be a length >= 0 [m].")
-    plt = _pyplot()
+    _check_strip(n, spacing)
     times = np.linspace(0.0, result.step_time, int(n))
     idx = np.abs(result.t[:, None] - times[None, :]).argmin(axis=0)
-    lm = result.landmarks
-    xs = np.concatenate([lm[p][:, 0] for p in lm])
-    width = float(np.ptp(xs)) + spacing * (n - 1) + 0.2
-    height = float(np.max(lm["shoulder"][:, 1])) + 0.15
-    fig, ax = plt.subplots(figsize=(min(1.5 + 2.6 * width / height, 30.0), 3.4))
-    for k, i in enumerate(idx):
-        for chain, style in _CHAIN_STYLE.items():
-            x, z = _chain_xy(lm, chain, i)
-            (line,) = ax.plot(x + k * spacing, z, **style)
-            line.set_gid(f"{chain}@{int(i)}")
-        ax.text(
-            lm["shoulder"][i, 0] + k * spacing,
-            lm["shoulder"][i, 1] + 0.05,
-            f"{result.t[i]:.2f} s",
-            ha="center",
-            fontsize=7,
-        )
-    x0, x1 = float(xs.min()), float(xs.max()) + spacing * (n - 1)
-    (ground,) = ax.plot([x0 - 0.1, x1 + 0.1], [0.0, 0.0], color="0.5", lw=1.0)
-    ground.set_gid("ground")
-    ax.set_aspect("equal")
-    ax.set_xlabel("x [m] (figures shifted by k × spacing)")
-    ax.set_ylabel("z [m]")
+    fig, ax = _strip(
+        result.landmarks,
+        idx,
+        spacing,
+        [f"{result.t[i]:.2f} s" for i in idx],
+        lambda chain, k: f"{chain}@{int(idx[k])}",
+    )
     ax.set_title(
         f"the step: {result.average_speed:.3f} m/s, {result.step_time:.3f} s "
         "(blue: right / stance leg, orange: left leg)",
@@ -317,41 +342,21 @@ def no_step(path, err, n: int = 9, spacing: float = 0.5):
         One axes; body lines have the gid ``"<chain>@s=<s>"`` (``"bottleneck:<chain>"`` for
         the red one), the ground line ``"ground"``.
     """
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 2 <= n <= 100:
-        raise ConfigError(f"n = {n!r} must be an integer in [2, 100] (number of figures).")
-    if not np.isfinite(spacing) or spacing < 0:
-        raise ConfigError(f"spacing = {spacing!r} must be a length >= 0 [m].")
-    plt = _pyplot()
+    _check_strip(n, spacing)
     s_b = getattr(err, "s", None)
     s = np.linspace(0.0, 1.0, int(n))
     if s_b is not None and not np.any(s == float(s_b)):
         s = np.sort(np.append(s, float(s_b)))
-    lm = path.landmarks(s)
-    xs = np.concatenate([lm[p][:, 0] for p in lm])
-    width = float(np.ptp(xs)) + spacing * (s.size - 1) + 0.2
-    height = float(np.max(lm["shoulder"][:, 1])) + 0.15
-    fig, ax = plt.subplots(figsize=(min(1.5 + 2.6 * width / height, 30.0), 3.6))
-    for k, sk in enumerate(s):
-        red = s_b is not None and sk == float(s_b)
-        for chain, style in _CHAIN_STYLE.items():
-            x, z = _chain_xy(lm, chain, k)
-            st = dict(style, color="C3", lw=style["lw"] + 0.8) if red else style
-            (line,) = ax.plot(x + k * spacing, z, **st)
-            line.set_gid(f"bottleneck:{chain}" if red else f"{chain}@s={sk:.4f}")
-        ax.text(
-            lm["shoulder"][k, 0] + k * spacing,
-            lm["shoulder"][k, 1] + 0.05,
-            f"s = {sk:.3f}",
-            ha="center",
-            fontsize=7,
-            color="C3" if red else "k",
-        )
-    x0, x1 = float(xs.min()), float(xs.max()) + spacing * (s.size - 1)
-    (ground,) = ax.plot([x0 - 0.1, x1 + 0.1], [0.0, 0.0], color="0.5", lw=1.0)
-    ground.set_gid("ground")
-    ax.set_aspect("equal")
-    ax.set_xlabel("x [m] (figures shifted by k × spacing)")
-    ax.set_ylabel("z [m]")
+    red = None if s_b is None else int(np.flatnonzero(s == float(s_b))[0])
+    fig, ax = _strip(
+        path.landmarks(s),
+        range(s.size),
+        spacing,
+        [f"s = {sk:.3f}" for sk in s],
+        lambda chain, k: f"bottleneck:{chain}" if k == red else f"{chain}@s={s[k]:.4f}",
+        red=red,
+        height_in=3.6,
+    )
     binding = list(getattr(err, "binding", ()) or ())
     where = "" if s_b is None else f" at s = {float(s_b):.4f}"
     phase = getattr(err, "phase", None)

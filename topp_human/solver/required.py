@@ -105,11 +105,30 @@ class _NotFound(Exception):
     an answer; ``unconverged`` is true when the velocity fixed point did not converge at the
     values above ``bound``."""
 
-    def __init__(self, bound: float, unconverged: bool = False):
+    def __init__(self, bound: float | None, unconverged: bool = False):
         super().__init__(bound)
         self.bound = bound
         self.unconverged = unconverged
 
+    def text(self, quantity: str, hi: float) -> str:
+        """Why the search found no step, e.g. ``quantity = "friction coefficient"``."""
+        if not self.unconverged:
+            return f"no step even with {quantity} {hi:g}"
+        upto = (
+            "at no value tried"
+            if self.bound is None
+            else f"with {quantity} at most {self.bound:.3g}"
+        )
+        return (
+            f"no step found {upto}; above that, up to {hi:g}, the velocity fixed point did not "
+            "converge"
+        )
+
+
+#: What to try when the searches' solves did not converge.
+_UNCONVERGED_HINT = (
+    "raise max_iterations, or try velocity_dependent=False for the angle-dependent limits alone."
+)
 
 #: When the fixed point does not converge at the search's upper bound, the bound is divided by
 #: this factor until a solve gives an answer.
@@ -254,21 +273,14 @@ def minimum_strength_scale(subject=None, *, max_scale: float = 4.0, rtol: float 
     try:
         return _bisect(feasible, 1.0 / max_scale, hi, rtol)[0]
     except _NotFound as exc:
-        if exc.unconverged:
-            upto = (
-                "at no factor tried"
-                if exc.bound is None
-                else f"with every strength scale factor multiplied by up to {exc.bound:.3g}"
-            )
-            raise InfeasibleError(
-                f"no step found {upto}; above that (up to {hi:g}, max_scale) the velocity fixed "
-                "point did not converge, so no answer there. Raise max_iterations, or try "
-                "velocity_dependent=False for the angle-dependent limits alone."
-            ) from None
+        hint = (
+            _UNCONVERGED_HINT
+            if exc.unconverged
+            else "the limiting constraints are not (only) the ones strength scales. Try "
+            "another step_length or more friction."
+        )
         raise InfeasibleError(
-            f"no step even with every strength scale factor multiplied by {hi:g} "
-            "(max_scale); the limiting constraints are not (only) the ones strength scales. "
-            "Try another step_length or more friction."
+            f"{exc.text('every strength scale factor multiplied by', hi)} (max_scale); {hint}"
         ) from None
 
 
@@ -320,15 +332,14 @@ def minimum_friction(subject=None, *, max_friction: float = 3.0, rtol: float = 0
     try:
         return _bisect(feasible, 0.01, float(max_friction), rtol)[0]
     except _NotFound as exc:
-        if exc.unconverged:
-            upto = "" if exc.bound is None else f" up to {exc.bound:.3g}"
-            raise InfeasibleError(
-                f"no step found with friction{upto}; above that (to {max_friction:g}, "
-                "max_friction) the velocity fixed point did not converge."
-            ) from None
+        hint = (
+            _UNCONVERGED_HINT
+            if exc.unconverged
+            else "the limiting constraints are not (only) friction. Try more strength or "
+            "another step_length."
+        )
         raise InfeasibleError(
-            f"no step even with friction = {max_friction:g} (max_friction); the limiting "
-            "constraints are not (only) friction. Try more strength or another step_length."
+            f"{exc.text('a friction coefficient of', max_friction)} (max_friction); {hint}"
         ) from None
 
 
@@ -413,18 +424,10 @@ def explain_infeasible(err: InfeasibleError, options: dict) -> InfeasibleError:
                 f"{k_value:.3g} (none found at {k_lo:.3g}; {grid}, {used} solves){toe_note}."
             )
         except _NotFound as exc:
-            if exc.unconverged:
-                upto = "" if exc.bound is None else f" up to {exc.bound:.3g}"
-                k_reason = (
-                    f"no step found with every strength scale factor multiplied{upto}, and "
-                    f"above that (to {hi:g}, the search bound) the velocity fixed point did not "
-                    "converge"
-                )
-            else:
-                k_reason = (
-                    f"no step even with every strength scale factor multiplied by {hi:g} (the "
-                    "search bound): strength alone does not make this step possible"
-                )
+            k_reason = exc.text("every strength scale factor multiplied by", hi) + (
+                "" if exc.unconverged else
+                " (the search bound): strength alone does not make this step possible"
+            )  # fmt: skip
             parts.append(f"Strength: {k_reason}{toe_note}.")
         except ToppHumanError as exc:
             k_reason = f"the strength search failed: {type(exc).__name__}: {exc}"
@@ -455,13 +458,10 @@ def explain_infeasible(err: InfeasibleError, options: dict) -> InfeasibleError:
                     f"{mu_lo:.3g}; {grid}, {used} solves)."
                 )
             except _NotFound as exc:
-                mu_reason = (
-                    f"no step found with friction up to {exc.bound or 0.0:.3g}; above that the "
-                    "velocity fixed point did not converge"
-                    if exc.unconverged
-                    else f"no step even with friction = {hi:g} (the search bound): friction "
-                    "alone does not make this step possible"
-                )
+                mu_reason = exc.text("a friction coefficient of", hi) + (
+                    "" if exc.unconverged else
+                    " (the search bound): friction alone does not make this step possible"
+                )  # fmt: skip
                 parts.append(f"Friction: {mu_reason}.")
             except ToppHumanError as exc:
                 mu_reason = f"the friction search failed: {type(exc).__name__}: {exc}"
