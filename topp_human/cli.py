@@ -546,7 +546,7 @@ def _write_no_step(exc, cfg, args) -> list[Path]:
             )
         )
     if "csv" in formats:
-        files += _write_path(path, argparse.Namespace(out=args.out, export=("csv",)))
+        files += _write_path(path, out, ("csv",))
     if "mot" in formats:
         print("step.mot not written: there is no step, so no motion in time")
     if args.plots:
@@ -562,15 +562,15 @@ def _write_no_step(exc, cfg, args) -> list[Path]:
     return files
 
 
-def _write_path(path, args) -> list[Path]:
-    import json
+def _write_path(path, out, formats) -> list[Path]:
+    """The prescribed path as ``path.csv`` / ``path.json`` in ``out`` (``formats``)."""
 
     import numpy as np
 
     from .dynamics.conventions import COORDINATES
-    from .export import _jsonable, _write_table
+    from .export import _write_json, _write_table
 
-    out = Path(args.out)
+    out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     s = np.linspace(0.0, 1.0, 201)
     q = path.q(s)
@@ -580,19 +580,18 @@ def _write_path(path, args) -> list[Path]:
     columns += [f"angle_{j} [rad]" for j in ang]
     data = [s] + [q[:, i] for i in range(q.shape[1])] + [np.asarray(v) for v in ang.values()]
     files = []
-    if "csv" in (args.export or ()):
+    if "csv" in formats:
         f = out / "path.csv"
         _write_table(f, columns, data)
         files.append(f)
-    if "json" in (args.export or ()):
+    if "json" in formats:
         f = out / "path.json"
         doc = {
             "step_length [m]": path.step_length,
             "phases": [{"name": n, "s_start": a, "s_end": b} for n, a, b in path.phases],
             "columns": dict(zip(columns, data, strict=True)),
         }
-        f.write_text(json.dumps(_jsonable(doc), indent=1, allow_nan=False) + "\n")
-        files.append(f)
+        files.append(_write_json(f, doc))
     return files
 
 
@@ -600,7 +599,7 @@ def _cmd_path(args) -> int:
     cfg = _config(args)
     path = cfg.step_path()
     print(path.summary())
-    files = _write_path(path, args) if args.export else []
+    files = _write_path(path, args.out, args.export) if args.export else []
     if files:
         print(f"wrote {len(files)} file(s) to {Path(args.out)}/:")
         for f in files:

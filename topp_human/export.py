@@ -325,6 +325,15 @@ def _jsonable(x):
     return repr(x)
 
 
+def _write_json(path: str | os.PathLike, doc) -> Path:
+    """``doc`` as strict JSON (NaN / Inf as null) in ``path``, its folder created if needed."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(_jsonable(doc), indent=1, allow_nan=False) + "\n", encoding="utf-8")
+    logger.info("wrote %s", path)
+    return path
+
+
 def _subject_record(subject) -> dict | None:
     if subject is None:
         return None
@@ -437,12 +446,7 @@ def to_json(result, path: str | os.PathLike, *, inputs=None, subject=None) -> Pa
         "saturation": result.saturation,
         "timings": result.timings,
     }
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    text = json.dumps(_jsonable(doc), indent=1, allow_nan=False)
-    path.write_text(text + "\n", encoding="utf-8")
-    logger.info("wrote %s", path)
-    return path
+    return _write_json(path, doc)
 
 
 def infeasibility_to_json(
@@ -497,11 +501,7 @@ def infeasibility_to_json(
         if step_path is None
         else [{"name": n, "s_start": a, "s_end": b} for n, a, b in step_path.phases]
     )
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(_jsonable(doc), indent=1, allow_nan=False) + "\n", encoding="utf-8")
-    logger.info("wrote %s", path)
-    return path
+    return _write_json(path, doc)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -157,6 +157,7 @@ def _stage_w(stages, prof):
     n = len(stages.G)
     out = []
     starts = np.cumsum([0] + [ph.s.size - 1 for ph in stages.phases])
+    u_start, u_end = end_accelerations(prof)
     for i in range(n + 1):
         st = min(i, n - 1)
         p = stages.phase_index[st]
@@ -165,7 +166,7 @@ def _stage_w(stages, prof):
         y = prof.y[st]
         k = stages.k[st]
         z = y[2 + k : 2 + 2 * k] if i == n else y[2 : 2 + k]
-        u = prof.u[st] + (y[-1] if i == n else -y[-1])  # s̈ at the stage's end or start
+        u = u_end[st] if i == n else u_start[st]
         x = prof.x[i]
         e = ph.elim
         w = e.Wu[j] * u + e.Wx[j] * x + e.Wc[j] + (e.Nz[j] @ z if k else 0.0)

@@ -528,6 +528,11 @@ class StepPath:
         return alpha_l, jx - px, jz - pz
 
     @property
+    def _toe_return_end(self) -> float:
+        """s at which the swing toe is back to neutral (half-way through the swing)."""
+        return self._sc1 + 0.5 * (1.0 - self._sc1)
+
+    @property
     def knots(self) -> tuple[float, ...]:
         """s inside the phases where the path is less smooth than elsewhere [-], sorted.
 
@@ -543,7 +548,7 @@ class StepPath:
         candidates = (
             sc1 + SWING_START_WINDOW,
             1.0 - SWING_END_WINDOW,
-            sc1 + 0.5 * (1.0 - sc1),  # swing toe back to neutral (see _raw's toe_end)
+            self._toe_return_end,
             PERIODIC_WINDOW if sign > 0 else 1.0 - PERIODIC_WINDOW,
         )
         inner = sorted(
@@ -669,8 +674,7 @@ class StepPath:
             if corr is not None:
                 th1l = th1l + self._swing_correction(sj, corr["thigh_l"])
                 knee_l = knee_l + self._swing_correction(sj, corr["knee_l"])
-                toe_end = self._sc1 + 0.5 * (1.0 - self._sc1)  # one of the knots
-                toe_df = _hermite(sj, self._sc1, toe_end, *corr["toe_l"])
+                toe_df = _hermite(sj, self._sc1, self._toe_return_end, *corr["toe_l"])
             out["thigh_l"] = th1l
             out["shank_l"] = th1l - knee_l
             out["foot_l"] = alpha_l

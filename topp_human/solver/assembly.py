@@ -107,7 +107,7 @@ def make_grid(path, n_grid: int | dict) -> list[np.ndarray]:
         Total number of stages over the step (split over the phases in proportion to their
         length, at least 4 each), or a dict phase name -> number of stages.
     """
-    knots = np.asarray(getattr(path, "knots", ()), dtype=float)
+    knots = np.asarray(path.knots, dtype=float)
     grids = []
     for name, a, b in path.phases:
         if isinstance(n_grid, dict):
