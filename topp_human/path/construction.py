@@ -142,11 +142,17 @@ class PathModel:
         See :data:`HIP_REFERENCES`.
     degree : int
         Degree of each correction's free polynomial.
+    continuity : {1, 2}, default 2
+        Smoothness across the phase joins: 2 matches value, slope and curvature of every
+        variable (the accelerations do not jump), 1 value and slope only.
+    trunk_order : int, default 0
+        Harmonics K_t of the trunk's correction (0: the trunk follows the pattern's, see
+        :meth:`trunk`).
     """
 
     def __init__(
         self, geometry: LegGeometry, pattern, step_length: float, phases, hip_reference="thigh",
-        degree: int = DEFAULT_DEGREE,
+        degree: int = DEFAULT_DEGREE, continuity: int = 2, trunk_order: int = 0,
     ):  # fmt: skip
         self.geometry = geometry
         self.pattern = pattern
@@ -157,6 +163,10 @@ class PathModel:
         )
         self.hip_reference = hip_reference
         self.degree = int(degree)
+        if continuity not in (1, 2):
+            raise ValueError(f"continuity = {continuity!r} must be 1 or 2")
+        self.c2 = continuity == 2
+        self.trunk_order = int(trunk_order)
         ch = pattern.channels
         self._ch = ch
         self._trunk = ch["trunk"].even()
@@ -181,6 +191,10 @@ class PathModel:
                 for v in p.leg(s).variables:
                     blocks.append(((k, s, v), slice(i, i + self.degree + 1)))
                     i += self.degree + 1
+        if self.trunk_order > 0:
+            n_trunk = 2 * self.trunk_order + 1
+            blocks.append((("trunk",), slice(i, i + n_trunk)))
+            i += n_trunk
         self.layout = ParameterLayout(TIMING_ORDER, tuple(blocks), i)
         self._ref_cache: dict = {}
         self._ends_cache: dict = {}
@@ -220,13 +234,13 @@ class PathModel:
         return value
 
     def reference_ends(self, name: str, side: str, k: int):
-        """The pattern's (value, d/dphi) of a quantity at both ends of phase k."""
+        """The pattern's (value, d/dphi, d²/dphi²) of a quantity at both ends of phase k."""
         key = (name, side, k)
         hit = self._ends_cache.get(key)
         if hit is None:
             a, b = self.intervals[k]
             r = self.reference(name, side, J.variable(np.array([a, b])))
-            hit = ((float(r.v[0]), float(r.d1[0])), (float(r.v[1]), float(r.d1[1])))
+            hit = tuple((float(r.v[i]), float(r.d1[i]), float(r.d2[i])) for i in (0, 1))
             self._ends_cache[key] = hit
         return hit
 
@@ -258,6 +272,37 @@ class PathModel:
     def coefficients(self, params: np.ndarray, key) -> np.ndarray:
         return params[..., self.layout.slice_of(key)]
 
+    def trunk(self, params: np.ndarray, phi: Jet) -> Jet:
+        """The trunk's absolute angle at gait phases phi [rad].
+
+        The pattern's trunk angle, its half-cycle-periodic part (the model's trunk is the same
+        in both steps of a stride, so the step is periodic by the mirror), plus, when
+        ``trunk_order`` K_t > 0, a correction of the same period,
+        ``c_0 + sum_k c_k sin(4 pi k phi) + d_k cos(4 pi k phi)`` (k = 1..K_t), fitted with
+        the rest of the path: the trunk carries two thirds of the mass, and its lean and
+        sway place the centre of pressure.
+        """
+        trunk = self._memoised(
+            ("ref", "trunk", "r"), phi, lambda: self.reference("trunk", "r", phi)
+        )
+        if self.trunk_order == 0:
+            return trunk
+        c = self.coefficients(params, ("trunk",))
+        k_t = self.trunk_order
+        w = 4.0 * math.pi * np.arange(1, k_t + 1)
+        arg = np.asarray(phi.v, dtype=float)[..., None] * w
+        sn, cs = np.sin(arg), np.cos(arg)
+        a, b = c[..., 1 : k_t + 1], c[..., k_t + 1 :]
+        if c.ndim == 1:
+            f0 = c[0] + sn @ a + cs @ b
+            f1 = (cs * w) @ a - (sn * w) @ b
+            f2 = -(sn * w**2) @ a - (cs * w**2) @ b
+        else:
+            f0 = c[:, :1] + a @ sn.T + b @ cs.T
+            f1 = a @ (cs * w).T - b @ (sn * w).T
+            f2 = -(a @ (sn * w**2).T) - b @ (cs * w**2).T
+        return trunk + phi.chain(f0, f1, f2)
+
     # ------------------------------------------------------------------------ evaluation
     def evaluate(self, k: int, params, phi: Jet, x_hip: Jet, bcs) -> PhaseState:
         """The configuration of phase k at the gait phases of the jet ``phi``.
@@ -279,9 +324,7 @@ class PathModel:
         phase = self.phases[k]
         g = self.geometry
         a, b = self.intervals[k]
-        trunk = self._memoised(
-            ("ref", "trunk", "r"), phi, lambda: self.reference("trunk", "r", phi)
-        )
+        trunk = self.trunk(params, phi)
         zero = J.const(np.zeros_like(phi.v))
         values = {}
         for s in SIDES:
@@ -291,7 +334,7 @@ class PathModel:
                 basis = self._memoised(
                     ("basis", k, start is not None, end is not None), phi,
                     lambda s0=start, e0=end: CorrectionBasis(
-                        phi, a, b, s0 is not None, e0 is not None, self.degree
+                        phi, a, b, s0 is not None, e0 is not None, self.degree, c2=self.c2
                     ),
                 )  # fmt: skip
                 ref = self._memoised(("ref", v, s), phi, lambda v=v, s=s: self.reference(v, s, phi))
@@ -356,13 +399,13 @@ class PathModel:
         """Leg quantities of phase k at one gait phase: per side, name -> (value, d/dphi)."""
         phi = self._point(phi_value)
         st = self.evaluate(k, params, phi, self.x_hip(params, phi), bcs)
-        return {s: {n: _boundary(st.legs[s][n]) for n in QUANTITIES} for s in SIDES}
+        return {s: {n: _boundary(st.legs[s][n], self.c2) for n in QUANTITIES} for s in SIDES}
 
     def _empty_boundaries(self) -> list:
         """Boundary conditions with only the pins filled in (see the module docstring)."""
         phases = self.phases
         bcs = [{s: {v: [None, None] for v in p.leg(s).variables} for s in SIDES} for p in phases]
-        zero = Boundary(0.0, 0.0)
+        zero = Boundary(0.0, 0.0, 0.0 if self.c2 else None)
         for k in range(1, len(phases)):  # pins of B on the variables of A, at A's end
             for s in SIDES:
                 for quantity in phases[k].leg(s).pins:
@@ -419,10 +462,10 @@ class PathModel:
             st = self.evaluate(k, params, phi, self.x_hip(params, phi), bcs)
             states.append(st)
             if k == 0:
-                first = {s: {n: _boundary(st.legs[s][n][..., :1]) for n in QUANTITIES}
+                first = {s: {n: _boundary(st.legs[s][n][..., :1], self.c2) for n in QUANTITIES}
                          for s in SIDES}  # fmt: skip
             if k + 1 < len(phis):
-                end = {s: {n: _boundary(st.legs[s][n][..., -1:]) for n in QUANTITIES}
+                end = {s: {n: _boundary(st.legs[s][n][..., -1:], self.c2) for n in QUANTITIES}
                        for s in SIDES}  # fmt: skip
                 self._chain(bcs, k + 1, end, first)
         return states
@@ -432,12 +475,15 @@ def _labelled(mode, side, values) -> list:
     return [(f"{side} {mode.kind}: {text}", j.v) for text, j in mode.inequalities(values)]
 
 
-def _boundary(j: Jet) -> Boundary:
-    v, d = np.asarray(j.v), np.asarray(j.d1)
+def _boundary(j: Jet, c2: bool = False) -> Boundary:
+    v, d, c = np.asarray(j.v), np.asarray(j.d1), np.asarray(j.d2)
+    v, d, c = (
+        np.broadcast_to(x, np.broadcast_shapes(v.shape, d.shape, c.shape)) for x in (v, d, c)
+    )
     if v.ndim >= 1 and v.shape[-1] == 1:
-        v, d = v[..., 0], d[..., 0]
+        v, d, c = v[..., 0], d[..., 0], c[..., 0]
     if v.ndim == 1:  # batch (B,) -> (B, 1) to broadcast against (B, N)
-        v, d = v[:, None], d[:, None]
+        v, d, c = v[:, None], d[:, None], c[:, None]
     else:
-        v, d = float(v), float(d)
-    return Boundary(v, d)
+        v, d, c = float(v), float(d), float(c)
+    return Boundary(v, d, c if c2 else None)

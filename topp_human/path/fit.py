@@ -104,6 +104,15 @@ class FitOptions:
     ridge: float = 1e-3
     tolerance: float = 1e-6
     max_evaluations: int = 200
+    continuity: int = 2
+    trunk_order: int = 3
+    dynamics: bool | None = None
+    trunk_weight: float = 1.0
+    grf_weight: float = 2.0
+    cop_weight: float = 1.0
+    support_weight: float = 30.0
+    support_margin: float = 0.01
+    moment_weight: float = 0.15
 
 
 @dataclass(frozen=True)
@@ -192,7 +201,7 @@ def write_warm_starts(target=None) -> dict:
     from ..subject import Subject
     from .construction import HIP_REFERENCES
     from .phases import CONTACT_MODELS
-    from .step_path import StepPath
+    from .step_path import StepPath, resolved_fit_options
 
     table = {}
     for contact in CONTACT_MODELS:
@@ -201,7 +210,7 @@ def write_warm_starts(target=None) -> dict:
                 Subject.default(), _default_pattern(), None, rear_toe=contact, hip_reference=hip,
                 warm=False,
             )  # fmt: skip
-            table[_warm_key(fitted.model, FitOptions())] = {
+            table[_warm_key(fitted.model, resolved_fit_options(None, contact))] = {
                 "step_length": fitted.step_length,
                 "parameters": [float(v) for v in fitted.parameters],
             }
@@ -231,9 +240,10 @@ def initial_parameters(model) -> np.ndarray:
 class _Objective:
     """Residuals of the fit for a batch of parameter vectors."""
 
-    def __init__(self, model, options: FitOptions):
+    def __init__(self, model, options: FitOptions, body=None):
         self.model = model
         self.options = options
+        self.dynamics = None
         self.samples = [np.linspace(a, b, options.samples) for a, b in model.intervals]
         self.jets = [J.variable(phi) for phi in self.samples]
         # pattern references at the samples (constant during the fit)
@@ -261,6 +271,14 @@ class _Objective:
             self.pace = [2.0 * even(phi) / mean for phi in self.samples]
         self.coefficients = np.ones(model.layout.size, dtype=bool)
         self.coefficients[: model.layout.start + 1] = False
+        self.trunk_ref = None
+        if model.trunk_order > 0:  # the trunk follows the pattern's (its full channel)
+            self.trunk_ref = [J.compose(model.pattern.channels["trunk"], J.variable(phi))
+                              for phi in self.samples]  # fmt: skip
+        if options.dynamics:
+            from .consistency import DynamicResiduals
+
+            self.dynamics = DynamicResiduals(model, body, self.samples, options)
 
     def __call__(self, params: np.ndarray) -> np.ndarray:
         """Residuals, shape (B, R) for params (B, P)."""
@@ -288,6 +306,13 @@ class _Objective:
                 wh = opt.height_weight
                 out.append(wh * opt.slope_weight * (z.d1 - zr.d1))
                 out.append(wh * opt.curvature_weight * (z.d2 - zr.d2))
+            if self.trunk_ref is not None:
+                got, ref = model.trunk(params, pj), self.trunk_ref[k]
+                wt = opt.trunk_weight
+                out.append(wt * (got.v - ref.v))
+                out.append(wt * opt.slope_weight * (got.d1 - ref.d1))
+            if self.dynamics is not None:
+                out += self.dynamics(k, st)
             a, b = model.timing(params)
             sj = timing_jet(pj, a, b)
             out.append(opt.penalty_weight * np.minimum(sj.d1 - 0.2, 0.0))
@@ -299,7 +324,7 @@ class _Objective:
         return np.concatenate(res, axis=1)
 
 
-def fit_path(model, options: FitOptions | None = None, start=None) -> FitResult:
+def fit_path(model, options: FitOptions | None = None, start=None, body=None) -> FitResult:
     """Fit a :class:`~topp_human.path.construction.PathModel`'s parameters to its pattern.
 
     Parameters
@@ -308,6 +333,9 @@ def fit_path(model, options: FitOptions | None = None, start=None) -> FitResult:
     options : FitOptions, optional
     start : ndarray, shape (P,), optional
         Starting parameters (default :func:`initial_parameters`).
+    body : PlanarHumanModel, optional
+        The subject's masses and inertias, needed when ``options.dynamics`` (the dynamic
+        residuals, :mod:`topp_human.path.consistency`).
 
     Returns
     -------
@@ -320,14 +348,18 @@ def fit_path(model, options: FitOptions | None = None, start=None) -> FitResult:
     evaluations = 0
     if start is None:
         # continuation: the validity penalties first at a tenth of their weight (the fit then
-        # converges in a few Gauss-Newton steps), then at full weight from there
+        # converges in a few Gauss-Newton steps), then at full weight from there; a dynamic fit
+        # starts from the kinematic one
         p = initial_parameters(model)
-        weights = (0.1 * options.penalty_weight, options.penalty_weight)
+        stages = [replace(options, penalty_weight=0.1 * options.penalty_weight, dynamics=False),
+                  replace(options, dynamics=False)]  # fmt: skip
+        if options.dynamics:
+            stages.append(options)
     else:  # a start near the solution (a warm start): the full problem at once
         p = np.asarray(start, dtype=float).copy()
-        weights = (options.penalty_weight,)
-    for weight in weights:
-        objective = _Objective(model, replace(options, penalty_weight=weight))
+        stages = [options]
+    for stage in stages:
+        objective = _Objective(model, stage, body)
 
         def fun(x, objective=objective):
             return objective(x[None, :])[0]
@@ -343,6 +375,7 @@ def fit_path(model, options: FitOptions | None = None, start=None) -> FitResult:
         )  # fmt: skip
         p = np.asarray(sol.x)
         evaluations += int(sol.nfev)
+        logger.debug("path fit stage: cost %.4g, %d evaluations", sol.cost, sol.nfev)
     seconds = time.perf_counter() - t0
     logger.info(
         "path fit: cost %.4g after %d evaluations (%.2f s): %s", sol.cost, evaluations, seconds,

@@ -201,7 +201,7 @@ class StepPath:
         step_length=None,
         *,
         rear_toe: str = "rolling",
-        hip_reference: str = "thigh",
+        hip_reference: str = "recorded",
         fit_options: FitOptions | None = None,
         validate: bool = True,
         warm: bool = True,
@@ -234,13 +234,23 @@ class StepPath:
             if not math.isfinite(length) or length <= 0.0:
                 raise ConfigError(f"step_length = {length} m must be a positive number [m].")
         self.step_length = length
-        self.model = PathModel(self.geometry, pattern, length, self.table, hip_reference)
+        opts = resolved_fit_options(fit_options, rear_toe)
+        fit_options = opts
+        self.model = PathModel(
+            self.geometry, pattern, length, self.table, hip_reference,
+            continuity=opts.continuity, trunk_order=opts.trunk_order,
+        )  # fmt: skip
         from .validation import check_path, reachable
 
         if validate and not reachable(self.model):
             raise _no_path(self, ["the legs cannot span this step"])
         start = warm_start(self.model, fit_options) if warm else None
-        self.fit = fit_path(self.model, fit_options, start=start)
+        body = None
+        if opts.dynamics:
+            from ..dynamics.model import PlanarHumanModel
+
+            body = PlanarHumanModel.from_subject(subject)
+        self.fit = fit_path(self.model, fit_options, start=start, body=body)
         self._set_parameters(self.fit.parameters)
         if validate:
             problems = check_path(self)
@@ -449,6 +459,18 @@ class StepPath:
         return "\n".join(lines)
 
 
+def resolved_fit_options(fit_options: FitOptions | None, rear_toe: str) -> FitOptions:
+    """The fit options with ``dynamics=None`` resolved: the dynamically consistent fit for the
+    rolling rear toe (the default), the kinematic fit for the paper's flat toe, whose contacts
+    cannot reproduce the trial's ground reactions (``docs/dynamic-consistency.md``)."""
+    from dataclasses import replace
+
+    opts = fit_options or FitOptions()
+    if opts.dynamics is None:
+        opts = replace(opts, dynamics=rear_toe != "flat")
+    return opts
+
+
 def _no_path(path: StepPath, problems: list[str]) -> PathError:
     from .validation import valid_range
 
@@ -477,7 +499,7 @@ def step_path(
     step_length: float | None = None,
     *,
     rear_toe: str = "rolling",
-    hip_reference: str = "thigh",
+    hip_reference: str = "recorded",
     fit_options: FitOptions | None = None,
 ) -> StepPath:
     """Build the prescribed path of one step.

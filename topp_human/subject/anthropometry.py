@@ -29,7 +29,17 @@ from types import MappingProxyType
 
 from ..errors import ConfigError
 
-__all__ = ["Segment", "FootGeometry", "TABLE1", "LINKS", "build_segments"]
+__all__ = [
+    "Segment",
+    "FootGeometry",
+    "TABLE1",
+    "TRUNKS",
+    "BODIES",
+    "LINKS",
+    "build_segments",
+    "standing_com_height",
+    "COM_HEIGHT_RANGE",
+]
 
 #: Link names of the model, trunk first, right leg then left leg, proximal to distal.
 LINKS = (
@@ -55,6 +65,37 @@ TABLE1 = MappingProxyType(
         "foot": (0.0145, 0.158, 0.5, 0.475),
     }
 )
+
+
+#: The trunk (HAT: head, arms and trunk) of each body model, as fractions like :data:`TABLE1`:
+#: (mass / M, length / H, CoM / length from the hip, gyration / length).
+#:
+#: ``"winter"`` (default, the data): Winter (2009) Table 4.1's HAT row, whose CoM (0.626) and
+#: radius of gyration (0.496) are fractions of the HAT segment, greater trochanter to
+#: glenohumeral joint: 0.818 H - 0.530 H = 0.288 H (Winter Fig. 4.1, Drillis and Contini). The
+#: HAT centre of mass is then 0.180 H above the hip (0.31 m at 1.70 m).
+#:
+#: ``"paper"``: the reference paper's Table 1, which puts the same fractions on a trunk of
+#: 0.47 H (hip to head top): the HAT centre of mass 0.294 H (0.50 m) above the hip and the
+#: whole-body CoM at 0.65 H, above every anthropometric estimate (:data:`COM_HEIGHT_RANGE`).
+TRUNKS = MappingProxyType(
+    {
+        "winter": (0.678, 0.818 - 0.530, 0.626, 0.496),
+        "paper": TABLE1["trunk"],
+    }
+)
+
+#: The body models (``Subject(body=...)``), see :data:`TRUNKS`.
+BODIES = tuple(TRUNKS)
+
+#: The whole-body centre of mass of an adult standing upright, as a fraction of stature, from
+#: the two segment tables the project ships (``shared/data/README.md``): de Leva (1996) Table 4
+#: stacked along its segments' reference lengths (vertex, C7, hip, knee, malleolus; shoulder at
+#: the suprasternale, hands 8 cm below the wrist, foot CoM at half the malleolus height) gives
+#: 0.557 (male, 1741 mm) and 0.556 (female, 1735 mm); Winter (2009) Table 4.1 (Dempster) with Fig. 4.1's lengths gives 0.583 (Dempster's
+#: HAT includes the pelvis, which de Leva shares with the thighs). The range spans both, with
+#: 0.01 H either side for the tables' rounding.
+COM_HEIGHT_RANGE = (0.545, 0.593)
 
 
 @dataclass(frozen=True)
@@ -188,7 +229,7 @@ class FootDimensions:
     ankle_height: float
 
 
-def build_segments(mass: float, height: float, foot: FootGeometry):
+def build_segments(mass: float, height: float, foot: FootGeometry, body: str = "winter"):
     """Segment records and foot dimensions of a subject.
 
     Parameters
@@ -199,6 +240,8 @@ def build_segments(mass: float, height: float, foot: FootGeometry):
         Stature H [m].
     foot : FootGeometry
         Foot proportions.
+    body : {"winter", "paper"}, default "winter"
+        The trunk's proportions (:data:`TRUNKS`); thighs, shanks and feet are Table 1's in both.
 
     Returns
     -------
@@ -207,9 +250,14 @@ def build_segments(mass: float, height: float, foot: FootGeometry):
     dims : FootDimensions
         The foot geometry in metres.
     """
+    if body not in TRUNKS:
+        raise ConfigError(
+            f"body = {body!r} is not one of {BODIES}: 'winter' (Winter's HAT on the segment it "
+            "is defined for, the default) or 'paper' (the paper's Table 1 trunk)."
+        )
     segments = {}
     for name in ("trunk", "thigh", "shank"):
-        m_frac, l_frac, c_frac, r_frac = TABLE1[name]
+        m_frac, l_frac, c_frac, r_frac = TRUNKS[body] if name == "trunk" else TABLE1[name]
         length = l_frac * height
         m = m_frac * mass
         seg = Segment(
@@ -274,3 +322,37 @@ def build_segments(mass: float, height: float, foot: FootGeometry):
         segments[f"toe_{side}"] = toe
     ordered = {name: segments[name] for name in LINKS}
     return MappingProxyType(ordered), dims
+
+
+def standing_com_height(segments, dims) -> float:
+    """Height of the whole-body centre of mass standing upright, legs straight and the feet
+    flat [m]: the hip at ankle height plus shank and thigh lengths, the trunk upright.
+
+    Parameters
+    ----------
+    segments : mapping of str to Segment
+        As :func:`build_segments` returns them.
+    dims : FootDimensions
+
+    Returns
+    -------
+    float
+        CoM height [m] (compare with :data:`COM_HEIGHT_RANGE` times the stature).
+    """
+    ankle = dims.ankle_height
+    knee = ankle + segments["shank_r"].length
+    hip = knee + segments["thigh_r"].length
+    total, moment = 0.0, 0.0
+    for side in ("r", "l"):
+        shank, thigh = segments[f"shank_{side}"], segments[f"thigh_{side}"]
+        foot, toe = segments[f"foot_{side}"], segments[f"toe_{side}"]
+        # upright: a link's CoM lies com_local[0] below its proximal joint
+        moment += thigh.mass * (hip - thigh.com_local[0])
+        moment += shank.mass * (knee - shank.com_local[0])
+        moment += foot.mass * (ankle + foot.com_local[1])  # foot frame: z normal to the sole
+        moment += toe.mass * (ankle - dims.ankle_height + toe.com_local[1])
+        total += thigh.mass + shank.mass + foot.mass + toe.mass
+    trunk = segments["trunk"]
+    moment += trunk.mass * (hip + trunk.com_local[0])
+    total += trunk.mass
+    return moment / total

@@ -10,7 +10,14 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import ConfigError
-from .anthropometry import FootDimensions, FootGeometry, Segment, build_segments
+from .anthropometry import (
+    BODIES,
+    FootDimensions,
+    FootGeometry,
+    Segment,
+    build_segments,
+    standing_com_height,
+)
 from .strength import AGE_GROUPS, SEXES, Strength, ToeLimits
 
 __all__ = ["Subject"]
@@ -136,6 +143,11 @@ class Subject:
         those segments' masses (:mod:`topp_human.constraints.prosthesis`). A subject with a
         prosthesis is solved as a stride of two steps by default
         (:mod:`topp_human.solver.stride`).
+    body : {"winter", "paper"}, default "winter"
+        The trunk's mass model (:data:`~topp_human.subject.anthropometry.TRUNKS`): Winter's
+        HAT centre of mass and radius of gyration on the segment they are defined for
+        (greater trochanter to glenohumeral joint, 0.288 H: the HAT CoM 0.18 H above the hip),
+        or the paper's Table 1 (the same fractions on a 0.47 H trunk: 0.29 H above the hip).
 
     Raises
     ------
@@ -174,6 +186,7 @@ class Subject:
     toe_limits: ToeLimits | None = None
     strength_calibration: str = "gait"
     prosthesis: tuple = ()
+    body: str = "winter"
     segments: Mapping[str, Segment] = field(init=False, repr=False, compare=False)
     foot: FootDimensions = field(init=False, repr=False, compare=False)
     strength: Strength = field(init=False, repr=False, compare=False)
@@ -189,6 +202,7 @@ class Subject:
         toe_limits: ToeLimits | None = None,
         strength_calibration: str = "gait",
         prosthesis=None,
+        body: str = "winter",
     ) -> None:
         mass = _check_number("mass", mass, MASS_RANGE, "kg")
         height = _check_number("height", height, HEIGHT_RANGE, "m")
@@ -223,12 +237,17 @@ class Subject:
                 f"{CALIBRATIONS}: 'gait' (Anderson's limits raised where normal walking needs "
                 "more, the default) or 'none' (Anderson's published means, the paper's model)."
             )
+        if not isinstance(body, str) or body not in BODIES:
+            raise ConfigError(
+                f"Subject body = {body!r} is not one of {BODIES}: 'winter' (Winter's HAT on "
+                "its own segment, the default) or 'paper' (the paper's Table 1 trunk)."
+            )
         _warn_untested(mass, height)
         strength = Strength.for_group(
             sex, age_group, mass, height, scale=strength_scale, toe=toe_limits,
             calibration=strength_calibration,
         )  # fmt: skip
-        segments, dims = build_segments(mass, height, foot)
+        segments, dims = build_segments(mass, height, foot, body)
         prosthesis = _check_prostheses(prosthesis)
         segments = _prosthetic_segments(segments, prosthesis)
         set_ = object.__setattr__
@@ -246,6 +265,7 @@ class Subject:
         set_(self, "foot_geometry", foot)
         set_(self, "toe_limits", strength.toe)
         set_(self, "strength_calibration", strength_calibration)
+        set_(self, "body", body)
         set_(self, "segments", segments)
         set_(self, "foot", dims)
         set_(self, "strength", strength)
@@ -262,6 +282,13 @@ class Subject:
         """Sum of the link masses [kg] (equals ``mass``, unless a prosthesis changes a
         segment's mass)."""
         return sum(seg.mass for seg in self.segments.values())
+
+    @property
+    def com_height(self) -> float:
+        """Whole-body centre of mass standing upright, as a fraction of the stature [-]
+        (:func:`~topp_human.subject.anthropometry.standing_com_height`; the anthropometric
+        range is :data:`~topp_human.subject.anthropometry.COM_HEIGHT_RANGE`)."""
+        return standing_com_height(self.segments, self.foot) / self.height
 
     @property
     def prosthetic_joints(self) -> tuple[str, ...]:
@@ -284,6 +311,7 @@ class Subject:
             toe_limits=self.toe_limits,
             strength_calibration=self.strength_calibration,
             prosthesis=self._given_prosthesis or None,
+            body=self.body,
         )
         unknown = set(changes) - set(kwargs)
         if unknown:
