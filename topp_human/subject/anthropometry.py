@@ -92,9 +92,9 @@ BODIES = tuple(TRUNKS)
 #: the two segment tables the project ships (``shared/data/README.md``): de Leva (1996) Table 4
 #: stacked along its segments' reference lengths (vertex, C7, hip, knee, malleolus; shoulder at
 #: the suprasternale, hands 8 cm below the wrist, foot CoM at half the malleolus height) gives
-#: 0.557 (male, 1741 mm) and 0.556 (female, 1735 mm); Winter (2009) Table 4.1 (Dempster) with Fig. 4.1's lengths gives 0.583 (Dempster's
-#: HAT includes the pelvis, which de Leva shares with the thighs). The range spans both, with
-#: 0.01 H either side for the tables' rounding.
+#: 0.557 (male, 1741 mm) and 0.556 (female, 1735 mm); Winter (2009) Table 4.1 (Dempster) with
+#: Fig. 4.1's lengths gives 0.583 (Dempster's HAT includes the pelvis, which de Leva shares
+#: with the thighs). The range spans both, with 0.01 H either side for the tables' rounding.
 COM_HEIGHT_RANGE = (0.545, 0.593)
 
 
