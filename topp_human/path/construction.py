@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from types import MappingProxyType
 
 import numpy as np
 
@@ -148,11 +149,15 @@ class PathModel:
     trunk_order : int, default 0
         Harmonics K_t of the trunk's correction (0: the trunk follows the pattern's, see
         :meth:`trunk`).
+    heel_off : float, optional
+        The right heel-off event [cycle fraction], the end of SSP_FF; default the pattern's
+        (``pattern.right_heel_off``, from its foot angle).
     """
 
     def __init__(
         self, geometry: LegGeometry, pattern, step_length: float, phases, hip_reference="thigh",
         degree: int = DEFAULT_DEGREE, continuity: int = 2, trunk_order: int = 0,
+        heel_off: float | None = None,
     ):  # fmt: skip
         self.geometry = geometry
         self.pattern = pattern
@@ -172,9 +177,10 @@ class PathModel:
         self._trunk = ch["trunk"].even()
         events = {
             "left_toe_off": float(pattern.left_toe_off),
-            "right_heel_off": float(pattern.right_heel_off),
+            "right_heel_off": float(pattern.right_heel_off if heel_off is None else heel_off),
             "left_heel_strike": 0.5,
         }
+        self.events = MappingProxyType(events)
         bounds = [0.0] + [events[p.end_event] for p in self.phases]
         self.intervals = tuple(zip(bounds[:-1], bounds[1:], strict=True))
         self.contact_x = tuple(

@@ -90,6 +90,38 @@ class FitOptions:
         stops (``ftol``, ``xtol`` of :func:`scipy.optimize.least_squares`) [-].
     max_evaluations : int
         Budget of the least-squares solver per stage (function evaluations).
+    continuity : {1, 2}
+        Smoothness of the path across the phase joins: 2 (default) matches value, slope and
+        curvature (the accelerations, which the dynamics see, do not jump); 1 value and slope
+        (the previous path).
+    trunk_order : int
+        Harmonics of the trunk's fitted correction (0: the trunk is the pattern's,
+        :meth:`~topp_human.path.construction.PathModel.trunk`).
+    trunk_weight : float
+        Weight of the trunk angle's (and, times ``slope_weight``, its slope's) departure from
+        the pattern's [1/rad], when ``trunk_order > 0``.
+    dynamics : bool or None
+        Add the dynamic residuals at the trial's timing (:mod:`topp_human.path.consistency`):
+        ground reaction, centre of pressure, support and single-support moments. None (default):
+        on for the rolling rear toe with the built-in ``"winter2009"`` pattern (the trial of
+        the force plate), off otherwise (:func:`~topp_human.path.step_path.resolved_fit_options`).
+    heel_off : {"pressure", "kinematic"} or None
+        Where SSP_FF ends: ``"pressure"``, where the trial's centre of pressure passes the
+        model's toe joint (the foot can turn about the toe joint only once the load is ahead of
+        it; 0.333 of the cycle with the default foot); ``"kinematic"``, the pattern's heel-off
+        from its foot angle (0.252). None: ``"kinematic"`` (with ``"pressure"`` the dynamic fit
+        meets the trial's forces less well: ``docs/dynamic-consistency.md``).
+    grf_weight : float
+        Weight of the ground reaction's departure from the trial's [1/BW].
+    cop_weight : float
+        Weight of the centre of pressure's departure from the trial's, as a moment per body
+        weight and foot length [-].
+    support_weight, support_margin : float
+        Weight of the centre of pressure outside the support [-], and how far inside its edges
+        it is held [m].
+    moment_weight : float
+        Weight of the single-support hip, knee and ankle moments' departure from Winter's
+        (1991) [kg/(N·m)].
     """
 
     samples: int = 31
@@ -107,6 +139,7 @@ class FitOptions:
     continuity: int = 2
     trunk_order: int = 3
     dynamics: bool | None = None
+    heel_off: str | None = None
     trunk_weight: float = 1.0
     grf_weight: float = 2.0
     cop_weight: float = 1.0
@@ -210,7 +243,8 @@ def write_warm_starts(target=None) -> dict:
                 Subject.default(), _default_pattern(), None, rear_toe=contact, hip_reference=hip,
                 warm=False,
             )  # fmt: skip
-            table[_warm_key(fitted.model, resolved_fit_options(None, contact))] = {
+            opts = resolved_fit_options(None, contact, fitted.pattern.name)
+            table[_warm_key(fitted.model, opts)] = {
                 "step_length": fitted.step_length,
                 "parameters": [float(v) for v in fitted.parameters],
             }

@@ -30,6 +30,7 @@ from ..dynamics.conventions import COORDINATES, JOINT_ANGLE_JACOBIAN, JOINT_ANGL
 from ..errors import ConfigError, PathError
 from . import jet as J
 from .construction import HIP_REFERENCES, PathModel
+from ..pattern.reference import TRIAL_PATTERN, force_plate
 from .fit import FitOptions, fit_path, warm_start
 from .legs import LegGeometry
 from .phases import CONTACT_MODELS, PHASES
@@ -234,11 +235,12 @@ class StepPath:
             if not math.isfinite(length) or length <= 0.0:
                 raise ConfigError(f"step_length = {length} m must be a positive number [m].")
         self.step_length = length
-        opts = resolved_fit_options(fit_options, rear_toe)
+        opts = resolved_fit_options(fit_options, rear_toe, getattr(pattern, "name", None))
         fit_options = opts
         self.model = PathModel(
             self.geometry, pattern, length, self.table, hip_reference,
             continuity=opts.continuity, trunk_order=opts.trunk_order,
+            heel_off=_heel_off(opts, self.geometry),
         )  # fmt: skip
         from .validation import check_path, reachable
 
@@ -271,13 +273,7 @@ class StepPath:
         self.phases = tuple(
             (p.name, a, b) for p, a, b in zip(self.table, starts, ends, strict=True)
         )
-        pat = self.pattern
-        self.events = {
-            "right_heel_strike": 0.0,
-            "left_toe_off": float(pat.left_toe_off),
-            "right_heel_off": float(pat.right_heel_off),
-            "left_heel_strike": 0.5,
-        }
+        self.events = {"right_heel_strike": 0.0, **m.events}
         self.contacts = {"heel_r": 0.0, "heel_l_strike": self.step_length}
         for k, phase in enumerate(self.table):
             for side in "rl":
@@ -459,16 +455,37 @@ class StepPath:
         return "\n".join(lines)
 
 
-def resolved_fit_options(fit_options: FitOptions | None, rear_toe: str) -> FitOptions:
-    """The fit options with ``dynamics=None`` resolved: the dynamically consistent fit for the
-    rolling rear toe (the default), the kinematic fit for the paper's flat toe, whose contacts
-    cannot reproduce the trial's ground reactions (``docs/dynamic-consistency.md``)."""
+def resolved_fit_options(
+    fit_options: FitOptions | None, rear_toe: str, pattern_name: str | None = TRIAL_PATTERN
+) -> FitOptions:
+    """The fit options with ``dynamics=None`` and ``heel_off=None`` resolved.
+
+    ``dynamics``: the dynamically consistent fit for the rolling rear toe (the default) on the
+    pattern recorded with the force plate (``"winter2009"``, the default); the kinematic fit
+    for the paper's flat toe, whose contacts cannot reproduce the trial's ground reactions
+    (``docs/dynamic-consistency.md``), and for any other pattern (there is no force plate of
+    its walk). ``heel_off``: ``"kinematic"`` (``"pressure"`` is an option: it fits the trial's
+    forces less well, ``docs/dynamic-consistency.md``).
+    """
     from dataclasses import replace
 
     opts = fit_options or FitOptions()
     if opts.dynamics is None:
-        opts = replace(opts, dynamics=rear_toe != "flat")
+        opts = replace(opts, dynamics=rear_toe != "flat" and pattern_name == TRIAL_PATTERN)
+    if opts.heel_off is None:
+        opts = replace(opts, heel_off="kinematic")
     return opts
+
+
+def _heel_off(opts: FitOptions, geometry) -> float | None:
+    """The heel-off event the path uses: the pattern's (None) or, for ``"pressure"``, where
+    the trial's centre of pressure passes the toe joint (:mod:`topp_human.path.consistency`)."""
+    if opts.heel_off == "kinematic":
+        return None
+    g = geometry
+    return force_plate().pressure_heel_off(
+        (g.heel_back + g.toe_forward) / (g.heel_back + g.toe_forward + g.toe_length)
+    )
 
 
 def _no_path(path: StepPath, problems: list[str]) -> PathError:

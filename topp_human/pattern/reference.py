@@ -29,7 +29,10 @@ import numpy as np
 
 from .io import _data_text, winter1991_table
 
-__all__ = ["ForcePlate", "force_plate", "winter1991_moments", "TRIAL_MASS"]
+__all__ = ["ForcePlate", "force_plate", "winter1991_moments", "TRIAL_MASS", "TRIAL_PATTERN"]
+
+#: The built-in pattern recorded in the same trial as the force plate.
+TRIAL_PATTERN = "winter2009"
 
 #: The Appendix A trial subject's mass [kg].
 TRIAL_MASS = 56.7
@@ -53,6 +56,9 @@ class ForcePlate:
     cop : ndarray, shape (70,)
         Right-foot centre of pressure minus the lateral-malleolus marker, per metre of the
         loaded foot length [-]; nan where the foot is unloaded.
+    cop_heel : ndarray, shape (70,)
+        Right-foot centre of pressure from its position at heel strike, per loaded foot length
+        (0 at the heel, 1 at the last loaded frame) [-]; nan where unloaded.
     foot_span : float
         The trial's centre-of-pressure span, heel strike to the last loaded frame [m].
     stance_end : float
@@ -62,8 +68,22 @@ class ForcePlate:
     phi: np.ndarray
     force: np.ndarray
     cop: np.ndarray
+    cop_heel: np.ndarray
     foot_span: float
     stance_end: float
+
+    def pressure_heel_off(self, fraction: float) -> float:
+        """The gait phase at which the centre of pressure passes ``fraction`` of the foot
+        length from the heel (linear between frames) [cycle fraction]: where a foot whose toe
+        joint lies there starts to turn about it (:mod:`topp_human.path.consistency`)."""
+        c, phi = self.cop_heel, self.phi
+        loaded = np.flatnonzero(np.isfinite(c))
+        ahead = loaded[c[loaded] >= fraction]
+        if ahead.size == 0 or ahead[0] == loaded[0]:
+            raise ValueError(f"the trial's CoP never passes {fraction:.3f} foot lengths")
+        i = int(ahead[0])
+        t = (fraction - c[i - 1]) / (c[i] - c[i - 1])
+        return float(phi[i - 1] + t * (phi[i] - phi[i - 1]))
 
     def right_foot(self, phi) -> np.ndarray:
         """Right-foot ground reaction per kg at gait phases phi (periodic) [N/kg], (N, 2)."""
@@ -99,10 +119,11 @@ def force_plate() -> ForcePlate:
     cop_x = col["cop_x_m"]
     span = float(cop_x[loaded].max() - cop_x[loaded][0])
     cop = np.where(loaded, (cop_x - col["ankle_marker_x_m"]) / span, np.nan)
+    cop_heel = np.where(loaded, (cop_x - cop_x[loaded][0]) / span, np.nan)
     end = float(phi[loaded].max())
-    for a in (phi, force, cop):
+    for a in (phi, force, cop, cop_heel):
         a.setflags(write=False)
-    return ForcePlate(phi, force, cop, span, end)
+    return ForcePlate(phi, force, cop, cop_heel, span, end)
 
 
 @cache
