@@ -27,6 +27,7 @@ from .errors import (
 )
 from .path import StepPath, step_path
 from .pattern import GaitPattern, load_pattern
+from .replay import Replay, replay  # the function shadows its module's name
 from .result import Result
 from .sensitivities import Sensitivity, sensitivity
 from .solver.engine import solve
@@ -47,6 +48,7 @@ __all__ = [
     "PathError",
     "PatternError",
     "PoweredAnkle",
+    "Replay",
     "Result",
     "Sensitivity",
     "SolveOptions",
@@ -59,6 +61,7 @@ __all__ = [
     "load_pattern",
     "minimum_friction",
     "minimum_strength_scale",
+    "replay",
     "sensitivity",
     "solve",
     "step_path",
