@@ -15,6 +15,10 @@ Subcommands:
     ``topp-human study population --group male,18-25 --n 200 --out runs.parquet`` draws people
     from Anderson's Table 3 and solves them on Dask (``--scheduler tcp://host:8786`` for an
     existing cluster), appending every solve to the Parquet file and resuming from it.
+``topp-human replay [CONFIG]``
+    Play the step path at a time law (by default the trial's own: the gait phase uniform in
+    time) and print what the motion needs against the constraints, the trial's force plate and
+    Winter 1991's moments (:func:`topp_human.replay`); ``--plots`` draws them.
 ``topp-human sensitivity [CONFIG]``
     Solve, then print the ranked sensitivities of the speed to every capacity (d speed / d ln
     factor, from the optimal multipliers: :func:`topp_human.sensitivity`).
@@ -70,7 +74,7 @@ EXIT_SOLVER = 4
 #: only with ``--plots``, ``--export`` or by ``study``.
 DEFAULT_OUT = "topp-human-out"
 
-COMMANDS = ("solve", "path", "study", "sensitivity")
+COMMANDS = ("solve", "path", "study", "sensitivity", "replay")
 EXPORT_FORMATS = ("csv", "json", "mot")
 
 EPILOG = f"""\
@@ -98,6 +102,7 @@ examples:
   topp-human study strength --jobs 2
   topp-human study population --group male,18-25 --n 200 --out runs.parquet
   topp-human sensitivity --step-length 0.6
+  topp-human replay --plots                    the path at the trial's own timing
   topp-human solve --prosthesis powered:r:plantarflexion=150,dorsiflexion=60 --step-length 0.6
   topp-human study prosthesis --step-length 0.6 --n-grid 60
 """
@@ -421,6 +426,45 @@ def build_parser() -> argparse.ArgumentParser:
         formatter_class=fmt,
     )
     _add_config_options(p)
+
+    p = sub.add_parser(
+        "replay",
+        help="play the step path at a time law: ground reactions, CoP, torques and margins "
+        "against the trial and Winter 1991",
+        description=_wrap(
+            "Play the step path of CONFIG at a time law (default: the trial's own, the gait "
+            "phase uniform in time over the pattern's cycle) and print whether every "
+            "constraint holds along it (the worst row per phase), the ground reaction's error "
+            "against the trial's force plate [BW], how far the CoP leaves the support [m] and "
+            "the stance leg's moments against Winter 1991 [N*m/kg] (topp_human.replay)."
+        ),
+        epilog=EPILOG,
+        formatter_class=fmt,
+    )
+    _add_config_options(p)
+    _add_output_options(p, formats=())
+    g = p.add_argument_group("time law")
+    g.add_argument(
+        "--time-law",
+        default="recorded",
+        metavar="LAW",
+        help="recorded (default: the trial's timing, gait phase uniform in time) or solution "
+        "(solve first and replay the optimum on its grid)",
+    )
+    g.add_argument(
+        "--time-scale",
+        type=float,
+        default=1.0,
+        metavar="K",
+        help="slow the law uniformly by this factor [-], > 0 (1; 2 is half as fast)",
+    )
+    g.add_argument(
+        "--n",
+        type=_positive_int,
+        default=None,
+        metavar="N",
+        help="points of the recorded law, uniform in time over the step [-], 3..100000 (201)",
+    )
     return parser
 
 
@@ -877,6 +921,41 @@ def _population_summary(table) -> str:
     return "\n".join(lines)
 
 
+def _cmd_replay(args) -> int:
+    from .replay import replay
+    from .solver.engine import constraint_families
+    from .solver.options import SolveOptions
+
+    cfg = _config(args)
+    if args.time_law == "solution":
+        result = cfg.solve()
+        rep = replay(result, "solution", time_scale=args.time_scale, n=args.n)
+    else:
+        options = SolveOptions(**dict(cfg.solve_options))
+        families = constraint_families(cfg.subject, options)
+        rep = replay(cfg.step_path(), args.time_law, time_scale=args.time_scale,
+                     subject=cfg.subject, n=args.n, constraints=families)  # fmt: skip
+    sub = cfg.subject
+    print(
+        f"subject: {sub.sex}, {sub.age_group}, {sub.mass:.1f} kg, {sub.height:.2f} m; pattern "
+        f"{cfg.solve_options.get('pattern', 'winter2009')}, step length D_s = "
+        f"{rep.path.step_length:.4f} m"
+    )
+    print(rep.summary())
+    if args.plots:
+        from . import plots
+
+        plt = plots._pyplot()
+        fig = plots.replay(rep)
+        out = Path(args.out) / "figures"
+        out.mkdir(parents=True, exist_ok=True)
+        target = out / "replay.png"
+        fig.savefig(target, dpi=100)
+        plt.close(fig)
+        print(f"wrote {target}")
+    return EXIT_OK
+
+
 def _cmd_sensitivity(args) -> int:
     from .sensitivities import sensitivity
 
@@ -981,6 +1060,8 @@ def main(argv: list[str] | None = None) -> int:
             return _cmd_path(args)
         if args.command == "sensitivity":
             return _cmd_sensitivity(args)
+        if args.command == "replay":
+            return _cmd_replay(args)
         return _cmd_study(args)
     except KeyboardInterrupt:
         print("topp-human: interrupted", file=sys.stderr)

@@ -19,6 +19,7 @@ function                    figure
 :func:`report`              all of the above into a folder
 :func:`sensitivity`         d speed / d ln capacity per capacity, split by phase
 :func:`population`          speed per group and the constraints that limit the people
+:func:`replay`              a :func:`topp_human.replay` against the trial and Winter 1991
 ==========================  =============================================================
 """
 
@@ -42,6 +43,7 @@ __all__ = [
     "no_step",
     "phase_plane",
     "population",
+    "replay",
     "sensitivity",
     "report",
     "saturation",
@@ -132,6 +134,66 @@ def zmp(result):
     ax.set_xlabel("s [-]")
     ax.set_ylabel("x [m]")
     ax.legend(fontsize=7, ncol=3)
+    fig.tight_layout()
+    return fig
+
+
+def replay(rep):
+    """A replay against its references, over the gait phase (:func:`topp_human.replay`).
+
+    Four panels against the right leg's gait phase [% of the cycle], the phase boundaries
+    dotted: the horizontal and the vertical whole-body ground reaction [BW], model (solid)
+    against the trial's force plate (dashed); the whole-body CoP [m] with the support shaded
+    and the trial's right-foot CoP (measured from its heel strike point, the model's right heel
+    at s = 0: its own foot, not scaled); the right leg's hip, knee and ankle torques [N·m/kg]
+    against Winter 1991's moments (dashed; flexion and dorsiflexion positive).
+
+    Parameters
+    ----------
+    rep : Replay
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    plt = _pyplot()
+    fig, axes = plt.subplots(4, 1, figsize=(7.5, 10), sharex=True)
+    pct = 100.0 * rep.phi
+    ref = rep.reference_grf_bw
+    for ax, k, label in ((axes[0], 0, "horizontal"), (axes[1], 1, "vertical")):
+        ax.plot(pct, rep.grf_bw[:, k], color="C0", lw=1.5, label="model (Newton-Euler)")
+        ax.plot(pct, ref[:, k], color="k", lw=1.0, ls="--", label="trial (force plate)")
+        ax.set_ylabel(f"{label} GRF [BW]")
+        ax.legend(fontsize=7, loc="best")
+    ax = axes[2]
+    ax.fill_between(pct, rep.support[:, 0], rep.support[:, 1], color="C2", alpha=0.25,
+                    label="support")  # fmt: skip
+    ax.plot(pct, rep.cop, color="C0", lw=1.5, label="CoP, model")
+    ax.plot(pct, rep.reference_cop_r, color="k", lw=1.0, ls="--", label="CoP, trial right foot")
+    ax.set_ylabel("x [m]")
+    ax.legend(fontsize=7, loc="best")
+    ax = axes[3]
+    for color, joint in zip(("C0", "C1", "C3"), rep.reference_moments, strict=True):
+        name = joint.split("_")[0]
+        ax.plot(pct, rep.torques_per_kg[joint], color=color, lw=1.5, label=f"{name}, model")
+        ax.plot(pct, rep.reference_moments[joint], color=color, lw=1.0, ls="--",
+                label=f"{name}, Winter 1991")  # fmt: skip
+    ax.set_ylabel("right leg torque [N·m/kg]")
+    ax.legend(fontsize=7, ncol=3, loc="best")
+    ax.set_xlabel("right leg's gait phase [% of the cycle]")
+    starts = rep.path.gait_phase(np.array([a for _, a, _ in rep.phases[1:]]))
+    for ax in axes:
+        for x in 100.0 * starts:
+            ax.axvline(x, color="0.6", lw=0.8, ls=":")
+        ax.axhline(0.0, color="0.85", lw=0.6)
+    names = [n for n, _, _ in rep.phases]
+    edges = np.concatenate([[0.0], 100.0 * starts, [100.0 * rep.phi[-1]]])
+    for name, a, b in zip(names, edges[:-1], edges[1:], strict=True):
+        axes[0].text(0.5 * (a + b), 1.02, name, transform=axes[0].get_xaxis_transform(),
+                     ha="center", fontsize=8)  # fmt: skip
+    law = "recorded law" if rep.time_law == "recorded" else "solution's law"
+    scale = "" if rep.time_scale == 1.0 else f" slowed by {rep.time_scale:g}"
+    fig.suptitle(f"replay at the {law}{scale}", fontsize=10)
     fig.tight_layout()
     return fig
 
