@@ -28,6 +28,7 @@ nav:
       - "Amputee gait: prosthetic ankles": tutorials/prosthesis.md
   - Background:
       - The step path: step-path.md
+      - "Replay: the path at a time law": replay.md
       - Model sensitivity: model-sensitivity.md
       - The six groups: groups.md
       - Theory: theory.md
