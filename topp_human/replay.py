@@ -53,14 +53,21 @@ import numpy as np
 from .constraints import stack_rows
 from .dynamics import PlanarHumanModel
 from .dynamics.conventions import JOINTS
+from .dynamics.model import STANDARD_GRAVITY
 from .dynamics.phases import phase_dynamics
 from .dynamics.whole_body import ground_action
 from .errors import ConfigError, SolverError
+from .path import StepPath
 from .path import jet as J
 from .path.legs import LegGeometry
 from .path.timing import timing_jet
 from .pattern.io import winter1991_table
+from .result import CONTACT_POINTS, Result
 from .solver.assembly import eliminate
+from .solver.engine import constraint_families
+from .solver.options import SolveOptions
+from .solver.passes import LPBackend
+from .subject import Subject
 
 logger = logging.getLogger(__name__)
 
@@ -344,7 +351,8 @@ class Replay:
         """Summary figures of the replay against the trial and Winter 1991.
 
         Averages are over the replay's points (uniform in time at the recorded law; the
-        solve's grid for ``"solution"``).
+        solve's grid for ``"solution"``). The references are the trial's at the same gait
+        phase, at its own speed whatever the law's ``time_scale``.
 
         Returns
         -------
@@ -408,8 +416,6 @@ class Replay:
 
 
 def _gravity() -> float:
-    from .dynamics.model import STANDARD_GRAVITY
-
     return STANDARD_GRAVITY
 
 
@@ -508,12 +514,6 @@ def replay(
         A bad time law, factor, point count, subject or input (the message names it and the
         valid choices).
     """
-    from .path import StepPath
-    from .result import Result
-    from .solver.engine import constraint_families
-    from .solver.options import SolveOptions
-    from .subject import Subject
-
     if isinstance(result_or_path, Result):
         res = result_or_path
         path = res.path
@@ -588,7 +588,7 @@ def _replay(path, subject, model, families, locked, law, k, s, sdot, sddot, t, p
     weight = model.total_mass * _gravity()
     index = _phase_index(phases, s)
     names = [p[0] for p in phases]
-    points = sorted({p for ph in path.table for p, _ in ph.spec.contacts})
+    points = sorted({*CONTACT_POINTS, *(p for ph in path.table for p, _ in ph.spec.contacts)})
     forces = {p: np.zeros((N, 2)) for p in points}
     torques = {j: np.full(N, np.nan) for j in JOINTS}
     fam_names = [*dict.fromkeys(c.family for c in families), "eom"]
@@ -710,8 +710,6 @@ def _best_distribution(rows, elim, u, x) -> np.ndarray:
     -------
     ndarray, shape (N, k)
     """
-    from .solver.passes import LPBackend
-
     backend = LPBackend()
     wp = elim.w(u, x)
     k = elim.Nz.shape[2]
