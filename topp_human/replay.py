@@ -92,6 +92,10 @@ TIME_LAWS = ("recorded", "solution")
 #: replayed on its grid, is feasible.
 FEASIBLE_TOL = 1e-6
 
+#: How far above the least worst violation the tie-break among force distributions may go
+#: [-] (relative; :func:`_best_distribution`).
+TIE_SLACK = 1e-9
+
 #: How far outside the support a CoP may lie and still count as inside [m]: a ZMP row that
 #: binds to the LPs' precision puts it nanometres out.
 COP_TOL = 1e-6
@@ -703,25 +707,41 @@ def _replay(path, subject, model, families, locked, law, k, s, sdot, sddot, t, p
 
 def _best_distribution(rows, elim, u, x) -> np.ndarray:
     """Per point, the free force components z minimising the largest relative violation of
-    the rows (each relative to its ``Rows.scale``): an LP in (z, t), min t subject to
-    ``(C_w (w_p + N z) + C_x x - d) / scale <= t``.
+    the rows (each relative to its ``Rows.scale``).
+
+    Two LPs per point:
+
+    1. in (z, t): min t subject to ``(C_w (w_p + N z) + C_x x - d) / scale <= t``, the least
+       worst violation t*;
+    2. in (z, p): min sum p subject to ``-p <= z <= p`` and the rows within
+       t* + :data:`TIE_SLACK`: among the distributions that reach t*, the one nearest (in
+       L1) to the least-norm solution of the equations of motion (z = 0, ``w_p``). Without
+       it the first LP's optimum is any vertex of a face when the worst row does not depend
+       on the split, and the split jumps from point to point.
 
     Returns
     -------
     ndarray, shape (N, k)
+        0 at a point where no LP gives an answer (logged as a warning).
     """
     backend = LPBackend()
     wp = elim.w(u, x)
     k = elim.Nz.shape[2]
     out = np.zeros((u.size, k))
+    eye = np.eye(k)
     for i in range(u.size):
         A = rows.Cw[i] @ elim.Nz[i] / rows.scale[:, None]
         b = (rows.d[i] - rows.Cx[i] * x[i] - rows.Cw[i] @ wp[i]) / rows.scale
-        G = np.hstack([A, -np.ones((A.shape[0], 1))])
         c = np.zeros(k + 1)
         c[-1] = 1.0
         try:
-            y = backend.solve(c, G, b)
+            y = backend.solve(c, np.hstack([A, -np.ones((A.shape[0], 1))]), b)
+            if y is not None:
+                cap = float(y[-1]) + TIE_SLACK * max(1.0, abs(float(y[-1])))
+                G = np.block([[A, np.zeros((A.shape[0], k))], [eye, -eye], [-eye, -eye]])
+                h = np.concatenate([b + cap, np.zeros(2 * k)])
+                y2 = backend.solve(np.concatenate([np.zeros(k), np.ones(k)]), G, h)
+                y = y if y2 is None else y2
         except SolverError as exc:
             y = None
             logger.warning("replay: the distribution LP failed at point %d (%s)", i, exc)
