@@ -41,8 +41,6 @@ dynamic-consistency.md``):
 
 from __future__ import annotations
 
-import csv
-import importlib.resources
 import logging
 import math
 from dataclasses import dataclass, field
@@ -61,7 +59,8 @@ from .path import StepPath
 from .path import jet as J
 from .path.legs import LegGeometry
 from .path.timing import timing_jet
-from .pattern.io import winter1991_table
+from .pattern.reference import TRIAL_MASS, force_plate
+from .pattern.reference import winter1991_moments as _winter1991
 from .result import CONTACT_POINTS, Result
 from .solver.assembly import eliminate
 from .solver.engine import constraint_families
@@ -103,25 +102,6 @@ COP_TOL = 1e-6
 #: Points of a replay at the recorded law (uniform in time over the step).
 DEFAULT_N = 201
 
-#: Body mass of the Appendix A trial's subject [kg] (Winter 2009; ``data/PROVENANCE_gait.md``).
-TRIAL_MASS = 56.7
-#: The trial's right heel strike frame, and the frames of one stride (28 -> 97).
-TRIAL_FIRST_FRAME = 28
-TRIAL_STRIDE_FRAMES = 69
-#: The last frame used: the plate saw one stance, frames 28-96 are one stride.
-TRIAL_LAST_FRAME = 96
-
-FORCE_PLATE_FILE = "winter2009_appendixA_force_plate.csv"
-
-#: The stance (right) leg's joints compared with Winter 1991, and the file's column of each
-#: with the sign that turns it into this package's convention (Winter: hip and knee extensor
-#: +, ankle plantarflexor +; here: flexion and dorsiflexion +).
-WINTER1991_MOMENTS = {
-    "hip_r": ("hip moment", -1.0),
-    "knee_r": ("knee moment", -1.0),
-    "ankle_r": ("ankle moment", -1.0),
-}
-
 
 def _freeze(a):
     a = np.array(a, dtype=float, copy=True)
@@ -129,34 +109,13 @@ def _freeze(a):
     return a
 
 
-# ---------------------------------------------------------------------------------------------
-# the references
-# ---------------------------------------------------------------------------------------------
-
-
-def _force_plate():
-    text = (importlib.resources.files("topp_human") / "data" / FORCE_PLATE_FILE).read_text(
-        encoding="utf-8-sig"
-    )
-    rows = [
-        r
-        for r in csv.DictReader(text.splitlines())
-        if TRIAL_FIRST_FRAME <= int(r["frame"]) <= TRIAL_LAST_FRAME
-    ]
-    frame = np.array([int(r["frame"]) for r in rows], dtype=float)
-    phi = (frame - TRIAL_FIRST_FRAME) / TRIAL_STRIDE_FRAMES
-    grf = np.array([[float(r["grf_x_N"]), float(r["grf_z_N"])] for r in rows])
-    cop = np.array([float(r["cop_x_m"]) for r in rows])
-    return phi, grf, cop
-
-
 def trial_ground_reaction(phi) -> tuple[np.ndarray, np.ndarray]:
     """The Appendix A trial's whole-body ground reaction per kg and right-foot CoP at phi.
 
     The force plate saw the right foot only. By the symmetry of the stride, the left foot's
     force at right-leg phase phi is the right foot's at phi + 0.5, so the whole body's is the
-    sum of the two. Frames 28-96 (one stride, phi = (frame - 28) / 69) are read periodically
-    and interpolated linearly.
+    sum of the two (:func:`topp_human.pattern.reference.force_plate`: frames 28-97, phi =
+    (frame - 28) / 69, read periodically and interpolated linearly).
 
     Parameters
     ----------
@@ -173,36 +132,27 @@ def trial_ground_reaction(phi) -> tuple[np.ndarray, np.ndarray]:
         off the plate.
     """
     phi = np.atleast_1d(np.asarray(phi, dtype=float))
-    p, grf, cop = _force_plate()
-    right = np.stack([np.interp(phi, p, grf[:, k], period=1.0) for k in range(2)], axis=1)
-    left = np.stack([np.interp(phi + 0.5, p, grf[:, k], period=1.0) for k in range(2)], axis=1)
-    on = grf[:, 1] > 0.0
-    cop_r = np.interp(phi, p[on], cop[on] - cop[on][0], left=np.nan, right=np.nan)
-    return (right + left) / TRIAL_MASS, cop_r
+    plate = force_plate()
+    on = np.isfinite(plate.cop_heel)
+    p = np.mod(phi, 1.0)
+    cop_r = np.interp(p, plate.phi[on], plate.foot_span * plate.cop_heel[on])
+    cop_r = np.where(p <= plate.stance_end, cop_r, np.nan)
+    return plate.whole_body(phi), cop_r
 
 
 def winter1991_moments(phi) -> dict:
-    """Winter's (1991) normal-cadence hip, knee and ankle moments at gait phase phi.
-
-    Parameters
-    ----------
-    phi : array_like, shape (N,)
-        Gait phase [cycle fraction] of the leg (0 at its heel strike).
+    """Winter's (1991) normal-cadence hip, knee and ankle moments of the right leg at gait
+    phase phi (:func:`topp_human.pattern.reference.winter1991_moments`).
 
     Returns
     -------
     dict of str to ndarray, shape (N,)
         ``hip_r``, ``knee_r``, ``ankle_r`` [N·m/kg], this package's convention (hip and knee
         flexion, ankle dorsiflexion positive: the negative of Winter's extensor and
-        plantarflexor moments), interpolated linearly and periodically in the cycle.
+        plantarflexor moments).
     """
     phi = np.atleast_1d(np.asarray(phi, dtype=float))
-    _, column = winter1991_table()
-    percent = column("%gait cycle")
-    return {
-        joint: sign * np.interp(100.0 * phi, percent, column(name), period=100.0)
-        for joint, (name, sign) in WINTER1991_MOMENTS.items()
-    }
+    return {f"{j}_r": v for j, v in _winter1991(phi).items()}
 
 
 # ---------------------------------------------------------------------------------------------
