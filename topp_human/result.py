@@ -13,7 +13,7 @@ from .errors import VerificationError
 from .solver.assembly import eliminate, end_accelerations
 from .subject import LINKS
 
-__all__ = ["Result", "build_result", "VERIFY_GRID_TOL", "VERIFY_DENSE_TOL"]
+__all__ = ["Result", "build_result", "format_speed", "VERIFY_GRID_TOL", "VERIFY_DENSE_TOL"]
 
 #: Largest relative violation accepted at the solve's own grid points (LP precision).
 VERIFY_GRID_TOL = 1e-6
@@ -99,6 +99,16 @@ class Result:
         The subject that was solved for.
     path : StepPath
         The step path (pattern, step length, phases) the motion follows.
+    grid_error : float or None
+        Estimated relative error of ``average_speed`` against the grid-converged speed [-]
+        (Richardson, from the solve on twice as many stages: docs/theory.md, "Grid error");
+        None when not estimated (``grid_tolerance=None``, or no check solve was possible).
+        ``settings["grid_speeds"]`` lists (stages, speed [m/s]) of every solve of the
+        refinement.
+    grid_converged : bool or None
+        Whether ``grid_error`` is at most ``settings["grid_tolerance"]``; False when the cap
+        (``max_n_grid``) or an explicit ``n_grid`` stopped the refinement first
+        (``settings["grid_status"]`` says which); None when not estimated on request.
     """
 
     average_speed: float
@@ -129,6 +139,12 @@ class Result:
     subject: object = field(repr=False, compare=False)
     path: object = field(repr=False, compare=False)
     _ctx: dict = field(repr=False, compare=False)
+    grid_error: float | None = None
+    grid_converged: bool | None = None
+
+    def speed_text(self) -> str:
+        """The speed in km/h with its grid error, e.g. ``"2.567 km/h ± 0.01 %"``."""
+        return format_speed(self.average_speed, self.grid_error, self.grid_converged)
 
     def verify(self, n_dense: int | None = None) -> dict:
         """Re-check every constraint, the equations of motion and periodicity.
@@ -193,7 +209,7 @@ class Result:
             + f" = {sum(self.step_times):.4f} s"
         )
         lines = [
-            f"average speed {self.average_speed:.4f} m/s = {3.6 * self.average_speed:.3f} km/h, "
+            f"average speed {self.average_speed:.4f} m/s = {self.speed_text()}, "
             f"{unit}, {self.iterations} fixed-point iterations, "
             f"solved in {self.solve_time:.2f} s",
             "phases: " + ", ".join(f"{n} [{a:.4f}, {b:.4f}]" for n, a, b in self.phases),
@@ -205,6 +221,21 @@ class Result:
                 + ", ".join(f"{k} {100 * v:.0f} %" for k, v in top if v > 0)
             )
         return "\n".join(lines)
+
+
+def format_speed(speed, grid_error=None, converged=None) -> str:
+    """A speed [m/s] as km/h with its relative grid error [-]: ``"2.567 km/h ± 0.01 %"``.
+
+    Without an estimate: ``"2.567 km/h (grid error not estimated)"``; an estimate above the
+    tolerance is marked ``"(above the grid tolerance)"``.
+    """
+    text = f"{3.6 * speed:.3f} km/h"
+    if grid_error is None:
+        return text + " (grid error not estimated)"
+    text += f" ± {100 * grid_error:.2g} %"
+    if converged is False:
+        text += " (above the grid tolerance)"
+    return text
 
 
 def _stage_w(stages, prof):

@@ -35,7 +35,7 @@ from ..constraints import ContactConditions, PathConstraint, TorqueLimits
 from ..dynamics import PlanarHumanModel
 from ..errors import ConfigError, ConvergenceError, InfeasibleError, SolverError
 from .assembly import make_grid, prepare_phases
-from .options import SolveOptions
+from .options import MAX_N_GRID, SolveOptions
 from .passes import (
     LPBackend,
     continuous_accelerations,
@@ -43,7 +43,9 @@ from .passes import (
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["solve", "DEFAULT_N_GRID", "SolveOptions", "default_constraints", "build_problem"]
+__all__ = [
+    "solve", "DEFAULT_N_GRID", "SolveOptions", "default_constraints", "build_problem", "grid_error",
+]  # fmt: skip
 
 #: Default number of stages over the step (split over the phases by length, a grid point on
 #: each phase boundary and path knot). Chosen by the convergence study of
@@ -133,6 +135,8 @@ def solve(
     callback=None,
     constraints=None,
     stride: bool | None = None,
+    grid_tolerance: float | None = 1e-3,
+    max_n_grid: int = MAX_N_GRID,
 ):
     """The fastest step of a subject along the normal pattern of motion.
 
@@ -160,7 +164,9 @@ def solve(
         to their length), or a dict ``{"DSP": m1, "SSP_FF": m2, "SSP_FR": m3}`` of stages per
         phase, each in [4, 20000]. By default :data:`DEFAULT_N_GRID`,
         doubled (up to :data:`MAX_REFINEMENTS` times) while the solution fails its re-check
-        between grid points; an explicit ``n_grid`` is used as given.
+        between grid points, and then while the speed's grid error is above
+        ``grid_tolerance``; an explicit ``n_grid`` is used as given (its grid error is still
+        estimated and checked against ``grid_tolerance``).
     solver : str, optional
         Stage LP back end for the double-support stages (see
         :class:`~topp_human.solver.passes.LPBackend`): ``None`` / ``"auto"`` (DAQP, with the
@@ -227,6 +233,17 @@ def solve(
         (:mod:`topp_human.solver.stride`): the periodic unit of a subject whose legs differ.
         ``False``: one step (the next one is taken to be its mirror image). Default (None): a
         stride exactly when the subject has a prosthesis.
+    grid_tolerance : float or None, default 1e-3
+        Largest accepted estimate of the speed's relative error against the grid-converged
+        speed [-], in [1e-5, 0.1]. The estimate (:attr:`Result.grid_error`) compares the
+        solve with one on the doubled grid (Richardson, second order; docs/theory.md,
+        "Grid error"); with the default grid the grid is doubled until it is below the
+        tolerance or the next check would exceed ``max_n_grid``. Then (or with an explicit
+        ``n_grid`` above the tolerance) the result says so (``Result.grid_converged`` False)
+        and a warning is logged; nothing is raised. ``None``: one solve, no estimate.
+    max_n_grid : int, default :data:`MAX_N_GRID`
+        Cap on the stages of any solve of the refinement, the check grid included [-], in
+        [24, 20000]. The returned result has at most half of it.
 
     Returns
     -------
@@ -253,6 +270,7 @@ def solve(
         max_iterations=max_iterations, engine=engine, zmp=zmp,
         velocity_dependent=velocity_dependent, toe=toe, rear_toe=rear_toe, explain=explain,
         fixed_point=fixed_point, callback=callback, constraints=constraints, stride=stride,
+        grid_tolerance=grid_tolerance, max_n_grid=max_n_grid,
     )  # fmt: skip
     return solve_options(subject, options)
 
@@ -269,10 +287,19 @@ def solve_options(subject, options: SolveOptions):
     -------
     Result
     """
-    from ..errors import VerificationError
-
     if not isinstance(options, SolveOptions):
         raise ConfigError(f"options = {options!r} must be a SolveOptions.")
+    t0 = time.perf_counter()
+    result = _solve_verified(subject, options)
+    if options.grid_tolerance is None:
+        return result
+    return _refine(subject, options, result, t0)
+
+
+def _solve_verified(subject, options: SolveOptions):
+    """One solve on ``options.n_grid`` (default grid: doubled while the re-check fails)."""
+    from ..errors import VerificationError
+
     n = DEFAULT_N_GRID if options.n_grid is None else options.n_grid
     refinements = 0 if options.n_grid is not None else MAX_REFINEMENTS
     for attempt in range(refinements + 1):
@@ -301,6 +328,103 @@ def solve_options(subject, options: SolveOptions):
 
 #: With the default grid, how often solve doubles the grid when the dense re-check fails.
 MAX_REFINEMENTS = 2
+#: Order of the discretisation's error in the stage width (docs/grid-convergence.md): the
+#: order assumed by the grid-error estimate.
+GRID_ORDER = 2
+
+
+def grid_error(speed, finer_speed, order: float = GRID_ORDER) -> float:
+    """Richardson's estimate of the relative grid error of ``speed`` [-].
+
+    With an error ``C Δ^p`` the grid-converged speed is ``v_2N + (v_2N - v_N) / (2^p - 1)``,
+    so the error of ``v_N`` is ``2^p / (2^p - 1) |v_2N - v_N|``, here relative to that
+    extrapolated speed.
+
+    Parameters
+    ----------
+    speed : float
+        Speed on N stages [m/s].
+    finer_speed : float
+        Speed on 2N stages [m/s].
+    order : float
+        Order p of the discretisation (default :data:`GRID_ORDER`).
+
+    Returns
+    -------
+    float
+    """
+    factor = 2.0**order / (2.0**order - 1.0)
+    limit = finer_speed + (finer_speed - speed) / (2.0**order - 1.0)
+    return factor * abs(finer_speed - speed) / abs(limit)
+
+
+def _stages_of(n) -> int:
+    return sum(n.values()) if isinstance(n, dict) else int(n)
+
+
+def _refine(subject, options: SolveOptions, result, t0):
+    """The grid refinement: ``result`` with its grid error, refined while it is too large.
+
+    The error of the solve on N stages is estimated from the solve on 2N
+    (:func:`grid_error`). Above ``options.grid_tolerance`` with the default grid, the 2N solve
+    becomes the result and 4N its check, and so on while the check has at most
+    ``options.max_n_grid`` stages. Returns the finest result whose error was estimated (or
+    the first one, without an estimate, when no check could be solved), with
+    ``grid_error``, ``grid_converged`` and the sequence in ``settings``.
+    """
+    import dataclasses
+
+    from ..errors import ToppHumanError
+
+    tol, cap = options.grid_tolerance, options.max_n_grid
+    check_options = options.replace(explain=False)
+    n = result.settings["n_grid"]
+    speeds = [(_stages_of(n), result.average_speed)]
+    error, status = None, None
+    while True:
+        finer = {k: 2 * v for k, v in n.items()} if isinstance(n, dict) else 2 * n
+        if _stages_of(finer) > cap:
+            status = f"the check grid of {_stages_of(finer)} stages exceeds max_n_grid = {cap}"
+            break
+        try:
+            check = _solve_once(subject, check_options, finer)
+        except ToppHumanError as exc:
+            status = f"the check on {_stages_of(finer)} stages failed ({type(exc).__name__})"
+            logger.info("grid check at n_grid = %s failed: %s", finer, exc)
+            break
+        speeds.append((_stages_of(finer), check.average_speed))
+        error = grid_error(result.average_speed, check.average_speed)
+        logger.info("grid error at n_grid = %s: %.3g (tolerance %g)", n, error, tol)
+        if error <= tol:
+            break
+        if options.n_grid is not None:
+            status = f"n_grid = {n} was given (no refinement)"
+            break
+        n, result = finer, check
+    converged = error is not None and error <= tol
+    if not converged:
+        est = "not estimated" if error is None else f"estimated at {100 * error:.2g} %"
+        logger.warning(
+            "the speed's grid error on %d stages is %s, above grid_tolerance = %g %%: %s; "
+            "raise max_n_grid or give a finer n_grid",
+            _stages_of(n), est, 100 * tol, status,
+        )  # fmt: skip
+    settings = {
+        **result.settings,
+        "grid_tolerance": tol,
+        "max_n_grid": cap,
+        "grid_speeds": tuple(speeds),
+        "grid_status": "converged" if converged else status,
+    }
+    timings = {**result.timings, "grid_error": time.perf_counter() - t0 - result.solve_time}
+    return dataclasses.replace(
+        result,
+        grid_error=error,
+        grid_converged=converged,
+        solve_time=time.perf_counter() - t0,
+        settings=MappingProxyType(settings),
+        timings=MappingProxyType(timings),
+    )
 
 
 def build_problem(subject, options: SolveOptions, n_grid=None):
@@ -376,6 +500,7 @@ def _settings(problem, options: SolveOptions, n_grid, info) -> dict:
         "steps": problem.steps,
         "prosthesis": tuple(repr(p) for p in problem.subject.prosthesis),
         "constraints": tuple(c.family for c in problem.constraints),
+        "grid_tolerance": options.grid_tolerance,
         **info,
     }
 

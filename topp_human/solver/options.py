@@ -16,16 +16,24 @@ import numpy as np
 
 from ..errors import ConfigError
 
-__all__ = ["SolveOptions", "ENGINES", "FIXED_POINTS"]
+__all__ = ["SolveOptions", "ENGINES", "FIXED_POINTS", "GRID_TOLERANCE_RANGE", "MAX_N_GRID"]
 
 #: Names of the engines.
 ENGINES = ("toppra", "socp")
 #: Names of the velocity fixed points.
 FIXED_POINTS = ("restriction", "tangent")
 
+#: Valid range of ``grid_tolerance`` [-] (relative error of the speed): below 1e-5 the
+#: estimate is at the fixed point's own precision (speeds on different grids reproduce to a
+#: few 1e-6 with ``tol = 1e-6``); above 0.1 it would accept a 10 % error.
+GRID_TOLERANCE_RANGE = (1e-5, 0.1)
+#: Default cap on the stages of any solve of the grid refinement (the check grid included).
+MAX_N_GRID = 1600
+
 _INT_HINTS = {
     "n_grid": "the number of stages over the step; None picks the default grid",
     "max_iterations": "the iteration budget of the velocity fixed point",
+    "max_n_grid": "the cap on the stages of the grid refinement, check grid included",
 }
 
 
@@ -76,6 +84,12 @@ class SolveOptions:
     stride : bool or None
         Solve a stride of two steps (the step and its mirror, :mod:`topp_human.solver.stride`)
         instead of one step; None: a stride exactly when the subject has a prosthesis.
+    grid_tolerance : float or None
+        Largest accepted estimate of the speed's relative grid error [-], in
+        :data:`GRID_TOLERANCE_RANGE` (default 1e-3); None: no estimate (one solve).
+    max_n_grid : int
+        Cap on the stages of any solve of the grid refinement [-], check grid included, in
+        [24, 20000] (default :data:`MAX_N_GRID`).
     """
 
     pattern: object = None
@@ -97,6 +111,8 @@ class SolveOptions:
     callback: Callable | None = None
     constraints: tuple | None = None
     stride: bool | None = None
+    grid_tolerance: float | None = 1e-3
+    max_n_grid: int = MAX_N_GRID
 
     def __post_init__(self):
         for name in ("periodic", "explain", "zmp", "velocity_dependent"):
@@ -137,6 +153,19 @@ class SolveOptions:
                 "convergence tolerance of the velocity fixed point, max |Δṡ| / ṡ (default 1e-6)."
             )
         check_int("max_iterations", self.max_iterations, 1, 1000)
+        check_int("max_n_grid", self.max_n_grid, 24, 20000)
+        gt = self.grid_tolerance
+        lo, hi = GRID_TOLERANCE_RANGE
+        if gt is not None and (
+            isinstance(gt, bool)
+            or not isinstance(gt, (int, float, np.floating))
+            or not (math.isfinite(gt) and lo <= gt <= hi)
+        ):
+            raise ConfigError(
+                f"grid_tolerance = {gt!r} is outside the valid range [{lo:g}, {hi:g}]; it is the "
+                "largest accepted relative error of the speed against the grid-converged one "
+                "(default 1e-3, 0.1 %), or None to skip the grid-error estimate."
+            )
         if self.n_grid is not None:
             object.__setattr__(self, "n_grid", check_grid(self.n_grid))
         if self.constraints is not None:
