@@ -624,6 +624,8 @@ def finite_difference(subject, name: str, h: float, **solve_options) -> tuple[fl
     speeds = []
     for f in (1.0 - h, 1.0 + h):
         options = dict(solve_options)
+        # both sides on one grid: a refinement that stops on different grids is no derivative
+        options.setdefault("grid_tolerance", None)
         subj = subject
         if name in STRENGTH_NAMES:
             scale = {f"{k[0]}_{k[1]}": val for k, val in subject.strength.scale.items()}

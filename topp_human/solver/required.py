@@ -301,6 +301,7 @@ def minimum_strength_scale(subject=None, *, max_scale: float = 4.0, rtol: float 
         )
     rtol = _check_rtol(rtol)
     kw["explain"] = False
+    kw.setdefault("grid_tolerance", None)  # feasibility only: no grid-error check solves
     hi = _scale_bound(subject, float(max_scale))
 
     def feasible(k: float) -> bool | None:
@@ -363,6 +364,7 @@ def minimum_friction(subject=None, *, max_friction: float = 3.0, rtol: float = 0
     rtol = _check_rtol(rtol)
     kw.pop("friction", None)
     kw["explain"] = False
+    kw.setdefault("grid_tolerance", None)  # feasibility only: no grid-error check solves
 
     def feasible(mu: float) -> bool | None:
         return _has_step(lambda: solve(subject, friction=mu, **kw))
@@ -426,8 +428,9 @@ def explain_infeasible(err: InfeasibleError, subject, options) -> InfeasibleErro
     # 0.1 % of the threshold, well inside EXPLAIN_RTOL; it saves a third of a feasible solve.
     # The caller's hook watches the caller's solve only.
     base = options.replace(
-        explain=False, n_grid=n, tol=max(float(options.tol), EXPLAIN_TOL), callback=None
-    )
+        explain=False, n_grid=n, tol=max(float(options.tol), EXPLAIN_TOL), callback=None,
+        grid_tolerance=None,
+    )  # fmt: skip
 
     def solve(who, **changes):
         return solve_options(who, base.replace(**changes))

@@ -1,0 +1,161 @@
+"""The speed's grid error (issue 22): ``Result.grid_error`` against an 8N solve.
+
+Oracle: the same step solved on eight times the stages of the returned result (``n_grid =
+8 N``, no estimate), taken as the grid-converged speed. Nothing here stores a speed: every
+expected value is computed in the test.
+
+How a bracket is judged: the estimate must be within a factor :data:`FACTOR` of the true
+error, both taken at least :data:`PRECISION`. Below that the speed is at the velocity fixed
+point's own precision (``tol = 1e-6`` in ṡ: speeds of one step on 200, 400, 800 and 1600
+stages scatter by about 2e-6), so an estimate and a true error that are both below it agree,
+and one below it cannot be more than a factor 3 off one above ``3 * PRECISION``.
+"""
+
+import logging
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import topp_human as th
+from topp_human.errors import ConfigError
+from topp_human.solver.engine import grid_error
+
+#: Bracket: estimate / true error within [1 / FACTOR, FACTOR].
+FACTOR = 3.0
+#: Errors below this are at the solver's precision and compared as this value [-].
+PRECISION = 1e-5
+
+#: The issue's four cases: solve keyword arguments.
+CASES = {
+    "default": {},
+    "isometric": {"torque_limits": "isometric"},
+    "flat rear toe": {"rear_toe": "flat"},
+    "male 55-65, 0.6 m": {"subject": th.Subject(age_group="55-65"), "step_length": 0.6},
+}
+
+
+def _stages(result) -> int:
+    n = result.settings["n_grid"]
+    return sum(n.values()) if isinstance(n, dict) else int(n)
+
+
+def _check_against_8n(kwargs):
+    """The returned speed's estimate brackets its error against 8N, and meets the tolerance."""
+    result = th.solve(**kwargs)
+    assert result.grid_converged is True, result.settings["grid_status"]
+    tolerance = result.settings["grid_tolerance"]
+    assert result.grid_error <= tolerance
+    n = _stages(result)
+    reference = th.solve(n_grid=8 * n, grid_tolerance=None, explain=False, **kwargs)
+    assert reference.grid_error is None
+    v, v8 = result.average_speed, reference.average_speed
+    true = abs(v - v8) / v8
+    est, ref = max(result.grid_error, PRECISION), max(true, PRECISION)
+    assert 1.0 / FACTOR <= est / ref <= FACTOR, (n, result.grid_error, true)
+    assert true <= tolerance, (n, v, v8)
+    # the sequence of the refinement: each grid twice the one before, the result's speed in it
+    grids = [g for g, _ in result.settings["grid_speeds"]]
+    assert all(b == 2 * a for a, b in zip(grids, grids[1:]))
+    assert (n, v) in result.settings["grid_speeds"]
+    return result
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_estimate_brackets_the_error_against_8n(case):
+    _check_against_8n(CASES[case])
+
+
+def test_default_solve_is_the_default_grid_with_an_estimate():
+    """The default solve keeps its grid when its estimate is below the tolerance, and then
+    its speed is the one solve's without the estimate (to the last digit)."""
+    with_estimate = th.solve()
+    without = th.solve(grid_tolerance=None)
+    assert without.grid_error is None and without.grid_converged is None
+    if with_estimate.settings["n_grid"] == without.settings["n_grid"]:
+        assert with_estimate.average_speed == without.average_speed
+    else:  # refinement moved the grid: legitimate only if the first grid's estimate was high
+        (n0, v0), (n1, v1) = with_estimate.settings["grid_speeds"][:2]
+        assert grid_error(v0, v1) > with_estimate.settings["grid_tolerance"]
+    assert "km/h ± " in with_estimate.summary()
+    assert "grid error not estimated" in without.summary()
+
+
+@settings(
+    max_examples=3,
+    deadline=None,
+    derandomize=True,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much],
+)
+@given(
+    age=st.sampled_from(["18-25", "55-65", ">65"]),
+    mass=st.floats(60.0, 85.0),
+    height=st.floats(1.62, 1.85),
+    step_ratio=st.floats(0.30, 0.35),
+)
+def test_estimate_brackets_the_error_on_drawn_subjects(age, mass, height, step_ratio):
+    """Drawn men at D_s = r H (where each group has a step on the default path)."""
+    subject = th.Subject(mass=mass, height=height, sex="male", age_group=age)
+    try:
+        th.solve(subject, step_length=step_ratio * height, grid_tolerance=None, explain=False)
+    except th.InfeasibleError:  # no step for this draw: nothing to estimate
+        return
+    _check_against_8n({"subject": subject, "step_length": step_ratio * height})
+
+
+def test_a_cap_too_small_reports_and_does_not_raise(caplog):
+    """The isometric limits need more than the default grid: capped at its check grid, the
+    result is the default grid's with its estimate, flagged, and a warning."""
+    with caplog.at_level(logging.WARNING, logger="topp_human.solver.engine"):
+        result = th.solve(torque_limits="isometric", max_n_grid=200)
+    n = _stages(result)
+    assert n == 100
+    if result.grid_error <= result.settings["grid_tolerance"]:
+        pytest.skip("the isometric step meets the tolerance on the default grid here")
+    assert result.grid_converged is False
+    assert "max_n_grid = 200" in result.settings["grid_status"]
+    assert any("grid_tolerance" in r.getMessage() for r in caplog.records)
+    assert "above the grid tolerance" in result.summary()
+
+
+def test_a_cap_below_the_first_check_leaves_no_estimate(caplog):
+    with caplog.at_level(logging.WARNING, logger="topp_human.solver.engine"):
+        result = th.solve(max_n_grid=150)
+    assert result.grid_error is None and result.grid_converged is False
+    assert "max_n_grid = 150" in result.settings["grid_status"]
+    assert any("not estimated" in r.getMessage() for r in caplog.records)
+
+
+def test_explicit_grid_is_kept_and_checked():
+    result = th.solve(torque_limits="isometric", n_grid=50)
+    assert result.settings["n_grid"] == 50
+    assert [g for g, _ in result.settings["grid_speeds"]] == [50, 100]
+    v50, v100 = (v for _, v in result.settings["grid_speeds"])
+    assert result.grid_error == pytest.approx(grid_error(v50, v100))
+    assert result.grid_converged is (result.grid_error <= 1e-3)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "words"),
+    [
+        ({"grid_tolerance": 0.0}, ["grid_tolerance = 0.0", "[1e-05, 0.1]"]),
+        ({"grid_tolerance": 0.5}, ["grid_tolerance = 0.5", "[1e-05, 0.1]"]),
+        ({"grid_tolerance": "1e-3"}, ["grid_tolerance = '1e-3'"]),
+        ({"grid_tolerance": True}, ["grid_tolerance = True"]),
+        ({"max_n_grid": 10}, ["max_n_grid = 10", "[24, 20000]"]),
+        ({"max_n_grid": 2.5}, ["max_n_grid = 2.5", "[24, 20000]"]),
+    ],
+)
+def test_range_checks_name_the_value_and_the_range(kwargs, words):
+    with pytest.raises(ConfigError) as info:
+        th.SolveOptions(**kwargs)
+    for word in words:
+        assert word in str(info.value)
+
+
+def test_richardson_estimate_on_a_second_order_sequence():
+    """An exact second-order sequence v_N = v + C / N^2: the estimate is the error itself."""
+    v, c = 2.0, 50.0
+    speeds = {n: v + c / n**2 for n in (100, 200)}
+    est = grid_error(speeds[100], speeds[200])
+    assert est == pytest.approx(abs(speeds[100] - v) / v, rel=1e-12)
