@@ -56,7 +56,7 @@ def _check_against_8n(kwargs):
     assert true <= tolerance, (n, v, v8)
     # the sequence of the refinement: each grid twice the one before, the result's speed in it
     grids = [g for g, _ in result.settings["grid_speeds"]]
-    assert all(b == 2 * a for a, b in zip(grids, grids[1:]))
+    assert all(b == 2 * a for a, b in zip(grids[:-1], grids[1:], strict=True))
     assert (n, v) in result.settings["grid_speeds"]
     return result
 

@@ -128,6 +128,18 @@ def _positive_int(text: str) -> int:
     return value
 
 
+def _grid_tolerance(text: str):
+    """A relative grid tolerance, or ``off`` (False: the TOML key's "no estimate")."""
+    if text.strip().lower() in ("off", "none", "false"):
+        return False
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"{text!r} is neither a number (a relative error, e.g. 1e-3) nor off"
+        ) from None
+
+
 def _study_param(text: str) -> tuple[str, object]:
     from .config import tomllib
 
@@ -238,6 +250,20 @@ def _add_config_options(p: argparse.ArgumentParser) -> None:
         metavar="N",
         help="number of stages over the step [-], 12..20000 (default 100, refined "
         "automatically while the self-check fails)",
+    )
+    g.add_argument(
+        "--grid-tolerance",
+        type=_grid_tolerance,
+        metavar="REL",
+        help="largest estimated relative grid error of the speed [-], 1e-5..0.1 (default "
+        "1e-3: the default grid doubles until the estimate is below it), or off (one solve, "
+        "no estimate)",
+    )
+    g.add_argument(
+        "--max-n-grid",
+        type=int,
+        metavar="N",
+        help="stage cap of the grid refinement [-], check grid included, 24..20000 (1600)",
     )
     g.add_argument("--engine", metavar="ENGINE", help="toppra (default) or socp")
     g.add_argument(
@@ -440,6 +466,8 @@ _OVERRIDES = {
     "friction": "run.friction",
     "torque_limits": "run.torque_limits",
     "n_grid": "run.n_grid",
+    "grid_tolerance": "run.grid_tolerance",
+    "max_n_grid": "run.max_n_grid",
     "engine": "run.engine",
     "solver": "run.solver",
     "rear_toe": "run.rear_toe",
@@ -696,7 +724,7 @@ def _paper_comparison(cfg, result) -> str:
     rows = [
         ("step length [m]", f"{result.path.step_length:.3f}", f"{PAPER['step_length [m]']:.2f}"),
         ("speed, Anderson limits",
-         f"{3.6 * result.average_speed:.2f} km/h ({sub.strength_calibration} calibration)",
+         f"{result.speed_text()} ({sub.strength_calibration} calibration)",
          f"{PAPER['speed, Anderson limits [km/h]']} km/h"),
         ("  with Anderson's published means", published, "-"),
         ("speed, isometric limits", speed_of(torque_limits="isometric"),

@@ -76,6 +76,10 @@ key                 unit    valid                     meaning
 ``max_iterations``  --      integer in [1, 1000]      fixed-point iteration budget (50)
 ``stride``          --      bool                      two steps (the step and its mirror);
                                                       default: with a prosthesis
+``grid_tolerance``  --      [1e-5, 0.1] or false      largest estimated relative grid error
+                                                      of the speed (1e-3); false: no estimate
+``max_n_grid``      --      integer in [24, 20000]    stage cap of the grid refinement, check
+                                                      grid included (1600)
 ==================  ======  ========================  =======================================
 
 Examples
@@ -140,9 +144,12 @@ class _Field:
     lo_open: bool = False
     hi_open: bool = False
     choices: tuple | None = None
+    false_is_none: bool = False  # ``false`` switches the option off (None; TOML has no null)
 
     def valid(self) -> str:
         """The valid values, as text."""
+        if self.false_is_none:
+            return _Field(self.kind, self.unit, self.doc, self.lo, self.hi).valid() + " or false"
         if self.choices is not None:
             return "one of " + ", ".join(repr(c) for c in self.choices)
         if self.kind == "bool":
@@ -164,7 +171,7 @@ def _schema():
     from .constraints.torque import TOE_MODELS, TORQUE_MODELS
     from .path.step_path import REAR_TOE_MODELS
     from .pattern.io import BUILTIN_PATTERNS
-    from .solver.options import ENGINES
+    from .solver.options import ENGINES, GRID_TOLERANCE_RANGE
     from .subject.calibration import CALIBRATIONS
     from .subject.strength import AGE_GROUPS, SEXES
 
@@ -218,6 +225,14 @@ def _schema():
             "toe": _Field("str", "-", "toe torque model", choices=TOE_MODELS),
             "rear_toe": _Field("str", "-", "rear-foot contact in DSP", choices=REAR_TOE_MODELS),
             "stride": _Field("bool", "-", "solve two steps (the step and its mirror)"),
+            "grid_tolerance": _Field(
+                "float",
+                "-",
+                "largest estimated relative grid error of the speed (false: off)",
+                *GRID_TOLERANCE_RANGE,
+                false_is_none=True,
+            ),  # fmt: skip
+            "max_n_grid": _Field("int", "-", "stage cap of the grid refinement", 24, 20000),
         },
     }
 
@@ -330,6 +345,8 @@ def _fail(where: str, key: str, value, problem: str, valid: str, todo: str, orig
 def _check_value(where, key, f: _Field, value, origin=None):
     unit = "dimensionless" if f.unit == "-" else f"unit {f.unit}"
     todo = f"Fix {key} ({f.doc}, {unit}) or remove it to use the default."
+    if f.false_is_none and value is False:
+        return None
     if f.kind == "bool":
         if not isinstance(value, bool):
             _fail(where, key, value, "is not a boolean", f.valid(), todo, origin)

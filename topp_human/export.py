@@ -194,12 +194,17 @@ def result_tables(result) -> dict[str, tuple[list[str], list]]:
         ("step_length", float(result.path.step_length), "m"),
         ("iterations", result.iterations, "-"),
         ("solve_time", result.solve_time, "s"),
+        ("grid_error", _nan_if_none(result.grid_error), "- (relative, of average_speed)"),
     ]
     tables["summary"] = (
         ["quantity [-]", "value", "unit [-]"],
         [[r[0] for r in summary], [float(r[1]) for r in summary], [r[2] for r in summary]],
     )
     return tables
+
+
+def _nan_if_none(x) -> float:
+    return math.nan if x is None else float(x)
 
 
 def _write_table(path: Path, columns: list[str], data: list) -> None:
@@ -359,6 +364,7 @@ _UNITS = {
     "step_time": "s",
     "step_length": "m",
     "solve_time": "s",
+    "grid_error": "- (relative error of average_speed against the grid-converged speed)",
     "s": "-",
     "t": "s",
     "sdot": "1/s",
@@ -429,6 +435,9 @@ def to_json(result, path: str | os.PathLike, *, inputs=None, subject=None) -> Pa
             "step_length": float(result.path.step_length),
             "iterations": result.iterations,
             "solve_time": result.solve_time,
+            "grid_error": result.grid_error,
+            "grid_converged": result.grid_converged,
+            "speed_text": result.speed_text(),
         },
         "phases": [{"name": n, "s_start": a, "s_end": b} for n, a, b in result.phases],
         "switch_points": list(result.switch_points),
@@ -579,7 +588,8 @@ def to_mot(result, path: str | os.PathLike, *, names: str = "opensim") -> Path:
         "Units are S.I. units (second, meters, Newtons, ...)",
         "Angles are in degrees.",
         f"Time-optimal walking step computed by topp_human {__version__}: "
-        f"average speed {result.average_speed:.4f} m/s, step time {result.step_time:.4f} s.",
+        f"average speed {result.average_speed:.4f} m/s = {result.speed_text()}, "
+        f"step time {result.step_time:.4f} s.",
         "",
         "endheader",
     ]

@@ -478,7 +478,7 @@ def animation(result, path, *, fps: float = 25.0, dpi: int = 80):
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("z [m]")
-    ax.set_title(f"{result.average_speed:.3f} m/s, step time {result.step_time:.3f} s")
+    ax.set_title(f"{result.speed_text()}, step time {result.step_time:.3f} s")
 
     def draw(k):
         for chain, line in lines.items():

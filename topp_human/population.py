@@ -358,12 +358,12 @@ class _Template:
         from .solver.options import SolveOptions
 
         n_grid = options.get("n_grid") or DEFAULT_N_GRID
-        self.problem = build_problem(
-            self.subject, SolveOptions(**{**options, "explain": False}), n_grid
-        )
+        # the anchor on the shared problem's own grid (no refinement moves it)
+        fixed = {**options, "explain": False, "n_grid": n_grid, "grid_tolerance": None}
+        self.problem = build_problem(self.subject, SolveOptions(**fixed), n_grid)
         self.keep = None
         try:
-            mean = solve(self.subject, **{**options, "explain": False})
+            mean = solve(self.subject, **fixed)
             self.anchor = np.asarray(mean.sdot, dtype=float) ** 2
         except ToppHumanError as exc:
             logger.info("population: the group mean has no step (%s); no anchor yet", exc)
@@ -552,10 +552,15 @@ def solve_person(task: dict) -> dict:
             calibration=task.get("calibration", "own"),
         )  # fmt: skip
         tmpl = _template(body, task["sex"], task["age_group"], task["options"])
-        fast = tmpl.fast(strength, float(options.get("tol", 1e-6))) if task.get("fast") else None
+        tol = float(options.get("tol", 1e-6))
+        fast = tmpl.fast(strength, tol) if task.get("fast") else None
+        error = None
+        if fast is not None and fast != NO_SOCP_STEP:
+            fast, error = _fast_grid_check(fast, task, strength, tol)
         if fast is not None and fast != NO_SOCP_STEP:
             speed, T, binding, phase, s = fast
             rec.update({"status": "ok", "phase": phase, "s [-]": s, "binding": binding})
+            rec["grid error [-]"] = error
             rec["solved by"] = "fast path"
         elif fast == NO_SOCP_STEP and (proof := tmpl.prove_none(strength)):
             rec["solved by"] = "fast proof"
@@ -565,6 +570,7 @@ def solve_person(task: dict) -> dict:
             result = solve(_with_strength(tmpl.subject, strength), **options)
             tmpl.remember(result)
             speed, T = float(result.average_speed), float(result.step_time)
+            rec["grid error [-]"] = result.grid_error
             rec["status"] = "ok"
             rec["phase"], rec["s [-]"], rec["binding"] = _bottleneck(result)
         rec["speed [m/s]"], rec["speed [km/h]"], rec["step time [s]"] = speed, 3.6 * speed, T
@@ -580,6 +586,30 @@ def solve_person(task: dict) -> dict:
         rec["reason"] = str(exc) or repr(exc)
     rec["solve time [s]"] = time.perf_counter() - t0
     return rec
+
+
+def _fast_grid_check(fast, task, strength, tol):
+    """The fast path's step with its grid error (:func:`topp_human.solver.engine.grid_error`,
+    from the fast path on twice the stages): ``(fast, error)``, or ``(None, None)`` when the
+    check has no step or its error is above ``grid_tolerance`` (the full solve then refines).
+    With ``grid_tolerance = None``: ``(fast, None)``."""
+    from .solver.engine import DEFAULT_N_GRID, grid_error
+
+    options = task["options"]
+    tolerance = options.get("grid_tolerance", 1e-3)
+    if tolerance is None:
+        return fast, None
+    n_grid = options.get("n_grid") or DEFAULT_N_GRID
+    finer = _template(task["body"], task["sex"], task["age_group"],
+                      {**options, "n_grid": 2 * n_grid})  # fmt: skip
+    check = finer.fast(strength, tol)
+    if check is None or check == NO_SOCP_STEP:
+        return None, None
+    error = grid_error(fast[0], check[0])
+    if error > tolerance:
+        logger.info("population fast path: grid error %.3g > %g, full solve", error, tolerance)
+        return None, None
+    return fast, error
 
 
 def run_key(body: dict, options: dict, seed: int, truncation: float, passive: bool,

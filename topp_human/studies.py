@@ -70,6 +70,7 @@ RESULT_COLUMNS = (
     "speed [m/s]",
     "speed [km/h]",
     "step time [s]",
+    "grid error [-]",
     "change [%]",
     "status",
     "phase",
@@ -300,6 +301,7 @@ def _solve_record(task: tuple[dict, dict, dict]):
     record["speed [m/s]"] = float(result.average_speed)
     record["speed [km/h]"] = 3.6 * float(result.average_speed)
     record["step time [s]"] = float(result.step_time)
+    record["grid error [-]"] = result.grid_error
     record["phase"], record["s [-]"], record["binding"] = _bottleneck(result)
     return record, result
 
