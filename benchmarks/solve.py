@@ -4,6 +4,7 @@ Run from a clone (after the README's install)::
 
     python benchmarks/solve.py                # prints the tables and writes docs/benchmarks.md
     python benchmarks/solve.py fixed-points   # only the two fixed points, printed
+    python benchmarks/solve.py grid-error     # only the cost of the grid-error estimate
 
 Case: the default solve, the paper's experiment: the default subject (young male, 70 kg,
 1.70 m, Winter 2009 pattern) at the pattern's own step length (0.706 m) with the Anderson limits
@@ -33,6 +34,8 @@ REPEATS = 5
 GRIDS = (100, 200, 400, 800, 1600)
 ENGINES = ("toppra", "socp")
 CASE: dict = {}  # the default solve
+#: One solve per row of the grid and engine tables (no grid-error check solve on 2N).
+ONE_GRID = dict(grid_tolerance=None)
 #: The six groups' engine comparison: a step length at which more groups walk.
 GROUPS_CASE = dict(step_length=0.6)
 
@@ -73,6 +76,7 @@ def _groups_table() -> str:
                             torque_limits=limits,
                             explain=False,
                             **GROUPS_CASE,
+                            **ONE_GRID,
                         )
                         times.append(r.step_time)
                     except th.InfeasibleError:
@@ -109,11 +113,11 @@ def _fixed_points_table() -> str:
     walls = {"restriction": [], "tangent": []}
     last = {}
     for fixed_point in walls:  # warm-up
-        th.solve(fixed_point=fixed_point, **CASE)
+        th.solve(fixed_point=fixed_point, **CASE, **ONE_GRID)
     for _ in range(FIXED_POINT_REPEATS):
         for fixed_point in walls:
             t0 = time.perf_counter()
-            r = th.solve(fixed_point=fixed_point, **CASE)
+            r = th.solve(fixed_point=fixed_point, **CASE, **ONE_GRID)
             walls[fixed_point].append(time.perf_counter() - t0)
             last[fixed_point] = r
     lines = [
@@ -140,16 +144,59 @@ def _fixed_points_table() -> str:
     return table
 
 
+def _grid_error_table() -> str:
+    """The default solve with its grid-error estimate (the default) and without, interleaved."""
+    variants = {"grid_tolerance=1e-3 (default)": {}, "grid_tolerance=None": ONE_GRID}
+    walls = {k: [] for k in variants}
+    last = {}
+    for kw in variants.values():  # warm-up
+        th.solve(**CASE, **kw)
+    for _ in range(REPEATS):
+        for name, kw in variants.items():
+            t0 = time.perf_counter()
+            r = th.solve(**CASE, **kw)
+            walls[name].append(time.perf_counter() - t0)
+            last[name] = r
+    lines = [
+        "| solve | median solve [s] | min [s] | max [s] | grids solved (stages) | result's stages "
+        "| speed |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for name, w in walls.items():
+        r = last[name]
+        grids = " + ".join(str(g) for g, _ in r.settings.get("grid_speeds", ())) or str(
+            r.settings["n_grid"]
+        )
+        lines.append(
+            f"| {name} | {statistics.median(w):.3f} | {min(w):.3f} | {max(w):.3f} | {grids} | "
+            f"{r.settings['n_grid']} | {r.speed_text()} |"
+        )
+    on, off = (statistics.median(w) for w in walls.values())
+    a, b = last.values()
+    lines.append("")
+    lines.append(
+        f"The estimate adds {on - off:.3f} s ({100 * (on / off - 1):.0f} %) to the default "
+        f"solve; the speeds differ by {abs(a.average_speed / b.average_speed - 1):.1e} "
+        "(relative)."
+    )
+    table = "\n".join(lines)
+    print(table, file=sys.stderr, flush=True)
+    return table
+
+
 def main() -> int:
     if sys.argv[1:] == ["fixed-points"]:
         print(_fixed_points_table())
+        return 0
+    if sys.argv[1:] == ["grid-error"]:
+        print(_grid_error_table())
         return 0
     path = th.step_path(step_length=CASE.get("step_length"))
     rows = []
     for engine in ENGINES:
         for n in GRIDS:
             try:
-                th.solve(engine=engine, n_grid=n, **CASE)  # warm-up
+                th.solve(engine=engine, n_grid=n, **CASE, **ONE_GRID)  # warm-up
             except th.ToppHumanError as exc:  # a configuration without a step: a row saying so
                 rows.append((engine, n, type(exc).__name__))
                 print(f"{engine:7s} N={n:5d} {type(exc).__name__}: {exc}", file=sys.stderr)
@@ -157,12 +204,12 @@ def main() -> int:
             walls, parts, base = [], [], []
             for _ in range(REPEATS):
                 t0 = time.perf_counter()
-                r = th.solve(engine=engine, n_grid=n, **CASE)
+                r = th.solve(engine=engine, n_grid=n, **CASE, **ONE_GRID)
                 walls.append(time.perf_counter() - t0)
                 parts.append(dict(r.timings))
                 base.append(_toppra_baseline(path, n))
             tracemalloc.start()
-            th.solve(engine=engine, n_grid=n, **CASE)
+            th.solve(engine=engine, n_grid=n, **CASE, **ONE_GRID)
             peak = tracemalloc.get_traced_memory()[1] / 2**20
             tracemalloc.stop()
             med = {k: statistics.median(p[k] for p in parts) for k in parts[0]}
@@ -200,6 +247,7 @@ def main() -> int:
     table = "\n".join(lines)
     print(table)
     fixed_points = _fixed_points_table()
+    grid = _grid_error_table()
     groups = _groups_table()
     print(groups)
     doc = f"""# Benchmarks
@@ -209,7 +257,8 @@ Measured by `python benchmarks/solve.py` on {datetime.date.today().isoformat()},
 Python {platform.python_version()}; a shared machine, so treat differences below ~20 % as noise.
 
 Case: the default solve: default subject at the pattern's own step length (0.706 m), Anderson
-limits (velocity fixed point), periodic step.
+limits (velocity fixed point), periodic step, one solve on N stages (`grid_tolerance=None`;
+the default's grid-error estimate, a second solve on 2N stages, is measured below).
 Median of {REPEATS} runs after a warm-up. "dynamics + rows" is the equations of motion and the
 constraint rows of every fixed-point iteration; "passes / SOCP" the TOPP-RA passes (periodic
 search included) or the clarabel solves; "result + verify" building the Result and re-checking it
@@ -227,9 +276,18 @@ iterations; static and tangent iterations).
 
 {fixed_points}
 
+## The grid-error estimate (the default solve)
+
+The default solve (`grid_tolerance=1e-3`: the solve on 100 stages, then its check on 200,
+docs/theory.md "Grid error") against one solve on the default grid (`grid_tolerance=None`),
+{REPEATS} runs each, interleaved after one warm-up each.
+
+{grid}
+
 ## Both engines for the six Anderson groups (default grid, D_s = 0.6 m)
 
-One solve per group, limit model and engine (70 kg, 1.70 m, `n_grid` default); "no step" means
+One solve per group, limit model and engine (70 kg, 1.70 m, `n_grid` default, no grid-error
+check); "no step" means
 both engines raise `InfeasibleError`. The relative difference is between the two step times.
 
 {groups}
