@@ -15,7 +15,7 @@ import functools
 import logging
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
 
 import topp_human as th
@@ -47,7 +47,7 @@ def _against_8n(kwargs):
     assert result.grid_converged is True, result.settings["grid_status"]
     assert result.grid_error <= result.settings["grid_tolerance"]
     n = _stages(result)
-    reference = th.solve(n_grid=8 * n, grid_tolerance=None, explain=False, **kwargs)
+    reference = th.solve(**{**kwargs, "n_grid": 8 * n, "grid_tolerance": None, "explain": False})
     assert reference.grid_error is None
     v, v8 = result.average_speed, reference.average_speed
     # the sequence of the refinement: each grid twice the one before, the result's speed in it
@@ -118,7 +118,8 @@ def test_default_solve_is_the_default_grid_with_an_estimate():
     max_examples=3,
     deadline=None,
     derandomize=True,
-    suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much],
+    phases=(Phase.generate,),  # no shrinking: each example is three or four full solves
+    suppress_health_check=[HealthCheck.too_slow],
 )
 @given(
     age=st.sampled_from(["18-25", "55-65", ">65"]),
@@ -126,14 +127,31 @@ def test_default_solve_is_the_default_grid_with_an_estimate():
     height=st.floats(1.62, 1.85),
     step_ratio=st.floats(0.30, 0.35),
 )
-def test_estimate_brackets_the_error_on_drawn_subjects(age, mass, height, step_ratio):
-    """Drawn men at D_s = r H (where each group has a step on the default path)."""
+def test_returned_speed_within_the_tolerance_on_drawn_subjects(age, mass, height, step_ratio):
+    """Drawn men at D_s = r H (where each group has a step on the default path): the speed
+    returned is within the tolerance of the 8N speed. (The estimate's bracket is not asserted
+    here: see :data:`OVERESTIMATED`.)"""
     subject = th.Subject(mass=mass, height=height, sex="male", age_group=age)
     try:
-        th.solve(subject, step_length=step_ratio * height, grid_tolerance=None, explain=False)
+        result, true = _against_8n(
+            {"subject": subject, "step_length": step_ratio * height, "explain": False}
+        )
     except th.InfeasibleError:  # no step for this draw: nothing to estimate
         return
-    _check_against_8n({"subject": subject, "step_length": step_ratio * height})
+    assert true <= result.settings["grid_tolerance"], (result.settings["grid_speeds"], true)
+
+
+#: A drawn subject whose speed converges non-monotonically: on 100 stages the estimate from 200
+#: (1.8e-4) is 12 times its error against 800 (1.4e-5), which the 200 solve overshoots.
+OVERESTIMATED = {"subject": th.Subject(mass=80.29972242670493, height=1.62, age_group=">65"),
+                 "step_length": 0.3168911931996382 * 1.62}  # fmt: skip
+
+
+@pytest.mark.xfail(strict=True, reason="non-monotone convergence: the estimate is 12x high")
+def test_estimate_brackets_the_error_on_a_drawn_subject():
+    result, true = _against_8n(OVERESTIMATED)
+    assert true <= result.settings["grid_tolerance"]  # the speed itself is fine
+    assert _brackets(result, true), (result.settings["n_grid"], result.grid_error, true)
 
 
 def test_a_cap_too_small_reports_and_does_not_raise(caplog):

@@ -381,6 +381,7 @@ def _refine(subject, options: SolveOptions, result, t0):
     n = result.settings["n_grid"]
     speeds = [(_stages_of(n), result.average_speed)]
     error, status = None, None
+    best = None  # (n, result, error): the finest result with an estimate
     while True:
         finer = {k: 2 * v for k, v in n.items()} if isinstance(n, dict) else 2 * n
         if _stages_of(finer) > cap:
@@ -394,13 +395,16 @@ def _refine(subject, options: SolveOptions, result, t0):
             break
         speeds.append((_stages_of(finer), check.average_speed))
         error = grid_error(result.average_speed, check.average_speed)
+        best = (n, result, error)
         logger.info("grid error at n_grid = %s: %.3g (tolerance %g)", n, error, tol)
         if error <= tol:
             break
         if options.n_grid is not None:
             status = f"n_grid = {n} was given (no refinement)"
             break
-        n, result = finer, check
+        n, result, error = finer, check, None
+    if best is not None:  # the finest result with an estimate (not a later one without)
+        n, result, error = best
     converged = error is not None and error <= tol
     if not converged:
         est = "not estimated" if error is None else f"estimated at {100 * error:.2g} %"
