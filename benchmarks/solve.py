@@ -164,9 +164,7 @@ def _grid_error_table() -> str:
     ]
     for name, w in walls.items():
         r = last[name]
-        grids = " + ".join(str(g) for g, _ in r.settings.get("grid_speeds", ())) or str(
-            r.settings["n_grid"]
-        )
+        grids = " + ".join(str(g) for g, _ in r.grid_speeds) or str(r.settings["n_grid"])
         lines.append(
             f"| {name} | {statistics.median(w):.3f} | {min(w):.3f} | {max(w):.3f} | {grids} | "
             f"{r.settings['n_grid']} | {r.speed_text()} |"

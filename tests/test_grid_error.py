@@ -51,9 +51,9 @@ def _against_8n(kwargs):
     assert reference.grid_error is None
     v, v8 = result.average_speed, reference.average_speed
     # the sequence of the refinement: each grid twice the one before, the result's speed in it
-    grids = [g for g, _ in result.settings["grid_speeds"]]
+    grids = [g for g, _ in result.grid_speeds]
     assert all(b == 2 * a for a, b in zip(grids[:-1], grids[1:], strict=True))
-    assert (n, v) in result.settings["grid_speeds"]
+    assert (n, v) in result.grid_speeds
     return result, abs(v - v8) / v8
 
 
@@ -64,7 +64,7 @@ def _brackets(result, true) -> bool:
 
 def _check_against_8n(kwargs):
     result, true = _against_8n(kwargs)
-    assert true <= result.settings["grid_tolerance"], (result.settings["grid_speeds"], true)
+    assert true <= result.settings["grid_tolerance"], (result.grid_speeds, true)
     assert _brackets(result, true), (result.settings["n_grid"], result.grid_error, true)
 
 
@@ -76,7 +76,7 @@ def _case(name):
 @pytest.mark.parametrize("case", list(CASES))
 def test_returned_speed_within_the_tolerance_of_8n(case):
     result, true = _case(case)
-    assert true <= result.settings["grid_tolerance"], (result.settings["grid_speeds"], true)
+    assert true <= result.settings["grid_tolerance"], (result.grid_speeds, true)
 
 
 #: The male 55-65 at 0.6 m: its speed drops by 0.02 % between 800 and 1600 stages (and stays
@@ -108,7 +108,7 @@ def test_default_solve_is_the_default_grid_with_an_estimate():
     if with_estimate.settings["n_grid"] == without.settings["n_grid"]:
         assert with_estimate.average_speed == without.average_speed
     else:  # refinement moved the grid: legitimate only if the first grid's estimate was high
-        (n0, v0), (n1, v1) = with_estimate.settings["grid_speeds"][:2]
+        (n0, v0), (n1, v1) = with_estimate.grid_speeds[:2]
         assert grid_error(v0, v1) > with_estimate.settings["grid_tolerance"]
     assert "km/h ± " in with_estimate.summary()
     assert "grid error not estimated" in without.summary()
@@ -138,7 +138,7 @@ def test_returned_speed_within_the_tolerance_on_drawn_subjects(age, mass, height
         )
     except th.InfeasibleError:  # no step for this draw: nothing to estimate
         return
-    assert true <= result.settings["grid_tolerance"], (result.settings["grid_speeds"], true)
+    assert true <= result.settings["grid_tolerance"], (result.grid_speeds, true)
 
 
 #: A drawn subject whose speed converges non-monotonically: on 100 stages the estimate from 200
@@ -180,8 +180,8 @@ def test_a_cap_below_the_first_check_leaves_no_estimate(caplog):
 def test_explicit_grid_is_kept_and_checked():
     result = th.solve(torque_limits="isometric", n_grid=50)
     assert result.settings["n_grid"] == 50
-    assert [g for g, _ in result.settings["grid_speeds"]] == [50, 100]
-    v50, v100 = (v for _, v in result.settings["grid_speeds"])
+    assert [g for g, _ in result.grid_speeds] == [50, 100]
+    v50, v100 = (v for _, v in result.grid_speeds)
     assert result.grid_error == pytest.approx(grid_error(v50, v100))
     assert result.grid_converged is (result.grid_error <= 1e-3)
 

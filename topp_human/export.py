@@ -437,6 +437,7 @@ def to_json(result, path: str | os.PathLike, *, inputs=None, subject=None) -> Pa
             "solve_time": result.solve_time,
             "grid_error": result.grid_error,
             "grid_converged": result.grid_converged,
+            "grid_speeds": [[int(n), float(v)] for n, v in result.grid_speeds],
             "speed_text": result.speed_text(),
         },
         "phases": [{"name": n, "s_start": a, "s_end": b} for n, a, b in result.phases],

@@ -103,12 +103,12 @@ class Result:
         Estimated relative error of ``average_speed`` against the grid-converged speed [-]
         (Richardson, from the solve on twice as many stages: docs/theory.md, "Grid error");
         None when not estimated (``grid_tolerance=None``, or no check solve was possible).
-        ``settings["grid_speeds"]`` lists (stages, speed [m/s]) of every solve of the
-        refinement.
     grid_converged : bool or None
         Whether ``grid_error`` is at most ``settings["grid_tolerance"]``; False when the cap
         (``max_n_grid``) or an explicit ``n_grid`` stopped the refinement first
         (``settings["grid_status"]`` says which); None when not estimated on request.
+    grid_speeds : tuple of (int, float)
+        (stages, speed [m/s]) of every solve of the refinement, in order (empty without it).
     """
 
     average_speed: float
@@ -141,6 +141,7 @@ class Result:
     _ctx: dict = field(repr=False, compare=False)
     grid_error: float | None = None
     grid_converged: bool | None = None
+    grid_speeds: tuple = ()
 
     def speed_text(self) -> str:
         """The speed in km/h with its grid error, e.g. ``"2.567 km/h ± 0.01 %"``."""

@@ -370,7 +370,7 @@ def _refine(subject, options: SolveOptions, result, t0):
     becomes the result and 4N its check, and so on while the check has at most
     ``options.max_n_grid`` stages. Returns the finest result whose error was estimated (or
     the first one, without an estimate, when no check could be solved), with
-    ``grid_error``, ``grid_converged`` and the sequence in ``settings``.
+    ``grid_error``, ``grid_converged`` and ``grid_speeds`` set.
     """
     import dataclasses
 
@@ -417,7 +417,6 @@ def _refine(subject, options: SolveOptions, result, t0):
         **result.settings,
         "grid_tolerance": tol,
         "max_n_grid": cap,
-        "grid_speeds": tuple(speeds),
         "grid_status": "converged" if converged else status,
     }
     timings = {**result.timings, "grid_error": time.perf_counter() - t0 - result.solve_time}
@@ -425,6 +424,7 @@ def _refine(subject, options: SolveOptions, result, t0):
         result,
         grid_error=error,
         grid_converged=converged,
+        grid_speeds=tuple(speeds),
         solve_time=time.perf_counter() - t0,
         settings=MappingProxyType(settings),
         timings=MappingProxyType(timings),
