@@ -284,6 +284,12 @@ def _add_config_options(p: argparse.ArgumentParser) -> None:
         "about its tip, as in the gait data) or flat (the paper's: toe link flat on the ground)",
     )
     g.add_argument(
+        "--path-fit",
+        metavar="FIT",
+        help="how the step path is fitted: dynamic (default: to the trial's force plate as well "
+        "as its angles) or kinematic (the angles only, the previous path)",
+    )
+    g.add_argument(
         "--solver",
         metavar="NAME",
         help="stage LP back end: auto (default), daqp, highs, clarabel, osqp, scipy, ...",
@@ -515,6 +521,7 @@ _OVERRIDES = {
     "engine": "run.engine",
     "solver": "run.solver",
     "rear_toe": "run.rear_toe",
+    "path_fit": "run.path_fit",
     "toe": "run.toe",
     "prosthesis": "subject.prosthesis",
     "stride": "run.stride",

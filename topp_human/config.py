@@ -169,7 +169,7 @@ def _num(unit, doc, lo, hi, lo_open=False, hi_open=False):
 
 def _schema():
     from .constraints.torque import TOE_MODELS, TORQUE_MODELS
-    from .path.step_path import REAR_TOE_MODELS
+    from .path.step_path import PATH_FITS, REAR_TOE_MODELS
     from .pattern.io import BUILTIN_PATTERNS
     from .solver.options import ENGINES, GRID_TOLERANCE_RANGE
     from .subject.calibration import CALIBRATIONS
@@ -224,6 +224,9 @@ def _schema():
             "velocity_dependent": _Field("bool", "-", "Anderson limits at the joint velocity"),
             "toe": _Field("str", "-", "toe torque model", choices=TOE_MODELS),
             "rear_toe": _Field("str", "-", "rear-foot contact in DSP", choices=REAR_TOE_MODELS),
+            "path_fit": _Field(
+                "str", "-", "how the path is fitted to the pattern", choices=PATH_FITS
+            ),
             "stride": _Field("bool", "-", "solve two steps (the step and its mirror)"),
             "grid_tolerance": _Field(
                 "float",
@@ -482,12 +485,14 @@ class RunConfig:
     def step_path(self):
         """The prescribed step path of this configuration (:func:`topp_human.step_path`)."""
         from .path import step_path
+        from .path.step_path import path_fit_arguments
 
         return step_path(
             self.subject.intact(),  # the path depends on the segment lengths only
             self.solve_options.get("pattern"),
             self.solve_options.get("step_length"),
             rear_toe=self.solve_options.get("rear_toe", "rolling"),
+            **path_fit_arguments(self.solve_options.get("path_fit", "dynamic")),
         )
 
     def as_dict(self) -> dict:

@@ -7,7 +7,8 @@ variables, closures), :mod:`~topp_human.path.timing` (the timing map s(phi)),
 :mod:`~topp_human.path.construction` (the formulas of a whole step),
 :mod:`~topp_human.path.fit` (the fit to the pattern), :mod:`~topp_human.path.validation`,
 :mod:`~topp_human.path.fidelity` and :mod:`~topp_human.path.step_path` (the public
-:class:`StepPath`).
+:class:`StepPath`); :mod:`~topp_human.path.consistency` holds the path to the trial's
+force plate (the dynamically consistent fit).
 """
 
 from .fidelity import Fidelity, JointFidelity
@@ -16,6 +17,7 @@ from .phases import CONTACT_MODELS, PHASES, Phase, PhaseSpec
 from .step_path import (
     COORDINATES,
     JOINTS,
+    PATH_FITS,
     REAR_TOE_MODELS,
     PhasePath,
     StepPath,
@@ -33,6 +35,7 @@ __all__ = [
     "FitResult",
     "JOINTS",
     "JointFidelity",
+    "PATH_FITS",
     "PHASES",
     "Phase",
     "PhasePath",

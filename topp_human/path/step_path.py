@@ -28,9 +28,9 @@ import numpy as np
 
 from ..dynamics.conventions import COORDINATES, JOINT_ANGLE_JACOBIAN, JOINT_ANGLE_OFFSET, JOINTS
 from ..errors import ConfigError, PathError
+from ..pattern.reference import TRIAL_PATTERN, force_plate
 from . import jet as J
 from .construction import HIP_REFERENCES, PathModel
-from ..pattern.reference import TRIAL_PATTERN, force_plate
 from .fit import FitOptions, fit_path, warm_start
 from .legs import LegGeometry
 from .phases import CONTACT_MODELS, PHASES
@@ -453,6 +453,28 @@ class StepPath:
             a = np.degrees(ang[name])
             lines.append(f"    {name:8s} {a.min():8.2f} .. {a.max():8.2f}")
         return "\n".join(lines)
+
+
+#: The path fits (``solve(..., path_fit=...)``, :func:`path_fit_arguments`).
+PATH_FITS = ("dynamic", "kinematic")
+
+
+def path_fit_arguments(path_fit: str) -> dict:
+    """The :func:`step_path` keywords of a named path fit.
+
+    ``"dynamic"``: the defaults (the dynamically consistent fit where the pattern has the
+    trial's force plate, :func:`resolved_fit_options`). ``"kinematic"``: the joint angles only,
+    as the path was fitted before (``FitOptions(dynamics=False, trunk_order=0,
+    continuity=1)``, the hip following the thigh's angle from the pattern's trunk).
+    """
+    if path_fit == "dynamic":
+        return {}
+    if path_fit == "kinematic":
+        return {
+            "fit_options": FitOptions(dynamics=False, trunk_order=0, continuity=1),
+            "hip_reference": "thigh",
+        }
+    raise ConfigError(f"path_fit = {path_fit!r} is not one of {PATH_FITS}.")
 
 
 def resolved_fit_options(

@@ -130,6 +130,7 @@ def solve(
     velocity_dependent: bool = True,
     toe: str = "limited",
     rear_toe: str = "rolling",
+    path_fit: str = "dynamic",
     explain: bool = True,
     fixed_point: str = "restriction",
     callback=None,
@@ -204,6 +205,12 @@ def solve(
         The contact model of the step path (see :func:`~topp_human.step_path`): the rear foot
         rolls over its toe tip in double support, as the gait data show, or the paper's flat
         rear toe link with its toe joint fixed (``docs/reproduction.md``).
+    path_fit : {"dynamic", "kinematic"}, default "dynamic"
+        How the step path is fitted to the pattern (:data:`~topp_human.path.PATH_FITS`):
+        ``"dynamic"``, dynamically consistent with the trial's force plate (the default for the
+        rolling toe and the built-in pattern; the kinematic fit otherwise), or ``"kinematic"``,
+        the joint angles only (the previous path, C1 joins, the pattern's trunk, the thigh's
+        angle): ``docs/dynamic-consistency.md`` has both side by side.
     explain : bool, default True
         On infeasibility, search (by bisection, a few extra coarse solves) the smallest
         uniform strength factor and/or friction coefficient that would allow a step, and put
@@ -268,7 +275,8 @@ def solve(
         pattern=pattern, step_length=step_length, friction=friction,
         torque_limits=torque_limits, n_grid=n_grid, solver=solver, periodic=periodic, tol=tol,
         max_iterations=max_iterations, engine=engine, zmp=zmp,
-        velocity_dependent=velocity_dependent, toe=toe, rear_toe=rear_toe, explain=explain,
+        velocity_dependent=velocity_dependent, toe=toe, rear_toe=rear_toe, path_fit=path_fit,
+        explain=explain,
         fixed_point=fixed_point, callback=callback, constraints=constraints, stride=stride,
         grid_tolerance=grid_tolerance, max_n_grid=max_n_grid,
     )  # fmt: skip
@@ -451,6 +459,7 @@ def build_problem(subject, options: SolveOptions, n_grid=None):
     """
     from ..constraints.window import WindowRows
     from ..path import step_path
+    from ..path.step_path import path_fit_arguments
     from ..subject import Subject
     from .fixed_point import StepProblem
 
@@ -463,7 +472,7 @@ def build_problem(subject, options: SolveOptions, n_grid=None):
     # the path depends on the segment lengths only: a prosthesis' masses leave it unchanged
     path_subject = subject.intact() if getattr(subject, "prosthesis", ()) else subject
     path = step_path(path_subject, options.pattern, options.step_length,
-                     rear_toe=options.rear_toe)  # fmt: skip
+                     rear_toe=options.rear_toe, **path_fit_arguments(options.path_fit))  # fmt: skip
     model = PlanarHumanModel.from_subject(subject)
     constraints = constraint_families(subject, options)
     steps = options.steps(subject)
@@ -501,6 +510,7 @@ def _settings(problem, options: SolveOptions, n_grid, info) -> dict:
         "velocity_dependent": options.velocity_dependent,
         "toe": options.toe,
         "rear_toe": options.rear_toe,
+        "path_fit": options.path_fit,
         "steps": problem.steps,
         "prosthesis": tuple(repr(p) for p in problem.subject.prosthesis),
         "constraints": tuple(c.family for c in problem.constraints),

@@ -106,6 +106,7 @@ class SolveOptions:
     velocity_dependent: bool = True
     toe: str = "limited"
     rear_toe: str = "rolling"
+    path_fit: str = "dynamic"
     explain: bool = True
     fixed_point: str = "restriction"
     callback: Callable | None = None
@@ -123,6 +124,14 @@ class SolveOptions:
             raise ConfigError(
                 f"stride = {self.stride!r} must be True (two steps: the step and its mirror), "
                 "False (one step) or None (a stride exactly when the subject has a prosthesis)."
+            )
+        from ..path.step_path import PATH_FITS
+
+        if not isinstance(self.path_fit, str) or self.path_fit not in PATH_FITS:
+            raise ConfigError(
+                f"path_fit = {self.path_fit!r} is not one of {PATH_FITS}: 'dynamic' (the path "
+                "fitted to the trial's force plate as well as its angles, the default) or "
+                "'kinematic' (the angles only, the previous path)."
             )
         if not isinstance(self.engine, str) or self.engine not in ENGINES:
             raise ConfigError(
