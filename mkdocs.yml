@@ -29,6 +29,7 @@ nav:
   - Background:
       - The step path: step-path.md
       - "Replay: the path at a time law": replay.md
+      - "Dynamic consistency: the recorded walk": dynamic-consistency.md
       - Model sensitivity: model-sensitivity.md
       - The six groups: groups.md
       - Theory: theory.md

@@ -25,26 +25,27 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import topp_human as th  # noqa: E402
 from topp_human.path.fit import FitOptions  # noqa: E402
+from topp_human.path.step_path import path_fit_arguments  # noqa: E402
 
 DOCS = Path(__file__).resolve().parents[1] / "docs" / "dynamic-consistency.md"
 BEGIN, END = "<!-- consistency:begin -->", "<!-- consistency:end -->"
 
-#: (label, Subject kwargs, step_path kwargs)
+KINEMATIC = path_fit_arguments("kinematic")
+
+#: (label, Subject kwargs, step_path kwargs, solve kwargs or None when solve has no option
+#: for that path)
 MODELS = (
-    ("dynamically consistent (default)", {}, {}),
-    ("kinematic fit (the previous path)", {},
-     {"fit_options": FitOptions(dynamics=False, trunk_order=0, continuity=1),
-      "hip_reference": "thigh"}),
-    ("kinematic fit, paper's body (the previous default)", {"body": "paper"},
-     {"fit_options": FitOptions(dynamics=False, trunk_order=0, continuity=1),
-      "hip_reference": "thigh"}),
-    ("dynamically consistent, paper's body", {"body": "paper"}, {}),
+    ("dynamically consistent (default)", {}, {}, {}),
+    ("kinematic fit (the previous path)", {}, KINEMATIC, {"path_fit": "kinematic"}),
+    ("kinematic fit, paper's body (the previous default)", {"body": "paper"}, KINEMATIC,
+     {"path_fit": "kinematic"}),
+    ("dynamically consistent, paper's body", {"body": "paper"}, {}, {}),
     ("dynamically consistent, heel-off from the CoP", {},
-     {"fit_options": FitOptions(heel_off="pressure")}),
+     {"fit_options": FitOptions(heel_off="pressure")}, None),
 )  # fmt: skip
 
 
-def row(label, subject_kw, path_kw, n_grid):
+def row(label, subject_kw, path_kw, solve_kw, n_grid):
     subject = th.Subject(**subject_kw)
     path = th.step_path(subject, **path_kw)
     rep = th.replay(path)
@@ -61,15 +62,14 @@ def row(label, subject_kw, path_kw, n_grid):
         d = rep.torques_per_kg[f"{j}_r"][ss] - rep.reference_moments[f"{j}_r"][ss]
         mom.append(f"{np.sqrt(np.mean(d**2)):.2f}")
     worst = "; ".join(f"{w.phase} {w.violation:.2g} `{w.row}`" for w in rep.per_phase.values())
-    try:
-        res = th.solve(subject, n_grid=n_grid, explain=False, grid_tolerance=None,
-                       **{k: v for k, v in path_kw.items() if k != "fit_options"},
-                       fit_options=path_kw.get("fit_options"))  # fmt: skip
-        speed = f"{3.6 * res.average_speed:.3f}"
-    except th.InfeasibleError as err:
-        speed = "none (proven)" if err.proven else "none"
-    except TypeError:  # solve without fit options: the default path only
-        speed = "n/a"
+    speed = "- (no solve option)"
+    if solve_kw is not None:
+        try:
+            res = th.solve(subject, n_grid=n_grid, explain=False, grid_tolerance=None,
+                           **solve_kw)  # fmt: skip
+            speed = f"{3.6 * res.average_speed:.3f}"
+        except th.InfeasibleError as err:
+            speed = "none (proven)" if err.proven else "none"
     return (
         f"| {label} | {m['grf_x_rms']:.3f} / {m['grf_x_max']:.3f} | "
         f"{m['grf_z_rms']:.3f} / {m['grf_z_max']:.3f} | "

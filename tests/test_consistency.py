@@ -180,3 +180,33 @@ def test_kinematic_fit_does_not_reproduce_the_force_plate():
     bw = body.total_mass * body.gravity_acceleration
     err = ga.force[:, 0] / bw - force_plate().whole_body(phi)[:, 0] / body.gravity_acceleration
     assert np.sqrt(np.mean(err**2)) > 0.1
+
+
+def test_recorded_walk_feasible_with_the_strength_it_needs(path):
+    """With the ankle's dorsiflexors x4, plantarflexors x1.5 and a 0.6 N·m/kg toe box, every
+    constraint row holds along the recorded walk (to 1e-4 relative: the front heel's normal
+    force is -0.04 N at heel strike, 6e-5 of its scale), so the minimum-time step cannot be
+    slower than the recorded walk: the solver's speed is at least the recorded one (an
+    independent check of the solver against the replay)."""
+    from topp_human.subject.strength import ToeLimits
+
+    strong = th.Subject(
+        strength_scale={"ankle_dorsiflexion": 4.0, "ankle_plantarflexion": 1.5},
+        toe_limits=ToeLimits(0.6, 0.6, per_kg=True, stiffness=25.0),
+    )
+    rep = th.replay(path, subject=strong, n=101)
+    assert rep.metrics()["worst_violation"] < 1e-4
+    res = th.solve(strong, grid_tolerance=None)
+    assert res.average_speed >= rep.average_speed
+
+
+def test_recorded_walk_infeasible_with_default_strength(path):
+    """The two rows docs/dynamic-consistency.md explains bind along the recorded walk with the
+    default strength: the stance dorsiflexors in double support (the point heel) and the stance
+    plantarflexors at push-off; and the fastest step is then slower than the recorded walk."""
+    rep = th.replay(path, n=101)
+    assert rep.per_phase["DSP"].row == "torque:ankle_r:max"
+    assert rep.per_phase["SSP_FR"].row == "torque:ankle_r:min"
+    assert rep.per_phase["DSP"].violation > 0.1 and rep.per_phase["SSP_FR"].violation > 0.1
+    res = th.solve(th.Subject.default(), grid_tolerance=None)
+    assert res.average_speed < rep.average_speed

@@ -234,7 +234,7 @@ def write_warm_starts(target=None) -> dict:
     from ..subject import Subject
     from .construction import HIP_REFERENCES
     from .phases import CONTACT_MODELS
-    from .step_path import StepPath, resolved_fit_options
+    from .step_path import StepPath
 
     table = {}
     for contact in CONTACT_MODELS:
@@ -243,8 +243,7 @@ def write_warm_starts(target=None) -> dict:
                 Subject.default(), _default_pattern(), None, rear_toe=contact, hip_reference=hip,
                 warm=False,
             )  # fmt: skip
-            opts = resolved_fit_options(None, contact, fitted.pattern.name)
-            table[_warm_key(fitted.model, opts)] = {
+            table[_warm_key(fitted.model, fitted.fit_options)] = {
                 "step_length": fitted.step_length,
                 "parameters": [float(v) for v in fitted.parameters],
             }

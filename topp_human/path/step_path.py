@@ -202,7 +202,7 @@ class StepPath:
         step_length=None,
         *,
         rear_toe: str = "rolling",
-        hip_reference: str = "recorded",
+        hip_reference: str | None = None,
         fit_options: FitOptions | None = None,
         validate: bool = True,
         warm: bool = True,
@@ -213,6 +213,9 @@ class StepPath:
                 "default: the rear foot rolls over its toe tip in double support, as the gait "
                 "data show) or 'flat' (the paper's DSP: rear toe link flat, toe joint fixed)."
             )
+        fit_options, hip_reference = resolved_fit(
+            fit_options, rear_toe, getattr(pattern, "name", None), hip_reference
+        )
         if hip_reference not in HIP_REFERENCES:
             raise ConfigError(
                 f"hip_reference = {hip_reference!r} is not one of {HIP_REFERENCES}: 'thigh' "
@@ -235,8 +238,8 @@ class StepPath:
             if not math.isfinite(length) or length <= 0.0:
                 raise ConfigError(f"step_length = {length} m must be a positive number [m].")
         self.step_length = length
-        opts = resolved_fit_options(fit_options, rear_toe, getattr(pattern, "name", None))
-        fit_options = opts
+        opts = fit_options
+        self.fit_options = opts
         self.model = PathModel(
             self.geometry, pattern, length, self.table, hip_reference,
             continuity=opts.continuity, trunk_order=opts.trunk_order,
@@ -477,26 +480,53 @@ def path_fit_arguments(path_fit: str) -> dict:
     raise ConfigError(f"path_fit = {path_fit!r} is not one of {PATH_FITS}.")
 
 
-def resolved_fit_options(
-    fit_options: FitOptions | None, rear_toe: str, pattern_name: str | None = TRIAL_PATTERN
-) -> FitOptions:
-    """The fit options with ``dynamics=None`` and ``heel_off=None`` resolved.
+def resolved_fit(
+    fit_options: FitOptions | None,
+    rear_toe: str,
+    pattern_name: str | None = TRIAL_PATTERN,
+    hip_reference: str | None = None,
+) -> tuple[FitOptions, str]:
+    """The fit options and hip reference a path uses, defaults resolved.
 
-    ``dynamics``: the dynamically consistent fit for the rolling rear toe (the default) on the
-    pattern recorded with the force plate (``"winter2009"``, the default); the kinematic fit
-    for the paper's flat toe, whose contacts cannot reproduce the trial's ground reactions
-    (``docs/dynamic-consistency.md``), and for any other pattern (there is no force plate of
-    its walk). ``heel_off``: ``"kinematic"`` (``"pressure"`` is an option: it fits the trial's
-    forces less well, ``docs/dynamic-consistency.md``).
+    The dynamically consistent fit applies to the rolling rear toe (the default) on the pattern
+    recorded with the force plate (``"winter2009"``, the default). The paper's flat toe, whose
+    contacts cannot reproduce the trial's ground reactions (``docs/dynamic-consistency.md``),
+    and any other pattern (there is no force plate of its walk) get the kinematic fit.
+
+    * No ``fit_options``: the dynamic fit's defaults (``FitOptions()``, C2 joins, a fitted
+      trunk) where it applies, else the kinematic fit as before (:func:`path_fit_arguments`,
+      ``"kinematic"``).
+    * ``fit_options.dynamics = None``: whether the dynamic fit applies, as above;
+      ``heel_off = None``: ``"kinematic"`` (``"pressure"`` is an option: it fits the trial's
+      forces less well).
+    * ``hip_reference = None``: the anatomical hip (``"recorded"``) with the dynamic fit,
+      else the thigh's angle (``"thigh"``, as before).
+
+    Returns
+    -------
+    (FitOptions, str)
     """
     from dataclasses import replace
 
-    opts = fit_options or FitOptions()
+    applies = rear_toe != "flat" and pattern_name == TRIAL_PATTERN
+    if fit_options is None:
+        opts = FitOptions() if applies else path_fit_arguments("kinematic")["fit_options"]
+    else:
+        opts = fit_options
     if opts.dynamics is None:
-        opts = replace(opts, dynamics=rear_toe != "flat" and pattern_name == TRIAL_PATTERN)
+        opts = replace(opts, dynamics=applies)
     if opts.heel_off is None:
         opts = replace(opts, heel_off="kinematic")
-    return opts
+    if hip_reference is None:
+        hip_reference = "recorded" if opts.dynamics else "thigh"
+    return opts, hip_reference
+
+
+def resolved_fit_options(
+    fit_options: FitOptions | None, rear_toe: str, pattern_name: str | None = TRIAL_PATTERN
+) -> FitOptions:
+    """The fit options of :func:`resolved_fit` alone."""
+    return resolved_fit(fit_options, rear_toe, pattern_name)[0]
 
 
 def _heel_off(opts: FitOptions, geometry) -> float | None:
@@ -538,7 +568,7 @@ def step_path(
     step_length: float | None = None,
     *,
     rear_toe: str = "rolling",
-    hip_reference: str = "recorded",
+    hip_reference: str | None = None,
     fit_options: FitOptions | None = None,
 ) -> StepPath:
     """Build the prescribed path of one step.
@@ -557,11 +587,15 @@ def step_path(
         The contact model (:mod:`topp_human.path.phases`): ``"rolling"``, the rear foot rolls
         over its toe tip in double support as the gait data show; ``"flat"``, the paper's DSP
         with the rear toe link flat and its toe joint fixed.
-    hip_reference : {"thigh", "recorded"}, default "thigh"
+    hip_reference : {"thigh", "recorded"}, optional
         What the path's hip flexion follows: the pattern's thigh angle measured from the
-        model's trunk, or the pattern's hip channel as recorded (``docs/step-path.md``).
+        model's trunk, or the pattern's hip channel as recorded, the anatomical hip (thigh
+        relative to trunk). Default: ``"recorded"`` with the dynamically consistent fit,
+        ``"thigh"`` with the kinematic one (:func:`resolved_fit`, ``docs/step-path.md``).
     fit_options : FitOptions, optional
-        Weights and resolution of the fit (:class:`~topp_human.path.fit.FitOptions`).
+        Weights and resolution of the fit (:class:`~topp_human.path.fit.FitOptions`); default
+        the dynamically consistent fit where the trial's force plate applies
+        (:func:`resolved_fit`, ``docs/dynamic-consistency.md``).
 
     Returns
     -------
@@ -592,6 +626,9 @@ def step_path(
         pattern = load_pattern(pattern)  # a name, a path, or None; ConfigError otherwise
     if fit_options is not None and not isinstance(fit_options, FitOptions):
         raise ConfigError(f"fit_options = {fit_options!r} must be a FitOptions or None.")
+    fit_options, hip_reference = resolved_fit(
+        fit_options, rear_toe, getattr(pattern, "name", None), hip_reference
+    )
     key = _cache_key(subject, pattern, step_length, rear_toe, hip_reference, fit_options)
     hit = _PATH_CACHE.get(key)
     if hit is not None and hit.subject.segments == subject.segments:
