@@ -392,14 +392,21 @@ def test_toppra_algorithm_with_our_stage_solver_plugin():
 
 
 def test_minimum_strength_scale_brackets_feasibility():
-    """The returned factor walks, and a factor 10 % below it does not."""
-    kw = dict(step_length=0.55, n_grid=100)
+    """The returned factor walks, and a factor 10 % below it does not (the factor scales every
+    active torque and both toe limits, as the search does)."""
+    from dataclasses import replace
+
+    kw = dict(step_length=0.55, n_grid=100, grid_tolerance=None)
     k = th.minimum_strength_scale(rtol=0.02, **kw)
     assert 0.25 <= k <= 4.0
     base = th.Subject.default()
+    toe = base.strength.toe
 
     def scaled(f):
-        return base.replace(strength_scale={key: f for key in base.strength.scale})
+        return base.replace(
+            strength_scale={key: f for key in base.strength.scale},
+            toe_limits=replace(toe, flexion=toe.flexion * f, extension=toe.extension * f),
+        )
 
     solve(scaled(k), **kw)  # feasible
     with pytest.raises(th.InfeasibleError):
@@ -483,11 +490,12 @@ def test_linearised_limits_are_exact_at_the_reference(linearisation):
 def test_secant_fallback_when_a_tangent_iteration_is_infeasible():
     """The tangent fixed point (``fixed_point="tangent"``, no longer the default).
 
-    The default subject at the pattern's own step length on 60 stages: a tangent-linearised
-    iteration has no admissible motion (the tangent under-estimates a convex limit below
-    x_ref); the solver redoes it with the secant and converges to a verified step. At
-    D_s = 0.6 m the same grid needs no fallback; both are checked against the true limits."""
-    kw = dict(n_grid=60, explain=False, fixed_point="tangent")
+    The default subject on the kinematic path (``path_fit="kinematic"``, where the case was
+    found) at the pattern's own step length on 60 stages: a tangent-linearised iteration has
+    no admissible motion (the tangent under-estimates a convex limit below x_ref); the solver
+    redoes it with the secant and converges to a verified step. At D_s = 0.6 m the same grid
+    needs no fallback; both are checked against the true limits."""
+    kw = dict(n_grid=60, explain=False, fixed_point="tangent", path_fit="kinematic")
     r = solve(**kw)
     assert r.settings["secant_fallbacks"] == 1
     report = r.verify()
@@ -561,15 +569,19 @@ def test_illinois_closes_the_bracket_when_the_secant_is_exact():
 def test_the_papers_qualitative_findings_that_hold():
     """Issue 11: on the default subject at the pattern's own step length, the findings of the
     paper that hold (docs/reproduction.md explains the ones that do not): the stance ankle is
-    the muscle-driven actuator that binds longest over the step (the toe box, which is not
-    muscle-driven in this model, binds longer), the slowest ṡ is in SSP_FR, and constant
-    limits (which contain Anderson's) walk faster than Anderson's."""
+    the muscle-driven actuator that binds longest over the step, and constant limits (which
+    contain Anderson's) walk faster than Anderson's. The slowest ṡ is in SSP_FR on the
+    kinematic path (``path_fit="kinematic"``) as in the paper; on the dynamically consistent
+    path it is in SSP_FF, where the stance dorsiflexors hold the heel strike's load
+    (docs/dynamic-consistency.md)."""
     from topp_human.paper import step_findings
 
     r = solve()
     f = step_findings(r)
     assert f["most saturated actuator"].startswith("torque:ankle_r:")
-    assert f["most restrictive phase"] == "SSP_FR"
+    assert f["most restrictive phase"] == "SSP_FF"
+    kinematic = step_findings(solve(path_fit="kinematic"))
+    assert kinematic["most restrictive phase"] == "SSP_FR"
     constant = solve(torque_limits="constant")
     assert constant.average_speed > r.average_speed
     # the step-level shares are the per-phase shares weighted by the phases' durations

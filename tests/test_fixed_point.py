@@ -188,9 +188,11 @@ def test_climb_does_not_stall_on_a_solver_point_outside_its_rows(age_group, n_gr
     violated its own (restricted) torque row by ~2e-5 N·m and the exact re-check rejected it at
     every redo, however narrow the window. Such points are now re-solved by HiGHS
     (``backends.row_excess``). The climb must return a step whose every iterate meets the true
-    limits, whose speeds never fall, and which is no faster than the velocity envelope."""
+    limits, whose speeds never fall, and which is no faster than the velocity envelope. The
+    cases were found on the kinematic path (``path_fit="kinematic"``), kept here as they were
+    (on the dynamically consistent path the male >65 has no step at 0.6 m, proven)."""
     subject = th.Subject(age_group=age_group)
-    kw = dict(step_length=0.6, n_grid=n_grid, **PATH)
+    kw = dict(step_length=0.6, n_grid=n_grid, path_fit="kinematic", **PATH)
     seen = []
     r = th.solve(subject, explain=False, callback=seen.append, **kw)
     for it in seen:

@@ -27,12 +27,18 @@ FACTOR = 3.0
 #: Errors below this are at the solver's precision and compared as this value [-].
 PRECISION = 1e-5
 
-#: The issue's four cases: solve keyword arguments.
+#: The issue's four cases: solve keyword arguments. The male 55-65 at 0.6 m was measured on
+#: the kinematic path (the default when the issue was filed); on the dynamically consistent
+#: path he has no step there (proven), so the case keeps its path.
 CASES = {
     "default": {},
     "isometric": {"torque_limits": "isometric"},
     "flat rear toe": {"rear_toe": "flat"},
-    "male 55-65, 0.6 m": {"subject": th.Subject(age_group="55-65"), "step_length": 0.6},
+    "male 55-65, 0.6 m": {
+        "subject": th.Subject(age_group="55-65"),
+        "step_length": 0.6,
+        "path_fit": "kinematic",
+    },
 }
 
 
@@ -142,9 +148,11 @@ def test_returned_speed_within_the_tolerance_on_drawn_subjects(age, mass, height
 
 
 #: A drawn subject whose speed converges non-monotonically: on 100 stages the estimate from 200
-#: (1.8e-4) is 12 times its error against 800 (1.4e-5), which the 200 solve overshoots.
-OVERESTIMATED = {"subject": th.Subject(mass=80.29972242670493, height=1.62, age_group=">65"),
-                 "step_length": 0.3168911931996382 * 1.62}  # fmt: skip
+#: (1.8e-4) is 12 times its error against 800 (1.4e-5), which the 200 solve overshoots (drawn
+#: on the previous model, the kinematic path with the paper's body, and kept on it).
+OVERESTIMATED = {"subject": th.Subject(mass=80.29972242670493, height=1.62, age_group=">65",
+                                        body="paper"),
+                 "step_length": 0.3168911931996382 * 1.62, "path_fit": "kinematic"}  # fmt: skip
 
 
 @pytest.mark.xfail(strict=True, reason="non-monotone convergence: the estimate is 12x high")

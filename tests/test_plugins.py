@@ -78,6 +78,12 @@ def test_a_factory_sees_the_subject_and_the_options():
         return KneeCap(1e4)
 
     th.solve(th.Subject(mass=75.0), constraints=[default_constraints, factory], **FAST)
+    assert seen and set(seen) == {(75.0, 0.67)}  # once per solve, the grid check's included
+    seen.clear()
+    th.solve(
+        th.Subject(mass=75.0), constraints=[default_constraints, factory], grid_tolerance=None,
+        **FAST,
+    )  # fmt: skip
     assert seen == [(75.0, 0.67)]
 
 

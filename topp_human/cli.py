@@ -729,12 +729,29 @@ def _cmd_solve(args, implicit: bool) -> int:
             f"{math.degrees(worst[1]):.1f} deg max at every hip, knee and ankle "
             "(`topp-human path` prints the table)"
         )
+        print(_recorded_walk_line(cfg, path))
     files = _write_outputs(result, cfg, args)
     if files:
         print(f"wrote {len(files)} file(s) to {Path(args.out)}/:")
         for f in files:
             print(f"  {f}")
     return EXIT_OK
+
+
+def _recorded_walk_line(cfg, path) -> str:
+    """One line on the recorded walk replayed on the model (``docs/dynamic-consistency.md``)."""
+    from .replay import replay
+
+    rep = replay(path, subject=cfg.subject, n=101)
+    m = rep.metrics()
+    worst = ", ".join(f"{w.phase} {w.row}" for w in rep.per_phase.values() if w.violation > 1e-6)
+    verdict = "feasible" if rep.feasible else f"not feasible ({worst})"
+    return (
+        f"recorded walk ({3.6 * rep.average_speed:.2f} km/h at the trial's timing, "
+        "`topp-human replay`): ground reaction within "
+        f"{m['grf_x_rms']:.3f} / {m['grf_z_rms']:.3f} BW RMS (horizontal / vertical) of the "
+        f"trial's force plate; {verdict} (docs/dynamic-consistency.md)"
+    )
 
 
 def _paper_comparison(cfg, result) -> str:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass, field
 from types import MappingProxyType
 
@@ -9,11 +10,13 @@ import numpy as np
 
 from .dynamics.conventions import JOINT_ANGLE_JACOBIAN, JOINTS
 from .dynamics.conventions import joint_angles as _joint_angles
-from .errors import VerificationError
+from .errors import SolverError, VerificationError
 from .solver.assembly import eliminate, end_accelerations
 from .subject import LINKS
 
 __all__ = ["Result", "build_result", "format_speed", "VERIFY_GRID_TOL", "VERIFY_DENSE_TOL"]
+
+logger = logging.getLogger(__name__)
 
 #: Largest relative violation accepted at the solve's own grid points (LP precision).
 VERIFY_GRID_TOL = 1e-6
@@ -456,7 +459,11 @@ def _switch_points(stages, profile):
     backend = LPBackend()
     labels = []
     for i in range(len(stages.G)):
-        rng = u_range(stages, i, profile.x[i], backend)
+        try:
+            rng = u_range(stages, i, profile.x[i], backend)
+        except SolverError as exc:  # a label only: an LP without a verdict is left unknown
+            logger.debug("switch point label at stage %d: %s", i, exc)
+            rng = None
         if rng is None:
             labels.append("?")
             continue

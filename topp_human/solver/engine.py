@@ -226,7 +226,8 @@ def solve(
     callback : callable, optional
         With ``"restriction"``: called as ``callback(iterate)`` with each verified step of the
         climb, a :class:`~topp_human.solver.fixed_point.Iterate` (its stages, profile, step time
-        and violation of the true limits).
+        and violation of the true limits), of the solve on the first grid (not of the grid-error
+        check solves).
     constraints : list, optional
         The constraint families (:mod:`topp_human.constraints`; one class each on
         :class:`~topp_human.constraints.PathConstraint`). None:
@@ -385,7 +386,7 @@ def _refine(subject, options: SolveOptions, result, t0):
     from ..errors import ToppHumanError
 
     tol, cap = options.grid_tolerance, options.max_n_grid
-    check_options = options.replace(explain=False)
+    check_options = options.replace(explain=False, callback=None)
     n = result.settings["n_grid"]
     speeds = [(_stages_of(n), result.average_speed)]
     error, status = None, None

@@ -464,6 +464,7 @@ def velocity_envelope(
     zmp=True,
     toe="limited",
     rear_toe="rolling",
+    path_fit="dynamic",
     constraints=None,
     stride=None,
 ) -> Envelope:
@@ -490,7 +491,7 @@ def velocity_envelope(
     options = SolveOptions(
         pattern=pattern, step_length=step_length, friction=friction, n_grid=n_grid,
         solver=solver, periodic=periodic, engine=engine, zmp=zmp, toe=toe, rear_toe=rear_toe,
-        constraints=constraints, stride=stride,
+        path_fit=path_fit, constraints=constraints, stride=stride,
     )  # fmt: skip
     problem = build_problem(subject, options)
     stages, prof, _, _, bounds = solve_envelope(problem)
