@@ -120,9 +120,11 @@ def test_very_coarse_grids_are_verified_or_explained(n_grid):
 @pytest.mark.parametrize("n_grid", [12, {"DSP": 4, "SSP_FF": 4, "SSP_FR": 6}])
 def test_coarse_grid_failure_names_the_grid(n_grid):
     """12 to 14 stages: no verified step on that grid; the error says the grid is the cause
-    (an infeasibility flagged grid_too_coarse, or a failed re-check naming a finer grid)."""
+    (an infeasibility flagged grid_too_coarse, or a failed re-check naming a finer grid). On
+    the kinematic path, where the case was found (the smoother dynamically consistent path
+    solves on these grids)."""
     with pytest.raises((th.InfeasibleError, VerificationError)) as info:
-        th.solve(step_length=STEP, n_grid=n_grid)
+        th.solve(step_length=STEP, n_grid=n_grid, path_fit="kinematic")
     err = info.value
     if isinstance(err, th.InfeasibleError):
         assert err.grid_too_coarse
@@ -180,12 +182,13 @@ def test_just_above_the_strength_threshold():
 def test_slow_single_step_keeps_positive_velocity():
     """periodic=False with every strength factor just above the smallest one with a single
     step (found by bisection): the fastest step is slow somewhere, yet its ṡ stays positive
-    and the step time finite."""
+    and the step time finite (on the kinematic path, where the case was measured)."""
     from topp_human.solver.required import minimum_strength_scale
 
-    k = minimum_strength_scale(th.Subject.default(), step_length=STEP, n_grid=60, periodic=False)
+    kw = dict(step_length=STEP, n_grid=60, periodic=False, path_fit="kinematic")
+    k = minimum_strength_scale(th.Subject.default(), **kw)
     weak = th.Subject(strength_scale=dict.fromkeys(ACTION_KEYS, 1.02 * k))
-    r = th.solve(weak, step_length=STEP, n_grid=60, periodic=False)
+    r = th.solve(weak, **kw)
     assert_finite_and_verified(r)
     # slow somewhere: measured min 0.35 /s, max 1.15 /s (at full strength the min is 1.14)
     assert 0.0 < r.sdot.min() < 0.5 * r.sdot.max()

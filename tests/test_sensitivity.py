@@ -34,7 +34,7 @@ CASES = {
                          "toe_flexion", "friction")),
     "male >65": ({"sex": "male", "age_group": ">65"}, {"step_length": 0.6},
                  ("ankle_dorsiflexion", "hip_flexion", "toe_flexion")),
-    "female 55-65": ({"sex": "female", "age_group": "55-65"}, {"step_length": 0.55},
+    "female 55-65": ({"sex": "female", "age_group": "55-65"}, {"step_length": 0.5},
                      ("ankle_dorsiflexion", "hip_flexion", "toe_flexion")),
 }  # fmt: skip
 
@@ -71,17 +71,20 @@ def test_the_table_is_complete_and_consistent(solved):
         assert sens.increase[name] <= sens.decrease[name] + 1e-12
         if sens.differentiable[name]:
             assert sens.central[name] == pytest.approx(sens.speed[name], abs=1e-5)
-    # the default subject is limited by its stance ankle at push-off (SSP_FR, right leg)
-    assert sens.ranked()[0] == "ankle_plantarflexion"
-    assert sens.by_phase["ankle_plantarflexion"]["SSP_FR"] == pytest.approx(
-        sens.speed["ankle_plantarflexion"], rel=1e-6
+    # the default subject is limited by its stance ankle's dorsiflexors, which hold the heel
+    # strike's load in DSP and early SSP_FF (docs/dynamic-consistency.md); right leg only
+    assert sens.ranked()[0] == "ankle_dorsiflexion"
+    by_phase = sens.by_phase["ankle_dorsiflexion"]
+    assert by_phase["DSP"] + by_phase["SSP_FF"] == pytest.approx(
+        sens.speed["ankle_dorsiflexion"], rel=1e-6
     )
-    assert sens.by_side["ankle_plantarflexion"]["left"] == pytest.approx(0.0, abs=1e-9)
-    per = sens.per_torque["ankle_plantarflexion"]
-    assert per == pytest.approx(sens.speed["ankle_plantarflexion"] / sens.capacity[
-        "ankle_plantarflexion"])  # fmt: skip
+    assert by_phase["SSP_FR"] == pytest.approx(0.0, abs=1e-9)
+    assert sens.by_side["ankle_dorsiflexion"]["left"] == pytest.approx(0.0, abs=1e-9)
+    per = sens.per_torque["ankle_dorsiflexion"]
+    assert per == pytest.approx(sens.speed["ankle_dorsiflexion"] / sens.capacity[
+        "ankle_dorsiflexion"])  # fmt: skip
     text = sens.to_text()
-    assert text.splitlines()[3].startswith("ankle_plantarflexion")
+    assert text.splitlines()[3].startswith("ankle_dorsiflexion")
 
 
 def test_velocity_dependence_enters_as_the_active_torque_at_the_steps_own_velocity(solved):

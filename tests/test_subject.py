@@ -25,7 +25,9 @@ def test_default_is_the_papers_subject():
 
 @pytest.mark.parametrize("name", ["trunk", "thigh", "shank"])
 def test_table1_segments(name):
-    s = th.Subject.default()
+    """The paper's body (``body="paper"``) is Table 1; the default differs only in the trunk
+    (next test)."""
+    s = th.Subject(body="paper")
     m_frac, l_frac, r_frac = TABLE1[name]
     for link in [name] if name == "trunk" else [f"{name}_r", f"{name}_l"]:
         seg = s.segments[link]
@@ -35,6 +37,22 @@ def test_table1_segments(name):
         d_from_distal = 0.626 if name == "trunk" else 0.567
         expected_com = 0.626 * seg.length if name == "trunk" else (1 - d_from_distal) * seg.length
         assert seg.com == pytest.approx(expected_com)
+
+
+def test_default_trunk_is_winters_hat_on_its_own_segment():
+    """Winter (2009) Table 4.1, HAT: mass 0.678 M, CoM 0.626 and radius of gyration 0.496 of the
+    greater trochanter - glenohumeral segment, 0.818 H - 0.530 H (Fig. 4.1); legs as Table 1."""
+    s = th.Subject.default()
+    trunk = s.segments["trunk"]
+    length = (0.818 - 0.530) * 1.7
+    assert trunk.mass == pytest.approx(0.678 * 70.0)
+    assert trunk.length == pytest.approx(length)
+    assert trunk.com == pytest.approx(0.626 * length)
+    assert trunk.inertia == pytest.approx(trunk.mass * (0.496 * length) ** 2)
+    paper = th.Subject(body="paper")
+    for link in s.segments:
+        if link != "trunk":
+            assert s.segments[link] == paper.segments[link]
 
 
 def test_foot_split_preserves_the_whole_foot():
