@@ -73,6 +73,8 @@ __all__ = [
     "write_pattern_csv",
     "DEFAULT_PATTERN",
     "BUILTIN_PATTERNS",
+    "data_text",
+    "winter1991_table",
 ]
 
 logger = logging.getLogger(__name__)
@@ -239,14 +241,15 @@ def _load_builtin(name: str, order: int, heel_off_threshold: float) -> GaitPatte
     return BUILTIN_PATTERNS[name](order, heel_off_threshold)
 
 
-def _data_text(filename: str) -> str:
+def data_text(filename: str) -> str:
+    """The text of a package data file (``topp_human/data/<filename>``, UTF-8, BOM dropped)."""
     resource = importlib.resources.files("topp_human") / "data" / filename
     return resource.read_text(encoding="utf-8-sig")
 
 
 # ---------------------------------------------------------------------------------- Winter 2009
 def _load_winter2009(order: int, heel_off_threshold: float) -> GaitPattern:
-    rows = list(csv.DictReader(_data_text(WINTER2009_FILE).splitlines()))
+    rows = list(csv.DictReader(data_text(WINTER2009_FILE).splitlines()))
     frame = np.array([int(r["frame"]) for r in rows])
     events = [r["event"].strip() for r in rows]
     heel_strikes = [int(f) for f, e in zip(frame, events, strict=True) if e == "HCR"]
@@ -297,7 +300,7 @@ def winter1991_table():
     header values by lower-case name (``"gait cycle duration"``, ``"walking speed"``) and
     ``column(name)`` a column as an array (``"%gait cycle"``, ``"hip angle"`` [deg],
     ``"ankle moment"`` [N·m/kg], ...), in the file's units and signs."""
-    table = list(csv.reader(_data_text(WINTER1991_FILE).splitlines()))
+    table = list(csv.reader(data_text(WINTER1991_FILE).splitlines()))
     meta = {r[0].strip().rstrip(":").lower(): r[2] for r in table[1:3]}
     header_row = next(i for i, r in enumerate(table) if r and r[0].strip() == "sample")
     names = [c.strip() for c in table[header_row]]

@@ -27,7 +27,7 @@ from functools import cache
 
 import numpy as np
 
-from .io import _data_text, winter1991_table
+from .io import data_text, winter1991_table
 
 __all__ = ["ForcePlate", "force_plate", "winter1991_moments", "TRIAL_MASS", "TRIAL_PATTERN"]
 
@@ -108,7 +108,7 @@ class ForcePlate:
 @cache
 def force_plate() -> ForcePlate:
     """The shipped force plate of the default pattern's trial (:class:`ForcePlate`)."""
-    rows = list(csv.DictReader(_data_text(FORCE_PLATE_FILE).splitlines()))
+    rows = list(csv.DictReader(data_text(FORCE_PLATE_FILE).splitlines()))
     frame = np.array([int(r["frame"]) for r in rows])
     sel = (frame >= HEEL_STRIKE_FRAME) & (frame <= NEXT_HEEL_STRIKE_FRAME)
     col = {k: np.array([float(r[k]) for r in rows])[sel] for k in rows[0] if k != "frame"}
