@@ -17,9 +17,7 @@ from topp_human.dynamics import PlanarHumanModel, phase_dynamics
 from topp_human.dynamics.conventions import COORDINATES
 from topp_human.dynamics.whole_body import ground_action
 from topp_human.path.consistency import single_support_moments
-from topp_human.path.jet import variable
 from topp_human.path.step_path import mirror
-from topp_human.path.timing import timing_jet
 from topp_human.pattern.reference import force_plate, winter1991_moments
 from topp_human.subject.anthropometry import COM_HEIGHT_RANGE
 
@@ -34,8 +32,8 @@ def recorded_law(path, s):
     T = path.pattern.cycle_duration
     q, dq, ddq = path.evaluate(s)
     phi = path.gait_phase(s)
-    sj = timing_jet(variable(phi), path._a, path._b)
-    sd, sdd = sj.d1 / T, sj.d2 / T**2
+    _, d1, d2 = path.timing_map(phi)
+    sd, sdd = d1 / T, d2 / T**2
     return phi, q, dq * sd[:, None], ddq * sd[:, None] ** 2 + dq * sdd[:, None]
 
 
@@ -106,7 +104,7 @@ def test_ground_action_is_linear_momentum_balance(path):
     def com_at(dt):
         # the recorded law: phi(t) = phi0 + t / T; back to s through the timing map
         ph = phi + dt / T
-        ss = timing_jet(variable(ph), path._a, path._b).v
+        ss = path.timing_map(ph)[0]
         return body.center_of_mass(path.evaluate(ss)[0])
 
     acc = (com_at(h) - 2.0 * com_at(0.0) + com_at(-h)) / h**2

@@ -56,9 +56,7 @@ from .dynamics.phases import phase_dynamics
 from .dynamics.whole_body import ground_action
 from .errors import ConfigError, SolverError
 from .path import StepPath
-from .path import jet as J
 from .path.legs import LegGeometry
-from .path.timing import timing_jet
 from .pattern.reference import TRIAL_MASS, force_plate
 from .pattern.reference import winter1991_moments as _winter1991
 from .result import CONTACT_POINTS, Result
@@ -411,12 +409,11 @@ def _recorded_law(path, n: int, k: float):
             "replay a Result with time_law='solution'."
         )
     phi = np.linspace(0.0, 0.5, n)
-    # the path's timing map s(phi) (topp_human.path.timing); StepPath keeps its coefficients
-    jet = timing_jet(J.variable(phi), path._a, path._b)
-    s = np.clip(jet.v, 0.0, 1.0)
+    s, d1, d2 = path.timing_map(phi)  # the path's timing map s(phi) (topp_human.path.timing)
+    s = np.clip(s, 0.0, 1.0)
     s[0], s[-1] = 0.0, 1.0
     period = k * float(T)
-    return s, jet.d1 / period, jet.d2 / period**2, phi * period, phi
+    return s, d1 / period, d2 / period**2, phi * period, phi
 
 
 def _phase_index(phases, s) -> np.ndarray:

@@ -287,6 +287,27 @@ class StepPath:
         self._phi_cache: OrderedDict = OrderedDict()
 
     # ----------------------------------------------------------------------------------------
+    def timing_map(self, phi) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The fitted timing map s(phi) and its derivatives (:mod:`topp_human.path.timing`).
+
+        Parameters
+        ----------
+        phi : array_like, shape (N,)
+            Right-leg gait phases [cycle fraction], in [0, 0.5] over the step.
+
+        Returns
+        -------
+        s, ds_dphi, d2s_dphi2 : ndarray, shape (N,)
+            Path position [-] and its first and second derivatives [per cycle, per cycle²]:
+            at a time law phi(t) with constant dphi/dt = 1/T, ṡ = ds_dphi / T and
+            s̈ = d2s_dphi2 / T² (the recorded law, :func:`topp_human.replay`).
+        """
+        phi = np.atleast_1d(np.asarray(phi, dtype=float))
+        if phi.ndim != 1 or not np.all(np.isfinite(phi)):
+            raise ConfigError(f"phi must be a 1-D array of finite gait phases, got {phi!r}.")
+        jet = timing_jet(J.variable(phi), self._a, self._b)
+        return jet.v.copy(), np.asarray(jet.d1).copy(), np.asarray(jet.d2).copy()
+
     def gait_phase(self, s) -> np.ndarray:
         """The right leg's gait-cycle fraction at which the pattern is read at path position s.
 
