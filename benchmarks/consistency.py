@@ -61,6 +61,8 @@ def row(label, subject_kw, path_kw, solve_kw, n_grid):
     for j in ("hip", "knee", "ankle"):
         d = rep.torques_per_kg[f"{j}_r"][ss] - rep.reference_moments[f"{j}_r"][ss]
         mom.append(f"{np.sqrt(np.mean(d**2)):.2f}")
+    whole = th.replay(path, split="trial").metrics()
+    step = " / ".join(f"{whole[f'moment_rms_{j}']:.2f}" for j in ("hip", "knee", "ankle"))
     worst = "; ".join(f"{w.phase} {w.violation:.2g} `{w.row}`" for w in rep.per_phase.values())
     speed = "- (no solve option)"
     if solve_kw is not None:
@@ -74,7 +76,7 @@ def row(label, subject_kw, path_kw, solve_kw, n_grid):
         f"| {label} | {m['grf_x_rms']:.3f} / {m['grf_x_max']:.3f} | "
         f"{m['grf_z_rms']:.3f} / {m['grf_z_max']:.3f} | "
         f"{100 * m['cop_outside_share']:.0f} % / {m['cop_excursion_max']:.3f} | "
-        f"{' / '.join(mom)} | {angles} | {subject.com_height:.3f} | "
+        f"{' / '.join(mom)} | {step} | {angles} | {subject.com_height:.3f} | "
         f"{'yes' if rep.feasible else 'no'}: {worst} | {speed} |"
     )
 
@@ -89,9 +91,10 @@ def main(argv=None) -> int:
         "recorded law (gait phase uniform in time; 5.15 km/h).\n\n"
         "| model | GRF x RMS / max [BW] | GRF z RMS / max [BW] | CoP outside support "
         "(single support): share / max [m] | stance hip / knee / ankle moment RMS vs Winter "
-        "1991, single support [N·m/kg] | angles RMS/max [deg] | CoM / H | recorded walk "
+        "1991, single support [N·m/kg] | the same over the whole step, double support split as "
+        "in the trial [N·m/kg] | angles RMS/max [deg] | CoM / H | recorded walk "
         "feasible: worst row per phase (relative) | fastest step [km/h] |\n"
-        "|---|---|---|---|---|---|---|---|---|"
+        "|---|---|---|---|---|---|---|---|---|---|"
     )
     lines = [head] + [row(*m, n) for m in MODELS]
     table = "\n".join(lines)

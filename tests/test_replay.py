@@ -227,3 +227,22 @@ def test_cli_replay_runs(tmp_path, capsys):
     assert main(["replay", "--time-law", "solution", "--n-grid", "40"]) == 0
     assert "solution's own law" in capsys.readouterr().out
     assert main(["replay", "--time-scale", "-2"]) == 2
+
+
+def test_trial_split_takes_the_trials_right_foot_force_in_double_support():
+    """split="trial": in double support (rolling toe: front heel x, z and rear tip x, z) the one
+    free direction of the split is the horizontal force between the feet, so the right foot's
+    horizontal force equals the trial's at the same gait phase (per kg times the subject's
+    mass) to the LP's precision (1e-6 N), and the whole-body force is the same as with the
+    default split (it does not depend on the split)."""
+    from topp_human.pattern.reference import force_plate
+
+    path = topp_human.step_path()
+    trial = topp_human.replay(path, split="trial", n=61)
+    plain = topp_human.replay(path, n=61)
+    dsp = np.array([p == "DSP" for p in trial.phase])
+    want = force_plate().right_foot(trial.phi[dsp])[:, 0] * trial.mass
+    np.testing.assert_allclose(trial.contact_forces["heel_r"][dsp, 0], want, atol=1e-6)
+    np.testing.assert_allclose(trial.grf, plain.grf, atol=1e-9)
+    with pytest.raises(topp_human.ConfigError, match="split"):
+        topp_human.replay(path, split="even")

@@ -497,6 +497,13 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="N",
         help="points of the recorded law, uniform in time over the step [-], 3..100000 (201)",
     )
+    g.add_argument(
+        "--split",
+        default="least_violation",
+        metavar="SPLIT",
+        help="double support's force split: least_violation (default: the split that violates "
+        "the limits least) or trial (the trial's right-foot force, for moments to compare)",
+    )
     return parser
 
 
@@ -981,12 +988,13 @@ def _cmd_replay(args) -> int:
     cfg = _config(args)
     if args.time_law == "solution":
         result = cfg.solve()
-        rep = replay(result, "solution", time_scale=args.time_scale, n=args.n)
+        rep = replay(result, "solution", time_scale=args.time_scale, n=args.n, split=args.split)
     else:
         options = SolveOptions(**dict(cfg.solve_options))
         families = constraint_families(cfg.subject, options)
         rep = replay(cfg.step_path(), args.time_law, time_scale=args.time_scale,
-                     subject=cfg.subject, n=args.n, constraints=families)  # fmt: skip
+                     subject=cfg.subject, n=args.n, constraints=families,
+                     split=args.split)  # fmt: skip
     sub = cfg.subject
     print(
         f"subject: {sub.sex}, {sub.age_group}, {sub.mass:.1f} kg, {sub.height:.2f} m; pattern "

@@ -84,6 +84,12 @@ __all__ = [
 #: The time laws of :func:`replay`.
 TIME_LAWS = ("recorded", "solution")
 
+#: Weight of |z|_1 in the trial split's LP [-]: small, it only picks one among equal fits.
+TIE_WEIGHT = 1e-6
+
+#: The force splits of double support (``replay(..., split=...)``).
+SPLITS = ("least_violation", "trial")
+
 #: Largest relative violation [-] of a row that still counts as satisfied: the precision of
 #: the stage LPs (``topp_human.result.VERIFY_GRID_TOL``), so that the solver's own optimum,
 #: replayed on its grid, is feasible.
@@ -428,6 +434,7 @@ def replay(
     subject=None,
     n: int | None = None,
     constraints=None,
+    split: str = "least_violation",
 ) -> Replay:
     """Play a step path at a time law and measure what the motion needs.
 
@@ -454,6 +461,13 @@ def replay(
         :func:`~topp_human.solve` (families or factories ``f(subject, options)``). Default: the
         Result's own, or for a path :func:`~topp_human.solver.engine.default_constraints` at
         the default solve options.
+    split : {"least_violation", "trial"}, default "least_violation"
+        How double support's force is split between the feet: ``"least_violation"``, among the
+        splits that violate the rows least the one nearest the least-norm solution of the
+        equations of motion; ``"trial"``, whatever the rows, the split whose right-foot force
+        is nearest (L1) the trial's right-foot force at the same gait phase (per kg times the
+        subject's mass): the trial's own split, so that double support's joint moments compare
+        with measured ones (the margins are then those of that split).
 
     Returns
     -------
@@ -530,11 +544,17 @@ def replay(
         sdot, sddot, t = res.sdot / k, res.sddot / k**2, res.t * k
         phi = path.gait_phase(np.clip(s, 0.0, 1.0))
         phases = res.phases
+    if split not in SPLITS:
+        raise ConfigError(
+            f"split = {split!r} is not one of {SPLITS}: 'least_violation' (nearest the "
+            "least-norm solution) or 'trial' (nearest the trial's right-foot force)."
+        )
     return _replay(path, subject, model, families, locked, time_law, k, s, sdot, sddot, t, phi,
-                   phases)  # fmt: skip
+                   phases, split)  # fmt: skip
 
 
-def _replay(path, subject, model, families, locked, law, k, s, sdot, sddot, t, phi, phases):
+def _replay(path, subject, model, families, locked, law, k, s, sdot, sddot, t, phi, phases,
+            split="least_violation"):  # fmt: skip
     N = s.size
     weight = model.total_mass * _gravity()
     index = _phase_index(phases, s)
@@ -562,7 +582,16 @@ def _replay(path, subject, model, families, locked, law, k, s, sdot, sddot, t, p
         rows = stack_rows(parts)
         family_of = np.array([c.family for c, r in zip(families, parts, strict=True)
                               for _ in r.names])  # fmt: skip
-        z = _best_distribution(rows, elim, u, x) if elim.Nz.shape[2] else None
+        target = None
+        if split == "trial" and elim.Nz.shape[2]:
+            right = [j for j, (pt, _) in enumerate(dyn.spec.contacts) if pt.endswith("_r")]
+            off = len(dyn.spec.actuated) + len(dyn.spec.locked)
+            S = np.zeros((2, elim.Nz.shape[1]))
+            for j in right:
+                S[0 if dyn.spec.contacts[j][1] == "x" else 1, off + j] = 1.0
+            per_kg = force_plate().right_foot(phi[sel])
+            target = (S, per_kg * model.total_mass)
+        z = _best_distribution(rows, elim, u, x, target) if elim.Nz.shape[2] else None
         w = elim.w(u, x, z)
         lhs = np.einsum("nmj,nj->nm", rows.Cw, w) + rows.Cx * x[:, None]
         rel = np.maximum(lhs - rows.d, 0.0) / rows.scale[None, :]
@@ -652,7 +681,7 @@ def _replay(path, subject, model, families, locked, law, k, s, sdot, sddot, t, p
     )
 
 
-def _best_distribution(rows, elim, u, x) -> np.ndarray:
+def _best_distribution(rows, elim, u, x, target=None) -> np.ndarray:
     """Per point, the free force components z minimising the largest relative violation of
     the rows (each relative to its ``Rows.scale``).
 
@@ -666,6 +695,10 @@ def _best_distribution(rows, elim, u, x) -> np.ndarray:
        it the first LP's optimum is any vertex of a face when the worst row does not depend
        on the split, and the split jumps from point to point.
 
+    With ``target = (S, f)`` (S (2, n_w) picking the right foot's force components, f (N, 2)
+    [N]; :func:`replay`'s ``split="trial"``) one LP instead, whatever the rows: min
+    ``|S w - f|_1 + TIE_WEIGHT |z|_1``.
+
     Returns
     -------
     ndarray, shape (N, k)
@@ -677,6 +710,9 @@ def _best_distribution(rows, elim, u, x) -> np.ndarray:
     out = np.zeros((u.size, k))
     eye = np.eye(k)
     for i in range(u.size):
+        if target is not None:
+            out[i] = _trial_split(backend, elim.Nz[i], wp[i], *target, i, k)
+            continue
         A = rows.Cw[i] @ elim.Nz[i] / rows.scale[:, None]
         b = (rows.d[i] - rows.Cx[i] * x[i] - rows.Cw[i] @ wp[i]) / rows.scale
         c = np.zeros(k + 1)
@@ -699,3 +735,24 @@ def _best_distribution(rows, elim, u, x) -> np.ndarray:
             continue
         out[i] = y[:k]
     return out
+
+
+def _trial_split(backend, Nz, wp, S, f, i, k) -> np.ndarray:
+    """The free components z whose right-foot force ``S (wp + Nz z)`` is nearest (L1) ``f[i]``,
+    with :data:`TIE_WEIGHT` |z|_1 to make it unique; variables (z, p, r): min 1'p + eps 1'r,
+    -p <= S N z - gap <= p, -r <= z <= r."""
+    SN, gap = S @ Nz, f[i] - S @ wp
+    two, eye = np.eye(2), np.eye(k)
+    zk, z2 = np.zeros((k, 2)), np.zeros((2, k))
+    G = np.block([[SN, -two, z2], [-SN, -two, z2], [eye, zk, -eye], [-eye, zk, -eye]])
+    h = np.concatenate([gap, -gap, np.zeros(2 * k)])
+    c = np.concatenate([np.zeros(k), np.ones(2), np.full(k, TIE_WEIGHT)])
+    try:
+        y = backend.solve(c, G, h)
+    except SolverError as exc:
+        logger.warning("replay: the trial-split LP failed at point %d (%s)", i, exc)
+        y = None
+    if y is None:
+        logger.warning("replay: no trial split at point %d; the least-norm one is used", i)
+        return np.zeros(k)
+    return y[:k]
