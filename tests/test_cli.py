@@ -282,6 +282,22 @@ def test_toe_overrides_reach_solve(monkeypatch, capsys):
     assert "run.rear_toe (from --rear-toe)" in capsys.readouterr().err
 
 
+def test_path_fit_reaches_solve_and_is_checked(monkeypatch, capsys):
+    """--path-fit reaches the run's solve options (a stub, no solve); a bad value is exit 2
+    naming the key."""
+    seen = {}
+
+    def no_step(self, **kwargs):
+        seen.update(self.solve_options)
+        raise topp_human.InfeasibleError("stub: no step")
+
+    monkeypatch.setattr(RunConfig, "solve", no_step)
+    assert main(["solve", "--path-fit", "kinematic"]) == 3
+    assert seen.get("path_fit") == "kinematic"
+    assert main(["solve", "--path-fit", "smooth"]) == 2
+    assert "run.path_fit (from --path-fit)" in capsys.readouterr().err
+
+
 def test_no_step_with_outputs_writes_why(tmp_path, capsys):
     """The README's `topp-human solve --plots --export csv,json,mot` when no step exists: exit 3,
     and the files say why: the explanation as JSON (the same phase, s and binding constraints

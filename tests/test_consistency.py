@@ -208,3 +208,13 @@ def test_recorded_walk_infeasible_with_default_strength(path):
     assert rep.per_phase["DSP"].violation > 0.1 and rep.per_phase["SSP_FR"].violation > 0.1
     res = th.solve(th.Subject.default(), grid_tolerance=None)
     assert res.average_speed < rep.average_speed
+
+
+def test_the_previous_default_is_kept_as_an_option():
+    """The kinematic path with the paper's body is the default of the landed version before
+    this one, whose main job printed 2.5672381 km/h (issue 11's closing note, the toppra
+    engine). The option reproduces it to 1e-4: the path fit stops at a relative cost change of
+    1e-6 and then started from shipped parameters, here from its own cold start (measured:
+    2.56719, 2e-5 apart)."""
+    r = th.solve(th.Subject(body="paper"), path_fit="kinematic", grid_tolerance=None)
+    assert 3.6 * r.average_speed == pytest.approx(2.5672381, rel=1e-4)
