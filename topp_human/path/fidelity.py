@@ -36,7 +36,9 @@ class JointFidelity:
     ----------
     name : str
         ``"hip_r"``, ..., ``"hip_height"``; ``"hip_r (recorded)"`` compares with the pattern's
-        hip channel as recorded.
+        hip channel as recorded (the anatomical hip, thigh relative to trunk); ``"trunk"`` the
+        trunk's absolute angle with the pattern's, ``"trunk (half-cycle part)"`` with its
+        half-cycle-periodic part.
     rms, max : float or None
         Root-mean-square and largest absolute deviation over the step (uniform in s) [rad, or
         m for the hip height]; None where the pattern has no such channel.
@@ -88,7 +90,7 @@ class Fidelity:
         lines = [
             f"fidelity to the pattern (hip follows: {self.hip_reference}); deviation over the "
             "step, path range",
-            f"  {'joint':20s} {'rms':>7s} {'max':>7s} {'at s':>6s}   {'range':>17s}",
+            f"  {'joint':24s} {'rms':>7s} {'max':>7s} {'at s':>6s}   {'range':>17s}",
         ]
         for r in self.rows:
             k = 100.0 if r.name.startswith("hip_height") else math.degrees(1.0)
@@ -97,7 +99,7 @@ class Fidelity:
                 dev = f"{'-':>7s} {'-':>7s} {'-':>6s}"
             else:
                 dev = f"{k * r.rms:7.2f} {k * r.max:7.2f} {r.s_at_max:6.3f}"
-            lines.append(f"  {r.name:20s} {dev}   {k * r.low:7.2f} .. {k * r.high:7.2f} {unit}")
+            lines.append(f"  {r.name:24s} {dev}   {k * r.low:7.2f} .. {k * r.high:7.2f} {unit}")
         return "\n".join(lines)
 
 
@@ -129,7 +131,12 @@ def fidelity_of(path) -> Fidelity:
     for side in "rl":
         recorded = ch["hip"](phi + (0.0 if side == "r" else 0.5))
         rows.append(_row(f"hip_{side} (recorded)", s, angles[f"hip_{side}"], recorded))
-    z = path.q(s)[:, 1]
+    q = path.q(s)
+    # the trunk's absolute angle against the pattern's, and against its half-cycle-periodic
+    # part (all a step that is the mirror of the next can follow)
+    rows.append(_row("trunk", s, q[:, 2], ch["trunk"](phi)))
+    rows.append(_row("trunk (half-cycle part)", s, q[:, 2], ch["trunk"].even()(phi)))
+    z = q[:, 1]
     height = ch.get("hip_height") if hasattr(ch, "get") else None
     if height is not None:
         ref = height(phi)
