@@ -104,7 +104,7 @@ class FitOptions:
         Add the dynamic residuals at the trial's timing (:mod:`topp_human.path.consistency`):
         ground reaction, centre of pressure, support and single-support moments. None (default):
         on for the rolling rear toe with the built-in ``"winter2009"`` pattern (the trial of
-        the force plate), off otherwise (:func:`~topp_human.path.step_path.resolved_fit_options`).
+        the force plate), off otherwise (:func:`~topp_human.path.step_path.resolved_fit`).
     heel_off : {"pressure", "kinematic"} or None
         Where SSP_FF ends: ``"pressure"``, where the trial's centre of pressure passes the
         model's toe joint (the foot can turn about the toe joint only once the load is ahead of

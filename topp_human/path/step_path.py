@@ -487,7 +487,7 @@ def path_fit_arguments(path_fit: str) -> dict:
     """The :func:`step_path` keywords of a named path fit.
 
     ``"dynamic"``: the defaults (the dynamically consistent fit where the pattern has the
-    trial's force plate, :func:`resolved_fit_options`). ``"kinematic"``: the joint angles only,
+    trial's force plate, :func:`resolved_fit`). ``"kinematic"``: the joint angles only,
     as the path was fitted before (``FitOptions(dynamics=False, trunk_order=0,
     continuity=1)``, the hip following the thigh's angle from the pattern's trunk).
     """
@@ -541,13 +541,6 @@ def resolved_fit(
     if hip_reference is None:
         hip_reference = "recorded" if opts.dynamics else "thigh"
     return opts, hip_reference
-
-
-def resolved_fit_options(
-    fit_options: FitOptions | None, rear_toe: str, pattern_name: str | None = TRIAL_PATTERN
-) -> FitOptions:
-    """The fit options of :func:`resolved_fit` alone."""
-    return resolved_fit(fit_options, rear_toe, pattern_name)[0]
 
 
 def _heel_off(opts: FitOptions, geometry) -> float | None:
