@@ -283,7 +283,11 @@ def test_registry_and_bad_arguments():
                 strict=True,
                 reason="known: on the dynamically consistent path with these switches TOPP-RA's "
                 "step is 4.2e-4 (100 stages) and 6.6e-4 (120) slower than the SOCP's optimum of "
-                "the same rows; they agree to 1e-8 from 160 stages; not yet understood",
+                "the same rows (they agree to 1e-8 from 160 stages): TOPP-RA's periodic search "
+                "takes the highest periodic start (s-dot(0) = 3.8037 /s) and the greedy profile "
+                "from it, while the SOCP's optimum starts lower (3.8014 /s) and is faster in "
+                "SSP_FR (by 0.0067 /s at s = 0.76): on this grid the discrete profiles are not "
+                "closed under the pointwise maximum",
             ),
         ),
     ],
