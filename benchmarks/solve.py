@@ -108,18 +108,28 @@ def _groups_table() -> str:
 FIXED_POINT_REPEATS = 11
 
 
+def _interleaved(variants: dict, repeats: int) -> tuple[dict, dict]:
+    """Time the default solve with each variant's keywords, interleaved (one warm-up each) so
+    that every variant sees the same load: (wall times per variant [s], last result)."""
+    walls = {k: [] for k in variants}
+    last = {}
+    for kw in variants.values():  # warm-up
+        th.solve(**CASE, **kw)
+    for _ in range(repeats):
+        for name, kw in variants.items():
+            t0 = time.perf_counter()
+            r = th.solve(**CASE, **kw)
+            walls[name].append(time.perf_counter() - t0)
+            last[name] = r
+    return walls, last
+
+
 def _fixed_points_table() -> str:
     """The default solve with each velocity fixed point, interleaved in one run."""
-    walls = {"restriction": [], "tangent": []}
-    last = {}
-    for fixed_point in walls:  # warm-up
-        th.solve(fixed_point=fixed_point, **CASE, **ONE_GRID)
-    for _ in range(FIXED_POINT_REPEATS):
-        for fixed_point in walls:
-            t0 = time.perf_counter()
-            r = th.solve(fixed_point=fixed_point, **CASE, **ONE_GRID)
-            walls[fixed_point].append(time.perf_counter() - t0)
-            last[fixed_point] = r
+    walls, last = _interleaved(
+        {fp: {"fixed_point": fp, **ONE_GRID} for fp in ("restriction", "tangent")},
+        FIXED_POINT_REPEATS,
+    )
     lines = [
         "| fixed point | median solve [s] | min [s] | max [s] | solves | passes [s] "
         "| dynamics + rows [s] | speed [km/h] |",
@@ -147,16 +157,7 @@ def _fixed_points_table() -> str:
 def _grid_error_table() -> str:
     """The default solve with its grid-error estimate (the default) and without, interleaved."""
     variants = {"grid_tolerance=1e-3 (default)": {}, "grid_tolerance=None": ONE_GRID}
-    walls = {k: [] for k in variants}
-    last = {}
-    for kw in variants.values():  # warm-up
-        th.solve(**CASE, **kw)
-    for _ in range(REPEATS):
-        for name, kw in variants.items():
-            t0 = time.perf_counter()
-            r = th.solve(**CASE, **kw)
-            walls[name].append(time.perf_counter() - t0)
-            last[name] = r
+    walls, last = _interleaved(variants, REPEATS)
     lines = [
         "| solve | median solve [s] | min [s] | max [s] | grids solved (stages) | result's stages "
         "| speed |",

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["GroundAction", "ground_action"]
+__all__ = ["GroundAction", "ground_action", "action_from_lhs"]
 
 
 @dataclass(frozen=True)
@@ -58,7 +58,12 @@ def ground_action(model, q, qd, qdd) -> GroundAction:
     GroundAction
     """
     q = np.atleast_2d(np.asarray(q, dtype=float))
-    lhs = np.atleast_2d(model.inverse_dynamics(q, qd, qdd))
+    return action_from_lhs(q, np.atleast_2d(model.inverse_dynamics(q, qd, qdd)))
+
+
+def action_from_lhs(q, lhs) -> GroundAction:
+    """:func:`ground_action` from an already computed ``lhs = M q̈ + h`` (shape (N, 11)) at the
+    configurations q (shape (N, 11))."""
     force = lhs[:, :2].copy()
     moment = lhs[:, 2:].sum(axis=1)
     fz = force[:, 1]

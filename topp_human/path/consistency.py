@@ -30,6 +30,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..dynamics.conventions import COORDINATES
+from ..dynamics.whole_body import action_from_lhs
 from ..errors import PathError
 from ..pattern.reference import force_plate, winter1991_moments
 
@@ -72,8 +74,6 @@ def single_support_moments(body, q, lhs, stance: str) -> dict:
     dict of str to ndarray, shape (N,)
         ``"hip_r"``, ``"knee_r"``, ``"ankle_r"`` and the ``_l`` ones, + flexion/dorsiflexion.
     """
-    from ..dynamics.conventions import COORDINATES
-
     idx = {n: i for i, n in enumerate(COORDINATES)}
     out = {}
     swing = "l" if stance == "r" else "r"
@@ -81,8 +81,8 @@ def single_support_moments(body, q, lhs, stance: str) -> dict:
     out[f"ankle_{swing}"] = lhs[:, idx[f"foot_{swing}"]] + toe
     out[f"knee_{swing}"] = -lhs[:, idx[f"shank_{swing}"]] - out[f"ankle_{swing}"]
     out[f"hip_{swing}"] = lhs[:, idx[f"thigh_{swing}"]] - out[f"knee_{swing}"]
-    force = lhs[:, :2]
-    moment_hip = lhs[:, 2:].sum(axis=1)
+    action = action_from_lhs(q, lhs)
+    force, moment_hip = action.force, action.moment_hip
     hip = q[:, :2]
     links = body.links
     th, sh = q[:, idx[f"thigh_{stance}"]], q[:, idx[f"shank_{stance}"]]
@@ -158,8 +158,8 @@ class DynamicResiduals:
         T = self.period
         qf = q.reshape(flat)
         lhs = self.body.inverse_dynamics(qf, d1.reshape(flat) / T, d2.reshape(flat) / T**2)
-        force = lhs[:, :2]
-        moment_hip = lhs[:, 2:].sum(axis=1)
+        action = action_from_lhs(qf, lhs)
+        force, moment_hip = action.force, action.moment_hip
         bw, lf = self.weight, self.foot_length
         out = []
         grf = self.grf[k]

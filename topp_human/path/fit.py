@@ -340,7 +340,7 @@ class _Objective:
                 out.append(wh * opt.slope_weight * (z.d1 - zr.d1))
                 out.append(wh * opt.curvature_weight * (z.d2 - zr.d2))
             if self.trunk_ref is not None:
-                got, ref = model.trunk(params, pj), self.trunk_ref[k]
+                got, ref = st.q[2], self.trunk_ref[k]  # the trunk of the evaluated state
                 wt = opt.trunk_weight
                 out.append(wt * (got.v - ref.v))
                 out.append(wt * opt.slope_weight * (got.d1 - ref.d1))

@@ -238,12 +238,11 @@ class StepPath:
             if not math.isfinite(length) or length <= 0.0:
                 raise ConfigError(f"step_length = {length} m must be a positive number [m].")
         self.step_length = length
-        opts = fit_options
-        self.fit_options = opts
+        self.fit_options = fit_options
         self.model = PathModel(
             self.geometry, pattern, length, self.table, hip_reference,
-            continuity=opts.continuity, trunk_order=opts.trunk_order,
-            heel_off=_heel_off(opts, self.geometry),
+            continuity=fit_options.continuity, trunk_order=fit_options.trunk_order,
+            heel_off=_heel_off(fit_options, self.geometry),
         )  # fmt: skip
         from .validation import check_path, reachable
 
@@ -251,7 +250,7 @@ class StepPath:
             raise _no_path(self, ["the legs cannot span this step"])
         start = warm_start(self.model, fit_options) if warm else None
         body = None
-        if opts.dynamics:
+        if fit_options.dynamics:
             from ..dynamics.model import PlanarHumanModel
 
             body = PlanarHumanModel.from_subject(subject)
