@@ -11,7 +11,7 @@ import pytest
 
 import topp_human as th
 
-N_GRID = 60  # coarse, to keep CI fast; docs/grid-convergence.md has the default grid
+N_GRID = 100  # coarse, to keep CI fast (60 misses the patched feet's re-check); docs/grid-convergence.md has the default grid
 
 
 @pytest.fixture(scope="module")

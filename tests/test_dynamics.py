@@ -21,6 +21,7 @@ from topp_human.dynamics import (
     LANDMARKS,
     LINKS,
     PARENT,
+    PATCH_LANDMARKS,
     PlanarHumanModel,
     configuration_from_joint_angles,
     joint_angle_jacobian,
@@ -471,7 +472,7 @@ def test_joint_torque_sign_convention(model):
 def test_upright_landmarks_geometry(model, subject):
     q = upright(model)
     lm = model.landmarks(q)
-    assert set(lm) == set(LANDMARKS)
+    assert set(lm) == set(LANDMARKS) | set(PATCH_LANDMARKS)
     seg, foot = subject.segments, subject.foot
     np.testing.assert_allclose(lm["hip"], [0.0, 0.9])
     np.testing.assert_allclose(lm["shoulder"], [0.0, 0.9 + seg["trunk"].length], atol=1e-15)

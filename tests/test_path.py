@@ -96,7 +96,11 @@ def test_phase_specs_follow_the_contacts(path):
         assert set(spec.actuated) == legs | ({toe[name]} if toe[name] else set())
         assert set(spec.locked) == {"toe_r", "toe_l"} - set(spec.actuated)
         expected = {(p, a) for p, axes in points for a in axes}
-        assert set(spec.contacts) == expected
+        # the default feet also carry load along the sole from a pivot (its patch's edge)
+        patches = {("fore_r", "z")} if name == "DSP" else set()
+        patches |= {("hind_r", "z")} if name == "SSP_FR" else set()
+        patches |= {("hind_l", "z")} if name == "DSP" and path.rear_toe == "flat" else set()
+        assert set(spec.contacts) == expected | patches
 
 
 def test_s_is_hip_progress(path):

@@ -26,12 +26,14 @@ def _grid(path, phase, n=25):
 
 @pytest.mark.parametrize(
     ("phase", "n_tau", "n_f", "n_free"),
-    [("DSP", 7, 5, 2), ("SSP_FF", 6, 3, 0), ("SSP_FR", 7, 3, 0)],
+    [("DSP", 7, 7, 4), ("SSP_FF", 6, 3, 0), ("SSP_FR", 7, 4, 1)],
 )
 def test_dimensions_and_rank(setup, phase, n_tau, n_f, n_free):
+    """With the default feet (sole patches) the heel pivot adds its patch edge's normal force
+    (``fore``) and the toe pivots theirs (``hind``): one more free component each."""
     _, model, path = setup
     if phase == "DSP" and path.rear_toe == "rolling":
-        n_f, n_free = 4, 1  # front heel (x, z) and the pinned rear toe tip (x, z)
+        n_f, n_free = 6, 3  # front heel (x, z) + its patch edge (z), rear toe tip (x, z) + patch (z)
     d = phase_dynamics(model, path, phase, _grid(path, phase))
     assert d.B.shape == (11, n_tau)
     assert d.J.shape[1:] == (n_f, 11)

@@ -65,7 +65,14 @@ _DIRECTIONS = {
 }
 
 #: Contact points (landmarks) of the support.
-_POINTS = {"heel": "heel", "toe": "toe joint (ball of the foot)", "tip": "toe tip"}
+_POINTS = {
+    "heel": "heel",
+    "fore": "front edge of the heel's loaded sole patch (the foot turning toes up about the heel)",
+    "hind": "back edge of the ball's loaded sole patch (the heel rising about the toe joint)",
+    "toepad": "back edge of the toe link's loaded patch (the toe link turning about its tip)",
+    "toe": "toe joint (ball of the foot)",
+    "tip": "toe tip",
+}
 
 #: Supporting bodies of the friction and normal-force rows.
 _BODIES = {"foot": "foot (heel and toe joint)", "toe": "toe link (toe joint and tip)"}
@@ -130,7 +137,7 @@ def _phrase(key: str, stride: bool) -> str | None:
         }.get(parts[2])
         return None if what is None else f"{_leg(side, stride)} prosthetic ankle, {what}"
     if family == "zmp" and len(parts) == 2:
-        m = re.fullmatch(r"(heel|toe|tip)_([rl])", parts[1])
+        m = re.fullmatch(r"(heel|fore|hind|toepad|toe|tip)_([rl])", parts[1])
         if m is None:
             return None
         point, side = m.groups()

@@ -399,7 +399,10 @@ def support_points(result, phase: str) -> tuple[str, ...]:
     return tuple(points)
 
 
-_POINT_STYLE = {"heel": ("C1", "--"), "toe": ("C2", "-."), "tip": ("C4", ":")}
+_POINT_STYLE = {
+    "heel": ("C1", "--"), "fore": ("C5", (0, (1, 2))), "hind": ("C6", (0, (1, 2))),
+    "toepad": ("C7", (0, (1, 2))), "toe": ("C2", "-."), "tip": ("C4", ":"),
+}  # fmt: skip
 
 
 def zmp(result, *, x_axis: str = "s", paper: bool = True):

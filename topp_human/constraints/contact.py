@@ -18,12 +18,15 @@ def support_groups(spec) -> list[tuple[str, list[int], int | None]]:
     Returns a list of (label, indices of normal components, index of the tangential component)
     with indices into the phase's contact list: DSP has the front heel and the rear toe link
     (toe joint + tip, one shared tangential force); SSP_FF the stance foot (heel + toe joint);
-    SSP_FR the stance toe link (toe joint + tip).
+    SSP_FR the stance toe link (toe joint + tip). A sole patch's edge joins its pivot's group:
+    ``fore`` the heel's, ``hind`` the toe joint's (the load it carries is part of the same
+    contact, so it shares the friction cone).
     """
     groups: dict[str, tuple[list[int], int | None]] = {}
     for k, (point, axis) in enumerate(spec.contacts):
         side = point.rsplit("_", 1)[1]
-        body = "toe" if point.startswith(("tip", "toe")) and _toe_supports(spec, side) else "foot"
+        toe_group = point.startswith(("tip", "toe", "hind"))
+        body = "toe" if toe_group and _toe_supports(spec, side) else "foot"
         label = f"{body}_{side}"
         normals, tangent = groups.get(label, ([], None))
         if axis == "z":

@@ -33,6 +33,7 @@ __all__ = [
     "LINKS",
     "JOINTS",
     "LANDMARKS",
+    "PATCH_LANDMARKS",
     "PARENT",
     "N_Q",
     "N_JOINTS",
@@ -96,6 +97,16 @@ LANDMARKS = (
     "toe_l",
     "tip_l",
 )
+
+#: Edges of the loaded part of a pivoting foot's sole (:class:`~topp_human.subject.FootGeometry`
+#: ``heel_depth``, ``ball_depth``): ``fore_k`` is the front edge while the foot turns toes up
+#: about its heel, ``hind_k`` the back edge while the heel rises about the toe joint, and
+#: ``toepad_k`` the back edge along the toe link while the toe link turns about its tip. They are
+#: not fixed in the foot: the patch reaches along the sole as far as the sole lies within the
+#: contact depth of the ground, so their body coordinates depend on the foot's (toe link's) angle
+#: (the model computes them from q; :meth:`~topp_human.dynamics.PlanarHumanModel.point_jacobian`
+#: gives the Jacobian of the material point there, the one a force at the edge does work through).
+PATCH_LANDMARKS = ("fore_r", "hind_r", "toepad_r", "fore_l", "hind_l", "toepad_l")
 
 N_Q = len(COORDINATES)
 N_JOINTS = len(JOINTS)

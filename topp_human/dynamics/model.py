@@ -40,6 +40,7 @@ from .conventions import (
     LINKS,
     N_Q,
     PARENT,
+    PATCH_LANDMARKS,
     joint_angles,
     joint_torque_to_generalized,
 )
@@ -115,12 +116,19 @@ class FootPoints:
         Toe joint is ``toe_forward`` ahead of the ankle along the sole [m].
     toe_length : float
         Toe joint to toe tip, along the toe link axis [m].
+    heel_depth, ball_depth : float, default 0
+        How far above the ground a point of the sole may lie and still carry load [m], when
+        the foot pivots on its heel or on its toe joint
+        (:class:`~topp_human.subject.FootGeometry`): they place the patch edges
+        :data:`~topp_human.dynamics.PATCH_LANDMARKS` (``fore``, ``hind``). 0: point contacts.
     """
 
     ankle_height: float
     heel_back: float
     toe_forward: float
     toe_length: float
+    heel_depth: float = 0.0
+    ball_depth: float = 0.0
 
 
 def _positive(where: str, value, allow_zero: bool = False) -> float:
@@ -208,6 +216,8 @@ class PlanarHumanModel:
             a: _positive(f"foot {a}", _get(foot, a, "foot"))
             for a in ("ankle_height", "heel_back", "toe_forward", "toe_length")
         }
+        for name in ("heel_depth", "ball_depth"):
+            fp[name] = _positive(f"foot {name}", getattr(foot, name, 0.0), allow_zero=True)
         self._foot = FootPoints(**fp)
         self._g = _positive("gravity", gravity, allow_zero=True)
 
@@ -465,6 +475,9 @@ class PlanarHumanModel:
         numpy.ndarray, shape (..., 2)
             World position ``(x, z)`` [m].
         """
+        if isinstance(point, str) and point in PATCH_LANDMARKS:
+            (q2,), shape = self._batch(q)
+            return self._patch(point, q2)[0].reshape(shape + (2,))
         r = self._point_table(point)
         (q2,), shape = self._batch(q)
         th = q2[:, 2:]
@@ -486,10 +499,90 @@ class PlanarHumanModel:
         -------
         numpy.ndarray, shape (..., 2, 11)
             Rows ``x, z``; columns as ``q`` [m/m, m/rad].
+
+        Notes
+        -----
+        For a patch edge (:data:`~topp_human.dynamics.PATCH_LANDMARKS`) this is the Jacobian of
+        the material point of the foot that lies at the edge for this ``q``, the map through
+        which a force there does work; it is not the derivative of the edge's position, which
+        also slides along the sole as the foot turns.
         """
+        if isinstance(point, str) and point in PATCH_LANDMARKS:
+            (q2,), shape = self._batch(q)
+            return self._patch(point, q2)[1].reshape(shape + (2, N_Q))
         r = self._point_table(point)
         (q2,), shape = self._batch(q)
         return self._jacobian(q2, r).reshape(shape + (2, N_Q))
+
+    def patch_reach(self, point: str, q) -> np.ndarray:
+        """How far a patch edge lies along the sole from its pivot [m].
+
+        ``fore_k``: ahead of the heel, while the foot turns toes up (foot angle ``alpha > 0``);
+        ``hind_k``: behind the toe joint, while the heel is up (``alpha < 0``); ``toepad_k``:
+        behind the toe tip along the toe link, while the toe link turns about its tip (the
+        tip below the toe joint). The reach is ``min(L, d / sin(beta))``, ``beta`` the angle by
+        which the sole rises from the pivot, where the sole lies within the contact depth ``d``
+        of the ground when the pivot is on it (``heel_depth`` for ``fore``, ``ball_depth`` for
+        ``hind`` and ``toepad``), capped at the length ``L`` of that sole (heel to toe joint;
+        the toe link); where the sole does not rise (``beta <= 0``) it is ``L``, and with
+        ``d = 0`` it is 0.
+
+        Parameters
+        ----------
+        point : str
+            A name of :data:`~topp_human.dynamics.PATCH_LANDMARKS`.
+        q : array_like, shape (..., 11)
+            Generalized coordinates [m, rad].
+
+        Returns
+        -------
+        numpy.ndarray, shape (...)
+            Reach along the sole [m].
+        """
+        (q2,), shape = self._batch(q)
+        return self._reach(point, q2).reshape(shape)
+
+    def _patch_kind(self, point: str) -> tuple[str, str, str, float, float]:
+        """(pivot landmark, link, kind, sign along the link, depth) of a patch edge."""
+        if point not in PATCH_LANDMARKS:
+            raise ConfigError(
+                f"{point!r} is not a patch edge; the patch edges are {', '.join(PATCH_LANDMARKS)}."
+            )
+        f, side = self._foot, point[-1]
+        kind = point[:-2]
+        if kind == "fore":
+            return f"heel_{side}", f"foot_{side}", kind, 1.0, f.heel_depth
+        if kind == "hind":
+            return f"toe_{side}", f"foot_{side}", kind, -1.0, f.ball_depth
+        return f"tip_{side}", f"toe_{side}", kind, -1.0, f.ball_depth
+
+    def _reach(self, point: str, q2) -> np.ndarray:
+        _, link, kind, sign, depth = self._patch_kind(point)
+        f = self._foot
+        length = f.toe_length if kind == "toepad" else f.heel_back + f.toe_forward
+        if depth == 0.0:
+            return np.zeros(q2.shape[0])
+        angle = q2[:, 2 + _LINK_INDEX[link]]
+        lift = sign * np.sin(angle)  # the sole's rise per metre from the pivot along it
+        reach = np.where(lift > 0.0, depth / np.where(lift > 0.0, lift, 1.0), length)
+        return np.minimum(reach, length)
+
+    def _patch(self, point: str, q2) -> tuple[np.ndarray, np.ndarray]:
+        """Position (N, 2) and material-point Jacobian (N, 2, 11) of a patch edge."""
+        pivot, link, _, sign, _ = self._patch_kind(point)
+        reach = self._reach(point, q2)
+        r = self._landmark_r[pivot]
+        th = q2[:, 2:]
+        c, s = np.cos(th), np.sin(th)
+        px, pz = _rotate(c, s, r)
+        k = _LINK_INDEX[link]
+        along = sign * reach
+        pos = q2[:, :2] + np.stack([px.sum(1), pz.sum(1)], axis=-1)
+        pos = pos + along[:, None] * np.stack([c[:, k], s[:, k]], axis=-1)
+        jac = self._jacobian(q2, r)
+        jac[:, 0, 2 + k] -= along * s[:, k]
+        jac[:, 1, 2 + k] += along * c[:, k]
+        return pos, jac
 
     @staticmethod
     def _jacobian(q2, r) -> np.ndarray:
@@ -605,7 +698,8 @@ class PlanarHumanModel:
         Returns
         -------
         dict of str to numpy.ndarray, shape (..., 2)
-            Landmark name (:data:`~topp_human.dynamics.LANDMARKS`) to world position [m].
+            Landmark name (:data:`~topp_human.dynamics.LANDMARKS`, then the patch edges
+            :data:`~topp_human.dynamics.PATCH_LANDMARKS`) to world position [m].
         """
         (q2,), shape = self._batch(q)
         th = q2[:, 2:]
@@ -614,7 +708,10 @@ class PlanarHumanModel:
         px = c @ rs[:, :, 0].T - s @ rs[:, :, 1].T  # (N, P)
         pz = s @ rs[:, :, 0].T + c @ rs[:, :, 1].T
         pos = np.stack([px, pz], axis=-1) + q2[:, None, :2]  # (N, P, 2)
-        return {name: pos[:, i].reshape(shape + (2,)) for i, name in enumerate(LANDMARKS)}
+        out = {name: pos[:, i].reshape(shape + (2,)) for i, name in enumerate(LANDMARKS)}
+        for name in PATCH_LANDMARKS:
+            out[name] = self._patch(name, q2)[0].reshape(shape + (2,))
+        return out
 
     def link_com(self, link: str, q) -> np.ndarray:
         """Centre of mass of one link.

@@ -28,16 +28,17 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ConfigError
-from ..path.phases import CONTACT_MODELS, PhaseSpec
+from ..path.phases import PhaseSpec, contact_table
 from .conventions import JOINT_ANGLE_JACOBIAN, JOINTS
 
 __all__ = ["PHASE_SPECS", "PhaseSpec", "PhaseDynamics", "lock_joints", "phase_dynamics"]
 
 
-#: The phases' actuators, locks and contacts in the default contact model (``"rolling"``); each
-#: path gives its own with :meth:`~topp_human.path.StepPath.phase_spec` (the phase table,
-#: :mod:`topp_human.path.phases`, is their one definition).
-PHASE_SPECS = {p.name: p.spec for p in CONTACT_MODELS["rolling"]}
+#: The phases' actuators, locks and contacts in the default contact model (``"rolling"``, with
+#: the sole patches of a foot with a contact depth); each path gives its own with
+#: :meth:`~topp_human.path.StepPath.phase_spec` (the phase table, :mod:`topp_human.path.phases`,
+#: is their one definition).
+PHASE_SPECS = {p.name: p.spec for p in contact_table("rolling", heel=True, ball=True)}
 
 
 @dataclass(frozen=True)

@@ -43,7 +43,7 @@ from .legs import (
     support_closure,
     swing_segments,
 )
-from .phases import CONTACT_MODELS
+from .phases import table_name
 from .timing import TIMING_ORDER, timing_jet
 
 __all__ = ["PathModel", "ParameterLayout", "PhaseState", "HIP_REFERENCES"]
@@ -163,9 +163,7 @@ class PathModel:
         self.pattern = pattern
         self.step_length = float(step_length)
         self.phases = tuple(phases)
-        self.contact_model = next(
-            (name for name, table in CONTACT_MODELS.items() if table == self.phases), "custom"
-        )
+        self.contact_model = table_name(self.phases)
         self.hip_reference = hip_reference
         self.degree = int(degree)
         if continuity not in (1, 2):

@@ -9,7 +9,9 @@ rest follows from the contact (the *closure*). The modes are:
 ``HeelPivot``
     The heel is fixed on the ground and the foot rotates about it, toes up (the front foot from
     heel strike to foot flat). Free: the foot's angle to the ground ``alpha >= 0``. The toe is
-    locked to the foot.
+    locked to the foot. With ``patch=True`` the load also spreads forward along the sole as far
+    as the sole lies within the foot's contact depth of the ground (the patch's front edge
+    ``fore``, :data:`~topp_human.dynamics.PATCH_LANDMARKS`).
 ``FootFlat``
     Heel and toe joint on the ground: ``alpha = 0``, toe locked.
 ``ToePivot``
@@ -18,7 +20,8 @@ rest follows from the contact (the *closure*). The modes are:
 ``TipPivot``
     Only the toe tip is fixed; the toe link rolls about it (the rear foot in double support, as
     the data show). Free: ``alpha`` and the toe link's angle below the ground line
-    ``gamma >= 0``.
+    ``gamma >= 0``. With ``patch=True`` the load also spreads back along the toe link from the
+    tip (the patch's back edge ``toepad``).
 ``Swing``
     No contact. Free: the hip, knee, ankle and toe joint angles.
 
@@ -82,6 +85,9 @@ class LegGeometry:
     heel_back, toe_forward, ankle_height, toe_length : float
         Foot points relative to the ankle, along and normal to the sole [m]
         (:class:`~topp_human.subject.FootGeometry` times the foot length).
+    heel_depth, ball_depth : float
+        Depth of the sole's loaded part under the heel and the ball of the foot [m] (0: point
+        contacts).
     """
 
     thigh: float
@@ -90,6 +96,8 @@ class LegGeometry:
     toe_forward: float
     ankle_height: float
     toe_length: float
+    heel_depth: float = 0.0
+    ball_depth: float = 0.0
 
     @classmethod
     def of(cls, subject) -> LegGeometry:
@@ -102,6 +110,8 @@ class LegGeometry:
             float(foot.toe_forward),
             float(foot.ankle_height),
             float(foot.toe_length),
+            float(getattr(foot, "heel_depth", 0.0)),
+            float(getattr(foot, "ball_depth", 0.0)),
         )
 
 
@@ -154,14 +164,28 @@ class LegMode:
     forces: tuple[tuple[str, str], ...] = ()
     #: Whether the toe joint carries a torque against the ground (then it is actuated).
     toe_actuated = False
+    #: The normal force component of the loaded sole patch's edge (modes that pivot on a
+    #: foot point), added to :attr:`forces` when the mode has ``patch=True``.
+    patch_force: tuple[str, str] | None = None
 
-    def __init__(self, role: str = "support", anchor: str = "this_step"):
+    def __init__(self, role: str = "support", anchor: str = "this_step", patch: bool = False):
         if role not in ("support", "closed"):
             raise ValueError(f"role {role!r} is not 'support' or 'closed'")
         if anchor not in ("this_step", "previous_step"):
             raise ValueError(f"anchor {anchor!r} is not 'this_step' or 'previous_step'")
+        if patch and self.patch_force is None:
+            raise ValueError(f"{type(self).__name__} has no sole patch")
         self.role = role
         self.anchor = anchor
+        self.patch = bool(patch)
+        if self.patch:
+            self.forces = type(self).forces + (self.patch_force,)
+
+    def __eq__(self, other) -> bool:
+        return type(self) is type(other) and vars(self) == vars(other)
+
+    def __hash__(self) -> int:
+        return hash((type(self), self.role, self.anchor, self.patch))
 
     @property
     def variables(self) -> tuple[str, ...]:
@@ -196,7 +220,8 @@ class LegMode:
         return []
 
     def __repr__(self) -> str:
-        return f"{type(self).__name__}(role={self.role!r}, anchor={self.anchor!r})"
+        patch = ", patch=True" if self.patch else ""
+        return f"{type(self).__name__}(role={self.role!r}, anchor={self.anchor!r}{patch})"
 
 
 class HeelPivot(LegMode):
@@ -207,6 +232,7 @@ class HeelPivot(LegMode):
     contact_variables = ("alpha",)
     pins = ("toe",)
     forces = (("heel", "x"), ("heel", "z"))
+    patch_force = ("fore", "z")
 
     def place(self, values, g, cx, zero):
         alpha = values["alpha"]
@@ -237,6 +263,7 @@ class ToePivot(LegMode):
     contact_variables = ("alpha",)
     pins = ("gamma",)
     forces = (("toe", "x"), ("toe", "z"), ("tip", "z"))
+    patch_force = ("hind", "z")
     toe_actuated = True
 
     def place(self, values, g, cx, zero):
@@ -255,6 +282,7 @@ class TipPivot(LegMode):
     contact = "tip"
     contact_variables = ("alpha", "gamma")
     forces = (("tip", "x"), ("tip", "z"))
+    patch_force = ("toepad", "z")
     toe_actuated = True
 
     def place(self, values, g, cx, zero):
@@ -280,6 +308,7 @@ class Swing(LegMode):
     def __init__(self):
         self.role = "swing"
         self.anchor = "none"
+        self.patch = False
 
     @property
     def variables(self):

@@ -21,6 +21,13 @@ Contact models (``step_path(..., rear_toe=...)``):
 ``"flat"``
     The paper's model (its Eq. 1): the rear toe link lies flat with its toe joint fixed
     through double support.
+
+Each table has a point-contact form (:data:`CONTACT_MODELS`, the paper's contacts) and a
+patched form (:func:`contact_table` with ``patch=True``, the default for a foot with a contact
+depth, :class:`~topp_human.subject.FootGeometry`): a foot that pivots on its heel or on its toe
+joint then also carries load along the part of its sole within the contact depth of the ground,
+up to a patch edge (``fore``, ``hind``) whose normal force is one more contact component. The
+kinematics, hence the path, are the same in both forms; only the forces differ.
 """
 
 from __future__ import annotations
@@ -30,7 +37,7 @@ from types import MappingProxyType
 
 from .legs import FootFlat, HeelPivot, LegMode, Swing, TipPivot, ToePivot
 
-__all__ = ["PhaseSpec", "Phase", "CONTACT_MODELS", "PHASES", "EVENTS"]
+__all__ = ["PhaseSpec", "Phase", "CONTACT_MODELS", "PHASES", "EVENTS", "contact_table"]
 
 #: Names of the phases of a step, in order (the paper's).
 PHASES = ("DSP", "SSP_FF", "SSP_FR")
@@ -113,18 +120,50 @@ class Phase:
         return PhaseSpec(tuple(actuated), locked, contacts)
 
 
-def _model(dsp_rear: LegMode) -> tuple[Phase, ...]:
+def _model(rear_toe: str, heel: bool = False, ball: bool = False) -> tuple[Phase, ...]:
+    rear = {
+        "rolling": TipPivot("closed", anchor="previous_step", patch=ball),
+        "flat": ToePivot("closed", anchor="previous_step", patch=ball),
+    }[rear_toe]
     return (
-        Phase("DSP", "left_toe_off", HeelPivot("support"), dsp_rear),
+        Phase("DSP", "left_toe_off", HeelPivot("support", patch=heel), rear),
         Phase("SSP_FF", "right_heel_off", FootFlat("support"), Swing()),
-        Phase("SSP_FR", "left_heel_strike", ToePivot("support"), Swing()),
+        Phase("SSP_FR", "left_heel_strike", ToePivot("support", patch=ball), Swing()),
     )
 
 
-#: The phase tables of the contact models, by name (see the module docstring).
-CONTACT_MODELS = MappingProxyType(
-    {
-        "rolling": _model(TipPivot("closed", anchor="previous_step")),
-        "flat": _model(ToePivot("closed", anchor="previous_step")),
-    }
-)
+#: The phase tables of the contact models with point contacts, by name (see the module
+#: docstring).
+CONTACT_MODELS = MappingProxyType({name: _model(name) for name in ("rolling", "flat")})
+
+_PATCHES = {(h, b): f"{'+heel' if h else ''}{'+ball' if b else ''}" for h in (0, 1) for b in (0, 1)}
+
+
+def contact_table(rear_toe: str, heel: bool = False, ball: bool = False) -> tuple[Phase, ...]:
+    """The phase table of a contact model.
+
+    Parameters
+    ----------
+    rear_toe : {"rolling", "flat"}
+        The rear foot's contact in double support (a key of :data:`CONTACT_MODELS`).
+    heel, ball : bool, default False
+        Whether a foot that pivots on its heel (toes up), or on its toe joint (heel up), carries
+        load along its sole's patch (a foot with a contact depth there) or at the pivot only.
+
+    Returns
+    -------
+    tuple of Phase
+    """
+    if not (heel or ball):
+        return CONTACT_MODELS[rear_toe]
+    return _model(rear_toe, bool(heel), bool(ball))
+
+
+def table_name(table) -> str:
+    """The name of a phase table: its contact model with ``+heel`` / ``+ball`` for the sole
+    patches it has, or ``"custom"``."""
+    for name in CONTACT_MODELS:
+        for (h, b), suffix in _PATCHES.items():
+            if tuple(table) == _model(name, bool(h), bool(b)):
+                return name + suffix
+    return "custom"

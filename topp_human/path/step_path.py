@@ -33,7 +33,7 @@ from . import jet as J
 from .construction import HIP_REFERENCES, PathModel
 from .fit import FitOptions, fit_path, warm_start
 from .legs import LegGeometry
-from .phases import CONTACT_MODELS, PHASES
+from .phases import CONTACT_MODELS, PHASES, contact_table
 from .timing import initial_timing, inverse_timing, timing_jet
 
 logger = logging.getLogger(__name__)
@@ -227,7 +227,8 @@ class StepPath:
         self.rear_toe = rear_toe
         self.hip_reference = hip_reference
         self.geometry = LegGeometry.of(subject)
-        self.table = CONTACT_MODELS[rear_toe]
+        g = self.geometry
+        self.table = contact_table(rear_toe, heel=g.heel_depth > 0.0, ball=g.ball_depth > 0.0)
         *_, self.pattern_step_length, _ = initial_timing(pattern, self.geometry)
         if step_length is None:
             length = self.pattern_step_length

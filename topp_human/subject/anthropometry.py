@@ -32,6 +32,8 @@ from ..errors import ConfigError
 __all__ = [
     "Segment",
     "FootGeometry",
+    "HEEL_DEPTH",
+    "BALL_DEPTH",
     "TABLE1",
     "TRUNKS",
     "BODIES",
@@ -126,6 +128,13 @@ class Segment:
     inertia: float
 
 
+#: Default contact depths of the sole under the heel and under the ball of the foot [foot
+#: lengths] (:class:`FootGeometry`): the smallest that admit every centre of pressure of
+#: Winter's Appendix A trial from heel strike to foot flat, and while the heel rises.
+HEEL_DEPTH = 0.048
+BALL_DEPTH = 0.0062
+
+
 @dataclass(frozen=True)
 class FootGeometry:
     """Geometry of the foot and toe links, as fractions of the foot length ``l_f = 0.158 H``.
@@ -146,7 +155,18 @@ class FootGeometry:
       (0.127 m forward, 0.058 m down) is the model's (0.129, 0.067) within 1 cm;
     * toe tip at 1 (``toe_length = 0.28``, closing the foot);
     * ankle height 0.25 foot lengths (0.0395 H): Drillis and Contini's 0.039 H (Winter Fig. 4.1),
-      van den Bogert's 0.0389 H, the OpenSim foot's contact spheres 0.037-0.040 H.
+      van den Bogert's 0.0389 H, the OpenSim foot's contact spheres 0.037-0.040 H;
+    * contact depths 0.048 foot lengths under the heel (1.3 cm for the default subject) and
+      0.0062 under the ball of the foot (1.7 mm): how far above the ground a point of the sole
+      may be and still carry load, the heel pad and the sole's soft tissue being compressed.
+      While the foot turns toes up about its heel (or heel up about its toe joint) the load
+      then spreads over the part of the sole within this depth of the ground, from the pivot
+      to ``depth / sin|alpha|`` along the sole; that is where the centre of pressure may be.
+      Each value is the smallest that admits every centre of pressure of Winter's Appendix A
+      trial: from heel strike to foot flat (frame 31, 11 deg toes up, the CoP 6.4 cm ahead of
+      the heel: 0.0122 m on its 0.259 m foot) and while the heel rises (frame 47, 3.1 deg
+      heel up, the CoP 3.0 cm behind the toe joint). 0 gives the point contacts of the paper
+      (the heel, the toe joint).
 
     The previous defaults (0.287, 0.385, 0.328, 0.247) were the lateral-malleolus and
     5th-metatarsal skin markers of the same trial scaled on its centre-of-pressure span: marker
@@ -173,6 +193,10 @@ class FootGeometry:
         Height of the ankle joint above the sole, in foot lengths [-].
     toe_mass_fraction : float
         Share of the foot mass in the toe link [-].
+    heel_depth, ball_depth : float
+        Depth of the sole's loaded part, in foot lengths [-], in [0, 0.2], when the foot
+        pivots on its heel (toes up) or on its toe joint (heel up): it carries load along its
+        sole as far as the sole lies this close to the ground. 0: the paper's point contact.
     """
 
     heel_back: float = 0.24
@@ -180,6 +204,8 @@ class FootGeometry:
     toe_length: float = 0.28
     ankle_height: float = 0.25
     toe_mass_fraction: float = 0.1
+    heel_depth: float = HEEL_DEPTH
+    ball_depth: float = BALL_DEPTH
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -203,6 +229,14 @@ class FootGeometry:
                 f"heel_back + toe_forward + toe_length = {total:.3f} foot lengths; the heel to "
                 "toe-tip distance must be close to one foot length (valid range 0.8 to 1.2)."
             )
+        for name, default in (("heel_depth", HEEL_DEPTH), ("ball_depth", BALL_DEPTH)):
+            value = getattr(self, name)
+            if not 0.0 <= value <= 0.2:
+                raise ConfigError(
+                    f"FootGeometry.{name} = {value} is outside the valid range [0, 0.2] foot "
+                    f"lengths; the default is {default} (Winter's trial), 0 gives the paper's "
+                    "point contact."
+                )
         if not 0.0 < self.toe_mass_fraction < 0.5:
             raise ConfigError(
                 f"FootGeometry.toe_mass_fraction = {self.toe_mass_fraction} is outside the "
@@ -218,7 +252,7 @@ class FootDimensions:
     ----------
     length : float
         Foot length, heel to toe tip along the sole [m].
-    heel_back, toe_forward, toe_length, ankle_height : float
+    heel_back, toe_forward, toe_length, ankle_height, heel_depth, ball_depth : float
         As in :class:`FootGeometry`, in metres.
     """
 
@@ -227,6 +261,8 @@ class FootDimensions:
     toe_forward: float
     toe_length: float
     ankle_height: float
+    heel_depth: float = 0.0
+    ball_depth: float = 0.0
 
 
 def build_segments(mass: float, height: float, foot: FootGeometry, body: str = "winter"):
@@ -281,6 +317,8 @@ def build_segments(mass: float, height: float, foot: FootGeometry, body: str = "
         toe_forward=foot.toe_forward * lf,
         toe_length=foot.toe_length * lf,
         ankle_height=foot.ankle_height * lf,
+        heel_depth=foot.heel_depth * lf,
+        ball_depth=foot.ball_depth * lf,
     )
     m_whole = m_frac * mass
     inertia_whole = m_whole * (r_frac * lf) ** 2

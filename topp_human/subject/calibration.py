@@ -17,6 +17,28 @@ the plantarflexors push off near-isometrically in walking).
 :func:`gait_calibration` returns, per Anderson row, the smallest factor >= 1 on its active
 torque with which the normal-walking moments are admissible.
 
+Which walking. Two records of young adults' normal walking are compared with the capacities
+(``Subject(strength_calibration="gait")``, the default, takes the larger factor of the two):
+
+* Winter's (1991) normal-cadence ensemble (above): moments, angles and velocities of the same
+  ensemble;
+* the Appendix A trial the default pattern comes from (:func:`trial_kinetics`): its inverse
+  dynamics through the model, the dynamically consistent path played at the trial's own timing,
+  in single support (where the motion fixes the moments). The trial walks faster than the
+  ensemble (1.43 m/s, a 0.987 s cycle) and its ankle plantarflexes faster at push-off, where the
+  force-velocity factor is smallest, so it needs more: plantarflexion factor 2.65 for the default
+  subject where Winter 1991 needs 1.63. It is the only record that gives the toe joint's moment:
+  the trial's push-off puts its centre of pressure 0.18 foot lengths ahead of the model's toe
+  joint at the opposite heel strike, which needs 0.47 N·m/kg of the toe flexors, so the toe's
+  active capacities (:class:`~topp_human.subject.strength.ToeLimits`) are calibrated as well.
+  With this calibration the recorded walk is within the subject's torque limits by
+  construction: a young adult who walked it had the strength for it. What is not by
+  construction, and is checked (``docs/dynamic-consistency.md``): the ground-contact rows along
+  the recorded walk, double support, and the solver's fastest step against the recorded one.
+
+``strength_calibration="winter1991"`` uses Winter 1991 alone (the previous default; the toe
+then stays as given).
+
 Whom to calibrate. Winter's normative data were recorded on young adults, so the calibration is
 computed where the data's population is: :func:`reference_calibration` takes the factors of the
 young adults (18-25) of the subject's sex, at the subject's own mass and height, and applies the
@@ -38,11 +60,21 @@ from functools import cache
 import numpy as np
 
 from ..errors import ConfigError
-from .strength import EXTENSION_ACTION, FLEXION_ACTION, Strength
+from .strength import (
+    ACTION_KEYS,
+    EXTENSION_ACTION,
+    FLEXION_ACTION,
+    TOE_ACTION_KEYS,
+    TOE_JOINT,
+    Strength,
+)
 
 __all__ = [
     "GaitKinetics",
     "normal_gait_kinetics",
+    "trial_kinetics",
+    "SOURCES",
+    "TRIAL_KINETICS_FILE",
     "gait_calibration",
     "reference_calibration",
     "calibrated",
@@ -51,8 +83,15 @@ __all__ = [
 ]
 
 #: Strength calibrations (``Subject(strength_calibration=...)``): the young adults' factors on
-#: every group (``"gait"``), each group's own factors (``"group"``), none.
-CALIBRATIONS = ("gait", "group", "none")
+#: every group (``"gait"``: Winter 1991 and the Appendix A trial; ``"winter1991"``: Winter 1991
+#: alone, the previous default), each group's own factors (``"group"``), none.
+CALIBRATIONS = ("gait", "winter1991", "group", "none")
+
+#: The records of normal walking a calibration compares with (:func:`gait_calibration`).
+SOURCES = ("winter1991", "trial")
+
+#: Package data file of the trial's inverse dynamics (``tools/write_trial_kinetics.py``).
+TRIAL_KINETICS_FILE = "winter2009_trial_inverse_dynamics.csv"
 
 #: The age group of Winter's normative walking data, where the calibration is computed.
 REFERENCE_AGE_GROUP = "18-25"
@@ -73,9 +112,10 @@ class GaitKinetics:
     phi : ndarray, shape (N,)
         Gait-cycle fractions [-].
     angle, velocity, moment : dict of str to ndarray, shape (N,)
-        Per joint (``"hip", "knee", "ankle"``): anatomical angle [rad] (flexion /
-        dorsiflexion +), its time derivative [rad/s] and the net joint moment per kg of body
-        mass [N·m/kg] in the same sign convention (flexor / dorsiflexor +).
+        Per joint (``"hip", "knee", "ankle"``, and ``"toe"`` where the record has it):
+        anatomical angle [rad] (flexion / dorsiflexion +), its time derivative [rad/s] and the
+        net joint moment per kg of body mass [N·m/kg] in the same sign convention (flexor /
+        dorsiflexor +); ``nan`` where the record has no value.
     cycle_duration : float
         [s].
     source : str
@@ -120,64 +160,132 @@ def normal_gait_kinetics() -> GaitKinetics:
     )  # fmt: skip
 
 
-def gait_calibration(strength) -> dict:
-    """Smallest factor >= 1 per Anderson row with which normal walking's moments fit.
+@cache
+def trial_kinetics() -> GaitKinetics:
+    """The Appendix A trial's inverse dynamics through the model, single support.
 
-    For each joint and direction, over the normative gait cycle: where the moment (times the
-    subject's mass) needs that direction's active torque beyond the passive torque, the
-    factor is ``(needed active torque) / (Anderson's active torque at that angle and
-    velocity)``, maximised over the cycle, and at least 1.
+    Read from the package data file :data:`TRIAL_KINETICS_FILE` (written by
+    ``python tools/write_trial_kinetics.py``; provenance in ``PROVENANCE_gait.md``): the
+    default subject's dynamically consistent path played at the trial's timing, the stance leg
+    at phase phi and the swing leg at phi + 0.5 (the right leg's cycle), double support left
+    out; the toe only where it is actuated (the stance toe in SSP_FR).
+    """
+    from importlib import resources
+
+    text = (resources.files("topp_human") / "data" / TRIAL_KINETICS_FILE).read_text("utf-8")
+    lines = [ln for ln in text.splitlines() if ln and not ln.startswith("#")]
+    head = lines[0].split(",")
+    table = np.array(
+        [[float(v) if v else np.nan for v in ln.split(",")] for ln in lines[1:]], dtype=float
+    )
+    col = {name: table[:, k] for k, name in enumerate(head)}
+    angle, velocity, moment = {}, {}, {}
+    for joint in ("hip", "knee", "ankle", "toe"):
+        angle[joint] = np.radians(col[f"{joint}_deg"])
+        velocity[joint] = np.radians(col[f"{joint}_deg_s"])
+        moment[joint] = col[f"{joint}_Nm_kg"]
+    return GaitKinetics(
+        col["phi"], angle, velocity, moment, 0.987,
+        "Winter DA (2009) Biomechanics and Motor Control of Human Movement, Appendix A trial: "
+        "its inverse dynamics through this package's model (tools/write_trial_kinetics.py)",
+    )  # fmt: skip
+
+
+def _kinetics(source: str) -> GaitKinetics:
+    return normal_gait_kinetics() if source == "winter1991" else trial_kinetics()
+
+
+def gait_calibration(strength, sources=SOURCES) -> dict:
+    """Smallest factor >= 1 per Anderson row (and toe capacity) with which normal walking's
+    moments fit.
+
+    For each joint and direction, over each record of normal walking (``sources``): where the
+    moment (times the subject's mass) needs that direction's active torque beyond the passive
+    torque, the factor is ``(needed active torque) / (Anderson's active torque at that angle
+    and velocity)``, maximised over the records' samples, and at least 1. The toe's factors
+    are those of its active capacities (:class:`~topp_human.subject.strength.ToeLimits`, beyond
+    its passive spring), from the records that have the toe's moment.
 
     Parameters
     ----------
     strength : Strength
         The subject's strength; its own scale factors and calibration are ignored: the factor
         is relative to its Anderson parameters (Table 3's means for ``Strength.for_group``,
-        or the parameters drawn for one person by :mod:`topp_human.population`).
+        or the parameters drawn for one person by :mod:`topp_human.population`) and its toe
+        limits.
+    sources : tuple of str, default ("winter1991", "trial")
+        Records of normal walking (:data:`SOURCES`).
 
     Returns
     -------
     dict of (str, str) to float
         ``{(joint, action): factor}`` for every key of
-        :data:`~topp_human.subject.strength.ACTION_KEYS`.
+        :data:`~topp_human.subject.strength.ACTION_KEYS` and
+        :data:`~topp_human.subject.strength.TOE_ACTION_KEYS`.
     """
     if not isinstance(strength, Strength):
         raise ConfigError(f"gait_calibration needs a Strength, got {strength!r}.")
+    bad = [src for src in sources if src not in SOURCES]
+    if bad or not sources:
+        raise ConfigError(f"gait_calibration sources = {sources!r}: give some of {SOURCES}.")
     base = replace(strength, scale=None, calibration=None)  # its own Anderson rows, unscaled
-    data = normal_gait_kinetics()
-    out = {}
-    for joint in ("hip", "knee", "ankle"):
-        theta, omega = data.angle[joint], data.velocity[joint]
-        torque = data.moment[joint] * strength.mass
-        passive = base.passive_torque(joint, theta)
-        for action, sign in ((FLEXION_ACTION[joint], 1.0), (EXTENSION_ACTION[joint], -1.0)):
-            needed = sign * (torque - passive)  # active torque of this direction needed
-            capacity = base.active_torque(joint, action, theta, sign * omega)
-            demand = needed > 0.0
-            if np.any(demand & (capacity <= 0.0)):
-                i = int(np.argmax(demand & (capacity <= 0.0)))
+    out = dict.fromkeys(ACTION_KEYS + TOE_ACTION_KEYS, 1.0)
+    for source in sources:
+        data = _kinetics(source)
+        for joint in ("hip", "knee", "ankle"):
+            ok = np.isfinite(data.moment[joint])
+            theta, omega = data.angle[joint][ok], data.velocity[joint][ok]
+            torque = data.moment[joint][ok] * strength.mass
+            passive = base.passive_torque(joint, theta)
+            for action, sign in ((FLEXION_ACTION[joint], 1.0), (EXTENSION_ACTION[joint], -1.0)):
+                needed = sign * (torque - passive)  # active torque of this direction needed
+                capacity = base.active_torque(joint, action, theta, sign * omega)
+                demand = needed > 0.0
+                if np.any(demand & (capacity <= 0.0)):
+                    i = int(np.argmax(demand & (capacity <= 0.0)))
+                    raise ConfigError(
+                        f"gait calibration ({source}): normal walking needs {joint} {action} "
+                        f"torque at {100 * data.phi[ok][i]:.0f} % of the cycle where Anderson's "
+                        f"active torque is 0 (angle {math.degrees(theta[i]):.1f} deg); no factor "
+                        "can make it fit."
+                    )
+                ratio = np.where(demand, needed / np.where(capacity > 0.0, capacity, 1.0), 0.0)
+                key = (joint, action)
+                out[key] = max(out[key], float(np.max(ratio, initial=0.0)))
+        toe = data.moment.get("toe")
+        if toe is None or not np.any(np.isfinite(toe)):
+            continue
+        ok = np.isfinite(toe)
+        torque = toe[ok] * strength.mass
+        passive = base.toe.passive(data.angle["toe"][ok])
+        lo, hi = base.toe.bounds(base)  # the active capacities [N·m], uncalibrated
+        for action, sign, cap in (("flexion", -1.0, -lo), ("extension", 1.0, hi)):
+            needed = sign * (torque - passive)
+            if np.any(needed > 0.0) and cap <= 0.0:
                 raise ConfigError(
-                    f"gait calibration: normal walking needs {joint} {action} torque at "
-                    f"{100 * data.phi[i]:.0f} % of the cycle where Anderson's active torque is 0 "
-                    f"(angle {math.degrees(theta[i]):.1f} deg); no factor can make it fit."
+                    f"gait calibration ({source}): normal walking needs toe {action} torque but "
+                    "the toe limits give no active capacity that way; no factor can make it fit."
                 )
-            ratio = np.where(demand, needed / np.where(capacity > 0.0, capacity, 1.0), 0.0)
-            out[(joint, action)] = max(1.0, float(np.max(ratio)))
+            if cap > 0.0:
+                key = (TOE_JOINT, action)
+                out[key] = max(out[key], float(np.max(needed, initial=0.0)) / cap)
     return out
 
 
-def reference_calibration(strength) -> dict:
+def reference_calibration(strength, sources=SOURCES) -> dict:
     """The gait calibration of the young adults of ``strength``'s sex, for its group.
 
     :func:`gait_calibration` of ``Strength.for_group(sex, "18-25", mass, height)`` (Anderson's
-    means, the same eccentric model), to be applied to ``strength``'s own rows: each group
-    keeps Anderson's ratios to the young adults of its sex.
+    means, the same eccentric model and toe limits), to be applied to ``strength``'s own rows:
+    each group keeps Anderson's ratios to the young adults of its sex.
 
     Parameters
     ----------
     strength : Strength
-        The subject's strength (its sex, mass, height and eccentric model are used; its own
-        parameters are not).
+        The subject's strength (its sex, mass, height, eccentric model and toe limits are
+        used; its own parameters are not).
+    sources : tuple of str, default ("winter1991", "trial")
+        Records of normal walking (:data:`SOURCES`).
 
     Returns
     -------
@@ -186,11 +294,15 @@ def reference_calibration(strength) -> dict:
     """
     if not isinstance(strength, Strength):
         raise ConfigError(f"reference_calibration needs a Strength, got {strength!r}.")
-    young = Strength.for_group(
+    return gait_calibration(_young(strength), sources)
+
+
+def _young(strength):
+    """The young adults of ``strength``'s sex at its size, with its eccentric model and toe."""
+    return Strength.for_group(
         strength.sex, REFERENCE_AGE_GROUP, strength.mass, strength.height,
-        eccentric=strength.eccentric,
+        eccentric=strength.eccentric, toe=strength.toe,
     )  # fmt: skip
-    return gait_calibration(young)
 
 
 def calibrated(strength, calibration: str):
@@ -199,10 +311,12 @@ def calibrated(strength, calibration: str):
     Parameters
     ----------
     strength : Strength
-    calibration : {"gait", "group", "none"}
-        ``"gait"``: :func:`reference_calibration` (the young adults of the sex; the default of
-        :class:`~topp_human.Subject`); ``"group"``: :func:`gait_calibration` of this strength's
-        own parameters; ``"none"``: no factors (Anderson's means).
+    calibration : {"gait", "winter1991", "group", "none"}
+        ``"gait"``: :func:`reference_calibration` (the young adults of the sex, against Winter
+        1991 and the Appendix A trial; the default of :class:`~topp_human.Subject`);
+        ``"winter1991"``: the same against Winter 1991 alone (the previous default);
+        ``"group"``: :func:`gait_calibration` of this strength's own parameters (both
+        records); ``"none"``: no factors (Anderson's means).
 
     Returns
     -------
@@ -216,13 +330,16 @@ def calibrated(strength, calibration: str):
     if not isinstance(calibration, str) or calibration not in CALIBRATIONS:
         raise ConfigError(
             f"strength calibration = {calibration!r} is not one of {CALIBRATIONS}: 'gait' "
-            "raises Anderson's limits by the factors with which the young adults of the "
-            "subject's sex admit normal walking's moments (the plantarflexors at push-off), "
-            "'group' by the subject's own group's factors, 'none' keeps Anderson's means."
+            "raises Anderson's limits (and the toe's) by the factors with which the young "
+            "adults of the subject's sex admit normal walking's moments (Winter 1991 and the "
+            "Appendix A trial), 'winter1991' against Winter 1991 alone, 'group' by the "
+            "subject's own group's factors, 'none' keeps Anderson's means."
         )
     if calibration == "none":
         return replace(strength, calibration=None)
-    factors = (
-        reference_calibration(strength) if calibration == "gait" else gait_calibration(strength)
-    )
+    if calibration == "group":
+        factors = gait_calibration(strength)
+    else:
+        sources = SOURCES if calibration == "gait" else ("winter1991",)
+        factors = reference_calibration(strength, sources)
     return replace(strength, calibration=factors)

@@ -153,6 +153,7 @@ __all__ = [
     "SEXES",
     "STATISTICS",
     "TOE_JOINT",
+    "TOE_ACTION_KEYS",
     "AndersonParameters",
     "Strength",
     "ToeLimits",
@@ -189,6 +190,9 @@ ECCENTRIC_MODELS = ("plateau", "anderson")
 STATISTICS = ("mean", "std")
 #: Name of the toe (metatarsophalangeal) joint, which has no Anderson data.
 TOE_JOINT = "toe"
+#: Calibration keys of the toe's active capacities (:class:`ToeLimits`), besides the Anderson
+#: rows' :data:`ACTION_KEYS` (``Strength(calibration=...)``).
+TOE_ACTION_KEYS = ((TOE_JOINT, "flexion"), (TOE_JOINT, "extension"))
 #: Joints accepted by :meth:`Strength.limits`.
 LIMIT_JOINTS = (*JOINTS, TOE_JOINT)
 
@@ -787,7 +791,10 @@ class ToeLimits:
             unit = strength.mass
         else:
             unit = 1.0
-        return (-self.flexion * unit, self.extension * unit)
+        cal = strength.calibration
+        flexion = self.flexion * cal.get((TOE_JOINT, "flexion"), 1.0)
+        extension = self.extension * cal.get((TOE_JOINT, "extension"), 1.0)
+        return (-flexion * unit, extension * unit)
 
     def passive(self, theta):
         """The passive MTP torque ``-stiffness * theta`` [N·m] at MTP angles theta [rad]."""
@@ -843,6 +850,27 @@ def _parse_scale_value(key, value) -> float:
             "joint and direction (1 = Anderson's means as calibrated, 0 = no active torque)."
         )
     return value
+
+
+def _parse_calibration(calibration) -> dict[tuple[str, str], float]:
+    """A calibration mapping: the Anderson rows' factors (as :func:`_parse_scale`) and the
+    toe's (:data:`TOE_ACTION_KEYS`, default 1.0)."""
+    if calibration is None:
+        return _parse_scale(None) | dict.fromkeys(TOE_ACTION_KEYS, 1.0)
+    if not isinstance(calibration, Mapping):
+        raise ConfigError(
+            f"Strength calibration = {calibration!r} must be a mapping of (joint, action) to a "
+            "factor."
+        )
+    toe = dict.fromkeys(TOE_ACTION_KEYS, 1.0)
+    rows = {}
+    for k, v in calibration.items():
+        key = tuple(k.split("_", 1)) if isinstance(k, str) else k
+        if key in TOE_ACTION_KEYS:
+            toe[key] = _parse_scale_value(k, v)
+        else:
+            rows[k] = v
+    return _parse_scale(rows) | toe
 
 
 def _parse_scale(scale) -> dict[tuple[str, str], float]:
@@ -929,7 +957,9 @@ class Strength:
         Factor per (joint, action) on the active torque, applied with ``scale`` (their product
         multiplies Anderson's C1): the gait calibration of
         :func:`~topp_human.subject.calibration.gait_calibration`
-        (:func:`~topp_human.subject.calibration.calibrated`). Missing keys default to 1.0.
+        (:func:`~topp_human.subject.calibration.calibrated`); the keys
+        :data:`TOE_ACTION_KEYS` multiply the toe's active capacities (:meth:`ToeLimits.bounds`).
+        Missing keys default to 1.0.
     eccentric : {"plateau", "anderson"}, default "plateau"
         Eccentric branch of the velocity factor (:data:`ECCENTRIC_MODELS`; module docstring,
         "Eccentric plateau"), set on every row of ``parameters``.
@@ -994,7 +1024,7 @@ class Strength:
         for row in self.parameters.values():
             _check_usable(row)
         set_(self, "scale", MappingProxyType(_parse_scale(self.scale)))
-        set_(self, "calibration", MappingProxyType(_parse_scale(self.calibration)))
+        set_(self, "calibration", MappingProxyType(_parse_calibration(self.calibration)))
         if not isinstance(self.toe, ToeLimits):
             raise ConfigError(f"Strength toe = {self.toe!r} must be a ToeLimits.")
 
