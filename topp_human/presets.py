@@ -11,6 +11,8 @@ choice                      ``"paper"``      library default
 ``strength_calibration``    ``"none"``       ``"gait"`` (young adults' gait calibration)
 ``eccentric``               ``"anderson"``   ``"plateau"``
 ``body``                    ``"paper"``      ``"winter"`` (Winter's HAT)
+``heel_depth``              0 (point heel)   0.048 foot lengths (the loaded sole patch)
+``ball_depth``              0 (point toe)    0.0062 foot lengths (:class:`FootGeometry`)
 ``rear_toe``                ``"flat"``       ``"rolling"``
 ``path_fit``                ``"kinematic"``  ``"dynamic"``
 ``step_length``             0.70 m           the pattern's own (0.706 m by default)
@@ -24,11 +26,13 @@ left at the library default takes the preset's value. In a configuration file
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 from collections.abc import Mapping
 from types import MappingProxyType
 
 from .errors import ConfigError
+from .subject.anthropometry import BALL_DEPTH, HEEL_DEPTH
 
 __all__ = ["PRESETS", "SUBJECT_DEFAULTS", "SOLVE_DEFAULTS", "preset_choices", "apply_preset"]
 
@@ -36,8 +40,16 @@ logger = logging.getLogger(__name__)
 
 #: The subject fields a preset may set, with the library's defaults.
 SUBJECT_DEFAULTS = MappingProxyType(
-    {"strength_calibration": "gait", "eccentric": "plateau", "body": "winter"}
+    {
+        "strength_calibration": "gait",
+        "eccentric": "plateau",
+        "body": "winter",
+        "heel_depth": HEEL_DEPTH,
+        "ball_depth": BALL_DEPTH,
+    }
 )
+#: Subject choices that are fields of its foot (:class:`~topp_human.subject.FootGeometry`).
+_FOOT_FIELDS = ("heel_depth", "ball_depth")
 #: The solve options a preset may set, with the library's defaults.
 SOLVE_DEFAULTS = MappingProxyType(
     {"rear_toe": "rolling", "path_fit": "dynamic", "step_length": None}
@@ -49,7 +61,13 @@ PRESETS = MappingProxyType(
         "paper": MappingProxyType(
             {
                 "subject": MappingProxyType(
-                    {"strength_calibration": "none", "eccentric": "anderson", "body": "paper"}
+                    {
+                        "strength_calibration": "none",
+                        "eccentric": "anderson",
+                        "body": "paper",
+                        "heel_depth": 0.0,
+                        "ball_depth": 0.0,
+                    }
                 ),
                 "solve": MappingProxyType(
                     {"rear_toe": "flat", "path_fit": "kinematic", "step_length": 0.70}
@@ -113,8 +131,16 @@ def apply_preset(name, subject, options: Mapping) -> tuple:
     if name is None:
         return subject, options
     choices = preset_choices(name)
-    changes = {}
+    changes, foot = {}, {}
     for key, value in choices["subject"].items():
+        if key in _FOOT_FIELDS:
+            current = getattr(subject.foot_geometry, key)
+            if current == SUBJECT_DEFAULTS[key]:
+                foot[key] = value
+            elif current != value:
+                logger.info("preset %r: subject foot %s = %r kept (the preset has %r)", name,
+                            key, current, value)  # fmt: skip
+            continue
         current = getattr(subject, key)
         if current == SUBJECT_DEFAULTS[key]:
             changes[key] = value
@@ -127,6 +153,8 @@ def apply_preset(name, subject, options: Mapping) -> tuple:
             options[key] = value
         elif current != value:
             logger.info("preset %r: %s = %r kept (the preset has %r)", name, key, current, value)
+    if foot:
+        changes["foot"] = dataclasses.replace(subject.foot_geometry, **foot)
     if changes:
         subject = subject.replace(**changes)
     return subject, options
