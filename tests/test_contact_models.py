@@ -11,7 +11,9 @@ import pytest
 
 import topp_human as th
 
-N_GRID = 100  # coarse, to keep CI fast (60 misses the patched feet's re-check); docs/grid-convergence.md has the default grid
+#: Coarse, to keep CI fast (60 stages miss the patched feet's re-check); docs/grid-convergence.md
+#: has the default grid.
+N_GRID = 100
 
 
 @pytest.fixture(scope="module")

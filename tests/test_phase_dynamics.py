@@ -33,7 +33,8 @@ def test_dimensions_and_rank(setup, phase, n_tau, n_f, n_free):
     (``fore``) and the toe pivots theirs (``hind``): one more free component each."""
     _, model, path = setup
     if phase == "DSP" and path.rear_toe == "rolling":
-        n_f, n_free = 6, 3  # front heel (x, z) + its patch edge (z), rear toe tip (x, z) + patch (z)
+        # front heel (x, z) + its patch edge (z), rear toe tip (x, z) + its patch edge (z)
+        n_f, n_free = 6, 3
     d = phase_dynamics(model, path, phase, _grid(path, phase))
     assert d.B.shape == (11, n_tau)
     assert d.J.shape[1:] == (n_f, 11)

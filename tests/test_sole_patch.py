@@ -96,7 +96,9 @@ def _trial():
     with (base / "winter2009_appendixA_walking_stride.csv").open() as f:
         kin = {int(r["frame"]): float(r["foot_deg"]) for r in csv.DictReader(f)}
     with (base / "winter2009_appendixA_force_plate.csv").open() as f:
-        plate = {int(r["frame"]): (float(r["grf_z_N"]), float(r["cop_x_m"])) for r in csv.DictReader(f)}
+        plate = {
+            int(r["frame"]): (float(r["grf_z_N"]), float(r["cop_x_m"])) for r in csv.DictReader(f)
+        }
     return kin, plate
 
 

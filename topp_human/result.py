@@ -23,8 +23,9 @@ VERIFY_GRID_TOL = 1e-6
 #: Largest relative violation accepted between grid points (discretisation error, O(Δs²)).
 VERIFY_DENSE_TOL = 5e-2
 
-#: The points where contact forces act (``fore_k``/``hind_k``: the edges of a pivoting foot's
-#: (or toe link's) loaded sole patch, :data:`~topp_human.dynamics.PATCH_LANDMARKS`; zero with point contacts).
+#: The points where contact forces act (``fore_k``, ``hind_k``, ``toepad_k``: the edges of a
+#: pivoting foot's or toe link's loaded sole patch, :data:`~topp_human.dynamics.PATCH_LANDMARKS`;
+#: zero with point contacts).
 CONTACT_POINTS = (
     "heel_r", "fore_r", "hind_r", "toe_r", "toepad_r", "tip_r",
     "heel_l", "fore_l", "hind_l", "toe_l", "toepad_l", "tip_l",
