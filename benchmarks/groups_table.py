@@ -29,17 +29,26 @@ MODELS = (
     ("isometric", {"torque_limits": "isometric"}),
     ("static", {"velocity_dependent": False}),
 )
-#: (title, Subject options, solve options, with the other limit models)
+#: The paper's point contacts (no loaded sole patch).
+POINT = {"foot": th.FootGeometry(heel_depth=0.0, ball_depth=0.0)}
+#: (title, Subject options, solve options, with the other limit models, with k)
 VARIANTS = (
-    ("the default model (gait calibration on the young adults, eccentric plateau), the "
-     "pattern's own step length", {}, {}, True),
-    ("the default model, D_s = 0.60 m", {}, {"step_length": 0.60}, True),
-    ('strength_calibration = "group" (each group calibrated on its own, the previous '
-     "default), the pattern's own step length", {"strength_calibration": "group"}, {}, True),
+    ("the default model (gait calibration on the young adults, loaded sole patch, eccentric "
+     "plateau), the pattern's own step length", {}, {}, True, True),
+    ("the default model, D_s = 0.60 m", {}, {"step_length": 0.60}, True, True),
+    ('strength_calibration = "winter1991" (the previous calibration: Winter 1991 alone), the '
+     "pattern's own step length", {"strength_calibration": "winter1991"}, {}, False, False),
+    ("point contacts (heel_depth = ball_depth = 0, the paper's), gait calibration, the "
+     "pattern's own step length", POINT, {}, False, False),
+    ('point contacts and strength_calibration = "winter1991" (the previous default model), '
+     "the pattern's own step length", {"strength_calibration": "winter1991", **POINT}, {},
+     False, False),
+    ('strength_calibration = "group" (each group calibrated on its own), the pattern\'s own '
+     "step length", {"strength_calibration": "group"}, {}, False, False),
     ('eccentric = "anderson" (Anderson\'s mirrored eccentric form), the pattern\'s own step '
-     "length", {"eccentric": "anderson"}, {}, False),
+     "length", {"eccentric": "anderson"}, {}, False, False),
     ('strength_calibration = "none" (Anderson\'s means), the pattern\'s own step length',
-     {"strength_calibration": "none"}, {}, False),
+     {"strength_calibration": "none"}, {}, False, True),
 )  # fmt: skip
 
 
@@ -78,25 +87,29 @@ def main(argv=None) -> int:
         "",
         f"Measured by `python benchmarks/groups_table.py` ({datetime.date.today()}, {n} "
         "stages, no grid refinement); men 70 kg, 1.70 m, women 60 kg, 1.65 m; Winter 2009 "
-        'pattern, default contact model and foot. Speeds in km/h; "proven": no step, proven '
+        "pattern, default contact model and foot (unless the title says otherwise). Speeds in "
+        'km/h; "proven": no step, proven '
         "(by the velocity-envelope relaxation for Anderson's limits, by the model itself for "
-        'the others); "none found": not proven. `factor`: the calibration\'s plantarflexion '
-        "factor; `k`: `th.minimum_strength_scale(subject, max_scale=8)`, the smallest uniform "
-        "factor of every joint's active strength (and of the toe limits) with an Anderson step "
+        'the others); "none found": not proven. `factor`: the calibration\'s ankle '
+        "plantarflexion factor; `toe`: its toe flexion factor; `k`: "
+        "`th.minimum_strength_scale(subject, max_scale=8)`, the smallest uniform factor of "
+        "every joint's active strength (and of the toe limits) with an Anderson step "
         "(bisection to 1 %; k < 1: the group could be that much weaker and still walk).",
         "",
     ]
-    for title, sub_kw, run_kw, all_models in VARIANTS:
+    for title, sub_kw, run_kw, all_models, with_k in VARIANTS:
         models = MODELS if all_models else MODELS[:1]
-        head = " | ".join(name for name, _ in models)
-        lines += [f"## {title}", "", f"| group | factor | {head} | k |",
-                  "|---" * (len(models) + 3) + "|"]  # fmt: skip
+        head = " | ".join(name for name, _ in models) + (" | k" if with_k else "")
+        lines += [f"## {title}", "", f"| group | factor | toe | {head} |",
+                  "|---" * (len(models) + 3 + with_k) + "|"]  # fmt: skip
         for sex, age in GROUPS:
             sub = subject_of(sex, age, **sub_kw)
             k = sub.strength.calibration[("ankle", "plantarflexion")]
+            toe = sub.strength.calibration.get(("toe", "flexion"), 1.0)
             cells = [cell(sub, n, **run_kw, **kw) for _, kw in models]
-            cells.append(factor_cell(sub, n, **run_kw))
-            lines.append(f"| {sex} {age} | {k:.3f} | " + " | ".join(cells) + " |")
+            if with_k:
+                cells.append(factor_cell(sub, n, **run_kw))
+            lines.append(f"| {sex} {age} | {k:.3f} | {toe:.3f} | " + " | ".join(cells) + " |")
             print(lines[-1], flush=True)
         lines.append("")
     lines.append(

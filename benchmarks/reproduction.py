@@ -108,6 +108,10 @@ def main(argv=None) -> int:
 
     gait = th.Subject()
     means = th.Subject(strength_calibration="none")
+    point = th.Subject(foot=th.FootGeometry(heel_depth=0.0, ball_depth=0.0))
+    previous = th.Subject(
+        strength_calibration="winter1991", foot=th.FootGeometry(heel_depth=0.0, ball_depth=0.0)
+    )
     models = (
         ("Anderson (angle and velocity)", {}),
         ("static Anderson (velocity_dependent=False)", {"velocity_dependent": False}),
@@ -123,17 +127,20 @@ def main(argv=None) -> int:
     print(f"## Speeds ({n or 'default'} stages)\n")
     print("| limits | rolling rear toe (default), gait calibration (default) | rolling, "
           "Anderson's means | flat rear toe (paper), gait calibration | flat, Anderson's means "
-          "(the paper's model) | paper |")  # fmt: skip
-    print("|---|---|---|---|---|---|")
+          "| point contacts (heel_depth = ball_depth = 0), gait calibration | point contacts, "
+          "winter1991 calibration (the previous default) | paper |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|---|")
     default = None
     for label, kw in models:
         a, ra = speed_cell(gait, n, **kw)
         b, _ = speed_cell(means, n, **kw)
         c, _ = speed_cell(gait, n, rear_toe="flat", **kw)
         d, _ = speed_cell(means, n, rear_toe="flat", **kw)
+        e, _ = speed_cell(point, n, **kw)
+        g, _ = speed_cell(previous, n, **kw)
         if default is None:
             default = ra
-        print(f"| {label} | {a} | {b} | {c} | {d} | {paper.get(label, '-')} |")
+        print(f"| {label} | {a} | {b} | {c} | {d} | {e} | {g} | {paper.get(label, '-')} |")
     r = default
     path = r.path
     print(f"\nstep length {path.step_length:.4f} m; s_c1 = {r.phases[0][2]:.3f}, "
@@ -168,12 +175,11 @@ def main(argv=None) -> int:
 
     print("\n## ZMP margin (paper's Fig. 12): distance to the nearer edge of the support\n")
     lm = r.landmarks
-    rear_point = "tip_l" if r.settings.get("rear_toe") == "rolling" else "toe_l"
-    edges = {
-        "DSP": (lm[rear_point][:, 0], lm["heel_r"][:, 0]),
-        "SSP_FF": (lm["heel_r"][:, 0], lm["toe_r"][:, 0]),
-        "SSP_FR": (lm["toe_r"][:, 0], lm["tip_r"][:, 0]),
-    }
+    # the support: the phase's contact points (with a loaded sole patch, its edges)
+    edges = {}
+    for phase in ("DSP", "SSP_FF", "SSP_FR"):
+        xs = np.array([lm[p][:, 0] for p in plots.support_points(r, phase)])
+        edges[phase] = (xs.min(axis=0), xs.max(axis=0))
     print(
         "| phase | min margin [cm] | share of time within 1 cm of an edge "
         "| at the rear / front edge |"

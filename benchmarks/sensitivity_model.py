@@ -11,8 +11,9 @@ Anderson's limits (gait calibration, the default) and with constant limits when
   held (the foot length is fixed: moving the toe joint takes the length from the toe link);
 * the toe (MTP) capacity changes: the net box per kg over 0.15-0.75 N·m/kg (measured net
   moments), the active cap with and without the passive spring, the previous +-14.2 N·m box;
-* the strength calibration is off (Anderson's published means);
-* the contact model is the paper's flat rear toe.
+* the strength calibration is Winter 1991's alone, or off (Anderson's published means);
+* the contact model is the paper's flat rear toe, or the paper's point contacts (no loaded
+  sole patch), or a patch at the heel or at the ball only.
 
 Each line is one fitted step path and one solve; nothing here is used by the library.
 """
@@ -20,6 +21,7 @@ Each line is one fitted step path and one solve; nothing here is used by the lib
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import datetime
 import sys
 import time
@@ -126,9 +128,20 @@ def main(argv=None) -> int:
     row("toe: previous default, box +-14.2 N·m", base.replace(toe_limits=ToeLimits(14.2, 14.2)))
     row("toe: locked (unbounded toe torque)", base, toe="locked")
     row(
+        "strength: Winter 1991 alone (strength_calibration='winter1991', the previous default)",
+        base.replace(strength_calibration="winter1991"),
+    )
+    row(
         "strength: Anderson's published means (strength_calibration='none')",
         base.replace(strength_calibration="none"),
     )
+    for label, depths in (
+        ("point contacts (heel_depth = ball_depth = 0, the paper's)", (0.0, 0.0)),
+        ("heel patch only (ball_depth = 0)", (g.heel_depth, 0.0)),
+        ("ball patch only (heel_depth = 0)", (0.0, g.ball_depth)),
+    ):
+        foot = dataclasses.replace(g, heel_depth=depths[0], ball_depth=depths[1])
+        row(f"contact: {label}", base.replace(foot=foot))
     row("contact: the paper's flat rear toe (rear_toe='flat')", base, rear_toe="flat")
     lines.append("")
     lines.append(f"Total time {time.perf_counter() - t0:.0f} s.")

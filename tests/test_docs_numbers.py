@@ -35,11 +35,19 @@ def _page(name: str) -> str:
     return " ".join(text.split())
 
 
+#: ``foot="point"``: the paper's point contacts (no loaded sole patch).
+POINT_FOOT = th.FootGeometry(heel_depth=0.0, ball_depth=0.0)
+
+
 @functools.cache
-def _solve(sex="male", age="18-25", calibration="gait", body=None, **kw):
+def _solve(sex="male", age="18-25", calibration="gait", body=None, foot=None, size=None, **kw):
     sub = {"sex": sex, "age_group": age, "strength_calibration": calibration}
+    if size is not None:
+        sub["mass"], sub["height"] = size
     if body is not None:
         sub["body"] = body
+    if foot == "point":
+        sub["foot"] = POINT_FOOT
     try:
         return th.solve(th.Subject(**sub), **kw)
     except th.InfeasibleError as err:
@@ -57,7 +65,10 @@ def default():
 
 
 def group_kmh(sex, age, calibration="gait", **kw):
-    return kmh(sex=sex, age=age, calibration=calibration, n_grid=100, explain=False, **kw)
+    """A speed of docs/groups.md: the group at its page's body size, 100 stages, no grid
+    refinement (benchmarks/groups_table.py)."""
+    return kmh(sex=sex, age=age, calibration=calibration, size=SIZES[sex], n_grid=100,
+               explain=False, grid_tolerance=None, **kw)  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -152,10 +163,17 @@ def _doubling_change():
 SIZES = {"male": (70.0, 1.70), "female": (60.0, 1.65)}
 
 
-def _calibration(sex, age):
+def _calibration(sex, age, row=("ankle", "plantarflexion"), calibration="gait"):
     mass, height = SIZES[sex]
-    sub = th.Subject(mass=mass, height=height, sex=sex, age_group=age)
-    return sub.strength.calibration[("ankle", "plantarflexion")]
+    sub = th.Subject(mass=mass, height=height, sex=sex, age_group=age,
+                     strength_calibration=calibration)  # fmt: skip
+    return sub.strength.calibration[row]
+
+
+def _replay_violation():
+    """The recorded walk replayed on the default model: its largest relative violation."""
+    res = default()
+    return th.replay(res.path, subject=res.subject).metrics()["worst_violation"]
 
 
 FLAT = {"rear_toe": "flat"}
@@ -167,67 +185,91 @@ FIGURES = [
     # README
     Figure("README.md", "the pattern's own step length {0.706} m",
            lambda: default().path.step_length),
-    Figure("README.md", "speed ({3.66} km/h ± its grid error)", lambda: kmh()),
-    Figure("README.md", "constant isometric limits {5.29} against the paper's 5.47 km/h",
+    Figure("README.md", "speed ({6.61} km/h ± its grid error)", lambda: kmh()),
+    Figure("README.md", "constant isometric limits {8.17} against the paper's 5.47 km/h",
            lambda: kmh(**ISO)),
     Figure("README.md", "the recorded walk itself ({5.15} km/h)", _replay_speed),
-    Figure("README.md", "The default subject walks at {3.661} km/h", lambda: kmh()),
-    Figure("README.md", "grid error estimated at {0.003} %", lambda: 100 * default().grid_error),
-    Figure("README.md", "its ground reaction is within {0.026} BW (horizontal)",
+    Figure("README.md", "The default subject walks at {6.609} km/h", lambda: kmh()),
+    Figure("README.md", "grid error estimated at {0.038} %", lambda: 100 * default().grid_error),
+    Figure("README.md", "the previous default) it is {3.661} km/h",
+           lambda: kmh(calibration="winter1991", foot="point")),
+    Figure("README.md", "its ground reaction is within {0.016} BW (horizontal)",
            lambda: _replay_metric("grf_x_rms")),
-    Figure("README.md", "and {0.072} BW (vertical) RMS of the trial's",
+    Figure("README.md", "and {0.058} BW (vertical) RMS of the trial's",
            lambda: _replay_metric("grf_z_rms")),
-    Figure("README.md", '`path_fit="kinematic"` ({2.69} km/h)',
+    Figure("README.md", "the joint moments are within {0.26} N·m/kg RMS",
+           lambda: max(_replay_metric(f"moment_rms_{j}") for j in ("hip", "knee", "ankle"))),
+    Figure("README.md", "(its replay's largest relative violation is {2e-15})",
+           _replay_violation, tol=1e-12),
+    Figure("README.md", '`path_fit="kinematic"` ({5.75} km/h)',
            lambda: kmh(path_fit="kinematic")),
-    Figure("README.md", "with the kinematic path, is {2.567} km/h",
+    Figure("README.md", "with the kinematic path: {5.505} km/h",
            lambda: kmh(body="paper", path_fit="kinematic")),
-    Figure("README.md", '`rear_toe="flat"` ({2.94} km/h', lambda: kmh(**FLAT)),
-    Figure("README.md", "a relaxation: {7.29} km/h", lambda: kmh(**CONST)),
-    Figure("README.md", "(static limits, {7.10} km/h)", lambda: kmh(**STATIC)),
-    Figure("README.md", "at push-off, x{1.63})", lambda: _calibration("male", "18-25")),
+    Figure("README.md", "paper's point contacts ({5.92} km/h with the gait calibration)",
+           lambda: kmh(foot="point")),
+    Figure("README.md", '`rear_toe="flat"` ({4.15} km/h', lambda: kmh(**FLAT)),
+    Figure("README.md", "a relaxation: {8.67} km/h", lambda: kmh(**CONST)),
+    Figure("README.md", "(static limits, {8.22} km/h)", lambda: kmh(**STATIC)),
+    Figure("README.md", "at push-off, x{2.65}, and the toe flexors",
+           lambda: _calibration("male", "18-25")),
+    Figure("README.md", "and the toe flexors, x{2.88})",
+           lambda: _calibration("male", "18-25", ("toe", "flexion"))),
+    Figure("README.md", "x{1.63} on the plantarflexors, 4.79 km/h",
+           lambda: _calibration("male", "18-25", calibration="winter1991")),
+    Figure("README.md", "x1.63 on the plantarflexors, {4.79} km/h with the sole patch",
+           lambda: kmh(calibration="winter1991")),
     # quickstart
-    Figure("docs/quickstart.md", "201 stages changes this speed by {0.002} %",
+    Figure("docs/quickstart.md", "203 stages changes this speed by {0.029} %",
            lambda: _doubling_change(), tol=0.0005),
     # reproduction.md, the head table and the lines under it
-    Figure("docs/reproduction.md", "A uniform strength factor of {1.14} gives a step",
+    Figure("docs/reproduction.md", "A uniform strength factor of {1.20} gives a step",
            lambda: _min_scale("none"), tol=0.015, slow=True),  # bisection to 1 %
-    Figure("docs/reproduction.md", "toe (the default), {1.19} with the flat toe link",
+    Figure("docs/reproduction.md", "toe (the default), {1.14} with the flat toe link",
            lambda: _min_scale("none", rear_toe="flat"), tol=0.015, slow=True),
-    Figure("docs/reproduction.md", "| {3.661} km/h (5 it.) |", lambda: kmh()),
-    Figure("docs/reproduction.md", "| {2.939} km/h (4 it.) |", lambda: kmh(**FLAT)),
-    Figure("docs/reproduction.md", "| {7.097} km/h (1 it.) |", lambda: kmh(**STATIC)),
-    Figure("docs/reproduction.md", "| {6.732} km/h (1 it.) |",
+    Figure("docs/reproduction.md", "| {6.609} km/h (4 it.) |", lambda: kmh()),
+    Figure("docs/reproduction.md", "| {4.150} km/h (4 it.) |", lambda: kmh(**FLAT)),
+    Figure("docs/reproduction.md", "| {5.917} km/h (4 it.) |", lambda: kmh(foot="point")),
+    Figure("docs/reproduction.md", "| {3.661} km/h (5 it.) |",
+           lambda: kmh(calibration="winter1991", foot="point")),
+    Figure("docs/reproduction.md", "| {8.216} km/h (1 it.) |", lambda: kmh(**STATIC)),
+    Figure("docs/reproduction.md", "| {6.973} km/h (1 it.) |",
            lambda: kmh(calibration="none", **STATIC), slow=True),
-    Figure("docs/reproduction.md", "| {3.978} km/h (1 it.) |", lambda: kmh(**FLAT, **STATIC)),
-    Figure("docs/reproduction.md", "| {3.757} km/h (1 it., 203 stages) |",
+    Figure("docs/reproduction.md", "| {4.433} km/h (1 it.) |", lambda: kmh(**FLAT, **STATIC)),
+    Figure("docs/reproduction.md", "| {4.048} km/h (1 it.) |",
            lambda: kmh(calibration="none", **FLAT, **STATIC), slow=True),
-    Figure("docs/reproduction.md", "| {5.286} km/h (1 it.) |", lambda: kmh(**ISO)),
-    Figure("docs/reproduction.md", "| {5.283} km/h (1 it.) |",
+    Figure("docs/reproduction.md", "| {8.170} km/h (1 it.) |", lambda: kmh(**ISO)),
+    Figure("docs/reproduction.md", "| {7.584} km/h (1 it.) |",
            lambda: kmh(calibration="none", **ISO), slow=True),
-    Figure("docs/reproduction.md", "| {4.170} km/h (1 it.) |", lambda: kmh(**FLAT, **ISO)),
-    Figure("docs/reproduction.md", "| {3.575} km/h (1 it., 203 stages) |",
+    Figure("docs/reproduction.md", "| {4.640} km/h (1 it.) |", lambda: kmh(**FLAT, **ISO)),
+    Figure("docs/reproduction.md", "| {3.946} km/h (1 it., 203 stages) |",
            lambda: kmh(calibration="none", **FLAT, **ISO), slow=True),
-    Figure("docs/reproduction.md", "| {7.287} km/h (1 it.) |", lambda: kmh(**CONST)),
-    Figure("docs/reproduction.md", "| {4.225} km/h (1 it., 200 stages) |",
+    Figure("docs/reproduction.md", "| {5.286} km/h (1 it.) |",
+           lambda: kmh(calibration="winter1991", foot="point", **ISO)),
+    Figure("docs/reproduction.md", "| {8.672} km/h (1 it.) |", lambda: kmh(**CONST)),
+    Figure("docs/reproduction.md", "| {4.669} km/h (1 it., 200 stages) |",
            lambda: kmh(**FLAT, **CONST)),
+    Figure("docs/reproduction.md", "5.917 with the new calibration alone; {4.79} with the",
+           lambda: kmh(calibration="winter1991")),
+    Figure("docs/reproduction.md", "(`topp_human.replay`, largest relative violation {2e-15})",
+           _replay_violation, tol=1e-12),
     Figure("docs/reproduction.md", "step length {0.7060} m; s_c1",
            lambda: default().path.step_length),
-    Figure("docs/reproduction.md", "s_c1 = {0.243}, s_c2", lambda: _phase_bound(0)),
-    Figure("docs/reproduction.md", "s_c2 = {0.507} (paper 0.21, 0.58)", lambda: _phase_bound(1)),
-    Figure("docs/reproduction.md", "phase durations DSP {0.157} s",
+    Figure("docs/reproduction.md", "s_c1 = {0.242}, s_c2", lambda: _phase_bound(0)),
+    Figure("docs/reproduction.md", "s_c2 = {0.504} (paper 0.21, 0.58)", lambda: _phase_bound(1)),
+    Figure("docs/reproduction.md", "phase durations DSP {0.085} s",
            lambda: default().phase_durations["DSP"]),
-    Figure("docs/reproduction.md", "SSP_FF {0.203} s, SSP_FR",
+    Figure("docs/reproduction.md", "SSP_FF {0.113} s, SSP_FR",
            lambda: default().phase_durations["SSP_FF"]),
-    Figure("docs/reproduction.md", "SSP_FR {0.335} s What moved",
+    Figure("docs/reproduction.md", "SSP_FR {0.186} s The last column",
            lambda: default().phase_durations["SSP_FR"]),
-    Figure("docs/reproduction.md", "dorsiflexion limit for {48} % of the step",
+    Figure("docs/reproduction.md", "dorsiflexion limit for {22} % of the step (73 % of SSP_FF)",
            lambda: _share("torque:ankle_r:max")),
-    Figure("docs/reproduction.md", "the ZMP at the stance toe tip ({25} %)",
+    Figure("docs/reproduction.md", "rank 1st and 2nd ({55} % and 48 % of the step)",
+           lambda: _share("zmp:toe_r")),
+    Figure("docs/reproduction.md", "rank 1st and 2nd (55 % and {48} % of the step)",
            lambda: _share("zmp:tip_r")),
-    Figure("docs/reproduction.md", "the stance toe flexors ({21} %)",
-           lambda: _share("torque:toe_r:min")),
-    Figure("docs/reproduction.md", "(ṡ = {1.235} /s at s = 0.385)", lambda: _slowest()[0]),
-    Figure("docs/reproduction.md", "(ṡ = 1.235 /s at s = {0.385})", lambda: _slowest()[1]),
+    Figure("docs/reproduction.md", "(ṡ = {2.255} /s at s = 0.373)", lambda: _slowest()[0]),
+    Figure("docs/reproduction.md", "(ṡ = 2.255 /s at s = {0.373})", lambda: _slowest()[1]),
     # groups.md: the calibration factors (no solve), the young men's rows, a few others
     *[
         Figure("docs/groups.md", f"| {sex} {age} | {{{k}}} |",
@@ -273,7 +315,7 @@ FIGURES = [
 NO_STEPS = [
     NoStep("docs/reproduction.md", "| no step, proven: SSP_FR, s = 0.990 |",
            {"calibration": "none"}, "SSP_FR", 0.990),
-    NoStep("docs/reproduction.md", "| no step, proven: SSP_FR, s = 0.990 | 2.22 km/h |",
+    NoStep("docs/reproduction.md", "| no step, proven: SSP_FR, s = 0.990 | 5.917 km/h (4 it.) |",
            {"calibration": "none", "rear_toe": "flat"}, "SSP_FR", 0.990),
     NoStep("docs/groups.md", "| male 55-65 | 1.628 | proven |",
            {"sex": "male", "age": "55-65", "n_grid": 100, "explain": False}, None, None),

@@ -582,7 +582,12 @@ def saturation(result, *, paper: bool = True):
 # Friction use (Fig. 13)
 # --------------------------------------------------------------------------------------------
 
-_FOOT_POINTS = {side: (f"heel_{side}", f"toe_{side}", f"tip_{side}") for side in ("r", "l")}
+#: Each foot's contact points: heel, toe joint, toe tip and the loaded sole patch's edges (zero
+#: force with point contacts).
+_FOOT_POINTS = {
+    side: tuple(f"{p}_{side}" for p in ("heel", "fore", "hind", "toe", "toepad", "tip"))
+    for side in ("r", "l")
+}
 
 
 def friction_ratio(result) -> dict:
@@ -596,8 +601,9 @@ def friction_ratio(result) -> dict:
     -------
     dict of {"r", "l"} to ndarray, shape (N,)
         Ratio [-] of the foot's tangential to normal ground force (sums over its heel, toe
-        joint and toe tip contacts); NaN where the foot carries less than 0.1 % of the largest
-        total normal force (off the ground). The friction rows impose ratio <= mu.
+        joint, toe tip and sole-patch edge contacts); NaN where the foot carries less than
+        0.1 % of the largest total normal force (off the ground). The friction rows impose
+        ratio <= mu.
     """
     forces = result.contact_forces
     fz = {side: sum(forces[p][:, 1] for p in pts) for side, pts in _FOOT_POINTS.items()}
