@@ -3,7 +3,7 @@ calibrations and eccentric models, every torque-limit model, and the smallest un
 factor with an Anderson step: ``python benchmarks/groups_table.py [--n-grid 100]``.
 
 Prints a Markdown table (speeds in km/h; "proven" = no step, proven; "none found" = not
-proven) and writes it to ``docs/groups.md``.
+proven) and writes it to ``docs/groups.md``; ``--jobs`` rows are solved in parallel.
 """
 
 from __future__ import annotations
@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import datetime
 import sys
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
@@ -78,10 +79,35 @@ def factor_cell(subject, n, **kw) -> str:
     return f"{k:.3f}"
 
 
+def row(job, n) -> tuple[str, str | None]:
+    """One table row: (the Markdown line, a note if the subject cannot be built)."""
+    v, sex, age = job
+    title, sub_kw, run_kw, all_models, with_k = VARIANTS[v]
+    models = MODELS if all_models else MODELS[:1]
+    try:
+        sub = subject_of(sex, age, **sub_kw)
+    except th.ToppHumanError as err:  # e.g. a calibration that cannot fit
+        cells = [type(err).__name__] + ["-"] * (len(models) + 1 + with_k)
+        note = f"{sex} {age}, {title.split(' (')[0]}: {type(err).__name__}: {err}"
+        line = f"| {sex} {age} | " + " | ".join(cells) + " |"
+        print(line, flush=True)
+        return line, note
+    k = sub.strength.calibration[("ankle", "plantarflexion")]
+    toe = sub.strength.calibration.get(("toe", "flexion"), 1.0)
+    cells = [cell(sub, n, **run_kw, **kw) for _, kw in models]
+    if with_k:
+        cells.append(factor_cell(sub, n, **run_kw))
+    line = f"| {sex} {age} | {k:.3f} | {toe:.3f} | " + " | ".join(cells) + " |"
+    print(line, flush=True)
+    return line, None
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n-grid", type=int, default=100)
-    n = ap.parse_args(argv).n_grid
+    ap.add_argument("--jobs", type=int, default=2, help="worker processes (2)")
+    args = ap.parse_args(argv)
+    n = args.n_grid
     lines = [
         "# The six Anderson groups",
         "",
@@ -97,21 +123,22 @@ def main(argv=None) -> int:
         "(bisection to 1 %; k < 1: the group could be that much weaker and still walk).",
         "",
     ]
-    for title, sub_kw, run_kw, all_models, with_k in VARIANTS:
+    jobs = [(v, sex, age) for v in range(len(VARIANTS)) for sex, age in GROUPS]
+    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+        rows = dict(zip(jobs, pool.map(row, jobs, [n] * len(jobs)), strict=True))
+    notes = []
+    for v, (title, _sub_kw, _run_kw, all_models, with_k) in enumerate(VARIANTS):
         models = MODELS if all_models else MODELS[:1]
         head = " | ".join(name for name, _ in models) + (" | k" if with_k else "")
         lines += [f"## {title}", "", f"| group | factor | toe | {head} |",
                   "|---" * (len(models) + 3 + with_k) + "|"]  # fmt: skip
         for sex, age in GROUPS:
-            sub = subject_of(sex, age, **sub_kw)
-            k = sub.strength.calibration[("ankle", "plantarflexion")]
-            toe = sub.strength.calibration.get(("toe", "flexion"), 1.0)
-            cells = [cell(sub, n, **run_kw, **kw) for _, kw in models]
-            if with_k:
-                cells.append(factor_cell(sub, n, **run_kw))
-            lines.append(f"| {sex} {age} | {k:.3f} | {toe:.3f} | " + " | ".join(cells) + " |")
-            print(lines[-1], flush=True)
+            line, note = rows[(v, sex, age)]
+            lines.append(line)
+            if note:
+                notes.append(note)
         lines.append("")
+    lines += [f"* {note}" for note in notes] + ([""] if notes else [])
     lines.append(
         "The static limits (theta_dot = 0) are no relaxation of Anderson's: their eccentric "
         "side is lower, so a static step can be slower, or missing where an Anderson step exists."

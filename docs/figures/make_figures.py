@@ -18,7 +18,8 @@ def main() -> None:
     plots.phase_plane(result).savefig(HERE / "phase_plane.png", dpi=90)  # Fig. 7
     for joint in ("hip", "knee", "ankle", "toe"):  # Figs. 8-11
         plots.joint_torques(result, joint).savefig(HERE / f"torques_{joint}.png", dpi=80)
-    plots.zmp(result).savefig(HERE / "zmp.png", dpi=80)  # Fig. 12
+    # the legend names every contact point, the sole patch's edges too: keep it in the figure
+    plots.zmp(result).savefig(HERE / "zmp.png", dpi=80, bbox_inches="tight")  # Fig. 12
     plots.friction_use(result).savefig(HERE / "friction_use.png", dpi=80)  # Fig. 13
     plots.saturation(result).savefig(HERE / "saturation.png", dpi=80)  # Fig. 14
     plots.stick_figure(result).savefig(HERE / "stick_figure.png", dpi=80)  # Fig. 6
