@@ -218,6 +218,13 @@ FIGURES = [
            lambda: _calibration("male", "18-25", calibration="winter1991")),
     Figure("README.md", "x1.63 on the plantarflexors, {4.79} km/h with the sole patch",
            lambda: kmh(calibration="winter1991")),
+    # replay.md
+    Figure("docs/replay.md", "the replay's largest relative violation is {2e-15}",
+           _replay_violation, tol=1e-12),
+    Figure("docs/replay.md", "its ground reaction is within {0.016} BW (horizontal)",
+           lambda: _replay_metric("grf_x_rms")),
+    Figure("docs/replay.md", "and {0.058} BW (vertical) RMS of the trial's",
+           lambda: _replay_metric("grf_z_rms")),
     # quickstart
     Figure("docs/quickstart.md", "203 stages changes this speed by {0.029} %",
            lambda: _doubling_change(), tol=0.0005),
@@ -310,6 +317,8 @@ FIGURES = [
     Figure("docs/groups.md",
            "| male 18-25 | 2.652 | 2.881 | 6.609 | 8.672 | 8.170 | 8.216 | {0.535} |",
            lambda: _min_scale(max_scale=8.0, n_grid=100), tol=0.01, slow=True),
+    Figure("docs/groups.md", "| male 18-25 | 1.000 | 1.000 | proven | {1.196} |",
+           lambda: _min_scale("none", max_scale=8.0, n_grid=100), tol=0.015, slow=True),
     # the population tutorial's table, the male 55-65 row
     *[
         Figure("docs/tutorials/population.md", quoted, fn, slow=True)
