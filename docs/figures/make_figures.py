@@ -21,7 +21,7 @@ def main() -> None:
     # the legend names every contact point, the sole patch's edges too: keep it in the figure
     plots.zmp(result).savefig(HERE / "zmp.png", dpi=80, bbox_inches="tight")  # Fig. 12
     plots.friction_use(result).savefig(HERE / "friction_use.png", dpi=80)  # Fig. 13
-    plots.saturation(result).savefig(HERE / "saturation.png", dpi=80)  # Fig. 14
+    plots.saturation(result).savefig(HERE / "saturation.png", dpi=80, bbox_inches="tight")
     plots.stick_figure(result).savefig(HERE / "stick_figure.png", dpi=80)  # Fig. 6
     plots.pattern(result).savefig(HERE / "pattern.png", dpi=80)  # Figs. 2 and 6
     plots.ground_reactions(result).savefig(HERE / "ground_reactions.png", dpi=80)
