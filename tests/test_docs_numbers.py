@@ -9,7 +9,10 @@ checked by the solve raising a proven InfeasibleError at the quoted s.
 
 Numbers a page prints from code blocks (``exec="on"``, run when the site is built) need no
 entry: they cannot go stale. The entries here cover the headline numbers of the README,
-``docs/quickstart.md``, the head table of ``docs/reproduction.md`` and ``docs/groups.md``.
+``docs/quickstart.md``, ``docs/replay.md``, the head table of ``docs/reproduction.md``,
+``docs/groups.md`` and the population tutorial's male 55-65 row. (``docs/validation.md``'s
+table is printed from its stored predictions, ``benchmarks/validation.py --load``; a fresh
+search takes minutes per group.)
 Every solve is cached (one per configuration); the whole module costs about a minute, its
 ``slow`` entries (the infeasibility proofs and the other groups) about half of it.
 """
