@@ -13,8 +13,9 @@ entry: they cannot go stale. The entries here cover the headline numbers of the 
 ``docs/groups.md`` and the population tutorial's male 55-65 row. (``docs/validation.md``'s
 table is printed from its stored predictions, ``benchmarks/validation.py --load``; a fresh
 search takes minutes per group.)
-Every solve is cached (one per configuration); the whole module costs about a minute, its
-``slow`` entries (the infeasibility proofs and the other groups) about half of it.
+Every solve is cached (one per configuration); the whole module took 6 min on this shared
+2-core machine while other jobs ran (2026-12-23); ``-m "not slow"`` leaves out the
+infeasibility proofs, the other groups and the population row.
 """
 
 from __future__ import annotations
