@@ -2,7 +2,8 @@
 recorded from? ``python benchmarks/consistency.py [--n-grid 100]``.
 
 For the default subject at the pattern's own step length, per model (the dynamically
-consistent default; the kinematic-only fit; the paper's body; the force-plate heel-off), it
+consistent default; its previous calibration; point contacts; the kinematic-only fit; the
+paper's body; the force-plate heel-off), it
 replays the path at the trial's own timing (:func:`topp_human.replay`) and prints the ground
 reaction's error against the trial's force plate, the centre of pressure against the support,
 the moments against Winter (1991), the fidelity to the pattern's angles, whether every
@@ -26,19 +27,29 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import topp_human as th  # noqa: E402
 from topp_human.path.fit import FitOptions  # noqa: E402
 from topp_human.path.step_path import path_fit_arguments  # noqa: E402
+from topp_human.subject import FootGeometry  # noqa: E402
 
 DOCS = Path(__file__).resolve().parents[1] / "docs" / "dynamic-consistency.md"
 BEGIN, END = "<!-- consistency:begin -->", "<!-- consistency:end -->"
 
 KINEMATIC = path_fit_arguments("kinematic")
 
+#: Point contacts (the paper's heel and toe joint) and the previous gait calibration.
+POINT = {"foot": FootGeometry(heel_depth=0.0, ball_depth=0.0)}
+WINTER = {"strength_calibration": "winter1991"}
+
 #: (label, Subject kwargs, step_path kwargs, solve kwargs or None when solve has no option
 #: for that path)
 MODELS = (
-    ("dynamically consistent (default)", {}, {}, {}),
-    ("kinematic fit (the previous path)", {}, KINEMATIC, {"path_fit": "kinematic"}),
-    ("kinematic fit, paper's body (the previous default)", {"body": "paper"}, KINEMATIC,
+    ("dynamically consistent, sole patches, gait calibration with the trial (default)", {}, {},
+     {}),
+    ("the same, calibrated on Winter 1991 alone", WINTER, {}, {}),
+    ("dynamically consistent, point contacts, Winter 1991 (the previous default)",
+     {**POINT, **WINTER}, {}, {}),
+    ("kinematic fit, point contacts, Winter 1991", {**POINT, **WINTER}, KINEMATIC,
      {"path_fit": "kinematic"}),
+    ("kinematic fit, paper's body, point contacts, Winter 1991",
+     {"body": "paper", **POINT, **WINTER}, KINEMATIC, {"path_fit": "kinematic"}),
     ("dynamically consistent, paper's body", {"body": "paper"}, {}, {}),
     ("dynamically consistent, heel-off from the CoP", {},
      {"fit_options": FitOptions(heel_off="pressure")}, None),

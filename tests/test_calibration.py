@@ -16,6 +16,7 @@ from topp_human.subject.calibration import (
     gait_calibration,
     normal_gait_kinetics,
     reference_calibration,
+    trial_kinetics,
 )
 from topp_human.subject.strength import ACTION_KEYS, AGE_GROUPS, SEXES, Strength
 
@@ -76,7 +77,7 @@ def test_young_plantarflexion_factor_against_a_hand_computation(sex):
     """Tolerance 3 %: the library maximises over an order-8 Fourier fit of the samples at 1000
     points with exact derivatives, the hand computation over the 50 raw samples with central
     differences; the two maxima differ by the interpolation between samples."""
-    factors = gait_calibration(Strength.for_group(sex, "18-25", 70.0, 1.70))
+    factors = gait_calibration(Strength.for_group(sex, "18-25", 70.0, 1.70), ("winter1991",))
     by_hand = _plantarflexion_factor_by_hand(sex, "18-25", 70.0, 1.70)
     assert factors[("ankle", "plantarflexion")] == pytest.approx(by_hand, rel=0.03)
     assert factors[("ankle", "plantarflexion")] > 1.3  # it does raise the plantarflexors
@@ -105,28 +106,95 @@ def test_gait_calibration_keeps_andersons_group_ratios(sex, age_group):
 
 @pytest.mark.parametrize("sex", SEXES)
 def test_calibrated_young_adults_admit_normal_walking(sex):
-    """With the factors, the normative moments lie inside the limits at every check point
-    (and without them the plantarflexors do not): the factor is the smallest that fits."""
-    data = normal_gait_kinetics()
+    """With the factors, each record's moments lie inside the limits at every sample (and
+    without them the plantarflexors do not): Winter 1991 under both calibrations, the trial
+    (with its toe) under the default one."""
     mass, height = 70.0, 1.70
     base = Strength.for_group(sex, "18-25", mass, height)
-    cal = calibrated(Strength.for_group(sex, "18-25", mass, height), "gait")
-    worst = {}
-    for strength, name in ((base, "base"), (cal, "cal")):
-        excess = -math.inf
-        for joint in ("hip", "knee", "ankle"):
-            lo, hi = strength.limits(joint, data.angle[joint], data.velocity[joint])
-            tau = data.moment[joint] * mass
-            excess = max(excess, float(np.max(lo - tau)), float(np.max(tau - hi)))
-        worst[name] = excess
-    assert worst["base"] > 1.0  # N·m: the published means miss push-off
-    assert worst["cal"] <= 1e-9 * base.torque_unit  # and the calibrated limits admit it
+    for name, data in (("winter1991", normal_gait_kinetics()), ("trial", trial_kinetics())):
+        for calibration in ("gait", name if name == "winter1991" else "gait"):
+            cal = calibrated(Strength.for_group(sex, "18-25", mass, height), calibration)
+            worst = {}
+            for strength, key in ((base, "base"), (cal, "cal")):
+                excess = -math.inf
+                for joint in ("hip", "knee", "ankle", "toe"):
+                    if joint not in data.moment or not np.any(np.isfinite(data.moment[joint])):
+                        continue
+                    ok = np.isfinite(data.moment[joint])
+                    lo, hi = strength.limits(joint, data.angle[joint][ok], data.velocity[joint][ok])
+                    tau = data.moment[joint][ok] * mass
+                    excess = max(excess, float(np.max(lo - tau)), float(np.max(tau - hi)))
+                worst[key] = excess
+            assert worst["base"] > 1.0  # N·m: the published means miss push-off
+            assert worst["cal"] <= 1e-9 * base.torque_unit  # and the calibrated limits admit it
 
 
 def test_reference_calibration_is_the_young_adults_of_the_sex():
     s = Strength.for_group("female", ">65", 58.0, 1.58)
     young = Strength.for_group("female", "18-25", 58.0, 1.58)
     assert reference_calibration(s) == gait_calibration(young)
-    assert CALIBRATIONS == ("gait", "group", "none")
+    assert CALIBRATIONS == ("gait", "winter1991", "group", "none")
     with pytest.raises(th.ConfigError, match="strength_calibration = 'own'"):
         th.Subject(strength_calibration="own")
+
+
+def _trial_raw():
+    """The shipped trial inverse dynamics read here with the csv module: phi, and per joint
+    angle [rad], rate [rad/s], moment [N·m/kg] (nan where empty)."""
+    text = (
+        resources.files("topp_human")
+        .joinpath("data", "winter2009_trial_inverse_dynamics.csv")
+        .read_text(encoding="utf-8")
+    )
+    lines = [ln for ln in text.splitlines() if ln and not ln.startswith("#")]
+    rows = list(csv.DictReader(lines))
+    col = {k: np.array([float(r[k]) if r[k] else np.nan for r in rows]) for k in rows[0]}
+    return col
+
+
+def test_toe_factor_against_a_hand_computation():
+    """The toe flexors' factor: max over the trial's samples of the flexor torque beyond the
+    passive spring (-moment m - k theta... written out: -(tau + k theta)) over the active cap
+    (0.20 N·m/kg x m), from the raw file and ToeLimits' documented law; exact up to the file's
+    6 significant digits (tolerance 1e-5)."""
+    col = _trial_raw()
+    mass, k, cap = 70.0, 25.0, 0.20 * 70.0
+    ok = np.isfinite(col["toe_Nm_kg"])
+    tau = col["toe_Nm_kg"][ok] * mass
+    theta = np.radians(col["toe_deg"][ok])
+    by_hand = max(1.0, float(np.max(-(tau + k * theta))) / cap)
+    factors = gait_calibration(Strength.for_group("male", "18-25", mass, 1.70))
+    assert factors[("toe", "flexion")] == pytest.approx(by_hand, rel=1e-5)
+    assert by_hand > 1.5  # the trial's push-off needs more than the measured isometric cap
+    assert (
+        gait_calibration(Strength.for_group("male", "18-25", mass, 1.70), ("winter1991",))[
+            ("toe", "flexion")
+        ]
+        == 1.0
+    )  # Winter 1991 has no toe moment
+
+
+def test_calibrated_toe_capacity_is_the_bound():
+    s = th.Subject()
+    lo, hi = s.toe_limits.bounds(s.strength)
+    assert -lo == pytest.approx(0.20 * 70.0 * s.strength.calibration[("toe", "flexion")])
+    none = th.Subject(strength_calibration="none")
+    assert none.toe_limits.bounds(none.strength) == (-14.0, 14.0)
+
+
+def test_shipped_trial_kinetics_are_current():
+    """The shipped table equals a fresh replay of the default path (tools/write_trial_kinetics),
+    to the file's 6 significant digits; regenerate with ``python tools/write_trial_kinetics.py``
+    after changing the body, the contacts or the path fit."""
+    import importlib.util
+    from pathlib import Path
+
+    tool = Path(__file__).resolve().parents[1] / "tools" / "write_trial_kinetics.py"
+    spec = importlib.util.spec_from_file_location("write_trial_kinetics", tool)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    fresh = np.array(mod.trial_table(), dtype=float)
+    col = _trial_raw()
+    shipped = np.stack(list(col.values()), axis=1)
+    assert fresh.shape == shipped.shape
+    np.testing.assert_allclose(fresh, shipped, rtol=2e-5, atol=1e-4, equal_nan=True)

@@ -27,6 +27,18 @@ def path():
     return th.step_path(th.Subject.default())
 
 
+#: The previous default: point contacts (no sole patch), calibrated on Winter 1991 alone.
+PREVIOUS = {
+    "foot": th.subject.FootGeometry(heel_depth=0.0, ball_depth=0.0),
+    "strength_calibration": "winter1991",
+}
+
+
+@pytest.fixture(scope="module")
+def point_path():
+    return th.step_path(th.Subject(**PREVIOUS))
+
+
 def recorded_law(path, s):
     """q, q̇, q̈ at the trial's timing (gait phase uniform in time) at path positions s."""
     T = path.pattern.cycle_duration
@@ -139,8 +151,8 @@ def test_default_path_reproduces_the_trials_force_plate(path):
     17 of the trial's (horizontal 0.05 BW RMS, vertical 0.08 BW RMS and 0.2 BW at most), the
     CoP is inside the stance support at every single-support point, and the single-support
     hip, knee and ankle moments of the stance leg are within 0.3 N·m/kg RMS of Winter
-    (1991)'s. The horizontal maximum (0.12 BW in the issue) is not met: 0.13 BW, at the
-    DSP -> SSP_FF join (``docs/dynamic-consistency.md``); asserted at 0.15 BW."""
+    (1991)'s; the horizontal force within 0.12 BW at every point. In SSP_FR the support runs
+    from the sole patch's back edge (behind the toe joint) to the toe tip."""
     body = PlanarHumanModel.from_subject(path.subject)
     s = np.linspace(0.0, 1.0, 801)
     phi, q, qd, qdd = recorded_law(path, s)
@@ -149,14 +161,14 @@ def test_default_path_reproduces_the_trials_force_plate(path):
     err = ga.force / bw - force_plate().whole_body(phi) / body.gravity_acceleration
     rms = np.sqrt(np.mean(err**2, axis=0))
     assert rms[0] < 0.05 and rms[1] < 0.08
-    assert np.max(np.abs(err[:, 0])) < 0.15 and np.max(np.abs(err[:, 1])) < 0.2
+    assert np.max(np.abs(err[:, 0])) < 0.12 and np.max(np.abs(err[:, 1])) < 0.2
     marks = path.landmarks(s)
     idx = path.phase_of(s)
     ff, fr = idx == 1, idx == 2
     tol = 1e-6  # m
     assert np.all(ga.cop[ff] >= marks["heel_r"][ff, 0] - tol)
     assert np.all(ga.cop[ff] <= marks["toe_r"][ff, 0] + tol)
-    assert np.all(ga.cop[fr] >= marks["toe_r"][fr, 0] - tol)
+    assert np.all(ga.cop[fr] >= marks["hind_r"][fr, 0] - tol)
     assert np.all(ga.cop[fr] <= marks["tip_r"][fr, 0] + tol)
     ss = idx > 0
     lhs = body.inverse_dynamics(q[ss], qd[ss], qdd[ss])
@@ -180,34 +192,54 @@ def test_kinematic_fit_does_not_reproduce_the_force_plate():
     assert np.sqrt(np.mean(err**2)) > 0.1
 
 
-def test_recorded_walk_feasible_with_the_strength_it_needs(path):
-    """With the ankle's dorsiflexors x4, plantarflexors x1.5 and a 0.6 N·m/kg toe box, every
-    constraint row holds along the recorded walk (to 1e-4 relative: the front heel's normal
-    force is -0.04 N at heel strike, 6e-5 of its scale), so the minimum-time step cannot be
-    slower than the recorded walk: the solver's speed is at least the recorded one (an
-    independent check of the solver against the replay)."""
+def test_recorded_walk_feasible_on_the_default_model(path):
+    """Issue 17's target: every constraint row of the default model holds along the recorded
+    walk (the torque rows by the calibration's construction, the contact rows and double
+    support not; relative violation below 1e-9, the LPs' precision), and the solver's fastest
+    step is then not slower than the recorded walk (an independent check of the solver against
+    the replay)."""
+    rep = th.replay(path, n=101)
+    assert rep.metrics()["worst_violation"] < 1e-9
+    assert rep.feasible
+    res = th.solve(th.Subject.default(), grid_tolerance=None)
+    assert res.average_speed >= rep.average_speed
+
+
+def test_recorded_walk_feasible_with_the_strength_it_needs(point_path):
+    """On the previous default (point contacts, Winter 1991's calibration): with the ankle's
+    dorsiflexors x4, plantarflexors x1.5 and a 0.6 N·m/kg toe box, every constraint row holds
+    along the recorded walk (to 1e-4 relative: the front heel's normal force is -0.04 N at heel
+    strike, 6e-5 of its scale), so the minimum-time step cannot be slower than the recorded
+    walk: the solver's speed is at least the recorded one."""
     from topp_human.subject.strength import ToeLimits
 
     strong = th.Subject(
+        **PREVIOUS,
         strength_scale={"ankle_dorsiflexion": 4.0, "ankle_plantarflexion": 1.5},
         toe_limits=ToeLimits(0.6, 0.6, per_kg=True, stiffness=25.0),
     )
-    rep = th.replay(path, subject=strong, n=101)
+    rep = th.replay(point_path, subject=strong, n=101)
     assert rep.metrics()["worst_violation"] < 1e-4
     res = th.solve(strong, grid_tolerance=None)
     assert res.average_speed >= rep.average_speed
 
 
-def test_recorded_walk_infeasible_with_default_strength(path):
-    """The two rows docs/dynamic-consistency.md explains bind along the recorded walk with the
-    default strength: the stance dorsiflexors in double support (the point heel) and the stance
-    plantarflexors at push-off; and the fastest step is then slower than the recorded walk."""
-    rep = th.replay(path, n=101)
+def test_recorded_walk_infeasible_on_the_previous_default(point_path):
+    """The two rows docs/dynamic-consistency.md explains bind along the recorded walk on the
+    previous default: the stance dorsiflexors in double support (the point heel) and the stance
+    plantarflexors at push-off; and the fastest step is then slower than the recorded walk.
+    With the sole patch alone (Winter 1991's calibration) double support holds and push-off is
+    left."""
+    rep = th.replay(point_path, n=101)
     assert rep.per_phase["DSP"].row == "torque:ankle_r:max"
     assert rep.per_phase["SSP_FR"].row == "torque:ankle_r:min"
     assert rep.per_phase["DSP"].violation > 0.1 and rep.per_phase["SSP_FR"].violation > 0.1
-    res = th.solve(th.Subject.default(), grid_tolerance=None)
+    res = th.solve(th.Subject(**PREVIOUS), grid_tolerance=None)
     assert res.average_speed < rep.average_speed
+    patched = th.Subject(strength_calibration="winter1991")
+    rep = th.replay(th.step_path(patched), n=101)
+    assert rep.per_phase["DSP"].violation < 1e-9
+    assert rep.per_phase["SSP_FR"].row == "torque:ankle_r:min"
 
 
 def test_the_previous_default_is_kept_as_an_option():
@@ -216,5 +248,5 @@ def test_the_previous_default_is_kept_as_an_option():
     engine). The option reproduces it to 1e-4: the path fit stops at a relative cost change of
     1e-6 and then started from shipped parameters, here from its own cold start (measured:
     2.56719, 2e-5 apart)."""
-    r = th.solve(th.Subject(body="paper"), path_fit="kinematic", grid_tolerance=None)
+    r = th.solve(th.Subject(body="paper", **PREVIOUS), path_fit="kinematic", grid_tolerance=None)
     assert 3.6 * r.average_speed == pytest.approx(2.5672381, rel=1e-4)

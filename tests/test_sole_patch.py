@@ -136,10 +136,13 @@ def test_depth_out_of_range_is_refused():
 
 
 def test_point_contacts_reproduce_the_previous_default():
-    """Zero depths are the point-contact model (the phase table without patch edges), whose
-    default solve printed 3.661 km/h on the landed version before the patch (9e68c33,
-    ``topp-human``: 3.661 km/h +/- 0.0029 %)."""
-    subject = th.Subject(foot=FootGeometry(heel_depth=0.0, ball_depth=0.0))
+    """Zero depths are the point-contact model (the phase table without patch edges); with
+    the previous calibration (Winter 1991 alone) it is the previous default, whose solve
+    printed 3.661 km/h on the landed version before the patch (9e68c33, ``topp-human``: 3.661
+    km/h +/- 0.0029 %)."""
+    subject = th.Subject(
+        foot=FootGeometry(heel_depth=0.0, ball_depth=0.0), strength_calibration="winter1991"
+    )
     path = th.step_path(subject)
     assert not any(p.startswith(("fore", "hind", "toepad")) for ph in path.table
                    for p, _ in ph.spec.contacts)  # fmt: skip

@@ -29,8 +29,9 @@ Which walking. Two records of young adults' normal walking are compared with the
   force-velocity factor is smallest, so it needs more: plantarflexion factor 2.65 for the default
   subject where Winter 1991 needs 1.63. It is the only record that gives the toe joint's moment:
   the trial's push-off puts its centre of pressure 0.18 foot lengths ahead of the model's toe
-  joint at the opposite heel strike, which needs 0.47 N·m/kg of the toe flexors, so the toe's
-  active capacities (:class:`~topp_human.subject.strength.ToeLimits`) are calibrated as well.
+  joint at the opposite heel strike, and the toe flexors then carry 0.73 N·m/kg, so the toe's
+  active capacities (:class:`~topp_human.subject.strength.ToeLimits`) are calibrated as well
+  (factor 2.88 on the 0.20 N·m/kg cap, beside the passive spring).
   With this calibration the recorded walk is within the subject's torque limits by
   construction: a young adult who walked it had the strength for it. What is not by
   construction, and is checked (``docs/dynamic-consistency.md``): the ground-contact rows along
@@ -204,7 +205,9 @@ def gait_calibration(strength, sources=SOURCES) -> dict:
     torque, the factor is ``(needed active torque) / (Anderson's active torque at that angle
     and velocity)``, maximised over the records' samples, and at least 1. The toe's factors
     are those of its active capacities (:class:`~topp_human.subject.strength.ToeLimits`, beyond
-    its passive spring), from the records that have the toe's moment.
+    its passive spring), from the records that have the toe's moment. A sample of the trial
+    where the row's active torque is 0 (an angle outside the row's range) is left out; in
+    Winter 1991 it is an error.
 
     Parameters
     ----------
@@ -241,6 +244,11 @@ def gait_calibration(strength, sources=SOURCES) -> dict:
                 needed = sign * (torque - passive)  # active torque of this direction needed
                 capacity = base.active_torque(joint, action, theta, sign * omega)
                 demand = needed > 0.0
+                if source == "trial":
+                    # the model's path reaches a few angles outside some groups' rows (the
+                    # knee at -2 deg in late swing): no factor fits there, so those samples
+                    # are left out and the solver meets the limits as they are
+                    demand &= capacity > 0.0
                 if np.any(demand & (capacity <= 0.0)):
                     i = int(np.argmax(demand & (capacity <= 0.0)))
                     raise ConfigError(
