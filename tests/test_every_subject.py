@@ -47,3 +47,39 @@ def test_walks_or_gets_a_located_proof(subject, friction):
     between = {k: v for k, v in report.items() if not k.endswith("_grid")}
     assert max(on_grid.values()) <= 1e-6, report
     assert max(between.values()) <= 0.05, report
+
+
+def _eight_subjects():
+    """Issue 18's eight random subjects, seeded: every Anderson group once, then two more;
+    mass 45-110 kg, height 1.50-1.95 m, friction 0.35-1.1 (the issue's ranges)."""
+    import numpy as np
+
+    rng = np.random.default_rng(2026)
+    groups = [(s, a) for s in SEXES for a in AGE_GROUPS]
+    out = []
+    for i in range(8):
+        sex, age = groups[i] if i < 6 else groups[int(rng.integers(6))]
+        mass, height = float(rng.uniform(45, 110)), float(rng.uniform(1.50, 1.95))
+        friction = float(rng.uniform(0.35, 1.1))
+        out.append((th.Subject(sex=sex, age_group=age, mass=mass, height=height), friction))
+    return out
+
+
+def test_eight_random_subjects_walk():
+    """Every one of the eight has a step at its own pattern step length (on the landed version
+    before the sole patch and the trial's calibration only the young men had one), and it is
+    slower than 12 km/h (a walk, not a run: the path is a walking pattern)."""
+    for subject, friction in _eight_subjects():
+        result = th.solve(subject, friction=friction, n_grid=100, grid_tolerance=None)
+        assert 0.5 < 3.6 * result.average_speed < 12.0, (subject, friction)
+
+
+def test_every_group_walks_at_its_height_scaled_step_length():
+    """The six Anderson groups (men 70 kg, 1.70 m; women 60 kg, 1.65 m, as docs/groups.md) at
+    the pattern's step length on their own bodies; and the speed falls with age in each sex."""
+    for sex, mass, height in (("male", 70.0, 1.70), ("female", 60.0, 1.65)):
+        speeds = []
+        for age in AGE_GROUPS:
+            subject = th.Subject(sex=sex, age_group=age, mass=mass, height=height)
+            speeds.append(th.solve(subject, n_grid=100, grid_tolerance=None).average_speed)
+        assert speeds[0] > speeds[1] > speeds[2], (sex, speeds)
