@@ -249,9 +249,11 @@ def _add_config_options(p: argparse.ArgumentParser) -> None:
     g.add_argument(
         "--strength-calibration",
         metavar="MODEL",
-        help="gait (default: Anderson's limits raised by the factors with which the young "
-        "adults of the subject's sex admit normal walking's joint moments), group (each "
-        "group's own factors) or none (Anderson's published means, the paper's model)",
+        help="gait (default: Anderson's limits and the toe's raised by the factors with which "
+        "the young adults of the subject's sex admit normal walking's joint moments, Winter "
+        "1991's and the default pattern's trial), winter1991 (Winter 1991 alone, the previous "
+        "default), group (each group's own factors) or none (Anderson's published means, the "
+        "paper's model)",
     )
     g.add_argument(
         "--eccentric",

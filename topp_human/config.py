@@ -26,9 +26,10 @@ calibrated limits), dimensionless, each in [0, 10]: ``hip_extension``, ``hip_fle
 (default 1.0 each), and ``uniform`` [-] (default 1.0), which multiplies all six (for example
 ``uniform = 1.2`` and ``ankle_plantarflexion = 1.5`` give the plantarflexors 1.8).
 
-``strength_calibration`` in ``[subject]``: ``"gait"`` (default; Anderson's limits raised by the
-factors with which the young adults of the subject's sex admit normal walking's moments,
-:mod:`topp_human.subject.calibration`), ``"group"`` (each group's own factors) or ``"none"``
+``strength_calibration`` in ``[subject]``: ``"gait"`` (default; Anderson's limits and the toe's
+raised by the factors with which the young adults of the subject's sex admit normal walking's
+moments, Winter 1991's and the default pattern's trial, :mod:`topp_human.subject.calibration`),
+``"winter1991"`` (Winter 1991 alone), ``"group"`` (each group's own factors) or ``"none"``
 (Anderson's published means, the reference paper's model). ``eccentric``: ``"plateau"``
 (default; the eccentric velocity factor held at its peak beyond it) or ``"anderson"`` (Anderson's
 mirrored form, falling to 0 at fast lengthening; the paper's). ``body``: ``"winter"`` (default;
@@ -44,7 +45,9 @@ capacities of the toe flexors and extensors [NÂ·m]; with ``per_kg = true`` in NÂ
 ``[subject.foot]`` -- foot proportions (:class:`~topp_human.subject.FootGeometry`), in foot
 lengths [-] (the foot length is 0.158 x height): ``heel_back`` (0.24), ``toe_forward``
 (0.48), ``toe_length`` (0.28), ``ankle_height`` (0.25), each in (0, 1), with
-``heel_back + toe_forward + toe_length`` in [0.8, 1.2]; ``toe_mass_fraction`` [-] of the foot
+``heel_back + toe_forward + toe_length`` in [0.8, 1.2]; ``heel_depth`` (0.048) and ``ball_depth``
+(0.0062) in [0, 0.2], the contact depths of the sole's loaded patch (0: point contacts, the
+paper's); ``toe_mass_fraction`` [-] of the foot
 mass in the toe link, in (0, 0.5) (0.1).
 
 ``[[subject.prosthesis]]`` -- prosthetic ankles (an array of tables, one per prosthetic side; a
@@ -191,6 +194,11 @@ def _schema():
     for key in foot:
         foot[key] = _num("foot lengths", foot_docs[key], 0.0, 1.0, True, True)
     foot["toe_mass_fraction"] = _num("-", "share of the foot mass in the toe", 0.0, 0.5, True, True)
+    for key, where in (("heel_depth", "heel"), ("ball_depth", "ball of the foot")):
+        foot[key] = _num(
+            "foot lengths", f"contact depth of the sole's loaded patch at the {where} (0: a point)",
+            0.0, 0.2, False, False,
+        )  # fmt: skip
     strength = {
         key: _num("-", f"scale of the active {key.replace('_', ' ')} torque", 0.0, 10.0)
         for key in STRENGTH_KEYS

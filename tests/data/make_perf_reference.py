@@ -2,8 +2,9 @@
 phase boundaries and ṡ profiles of the issue's reference cases, from the code *before* the
 speed-up, so that the faster solver can be checked to give the same results to 1e-6.
 
-Produced by (from the repository root, on main at 8e52f8c: the new strength model and grid-error
-check, before the speed-up was merged; first made at 98e9039, before those)::
+Produced by (from the repository root, on main after the sole patches and the trial's
+calibration moved every result, before the second speed-up was merged; previously at 8e52f8c
+and first at 98e9039)::
 
     PYTHONPATH=. python tests/data/make_perf_reference.py
 
@@ -48,9 +49,13 @@ def cases() -> dict:
             th.Subject(mass=70.0, height=1.70, sex="female", age_group="18-25"),
             {"step_length": 0.6, "torque_limits": "isometric"},
         ),
-        "male 55-65 (no step)": (
+        "male 55-65": (
             th.Subject(mass=70.0, height=1.70, sex="male", age_group="55-65"),
             {"step_length": 0.6, "grid_tolerance": None},
+        ),
+        "Anderson's means (no step)": (
+            th.Subject(strength_calibration="none"),
+            {"grid_tolerance": None},
         ),
     }
 

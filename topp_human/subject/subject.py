@@ -129,18 +129,20 @@ class Subject:
         Foot proportions (defaults and valid ranges documented in :class:`FootGeometry`).
     toe_limits : ToeLimits, optional
         Toe-joint torque limits (default: see :class:`~topp_human.subject.strength.ToeLimits`).
-    strength_calibration : {"gait", "group", "none"}, default "gait"
-        ``"gait"``: Anderson's limits raised, joint direction by direction, by the factors with
-        which the young adults (18-25) of the subject's sex, at the subject's size, admit
-        normal walking's own moments at their angles and velocities (Winter 1991's normative
-        data, recorded on young adults); only the plantarflexors at push-off need it (x1.63
-        for the default subject). The same factors apply to every age group, so each keeps
-        Anderson's ratios to the young adults of its sex
-        (:mod:`topp_human.subject.calibration`). ``"group"``: each group calibrated against
-        normal walking on its own (the previous default; it overrides Anderson's group
-        differences for the plantarflexors). ``"none"``: Anderson's published mean
-        parameters, the reference paper's model. The user's ``strength_scale`` applies on top
-        of any.
+    strength_calibration : {"gait", "winter1991", "group", "none"}, default "gait"
+        ``"gait"``: Anderson's limits (and the toe's capacities) raised, joint direction by
+        direction, by the factors with which the young adults (18-25) of the subject's sex, at
+        the subject's size, admit the moments of young adults' normal walking at its angles
+        and velocities: Winter 1991's normative ensemble and the Appendix A trial the default
+        pattern comes from (its inverse dynamics through the model); the plantarflexors at
+        push-off (x2.65 for the default subject) and the toe flexors (x2.88) need it. The same
+        factors apply to every age group, so each keeps Anderson's ratios to the young adults
+        of its sex (:mod:`topp_human.subject.calibration`). ``"winter1991"``: the same against
+        Winter 1991 alone (the previous default: plantarflexors x1.63, the toe as given).
+        ``"group"``: each group calibrated against normal walking on its own (it overrides
+        Anderson's group differences for the plantarflexors). ``"none"``: Anderson's published
+        mean parameters, the reference paper's model. The user's ``strength_scale`` applies on
+        top of any.
     prosthesis : ProstheticAnkle or sequence of them, optional
         Prosthetic ankles (:class:`~topp_human.constraints.PassiveAnkle`,
         :class:`~topp_human.constraints.PoweredAnkle`), at most one per side. Each replaces its
