@@ -348,10 +348,11 @@ def test_engines_agree_for_each_anderson_group(sex, age_group, torque_limits):
     """Issue 4: for each of the six Anderson groups both engines reach the same verdict, and
     where a step exists the same step time within 0.1 % (measured: ~1e-6, see the test above).
 
-    Coarse grid (60 stages) to keep CI fast; the benchmark compares them at the default grid.
+    Coarse grid (60 stages) at the pattern's own step length (its path fit is shipped warm) to keep
+    CI fast; the benchmark compares them at the default grid.
     """
     subject = th.Subject(mass=70.0, height=1.70, sex=sex, age_group=age_group)
-    kw = dict(step_length=0.55, n_grid=60, torque_limits=torque_limits, explain=False)
+    kw = dict(n_grid=60, torque_limits=torque_limits, explain=False)
     outcome = {}
     for engine in ("toppra", "socp"):
         try:

@@ -17,7 +17,7 @@ TOL = 1e-12
 
 @pytest.fixture(scope="module")
 def result():
-    return topp_human.solve(topp_human.Subject.default(), step_length=0.55, n_grid=80)
+    return topp_human.solve(topp_human.Subject.default(), step_length=0.55, n_grid=120)
 
 
 @pytest.fixture(scope="module")

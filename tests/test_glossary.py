@@ -9,7 +9,7 @@ import topp_human as th
 from topp_human import glossary
 from topp_human.constraints import PassiveAnkle, PoweredAnkle
 
-FAST = dict(step_length=0.6, n_grid=60, explain=False)
+FAST = dict(step_length=0.6, n_grid=120, explain=False)
 
 
 @pytest.fixture(scope="module")

@@ -15,7 +15,7 @@ from topp_human.constraints import PathConstraint
 from topp_human.constraints.prosthesis import bound_rows
 from topp_human.solver.engine import SolveOptions, default_constraints
 
-FAST = dict(step_length=0.6, n_grid=60, explain=False, torque_limits="isometric")
+FAST = dict(step_length=0.6, n_grid=120, explain=False, torque_limits="isometric")
 
 
 class KneeCap(PathConstraint):
@@ -102,7 +102,7 @@ def test_bad_constraint_lists_are_explained(constraints, needle):
 
 
 def test_solve_options_validate_and_replace():
-    opts = SolveOptions(step_length=0.6, n_grid=60)
+    opts = SolveOptions(step_length=0.6, n_grid=120)
     assert opts.replace(friction=0.5).friction == 0.5 and opts.friction == 0.67
     assert opts.steps(th.Subject()) == 1
     with pytest.raises(th.ConfigError, match="tol"):

@@ -17,7 +17,7 @@ from topp_human.dynamics import PlanarHumanModel
 from topp_human.dynamics.conventions import JOINTS
 from topp_human.subject import LINKS
 
-FAST = dict(step_length=0.6, n_grid=60, explain=False)
+FAST = dict(step_length=0.6, n_grid=120, explain=False)
 #: Contacts relaxed so that a passive ankle has a step (see the module docstring).
 RELAXED = dict(FAST, zmp=False, friction=None, toe="locked", periodic=False, stride=False)
 #: The same with constant (isometric) limits: a convex problem, solved globally, on a grid fine
@@ -258,7 +258,7 @@ def test_passive_stance_on_the_default_contacts_is_proven_infeasible():
     that another device (not more strength) is needed."""
     subject = th.Subject(prosthesis=PassiveAnkle("r"))
     with pytest.raises(th.InfeasibleError) as info:
-        th.solve(subject, stride=False, step_length=0.6, n_grid=60)
+        th.solve(subject, stride=False, step_length=0.6, n_grid=120)
     err = info.value
     assert err.proven and err.phase == "SSP_FR"
     assert "prosthesis:ankle_r:min" in err.binding

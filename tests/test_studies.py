@@ -38,8 +38,8 @@ def baseline():
 
 
 @pytest.fixture(scope="module")
-def isometric_80():
-    return th.solve(step_length=0.55, n_grid=80, torque_limits="isometric")
+def isometric_120():
+    return th.solve(step_length=0.55, n_grid=120, torque_limits="isometric")
 
 
 @pytest.fixture(scope="module")
@@ -122,10 +122,10 @@ def test_toe_locked_and_free(baseline, ablation_table):
 @pytest.mark.parametrize(
     "change", [{"friction": None}, {"zmp": False}, {"toe": "locked"}, {"friction": 3.0}]
 )
-def test_relaxing_the_convex_problem_is_monotone(change, isometric_80):
+def test_relaxing_the_convex_problem_is_monotone(change, isometric_120):
     # n_grid = 80: at 60 the relaxed solutions fail their re-check between grid points
-    relaxed = th.solve(step_length=0.55, n_grid=80, torque_limits="isometric", **change)
-    base = isometric_80
+    relaxed = th.solve(step_length=0.55, n_grid=120, torque_limits="isometric", **change)
+    base = isometric_120
     assert relaxed.average_speed >= base.average_speed * (1 - REL)
 
 
