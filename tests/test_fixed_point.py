@@ -235,10 +235,10 @@ def test_a_failure_that_proves_nothing_says_so(monkeypatch):
     """When no start is found and the relaxation has a step, the error is not a proof: its
     message says "a step may exist but none was found" and gives the bounds. Forced here by
     giving the search no start windows at all."""
-    import topp_human.solver.fixed_point as fp
+    import topp_human.solver.strategies as strategies  # the fixed point that uses them
 
-    monkeypatch.setattr(fp, "static_candidates", lambda *a, **k: iter(()))
-    monkeypatch.setattr(fp, "envelope_candidates", lambda *a, **k: iter(()))
+    monkeypatch.setattr(strategies, "static_candidates", lambda *a, **k: iter(()))
+    monkeypatch.setattr(strategies, "envelope_candidates", lambda *a, **k: iter(()))
     with pytest.raises(th.InfeasibleError) as info:
         th.solve(step_length=0.55, n_grid=40, explain=False, **PATH)
     err = info.value

@@ -12,8 +12,8 @@ from topp_human.solver.required import (
     EXPLAIN_MAX_SCALE,
     EXPLAIN_N_GRID,
     EXPLAIN_RTOL,
-    _scaled_subject,
 )
+from topp_human.solver.search import scaled_subject as _scaled_subject
 from topp_human.subject.strength import ACTION_KEYS
 
 ABOVE, BELOW = 1.0 + 1.5 * EXPLAIN_RTOL, 1.0 / (1.0 + 1.5 * EXPLAIN_RTOL)
@@ -122,7 +122,8 @@ def test_bisection_treats_an_unconverged_fixed_point_as_no_answer():
     down until a solve answers, inside the bracket it counts as no step found, so the value
     returned always has a step. Oracle: a predicate with a known threshold (1.6) that gives no
     answer above 3, as the fixed point does for very strong subjects."""
-    from topp_human.solver.required import _bisect, _NotFound
+    from topp_human.solver.search import NotFound as _NotFound
+    from topp_human.solver.search import bisect as _bisect
 
     def feasible(k):
         if k > 3.0:

@@ -17,7 +17,7 @@ from test_properties import assert_finite_and_verified
 
 import topp_human as th
 from topp_human.errors import VerificationError
-from topp_human.solver.required import _scaled_subject
+from topp_human.solver.search import scaled_subject as _scaled_subject
 from topp_human.subject.strength import ACTION_KEYS
 
 STEP = 0.6  # [m], a step length with steps for the default subject (shorter than its own)

@@ -32,7 +32,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import InfeasibleError
+from ..constraints import PoweredAnkle
+from ..constraints.prosthesis import MASS_RANGES, PROSTHESIS_SIDES
+from ..dynamics.conventions import JOINTS, joint_angles
+from ..errors import ConfigError, InfeasibleError
+from ..subject import Subject
+from .fixed_point import windows
+from .options import SolveOptions
+from .passes import X_CAP, stage_rows_to
+from .problem import DEFAULT_N_GRID, build_problem
+from .relaxation import interval, speed_bounds
 
 logger = logging.getLogger(__name__)
 
@@ -146,17 +155,6 @@ def ankle_torque_band(subject=None, *, side: str = "r", **solve_options) -> Torq
     InfeasibleError
         Proven: no step exists even with the ankle free (then no device helps).
     """
-    from ..constraints import PoweredAnkle
-    from ..constraints.prosthesis import MASS_RANGES, PROSTHESIS_SIDES
-    from ..dynamics.conventions import JOINTS, joint_angles
-    from ..errors import ConfigError
-    from ..subject import Subject
-    from .engine import DEFAULT_N_GRID, build_problem
-    from .fixed_point import windows
-    from .options import SolveOptions
-    from .passes import X_CAP, stage_rows_to
-    from .relaxation import _interval, speed_bounds
-
     if side not in PROSTHESIS_SIDES:
         raise ConfigError(f"side = {side!r} is not one of {PROSTHESIS_SIDES}.")
     subject = Subject.default() if subject is None else subject
@@ -199,7 +197,7 @@ def ankle_torque_band(subject=None, *, side: str = "r", **solve_options) -> Torq
                 if kk:
                     off = 2 + kk if end else 2
                     c[off : off + kk] = e.Nz[p, k_w]
-                rng = _interval(c, G, h, problem.backend)
+                rng = interval(c, G, h, problem.backend)
                 if rng is None:
                     raise InfeasibleError(
                         f"the free-ankle relaxation has an empty stage at s = {stages.s[i]:.4f}"

@@ -1,4 +1,11 @@
-"""The minimum-time step: a fixed point on the velocity-dependent limits around TOPP-RA passes.
+"""The minimum-time step, the API of the solver: :func:`solve`, its grid refinement and error.
+
+The solve of one grid is :func:`~topp_human.solver.strategies.solve_step` (the problem of
+:mod:`~topp_human.solver.problem`, the fixed point of :mod:`~topp_human.solver.strategies`);
+this module builds its :class:`~topp_human.Result` (:func:`~topp_human.result.build_result`),
+doubles the default grid while the dense re-check fails, estimates the grid error
+(:func:`grid_error`, :func:`check_grid`) and explains an infeasibility
+(:func:`~topp_human.solver.diagnosis.explain_infeasible`).
 
 Algorithm (``fixed_point="restriction"``, the default; docs/theory.md has the guarantee):
 
@@ -24,95 +31,29 @@ continuous), with the periodic boundary ṡ(0) = ṡ(1) (Eq. 33) found as in
 
 from __future__ import annotations
 
+import dataclasses
 import logging
-import math
 import time
 from types import MappingProxyType
 
-import numpy as np
-
-from ..constraints import ContactConditions, PathConstraint, TorqueLimits
-from ..dynamics import PlanarHumanModel
-from ..errors import ConfigError, ConvergenceError, InfeasibleError, SolverError
-from .assembly import make_grid, prepare_phases
+from ..errors import ConfigError, InfeasibleError, ToppHumanError, VerificationError
+from ..presets import apply_preset
+from ..result import build_result
+from ..subject import Subject
+from .assembly import make_grid
+from .diagnosis import envelope_proof, explain_infeasible
 from .options import MAX_N_GRID, SolveOptions
-from .passes import (
-    LPBackend,
-    continuous_accelerations,
-)
+from .problem import DEFAULT_N_GRID, build_problem, constraint_families, default_constraints
+from .strategies import solve_step, warm_candidates
 
 logger = logging.getLogger(__name__)
 
 __all__ = [
-    "solve", "DEFAULT_N_GRID", "SolveOptions", "default_constraints", "build_problem", "grid_error",
-    "check_grid",
+    "solve", "solve_options", "SolveOptions", "grid_error", "check_grid",
+    # re-exported from their own modules (problem, diagnosis, strategies), for earlier callers
+    "DEFAULT_N_GRID", "default_constraints", "constraint_families", "build_problem",
+    "envelope_proof", "warm_candidates",
 ]  # fmt: skip
-
-#: Default number of stages over the step (split over the phases by length, a grid point on
-#: each phase boundary and path knot). Chosen by the convergence study of
-#: docs/grid-convergence.md: for the default solve the speed changes by less than 0.001 %
-#: (Anderson) and 0.004 % (constant envelope) when it is doubled; the isometric limits need
-#: 200 stages for 0.1 %. A stride has this many per step.
-DEFAULT_N_GRID = 100
-
-
-def default_constraints(subject, options: SolveOptions) -> list:
-    """The constraint families of a solve: what the subject and the options ask for.
-
-    * :class:`~topp_human.constraints.TorqueLimits`: the subject's strength in the requested
-      model (``torque_limits``, ``velocity_dependent``, ``toe``), without the ankles that a
-      prosthesis replaces;
-    * :class:`~topp_human.constraints.ContactConditions` (``friction``, ``zmp``);
-    * the subject's prosthetic ankles (:attr:`~topp_human.Subject.prosthesis`), each its own
-      family.
-
-    With ``torque_limits="constant"`` the torque family is Anderson's here; the solver
-    replaces it by the constant box once the step's speed bounds are known.
-
-    Parameters
-    ----------
-    subject : Subject
-    options : SolveOptions
-
-    Returns
-    -------
-    list of PathConstraint
-    """
-    model = "anderson2007" if options.torque_limits == "constant" else options.torque_limits
-    velocity_dependent = True if options.torque_limits == "constant" else options.velocity_dependent
-    exclude = subject.prosthetic_joints  # the ankle and the toe of each prosthesis
-    torque = TorqueLimits(
-        subject.strength, model, velocity_dependent=velocity_dependent, toe=options.toe,
-        exclude=exclude,
-    )  # fmt: skip
-    contact = ContactConditions(options.friction, zmp=options.zmp)
-    return [torque, contact, *subject.prosthesis]
-
-
-def constraint_families(subject, options: SolveOptions) -> list:
-    """The families of ``options.constraints`` (None: :func:`default_constraints`) for this
-    subject: factories called, every family given its subject defaults
-    (:meth:`~topp_human.constraints.PathConstraint.for_subject`)."""
-    items = (default_constraints,) if options.constraints is None else options.constraints
-    out = []
-    for item in items:
-        made = item if isinstance(item, PathConstraint) else item(subject, options)
-        made = [made] if isinstance(made, PathConstraint) else list(made)
-        for c in made:
-            if not isinstance(c, PathConstraint):
-                raise ConfigError(
-                    f"constraints: {item!r} gave {c!r}, which is not a PathConstraint family."
-                )
-            out.append(c.for_subject(subject))
-    families = [c.family for c in out]
-    if not out:
-        raise ConfigError(
-            "constraints = []: a solve needs at least one constraint family (the default: "
-            "default_constraints, the torque limits, contact conditions and prostheses)."
-        )
-    logger.debug("constraint families: %s", families)
-    return out
-
 
 def solve(
     subject=None,
@@ -283,9 +224,6 @@ def solve(
         verified step, a lower bound).
     """
     if preset is not None:
-        from ..presets import apply_preset
-        from ..subject import Subject
-
         subject, chosen = apply_preset(
             preset, Subject.default() if subject is None else subject,
             {"rear_toe": rear_toe, "path_fit": path_fit, "step_length": step_length},
@@ -328,8 +266,6 @@ def solve_options(subject, options: SolveOptions):
 
 def _solve_verified(subject, options: SolveOptions):
     """One solve on ``options.n_grid`` (default grid: doubled while the re-check fails)."""
-    from ..errors import VerificationError
-
     n = DEFAULT_N_GRID if options.n_grid is None else options.n_grid
     refinements = 0 if options.n_grid is not None else MAX_REFINEMENTS
     for attempt in range(refinements + 1):
@@ -338,9 +274,7 @@ def _solve_verified(subject, options: SolveOptions):
         except InfeasibleError as exc:
             if not options.explain:
                 raise
-            from .required import explain_infeasible
-
-            raise explain_infeasible(exc, subject, options) from exc
+            raise explain_infeasible(exc, subject, options, solve_options) from exc
         except VerificationError as exc:
             if attempt == refinements:
                 finer = (
@@ -439,10 +373,6 @@ def _refine(subject, options: SolveOptions, result, t0):
     the first one, without an estimate, when no check could be solved), with
     ``grid_error``, ``grid_converged`` and ``grid_speeds`` set.
     """
-    import dataclasses
-
-    from ..errors import ToppHumanError
-
     tol, cap = options.grid_tolerance, options.max_n_grid
     check_options = options.replace(explain=False, callback=None)
     n = result.settings["n_grid"]
@@ -499,460 +429,22 @@ def _refine(subject, options: SolveOptions, result, t0):
     )
 
 
-def build_problem(subject, options: SolveOptions, n_grid=None):
-    """The step's path, dynamics, constraint families and engine, shared by every solve.
-
-    Parameters
-    ----------
-    subject : Subject or None
-        None: :meth:`~topp_human.Subject.default`.
-    options : SolveOptions
-    n_grid : int or dict, optional
-        Stages per step (default ``options.n_grid``, else :data:`DEFAULT_N_GRID`).
-
-    Returns
-    -------
-    StepProblem
-        With ``constraints`` the families of :func:`constraint_families` (for
-        ``"constant"`` Anderson's torque limits, replaced by the caller once the speed bounds
-        are known), ``subject``, ``steps`` and ``timings`` set.
-    """
-    from ..constraints.window import WindowRows
-    from ..path import step_path
-    from ..path.step_path import path_fit_arguments
-    from ..subject import Subject
-    from .fixed_point import StepProblem
-
-    t0 = time.perf_counter()
-    timings = {"path": 0.0, "assembly": 0.0, "passes": 0.0, "result": 0.0}
-    if subject is None:
-        subject = Subject.default()
-    if n_grid is None:
-        n_grid = DEFAULT_N_GRID if options.n_grid is None else options.n_grid
-    # the path depends on the segment lengths only: a prosthesis' masses leave it unchanged
-    path_subject = subject.intact() if getattr(subject, "prosthesis", ()) else subject
-    path = step_path(path_subject, options.pattern, options.step_length,
-                     rear_toe=options.rear_toe, **path_fit_arguments(options.path_fit))  # fmt: skip
-    model = PlanarHumanModel.from_subject(subject)
-    constraints = constraint_families(subject, options)
-    steps = options.steps(subject)
-    grids = make_grid(path, n_grid)
-    timings["path"] = time.perf_counter() - t0
-    try:
-        backend = LPBackend("auto" if options.solver is None else options.solver)
-    except SolverError as exc:
-        raise ConfigError(str(exc)) from exc
-    t1 = time.perf_counter()
-    locked = tuple(p.toe for p in subject.prosthesis)
-    prepared = prepare_phases(model, path, grids, steps=steps, locked=locked)
-    timings["assembly"] += time.perf_counter() - t1
-    problem = StepProblem(
-        model, path, grids, prepared, constraints, WindowRows(), backend, options.engine,
-        options.periodic, timings, subject, steps,
-    )  # fmt: skip
-    return problem
-
-
-def _settings(problem, options: SolveOptions, n_grid, info) -> dict:
-    """The settings recorded in a Result (plain values, JSON-friendly)."""
-    path = problem.path
-    return {
-        "step_length": path.step_length,
-        "pattern": getattr(path.pattern, "name", None),
-        "friction": None if options.friction is None else float(options.friction),
-        "torque_limits": options.torque_limits,
-        "n_grid": n_grid,
-        "solver": problem.backend.name,
-        "periodic": options.periodic,
-        "engine": options.engine,
-        "tol": options.tol,
-        "zmp": options.zmp,
-        "velocity_dependent": options.velocity_dependent,
-        "toe": options.toe,
-        "rear_toe": options.rear_toe,
-        "path_fit": options.path_fit,
-        "steps": problem.steps,
-        "prosthesis": tuple(repr(p) for p in problem.subject.prosthesis),
-        "constraints": tuple(c.family for c in problem.constraints),
-        "grid_tolerance": options.grid_tolerance,
-        **info,
-    }
-
-
 def _solve_once(subject, options: SolveOptions, n_grid, warm=None):
-    """One solve on ``n_grid`` stages. ``warm``: the Result of a solve of the same problem on
-    another grid (the grid-error check's coarser solve), whose profile gives the velocity
-    fixed point its first start window (:func:`_restriction_fixed_point`)."""
-    from ..result import build_result
-
+    """One solve on ``n_grid`` stages (:func:`~topp_human.solver.strategies.solve_step`) and
+    its Result. ``warm``: the Result of a solve of the same problem on another grid."""
     t0 = time.perf_counter()
-    problem = build_problem(subject, options, n_grid)
-    subject, path, model, backend = problem.subject, problem.path, problem.model, problem.backend
-    timings = problem.timings
-    torque_limits, periodic = options.torque_limits, options.periodic
-    info = {"fixed_point": None, "secant_fallbacks": 0, "iterate_speeds": ()}
-    extra = {}
-    if torque_limits == "constant" and problem.torque is not None:
-        from .relaxation import constant_box, speed_bounds
-
-        try:
-            bounds = speed_bounds(problem, periodic)
-        except InfeasibleError as exc:  # Anderson has no step; the box needs bounds only
-            bounds = exc.bounds  # speed_bounds raises only its proofs, which carry them
-        box = constant_box(problem, bounds)
-        old = problem.torque
-        problem.torque = TorqueLimits(subject.strength, "constant", toe=old.toe, box=box,
-                                      exclude=old.exclude)  # fmt: skip
-        extra["constant_box"] = MappingProxyType(dict(box))
-    velocity_dependent = options.velocity_dependent
-    if not problem.depends_on_velocity:
-        stages, prof, K, iterations = _exact_model(problem, torque_limits, velocity_dependent)
-    elif options.fixed_point == "tangent":
-        stages, prof, K, iterations, info = _tangent_fixed_point(
-            problem, torque_limits, options.tol, options.max_iterations
-        )
-    else:
-        stages, prof, K, iterations, info = _restriction_fixed_point(
-            problem,
-            torque_limits,
-            options.tol,
-            options.max_iterations,
-            options.callback,
-            warm,
-        )
-    t1 = time.perf_counter()
-    prof = continuous_accelerations(stages, prof, backend)  # engine-independent s̈ and forces
-    timings["passes"] += time.perf_counter() - t1
+    sol = solve_step(subject, options, n_grid, warm)
     return build_result(
-        subject=subject,
-        path=path,
-        model=model,
-        stages=stages,
-        profile=prof,
-        controllable=K,
-        constraints=problem.constraints,
-        iterations=iterations,
+        subject=sol.subject,
+        path=sol.path,
+        model=sol.model,
+        stages=sol.stages,
+        profile=sol.profile,
+        controllable=sol.controllable,
+        constraints=sol.constraints,
+        iterations=sol.iterations,
         solve_time=time.perf_counter() - t0,
-        timings=timings,
-        settings=_settings(problem, options, n_grid, {**info, **extra}),
-        steps=problem.steps,
+        timings=sol.timings,
+        settings=sol.settings,
+        steps=sol.steps,
     )
-
-
-def _model_name(torque_limits, velocity_dependent) -> str:
-    """How an exact (velocity-independent) model is named in a proof of infeasibility."""
-    if torque_limits == "anderson2007" and not velocity_dependent:
-        return "static limits (velocity_dependent=False)"
-    return f"torque_limits={torque_limits!r}"
-
-
-def _exact_model(problem, torque_limits, velocity_dependent):
-    """One solve of a model without velocity dependence (exact for that model).
-
-    Where the periodic search finds no step, :meth:`StepProblem.certify` decides: an empty
-    controllable set or clarabel's certificate of primal infeasibility give ``proven = True``
-    with the model named; a step found by the SOCP is used.
-    """
-    stages = problem.stages(None)
-    try:
-        prof, K, _ = problem.solve_stages(stages, rescue=True)
-    except InfeasibleError as exc:
-        err = _explain(exc, stages, 0, torque_limits, problem.backend)
-        err.proven = bool(getattr(exc, "certified", False))
-        err.relaxation = _model_name(torque_limits, velocity_dependent) if err.proven else None
-        raise _with_verdict(err, exact=True) from exc
-    return stages, prof, K, 1
-
-
-def _with_verdict(err, exact=False):
-    """The error with a sentence on what was proven appended to its message.
-
-    ``exact``: ``err.relaxation`` names the requested model itself (no velocity dependence),
-    not a relaxation of Anderson's limits.
-    """
-    if err.proven and exact:
-        what = (
-            f"Proven on this grid: {err.relaxation} has no step (a model without velocity "
-            "dependence: the solve is exact for it)."
-        )
-    elif err.proven:
-        what = (
-            f"Proven on this grid: the {err.relaxation} relaxation of Anderson's limits has no "
-            "step, so Anderson's limits have none."
-        )
-    else:
-        lower = (
-            "none (no step that meets the limits was found)"
-            if err.lower_bound is None
-            else f"{3.6 * err.lower_bound:.4g} km/h (the last verified step)"
-        )
-        upper = (
-            ""
-            if err.upper_bound is None
-            else f"; the {err.relaxation} relaxation allows up to {3.6 * err.upper_bound:.4g} km/h"
-        )
-        what = f"Not proven: a step may exist but none was found. Best lower bound: {lower}{upper}."
-    out = InfeasibleError(f"{err} {what}")
-    for name in (
-        "phase", "s", "binding", "proven", "relaxation", "lower_bound", "upper_bound",
-    ):  # fmt: skip
-        setattr(out, name, getattr(err, name))
-    return out
-
-
-def _tangent_fixed_point(problem, torque_limits, tol, max_iterations):
-    """The earlier fixed point (``fixed_point="tangent"``): tangents at the previous iterate.
-
-    Iteration 0 uses the static limits; iteration k linearises every velocity-dependent row
-    around the previous iterate's x (tangent, exact there); stop when ``max |Δṡ| / ṡ < tol``.
-    An iterate is not checked against the true limits (only the converged one is, by
-    ``Result.verify``), and an iteration can leave no admissible motion although the previous
-    iterate was admissible: it is then redone once with the secant through the static limits
-    (a :class:`~topp_human.constraints.base.Secant` reference; the families are not changed).
-    It proves nothing: its infeasibility has ``proven = False``.
-    """
-    from ..constraints.base import Secant
-    from .fixed_point import per_phase
-
-    x_ref = v_guess = None
-    history = []
-    secant_fallbacks = 0
-    secant = False
-    change = math.inf
-    for it in range(max_iterations):
-        while True:
-            ref = None if x_ref is None else [Secant(x) for x in x_ref] if secant else x_ref
-            stages = problem.stages(ref)
-            try:
-                prof, K, v = problem.solve_stages(stages, v_guess)
-                break
-            except InfeasibleError as exc:
-                if x_ref is None or secant:
-                    err = _explain(exc, stages, it, torque_limits, problem.backend)
-                    raise _with_verdict(err) from exc
-                secant_fallbacks += 1
-                logger.info("iteration %d infeasible with tangent limits; secant instead", it)
-                secant = True
-        if secant and secant_fallbacks < 2:
-            secant = False
-        sdot = np.sqrt(prof.x)
-        if history:
-            prev = history[-1]
-            change = float(np.max(np.abs(sdot - prev) / np.maximum(sdot, 1e-12)))
-            logger.info("fixed point iteration %d: max |dsdot|/sdot = %.3g", it, change)
-            if change < tol:
-                history.append(sdot)
-                break
-        history.append(sdot)
-        x_ref = per_phase(problem.prepared, prof.x)
-        v_guess = v
-    else:
-        raise ConvergenceError(
-            f"the velocity fixed point did not converge in {max_iterations} iterations "
-            f"(last max |Δṡ|/ṡ = {change:.3g} > tol = {tol:g}); raise max_iterations or "
-            "check the limits' velocity dependence"
-        )
-    speeds = tuple(
-        problem.steps
-        * problem.path.step_length
-        / float(np.sum(2.0 * stages.delta / (h[1:] + h[:-1])))
-        for h in history
-    )
-    info = {
-        "fixed_point": "tangent",
-        "secant_fallbacks": secant_fallbacks,
-        "iterate_speeds": speeds,
-    }
-    return stages, prof, K, len(history), info
-
-
-def envelope_proof(exc, problem, torque_limits):
-    """The user's error for a proof by the velocity envelope (``exc``, proven) on ``problem``.
-
-    It names where the step is impossible: the relaxation's own phase, s and rows where its
-    sets emptied, else (its periodic search found none) the bottleneck of the stages without a
-    reference. Returns a proven :class:`InfeasibleError` with its verdict.
-    """
-    if exc.phase is None:  # the relaxation's periodic search: name its bottleneck
-        err = _explain(exc, problem.stages(None), 0, torque_limits, problem.backend)
-    else:  # where the relaxation's own sets emptied (phase, s and rows are in exc)
-        err = InfeasibleError(f"{exc} (torque_limits={torque_limits!r}).")
-        err.phase, err.s, err.binding = exc.phase, exc.s, exc.binding
-    err.proven, err.relaxation = True, exc.relaxation
-    return _with_verdict(err)
-
-
-def _grid_points(problem) -> np.ndarray:
-    """The grid points of a problem's stages, shape (N + 1,) (phase boundaries once)."""
-    prepared = problem.prepared
-    return np.concatenate([prepared[0].s[:1], *(ph.s[1:] for ph in prepared)])
-
-
-def warm_candidates(problem, warm):
-    """The start window of a solve warmed by the Result ``warm`` of another grid: its ṡ²
-    interpolated (linearly in s) to this grid, x_w, gives the window ``[0, x_w (1 +
-    RHO_START)²]`` anchored at x_w (the climb's first window, opened down to 0: a start).
-    Any step it has meets the true limits (a restriction, re-checked as every start), and
-    lies near the fixed point when x_w does, so the climb from it takes fewer solves than
-    from the static solve's start. Nothing is yielded when ``warm`` does not fit (another
-    unit, or a profile that stops).
-
-    Yields ``(label, lo, hi, anchor)`` as
-    :func:`~topp_human.solver.fixed_point.static_candidates`.
-    """
-    from .fixed_point import RHO_START
-
-    s = _grid_points(problem)
-    s_w, sdot_w = np.asarray(warm.s, dtype=float), np.asarray(warm.sdot, dtype=float)
-    if s_w.size < 2 or abs(s_w[0] - s[0]) > 1e-12 or abs(s_w[-1] - s[-1]) > 1e-12:
-        return
-    if not np.all(np.isfinite(sdot_w)) or np.any(sdot_w <= 0.0):
-        return
-    x_w = np.interp(s, s_w, sdot_w**2)
-    yield "[0, x_w (1 + rho)²], anchor x_w (warm)", 0.0 * x_w, x_w * (1.0 + RHO_START) ** 2, x_w
-
-
-def _restriction_fixed_point(problem, torque_limits, tol, max_iterations, callback, warm=None):
-    """The default fixed point: a climb through verified steps (see
-    :mod:`topp_human.solver.fixed_point`), with the velocity envelope
-    (:mod:`topp_human.solver.relaxation`) to prove that no step exists.
-
-    0. With ``warm`` (the Result of the same problem on another grid: the grid-error check's
-       coarser solve), the first start is tried on the window around its profile
-       (:func:`warm_candidates`); with a verified step there, step 1 is skipped.
-    1. The static solve gives the shape of a first start window; the first start is tried on
-       it (:func:`~topp_human.solver.fixed_point.feasible_start`).
-    2. Without a start, the velocity envelope decides: no step there is a proof
-       (``proven = True``); else its fastest step and its speed bounds give further start
-       windows (and the static shape more), with the SOCP to rescue the periodic search.
-    3. From the start, :func:`~topp_human.solver.fixed_point.climb` climbs to the fixed point.
-       Without any start the error says that a step may exist but none was found.
-    """
-    from .fixed_point import (
-        climb,
-        envelope_candidates,
-        feasible_start,
-        per_phase,
-        static_candidates,
-        step_time,
-    )
-    from .relaxation import solve_envelope
-
-    length = problem.steps * problem.path.step_length  # the periodic unit's [m]
-    solves = 0
-    static_exc = None
-    start = None
-    if warm is not None:  # a solve on another grid: its profile gives the first window
-        start, tried = feasible_start(problem, warm_candidates(problem, warm))
-        solves += tried
-        if start is None:
-            logger.info("the warm start window has no verified step; starting from static")
-    shape = None
-    if start is None:
-        try:
-            _, prof_s, _, _ = problem.solve(None)
-            shape = prof_s.x
-            start, tried = feasible_start(problem, list(static_candidates(shape))[:1])
-            solves += 1 + tried
-        except InfeasibleError as exc:  # not a proof: the static limits are no relaxation
-            static_exc, shape, start = exc, None, None
-            solves += 1
-    if start is None:
-        try:
-            st_e, prof_e, _, _, bounds = solve_envelope(problem)
-        except InfeasibleError as exc:
-            if not getattr(exc, "proven", False):
-                raise
-            raise envelope_proof(exc, problem, torque_limits) from exc
-        candidates = list(envelope_candidates(prof_e.x, bounds.lb, bounds.ub))
-        if shape is not None:
-            candidates += list(static_candidates(shape))[1:]
-        start, tried = feasible_start(problem, candidates, rescue=True)
-        solves += 1 + tried
-        if start is None:
-            cause = static_exc or InfeasibleError(
-                "no start window had a step that meets the true limits"
-            )
-            err = _explain(cause, st_e, 0, torque_limits, problem.backend)
-            err.proven, err.relaxation = False, "velocity envelope"
-            err.lower_bound = None
-            err.upper_bound = length / step_time(st_e, prof_e.x)
-            raise _with_verdict(err) from static_exc
-    state, history, converged, climbed, stalled = climb(
-        problem, start, tol, max_iterations, callback
-    )
-    solves += climbed
-    if stalled is not None:
-        raise ConvergenceError(
-            f"the velocity fixed point stalled at climb iteration {stalled}: no step of the "
-            "restricted problem passed the re-check against the true limits, even with "
-            f"narrower windows; its last verified step walks at {3.6 * length / history[-1]:.6g} "
-            "km/h (a lower bound on the speed); raising max_iterations will not help, another "
-            "n_grid or solver may"
-        )
-    if not converged:
-        raise ConvergenceError(
-            f"the velocity fixed point did not converge in {max_iterations} iterations; its "
-            f"last verified step walks at {3.6 * length / history[-1]:.6g} km/h (a lower bound "
-            "on the speed); raise max_iterations"
-        )
-    stages = problem.stages(per_phase(problem.prepared, state.x))  # tangents: exact at the step
-    info = {
-        "fixed_point": "restriction",
-        "secant_fallbacks": 0,
-        "iterate_speeds": tuple(length / t for t in history),
-    }
-    return stages, state.profile, state.K, solves, info
-
-
-def _explain(exc, stages, iteration, torque_limits, backend=None):
-    """An InfeasibleError naming the phase, s and the binding constraints at the bottleneck.
-
-    The bottleneck is the stage with the lowest maximum velocity (or an empty one). For an empty
-    stage, the conflicting constraints are those binding at the least-infeasible point: the
-    solution of ``min t`` subject to ``G y <= h + t r`` (rows scaled by their size r).
-    """
-    from .passes import LPBackend, stage_mvc
-
-    backend = backend or LPBackend()
-    mvc = [stage_mvc(stages, i, backend) for i in range(len(stages.G))]
-    mvc = [-math.inf if x is None else x for x in mvc]
-    i = int(np.argmin(mvc))
-    G, h = stages.G[i], stages.h[i]
-    names = stages.names[stages.phase_index[i]]
-    m = len(names)
-    r = 1.0 + np.abs(G).sum(axis=1)
-    nv = G.shape[1]
-    if math.isfinite(mvc[i]):
-        c = np.zeros(nv)
-        c[1] = -1.0
-        y = backend.solve(c, G, h + 1e-9 * r)
-        slack = (h - G @ y) / r
-        kind = "bind"
-    else:
-        G1 = np.hstack([G, -r[:, None]])
-        c = np.zeros(nv + 1)
-        c[-1] = 1.0
-        y = backend.solve(c, G1, h)
-        slack = (h - G @ y[:nv]) / r - y[-1]
-        kind = "conflict"
-    order = np.argsort(slack)
-    binding = [names[j % m] for j in order[:8] if j < 2 * m and slack[j] < 1e-6]
-    binding = list(dict.fromkeys(binding))
-    phase = stages.phases[stages.phase_index[i]].label
-    where = (
-        f"ṡ_max = {math.sqrt(max(mvc[i], 0.0)):.3f} /s"
-        if math.isfinite(mvc[i])
-        else "no admissible (s̈, ṡ²) at all"
-    )
-    msg = (
-        f"{exc} (fixed-point iteration {iteration}, torque_limits={torque_limits!r}). "
-        f"The bottleneck is in {phase} at s = {stages.s[i]:.4f} ({where}), where "
-        f"{', '.join(binding) or 'no single row'} {kind}."
-    )
-    err = InfeasibleError(msg)
-    err.phase = phase
-    err.s = float(stages.s[i])
-    err.binding = tuple(binding)
-    err.proven = False
-    return err

@@ -30,14 +30,15 @@ from __future__ import annotations
 
 import logging
 import math
-import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from ..constraints.base import SpeedWindow
 from ..errors import InfeasibleError
-from .assembly import build_stages, end_accelerations
+from .assembly import end_accelerations
+from .passes import Profile, relaxed_h
+from .problem import StepProblem  # its earlier home: keep `fixed_point.StepProblem` working
 
 logger = logging.getLogger(__name__)
 
@@ -130,176 +131,6 @@ class Iterate:
     profile: object
     step_time: float
     violation: float
-
-
-@dataclass
-class StepProblem:
-    """What every solve of one step (or stride) shares: the phases' dynamics, the constraint
-    families, the engine.
-
-    ``solve(ref)`` assembles the stages with the reference ``ref`` (None, an x_ref list or a
-    list of per-phase :class:`SpeedWindow`) and returns ``(stages, profile, K, v)``; it raises
-    :class:`InfeasibleError` when they have no step.
-
-    Attributes
-    ----------
-    constraints : list of PathConstraint
-        The physical constraint families of the solve (torque limits, contact conditions,
-        prosthetic ankles, any the caller added); the window rows are a device of the solver
-        and kept apart (``window``).
-    steps : int
-        1 (one step) or 2 (a stride, :mod:`topp_human.solver.stride`).
-    """
-
-    model: object
-    path: object
-    grids: list
-    prepared: list
-    constraints: list
-    window: object
-    backend: object
-    engine: str
-    periodic: bool
-    timings: dict = field(default_factory=dict)
-    subject: object = None
-    steps: int = 1
-
-    @property
-    def torque(self):
-        """The torque-limit family (:class:`~topp_human.constraints.TorqueLimits`), or None."""
-        from ..constraints import TorqueLimits
-
-        return next((c for c in self.constraints if isinstance(c, TorqueLimits)), None)
-
-    @torque.setter
-    def torque(self, new):
-        """Replace the torque-limit family (e.g. by the constant box of its speed bounds)."""
-        old = self.torque
-        self.constraints = [new if c is old else c for c in self.constraints]
-        if old is None:
-            self.constraints.insert(0, new)
-
-    @property
-    def depends_on_velocity(self) -> bool:
-        """Whether some family's rows change with ṡ (the solver then runs the fixed point)."""
-        return any(c.depends_on_velocity for c in self.constraints)
-
-    def stages(self, ref):
-        """The stage problems for reference ``ref`` (every family, and the window rows)."""
-        t0 = time.perf_counter()
-        cons = [*self.constraints, self.window]
-        st = build_stages(self.model, self.path, self.grids, cons, ref, self.prepared)
-        self.timings["assembly"] = self.timings.get("assembly", 0.0) + time.perf_counter() - t0
-        return st
-
-    def solve_stages(self, stages, v_guess=None, rescue=False):
-        """``(profile, K, v)`` of the stages (raises InfeasibleError without a step).
-
-        With ``rescue``, a TOPP-RA failure whose controllable sets are not empty (the periodic
-        search's scans are heuristic) is handed to the whole-step SOCP (:meth:`certify`): its
-        step is returned if it finds one; else the error is raised with ``certified`` True
-        (clarabel proved the stages infeasible) or False.
-        """
-        t0 = time.perf_counter()
-        try:
-            return self._profile(stages, v_guess)
-        except InfeasibleError as exc:
-            if not rescue:
-                raise
-            verdict = self.certify(stages, exc)
-            if isinstance(verdict, tuple):
-                return verdict
-            exc.certified = verdict
-            raise
-        finally:
-            self.timings["passes"] = self.timings.get("passes", 0.0) + time.perf_counter() - t0
-
-    def _profile(self, stages, v_guess=None):
-        """``(profile, K, v)`` by this problem's engine; a failure carries what it computed
-        (``controllable``: the sets of the free terminal set and the stage where they empty;
-        ``socp``: the SOCP's own verdict) for :meth:`certify`."""
-        from .passes import X_CAP, controllable_sets, forward_pass, periodic_profile
-        from .socp import solve_socp
-
-        if self.engine == "socp":
-            try:
-                prof = solve_socp(stages, self.periodic)
-            except InfeasibleError as exc:
-                exc.socp = exc
-                raise
-            K, _ = controllable_sets(stages, (0.0, X_CAP), self.backend)
-            return prof, K, prof.x[0]
-        K, fail = controllable_sets(stages, (0.0, X_CAP), self.backend)
-        try:
-            if self.periodic:
-                return periodic_profile(stages, self.backend, v_guess=v_guess, free=(K, fail))
-            if fail is not None:
-                raise InfeasibleError(
-                    f"no admissible motion through the step: from s = {stages.s[fail]:.4f} on, "
-                    "no state can reach the end of the step (empty controllable set)"
-                )
-            prof = forward_pass(stages, K[0, 1], K, self.backend)
-            return prof, K, prof.x[0]
-        except InfeasibleError as exc:
-            exc.controllable = (K, fail)
-            raise
-
-    def certify(self, stages, failure=None):
-        """Decide stages on which TOPP-RA found no step: exactly, or by the whole-step SOCP.
-
-        ``failure``: the error of the solve that found none; what it computed on the same
-        stages (its controllable sets, or the SOCP's verdict) is not computed again.
-
-        Returns
-        -------
-        True
-            No step: an empty controllable set (exact), or clarabel reports the SOCP primal
-            infeasible (a certificate).
-        (profile, K, v)
-            A step, found by the SOCP (the periodic search missed it).
-        False
-            Undecided (the SOCP failed or was inconclusive).
-        """
-        from ..errors import SolverError
-        from .passes import X_CAP, controllable_sets
-        from .socp import solve_socp
-
-        known = getattr(failure, "controllable", None)
-        K, fail = known or controllable_sets(stages, (0.0, X_CAP), self.backend)
-        if fail is not None:
-            return True
-        socp = getattr(failure, "socp", None)  # the SOCP's own verdict, if it was the engine
-        if socp is None:
-            try:
-                prof = solve_socp(stages, self.periodic)
-            except InfeasibleError as exc:
-                socp = exc
-            except SolverError as exc:
-                logger.info("the SOCP could not decide: %s", exc)
-                return False
-            else:
-                logger.info("the periodic search found no step; the whole-step SOCP did")
-                return prof, K, float(prof.x[0])
-        text = str(socp)
-        return "PrimalInfeasible" in text and "Almost" not in text
-
-    def solve(self, ref, v_guess=None, rescue=False):
-        """``(stages, profile, K, v)`` for the reference ``ref``."""
-        st = self.stages(ref)
-        prof, K, v = self.solve_stages(st, v_guess, rescue)
-        return st, prof, K, v
-
-    def checked_families(self, climb: bool = True) -> list:
-        """The families re-checked exactly at the fixed point's iterates.
-
-        ``climb``: those whose inner-window rows are a restriction (every accepted iterate meets
-        them); else every velocity-dependent family (the converged step meets them all).
-        """
-        return [
-            c
-            for c in self.constraints
-            if c.depends_on_velocity and (c.inner_is_restriction or not climb)
-        ]
 
 
 def per_phase(phases, x) -> list:
@@ -417,8 +248,6 @@ def consistent(stages, profile, backend):
         Largest remaining ``|x_{i+1} - x_i - 2 Δ_i u_i| / x_{i+1}`` [-] (where no admissible
         repair exists).
     """
-    from .passes import Profile, _relaxed_h
-
     x = np.asarray(profile.x, dtype=float)
     u = np.asarray(profile.u, dtype=float)
     delta = stages.delta
@@ -429,7 +258,7 @@ def consistent(stages, profile, backend):
     ys, us = list(profile.y), u.copy()
     for i in bad:
         ui = (x[i + 1] - x[i]) / (2.0 * delta[i])
-        G, h = stages.G[i], _relaxed_h(stages, i)
+        G, h = stages.G[i], relaxed_h(stages, i)
         if G.shape[1] <= 2:  # no free variables: the rows decide alone
             ok = np.all(G @ np.array([ui, x[i]]) <= h)
             y = np.array([ui, x[i]]) if ok else None

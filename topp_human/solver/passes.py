@@ -199,7 +199,7 @@ def _stage_cache(stages, i) -> _StageRows:
         extra[:, :2] = band
         G_to = np.vstack([G, extra])
         rows = _StageRows(
-            h=_relaxed_h(stages, i),
+            h=relaxed_h(stages, i),
             G_to=G_to,
             band_sum=float(np.abs(band).sum(axis=1)[0]),
             G_fixed_x=np.delete(G_to, 1, axis=1),
@@ -220,7 +220,7 @@ def _rhs_to(cache: _StageRows, k_next) -> np.ndarray:
     return out
 
 
-def _relaxed_h(stages, i):
+def relaxed_h(stages, i):
     """Stage i's right-hand sides relaxed by ROW_TOL (as in :func:`stage_rows_to`), cached."""
     cache = stages.__dict__.setdefault("_relaxed_h_cache", {})
     if i not in cache:
@@ -268,7 +268,7 @@ def _forward_step(stages, i, x, k_next, backend, smallest=False):
         G = stages.G[i]
         band, hb = _band_rows(stages.delta[i], k_next)
         a = np.concatenate([G[:, 0], band[:, 0]])
-        hh = np.concatenate([_relaxed_h(stages, i) - G[:, 1] * x, hb - band[:, 1] * x])
+        hh = np.concatenate([relaxed_h(stages, i) - G[:, 1] * x, hb - band[:, 1] * x])
         up = a > 0
         dn = a < 0
         if np.any(hh[~(up | dn)] < 0):
@@ -587,7 +587,7 @@ def continuous_accelerations(stages, profile, backend) -> Profile:
             end_prev = float(y[0])
             continue
         u, x = float(y[0]), float(y[1])
-        G, h = stages.G[i], _relaxed_h(stages, i)
+        G, h = stages.G[i], relaxed_h(stages, i)
         rows = G[:, 2:]  # [z_start, z_end, d] at the fixed (u, x)
         rhs = h - G[:, 0] * u - G[:, 1] * x
         span = _interval_1d(rows[:, 0], rhs) if rows.shape[1] == 1 else None

@@ -30,11 +30,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..constraints.torque import constant_envelope
 from ..constraints.window import WINDOW_CAP
+from ..dynamics.conventions import JOINT_ANGLE_JACOBIAN, JOINTS, joint_angles
 from ..errors import InfeasibleError
 from .backends import LP_BOX
-from .fixed_point import per_phase, windows
+from .fixed_point import per_phase, step_time, windows
+from .options import SolveOptions
 from .passes import stage_rows_to
+from .problem import build_problem
+from .stride import step_sources
 
 logger = logging.getLogger(__name__)
 
@@ -133,7 +138,7 @@ def _proven(message, relaxation, stages=None, index=None, bounds=None, binding=(
 BOUND_MARGIN = 1e-7
 
 
-def _interval(c, G, h, backend):
+def interval(c, G, h, backend):
     """``[min c·y, max c·y]`` over ``G y <= h``, or None if empty; widened by BOUND_MARGIN.
 
     Where the back end's two answers disagree (one LP solved, the other "infeasible", which
@@ -171,7 +176,7 @@ def _stage_to(stages, i, k_next, r_now=None):
 def backward_sets(stages, terminal, backend):
     """Controllable sets K (backward): the x_i from which some admissible motion reaches
     K_{i+1}, K_N = terminal; as :func:`~topp_human.solver.passes.controllable_sets` but with
-    :func:`_interval` (widened, never narrowed by a back end's failure), for proofs.
+    :func:`interval` (widened, never narrowed by a back end's failure), for proofs.
 
     Returns
     -------
@@ -187,7 +192,7 @@ def backward_sets(stages, terminal, backend):
         GG, hh = stage_rows_to(stages, i, K[i + 1])
         c = np.zeros(GG.shape[1])
         c[1] = 1.0
-        rng = _interval(c, GG, hh, backend)
+        rng = interval(c, GG, hh, backend)
         if rng is None:
             return K, i
         K[i] = [max(rng[0], 0.0), min(rng[1], WINDOW_CAP)]
@@ -197,7 +202,7 @@ def backward_sets(stages, terminal, backend):
 def reachable_sets(stages, start, K, backend):
     """Forward pass: R_0 = start; R_{i+1} the states reachable from R_i that stay in K_{i+1}.
 
-    Two LPs per stage (min and max of ``x + 2 Δ u``, :func:`_interval`), on the same relaxed
+    Two LPs per stage (min and max of ``x + 2 Δ u``, :func:`interval`), on the same relaxed
     rows as the backward pass, so every state of an admissible profile inside K lies in R.
 
     Parameters
@@ -223,7 +228,7 @@ def reachable_sets(stages, start, K, backend):
         G, h = _stage_to(stages, i, K[i + 1], R[i])
         c = np.zeros(G.shape[1])
         c[0], c[1] = 2.0 * stages.delta[i], 1.0
-        rng = _interval(c, G, h, backend)
+        rng = interval(c, G, h, backend)
         if rng is None:
             return R, i
         R[i + 1] = [max(rng[0], 0.0), rng[1]]
@@ -393,10 +398,6 @@ def constant_box(problem, bounds) -> dict:
     dict of str to (float, float)
         Joint to ``(tau_min, tau_max)`` [N·m].
     """
-    from ..constraints.torque import constant_envelope
-    from ..dynamics.conventions import JOINT_ANGLE_JACOBIAN, JOINTS, joint_angles
-    from .stride import step_sources
-
     jac = np.asarray(JOINT_ANGLE_JACOBIAN).T
     angles = {j: [] for j in JOINTS}  # the toes too: their passive spring depends on the angle
     speed = dict.fromkeys(angles, 0.0)
@@ -484,10 +485,6 @@ def velocity_envelope(
         ``proven = True`` when the relaxation has no step (then Anderson's limits have none on
         this grid either).
     """
-    from .engine import build_problem
-    from .fixed_point import step_time
-    from .options import SolveOptions
-
     options = SolveOptions(
         pattern=pattern, step_length=step_length, friction=friction, n_grid=n_grid,
         solver=solver, periodic=periodic, engine=engine, zmp=zmp, toe=toe, rear_toe=rear_toe,

@@ -1,0 +1,357 @@
+"""The stage problem of one step (or stride): path, dynamics, constraint families and engine.
+
+- :func:`default_constraints` and :func:`constraint_families`: the constraint families of a
+  solve (the subject's strength, the contact conditions, its prostheses, any the caller adds);
+- :func:`build_problem`: the step path, the grid and the phases' dynamics, evaluated once, as a
+  :class:`StepProblem`, which every solve of that step shares;
+- :data:`ENGINES`: the registry of engines (``"toppra"``, ``"socp"``), each a function
+  ``engine(problem, stages, v_guess) -> (profile, K, v)`` that raises
+  :class:`~topp_human.errors.InfeasibleError` without a step.
+
+Building a problem is separate from solving it: nothing here runs the velocity fixed point
+(:mod:`topp_human.solver.strategies`) nor builds a :class:`~topp_human.Result`.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field
+from types import MappingProxyType
+
+from ..constraints import ContactConditions, PathConstraint, TorqueLimits
+from ..constraints.window import WindowRows
+from ..dynamics import PlanarHumanModel
+from ..errors import ConfigError, InfeasibleError, SolverError
+from ..path import step_path
+from ..path.step_path import path_fit_arguments
+from ..subject import Subject
+from .assembly import build_stages, make_grid, prepare_phases
+from .options import SolveOptions
+from .passes import X_CAP, LPBackend, controllable_sets, forward_pass, periodic_profile
+from .socp import solve_socp
+
+logger = logging.getLogger(__name__)
+
+__all__ = [
+    "DEFAULT_N_GRID",
+    "ENGINES",
+    "StepProblem",
+    "build_problem",
+    "constraint_families",
+    "default_constraints",
+]
+
+
+#: Default number of stages over the step (split over the phases by length, a grid point on
+#: each phase boundary and path knot). Chosen by the convergence study of
+#: docs/grid-convergence.md: for the default solve the speed changes by less than 0.001 %
+#: (Anderson) and 0.004 % (constant envelope) when it is doubled; the isometric limits need
+#: 200 stages for 0.1 %. A stride has this many per step.
+DEFAULT_N_GRID = 100
+
+
+def default_constraints(subject, options: SolveOptions) -> list:
+    """The constraint families of a solve: what the subject and the options ask for.
+
+    * :class:`~topp_human.constraints.TorqueLimits`: the subject's strength in the requested
+      model (``torque_limits``, ``velocity_dependent``, ``toe``), without the ankles that a
+      prosthesis replaces;
+    * :class:`~topp_human.constraints.ContactConditions` (``friction``, ``zmp``);
+    * the subject's prosthetic ankles (:attr:`~topp_human.Subject.prosthesis`), each its own
+      family.
+
+    With ``torque_limits="constant"`` the torque family is Anderson's here; the solver
+    replaces it by the constant box once the step's speed bounds are known.
+
+    Parameters
+    ----------
+    subject : Subject
+    options : SolveOptions
+
+    Returns
+    -------
+    list of PathConstraint
+    """
+    model = "anderson2007" if options.torque_limits == "constant" else options.torque_limits
+    velocity_dependent = True if options.torque_limits == "constant" else options.velocity_dependent
+    exclude = subject.prosthetic_joints  # the ankle and the toe of each prosthesis
+    torque = TorqueLimits(
+        subject.strength, model, velocity_dependent=velocity_dependent, toe=options.toe,
+        exclude=exclude,
+    )  # fmt: skip
+    contact = ContactConditions(options.friction, zmp=options.zmp)
+    return [torque, contact, *subject.prosthesis]
+
+
+def constraint_families(subject, options: SolveOptions) -> list:
+    """The families of ``options.constraints`` (None: :func:`default_constraints`) for this
+    subject: factories called, every family given its subject defaults
+    (:meth:`~topp_human.constraints.PathConstraint.for_subject`)."""
+    items = (default_constraints,) if options.constraints is None else options.constraints
+    out = []
+    for item in items:
+        made = item if isinstance(item, PathConstraint) else item(subject, options)
+        made = [made] if isinstance(made, PathConstraint) else list(made)
+        for c in made:
+            if not isinstance(c, PathConstraint):
+                raise ConfigError(
+                    f"constraints: {item!r} gave {c!r}, which is not a PathConstraint family."
+                )
+            out.append(c.for_subject(subject))
+    families = [c.family for c in out]
+    if not out:
+        raise ConfigError(
+            "constraints = []: a solve needs at least one constraint family (the default: "
+            "default_constraints, the torque limits, contact conditions and prostheses)."
+        )
+    logger.debug("constraint families: %s", families)
+    return out
+
+
+@dataclass
+class StepProblem:
+    """What every solve of one step (or stride) shares: the phases' dynamics, the constraint
+    families, the engine.
+
+    ``solve(ref)`` assembles the stages with the reference ``ref`` (None, an x_ref list or a
+    list of per-phase :class:`SpeedWindow`) and returns ``(stages, profile, K, v)``; it raises
+    :class:`InfeasibleError` when they have no step.
+
+    Attributes
+    ----------
+    constraints : list of PathConstraint
+        The physical constraint families of the solve (torque limits, contact conditions,
+        prosthetic ankles, any the caller added); the window rows are a device of the solver
+        and kept apart (``window``).
+    steps : int
+        1 (one step) or 2 (a stride, :mod:`topp_human.solver.stride`).
+    """
+
+    model: object
+    path: object
+    grids: list
+    prepared: list
+    constraints: list
+    window: object
+    backend: object
+    engine: str
+    periodic: bool
+    timings: dict = field(default_factory=dict)
+    subject: object = None
+    steps: int = 1
+
+    @property
+    def torque(self):
+        """The torque-limit family (:class:`~topp_human.constraints.TorqueLimits`), or None."""
+        return next((c for c in self.constraints if isinstance(c, TorqueLimits)), None)
+
+    @torque.setter
+    def torque(self, new):
+        """Replace the torque-limit family (e.g. by the constant box of its speed bounds)."""
+        old = self.torque
+        self.constraints = [new if c is old else c for c in self.constraints]
+        if old is None:
+            self.constraints.insert(0, new)
+
+    @property
+    def depends_on_velocity(self) -> bool:
+        """Whether some family's rows change with ṡ (the solver then runs the fixed point)."""
+        return any(c.depends_on_velocity for c in self.constraints)
+
+    def stages(self, ref):
+        """The stage problems for reference ``ref`` (every family, and the window rows)."""
+        t0 = time.perf_counter()
+        cons = [*self.constraints, self.window]
+        st = build_stages(self.model, self.path, self.grids, cons, ref, self.prepared)
+        self.timings["assembly"] = self.timings.get("assembly", 0.0) + time.perf_counter() - t0
+        return st
+
+    def solve_stages(self, stages, v_guess=None, rescue=False):
+        """``(profile, K, v)`` of the stages (raises InfeasibleError without a step).
+
+        With ``rescue``, a TOPP-RA failure whose controllable sets are not empty (the periodic
+        search's scans are heuristic) is handed to the whole-step SOCP (:meth:`certify`): its
+        step is returned if it finds one; else the error is raised with ``certified`` True
+        (clarabel proved the stages infeasible) or False.
+        """
+        t0 = time.perf_counter()
+        try:
+            return self._profile(stages, v_guess)
+        except InfeasibleError as exc:
+            if not rescue:
+                raise
+            verdict = self.certify(stages, exc)
+            if isinstance(verdict, tuple):
+                return verdict
+            exc.certified = verdict
+            raise
+        finally:
+            self.timings["passes"] = self.timings.get("passes", 0.0) + time.perf_counter() - t0
+
+    def _profile(self, stages, v_guess=None):
+        """``(profile, K, v)`` by this problem's engine (:data:`ENGINES`); a failure carries
+        what it computed (``controllable``: the sets of the free terminal set and the stage
+        where they empty; ``socp``: the SOCP's own verdict) for :meth:`certify`."""
+        return ENGINES[self.engine](self, stages, v_guess)
+
+    def certify(self, stages, failure=None):
+        """Decide stages on which TOPP-RA found no step: exactly, or by the whole-step SOCP.
+
+        ``failure``: the error of the solve that found none; what it computed on the same
+        stages (its controllable sets, or the SOCP's verdict) is not computed again.
+
+        Returns
+        -------
+        True
+            No step: an empty controllable set (exact), or clarabel reports the SOCP primal
+            infeasible (a certificate).
+        (profile, K, v)
+            A step, found by the SOCP (the periodic search missed it).
+        False
+            Undecided (the SOCP failed or was inconclusive).
+        """
+        known = getattr(failure, "controllable", None)
+        K, fail = known or controllable_sets(stages, (0.0, X_CAP), self.backend)
+        if fail is not None:
+            return True
+        socp = getattr(failure, "socp", None)  # the SOCP's own verdict, if it was the engine
+        if socp is None:
+            try:
+                prof = solve_socp(stages, self.periodic)
+            except InfeasibleError as exc:
+                socp = exc
+            except SolverError as exc:
+                logger.info("the SOCP could not decide: %s", exc)
+                return False
+            else:
+                logger.info("the periodic search found no step; the whole-step SOCP did")
+                return prof, K, float(prof.x[0])
+        text = str(socp)
+        return "PrimalInfeasible" in text and "Almost" not in text
+
+    def solve(self, ref, v_guess=None, rescue=False):
+        """``(stages, profile, K, v)`` for the reference ``ref``."""
+        st = self.stages(ref)
+        prof, K, v = self.solve_stages(st, v_guess, rescue)
+        return st, prof, K, v
+
+    def checked_families(self, climb: bool = True) -> list:
+        """The families re-checked exactly at the fixed point's iterates.
+
+        ``climb``: those whose inner-window rows are a restriction (every accepted iterate meets
+        them); else every velocity-dependent family (the converged step meets them all).
+        """
+        return [
+            c
+            for c in self.constraints
+            if c.depends_on_velocity and (c.inner_is_restriction or not climb)
+        ]
+
+
+def toppra_engine(problem, stages, v_guess=None):
+    """The ``"toppra"`` engine: TOPP-RA passes, with the periodic search of
+    :func:`~topp_human.solver.passes.periodic_profile` when ``problem.periodic``.
+
+    Parameters
+    ----------
+    problem : StepProblem
+    stages : Stages
+        The assembled stage problems (:func:`~topp_human.solver.assembly.build_stages`).
+    v_guess : float, optional
+        A guess of the periodic ṡ(0)² [1/s²] (the previous iterate's).
+
+    Returns
+    -------
+    (profile, K, v)
+        The profile, the controllable sets, shape (N + 1, 2) [1/s²], and ṡ(0)² [1/s²].
+
+    Raises
+    ------
+    InfeasibleError
+        Without a step; its ``controllable`` is ``(K, fail)``, the free terminal set's
+        controllable sets and the stage where they empty (None: they do not).
+    """
+    K, fail = controllable_sets(stages, (0.0, X_CAP), problem.backend)
+    try:
+        if problem.periodic:
+            return periodic_profile(stages, problem.backend, v_guess=v_guess, free=(K, fail))
+        if fail is not None:
+            raise InfeasibleError(
+                f"no admissible motion through the step: from s = {stages.s[fail]:.4f} on, "
+                "no state can reach the end of the step (empty controllable set)"
+            )
+        prof = forward_pass(stages, K[0, 1], K, problem.backend)
+        return prof, K, prof.x[0]
+    except InfeasibleError as exc:
+        exc.controllable = (K, fail)
+        raise
+
+
+def socp_engine(problem, stages, v_guess=None):
+    """The ``"socp"`` engine: the whole step as one second-order cone program
+    (:func:`~topp_human.solver.socp.solve_socp`), an independent check of ``"toppra"``.
+
+    Parameters and returns as :func:`toppra_engine` (``v_guess`` is not used); a failure
+    carries the SOCP's own verdict as its ``socp``.
+    """
+    try:
+        prof = solve_socp(stages, problem.periodic)
+    except InfeasibleError as exc:
+        exc.socp = exc
+        raise
+    K, _ = controllable_sets(stages, (0.0, X_CAP), problem.backend)
+    return prof, K, prof.x[0]
+
+
+#: The engines by name (:attr:`SolveOptions.engine`): ``engine(problem, stages, v_guess) ->
+#: (profile, K, v)``. Its keys are :data:`~topp_human.solver.options.ENGINES` (a test checks).
+ENGINES = MappingProxyType({"toppra": toppra_engine, "socp": socp_engine})
+
+
+def build_problem(subject, options: SolveOptions, n_grid=None):
+    """The step's path, dynamics, constraint families and engine, shared by every solve.
+
+    Parameters
+    ----------
+    subject : Subject or None
+        None: :meth:`~topp_human.Subject.default`.
+    options : SolveOptions
+    n_grid : int or dict, optional
+        Stages per step (default ``options.n_grid``, else :data:`DEFAULT_N_GRID`).
+
+    Returns
+    -------
+    StepProblem
+        With ``constraints`` the families of :func:`constraint_families` (for
+        ``"constant"`` Anderson's torque limits, replaced by the caller once the speed bounds
+        are known), ``subject``, ``steps`` and ``timings`` set.
+    """
+    t0 = time.perf_counter()
+    timings = {"path": 0.0, "assembly": 0.0, "passes": 0.0, "result": 0.0}
+    if subject is None:
+        subject = Subject.default()
+    if n_grid is None:
+        n_grid = DEFAULT_N_GRID if options.n_grid is None else options.n_grid
+    # the path depends on the segment lengths only: a prosthesis' masses leave it unchanged
+    path_subject = subject.intact() if getattr(subject, "prosthesis", ()) else subject
+    path = step_path(path_subject, options.pattern, options.step_length,
+                     rear_toe=options.rear_toe, **path_fit_arguments(options.path_fit))  # fmt: skip
+    model = PlanarHumanModel.from_subject(subject)
+    constraints = constraint_families(subject, options)
+    steps = options.steps(subject)
+    grids = make_grid(path, n_grid)
+    timings["path"] = time.perf_counter() - t0
+    try:
+        backend = LPBackend("auto" if options.solver is None else options.solver)
+    except SolverError as exc:
+        raise ConfigError(str(exc)) from exc
+    t1 = time.perf_counter()
+    locked = tuple(p.toe for p in subject.prosthesis)
+    prepared = prepare_phases(model, path, grids, steps=steps, locked=locked)
+    timings["assembly"] += time.perf_counter() - t1
+    problem = StepProblem(
+        model, path, grids, prepared, constraints, WindowRows(), backend, options.engine,
+        options.periodic, timings, subject, steps,
+    )  # fmt: skip
+    return problem

@@ -1,0 +1,403 @@
+"""The solve of one step on one grid: the velocity fixed point around the engine's passes.
+
+:func:`solve_step` builds the problem (:func:`~topp_human.solver.problem.build_problem`),
+replaces the torque limits by their constant box for ``torque_limits="constant"``, and runs:
+
+- without velocity dependence, one exact solve (:func:`exact_model`);
+- else the fixed point named by ``options.fixed_point`` from the registry
+  :data:`FIXED_POINTS`: ``"restriction"`` (:func:`restriction_fixed_point`, the default: a
+  climb through verified steps, with the velocity envelope to prove that none exists) or
+  ``"tangent"`` (:func:`tangent_fixed_point`, the earlier iteration).
+
+It returns a :class:`StepSolution` (the data a :class:`~topp_human.Result` is built from);
+the solve of :mod:`topp_human.solver.engine` builds the Result, refines the grid and explains
+an infeasibility.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from dataclasses import dataclass
+from types import MappingProxyType
+
+import numpy as np
+
+from ..constraints import TorqueLimits
+from ..constraints.base import Secant
+from ..errors import ConvergenceError, InfeasibleError
+from .diagnosis import bottleneck_error, envelope_proof, model_name, with_verdict
+from .fixed_point import (
+    RHO_START,
+    climb,
+    envelope_candidates,
+    feasible_start,
+    per_phase,
+    static_candidates,
+    step_time,
+)
+from .options import SolveOptions
+from .passes import continuous_accelerations
+from .problem import build_problem
+from .relaxation import constant_box, solve_envelope, speed_bounds
+
+logger = logging.getLogger(__name__)
+
+__all__ = [
+    "FIXED_POINTS",
+    "StepSolution",
+    "exact_model",
+    "restriction_fixed_point",
+    "solve_step",
+    "tangent_fixed_point",
+    "warm_candidates",
+]
+
+
+@dataclass(frozen=True)
+class StepSolution:
+    """What one solve of a step on one grid found: the arguments of
+    :func:`~topp_human.result.build_result` but the solve time.
+
+    Attributes
+    ----------
+    subject : Subject
+    path : StepPath
+    model : PlanarHumanModel
+    stages : Stages
+        The stage problems of the returned profile (tangents exact at the step).
+    profile : Profile
+        ṡ² [1/s²], s̈ [1/s²] and the free variables at the grid points.
+    controllable : ndarray, shape (N + 1, 2)
+        The controllable sets [1/s²].
+    constraints : list of PathConstraint
+        The families of the solve.
+    iterations : int
+        Solves of the fixed point [-].
+    timings : dict of str to float
+        Wall time per part [s] (``path``, ``assembly``, ``passes``, ``result``).
+    settings : dict
+        The settings recorded in the Result (plain values).
+    steps : int
+        1 (a step) or 2 (a stride).
+    """
+
+    subject: object
+    path: object
+    model: object
+    stages: object
+    profile: object
+    controllable: object
+    constraints: list
+    iterations: int
+    timings: dict
+    settings: dict
+    steps: int
+
+
+def exact_model(problem, torque_limits, velocity_dependent):
+    """One solve of a model without velocity dependence (exact for that model).
+
+    Where the periodic search finds no step, :meth:`StepProblem.certify` decides: an empty
+    controllable set or clarabel's certificate of primal infeasibility give ``proven = True``
+    with the model named; a step found by the SOCP is used.
+    """
+    stages = problem.stages(None)
+    try:
+        prof, K, _ = problem.solve_stages(stages, rescue=True)
+    except InfeasibleError as exc:
+        err = bottleneck_error(exc, stages, 0, torque_limits, problem.backend)
+        err.proven = bool(getattr(exc, "certified", False))
+        err.relaxation = model_name(torque_limits, velocity_dependent) if err.proven else None
+        raise with_verdict(err, exact=True) from exc
+    return stages, prof, K, 1
+
+
+def tangent_fixed_point(problem, torque_limits, tol, max_iterations):
+    """The earlier fixed point (``fixed_point="tangent"``): tangents at the previous iterate.
+
+    Iteration 0 uses the static limits; iteration k linearises every velocity-dependent row
+    around the previous iterate's x (tangent, exact there); stop when ``max |Δṡ| / ṡ < tol``.
+    An iterate is not checked against the true limits (only the converged one is, by
+    ``Result.verify``), and an iteration can leave no admissible motion although the previous
+    iterate was admissible: it is then redone once with the secant through the static limits
+    (a :class:`~topp_human.constraints.base.Secant` reference; the families are not changed).
+    It proves nothing: its infeasibility has ``proven = False``.
+    """
+    x_ref = v_guess = None
+    history = []
+    secant_fallbacks = 0
+    secant = False
+    change = math.inf
+    for it in range(max_iterations):
+        while True:
+            ref = None if x_ref is None else [Secant(x) for x in x_ref] if secant else x_ref
+            stages = problem.stages(ref)
+            try:
+                prof, K, v = problem.solve_stages(stages, v_guess)
+                break
+            except InfeasibleError as exc:
+                if x_ref is None or secant:
+                    err = bottleneck_error(exc, stages, it, torque_limits, problem.backend)
+                    raise with_verdict(err) from exc
+                secant_fallbacks += 1
+                logger.info("iteration %d infeasible with tangent limits; secant instead", it)
+                secant = True
+        if secant and secant_fallbacks < 2:
+            secant = False
+        sdot = np.sqrt(prof.x)
+        if history:
+            prev = history[-1]
+            change = float(np.max(np.abs(sdot - prev) / np.maximum(sdot, 1e-12)))
+            logger.info("fixed point iteration %d: max |dsdot|/sdot = %.3g", it, change)
+            if change < tol:
+                history.append(sdot)
+                break
+        history.append(sdot)
+        x_ref = per_phase(problem.prepared, prof.x)
+        v_guess = v
+    else:
+        raise ConvergenceError(
+            f"the velocity fixed point did not converge in {max_iterations} iterations "
+            f"(last max |Δṡ|/ṡ = {change:.3g} > tol = {tol:g}); raise max_iterations or "
+            "check the limits' velocity dependence"
+        )
+    speeds = tuple(
+        problem.steps
+        * problem.path.step_length
+        / float(np.sum(2.0 * stages.delta / (h[1:] + h[:-1])))
+        for h in history
+    )
+    info = {
+        "fixed_point": "tangent",
+        "secant_fallbacks": secant_fallbacks,
+        "iterate_speeds": speeds,
+    }
+    return stages, prof, K, len(history), info
+
+
+def _grid_points(problem) -> np.ndarray:
+    """The grid points of a problem's stages, shape (N + 1,) (phase boundaries once)."""
+    prepared = problem.prepared
+    return np.concatenate([prepared[0].s[:1], *(ph.s[1:] for ph in prepared)])
+
+
+def warm_candidates(problem, warm):
+    """The start window of a solve warmed by the Result ``warm`` of another grid: its ṡ²
+    interpolated (linearly in s) to this grid, x_w, gives the window ``[0, x_w (1 +
+    RHO_START)²]`` anchored at x_w (the climb's first window, opened down to 0: a start).
+    Any step it has meets the true limits (a restriction, re-checked as every start), and
+    lies near the fixed point when x_w does, so the climb from it takes fewer solves than
+    from the static solve's start. Nothing is yielded when ``warm`` does not fit (another
+    unit, or a profile that stops).
+
+    Yields ``(label, lo, hi, anchor)`` as
+    :func:`~topp_human.solver.fixed_point.static_candidates`.
+    """
+    s = _grid_points(problem)
+    s_w, sdot_w = np.asarray(warm.s, dtype=float), np.asarray(warm.sdot, dtype=float)
+    if s_w.size < 2 or abs(s_w[0] - s[0]) > 1e-12 or abs(s_w[-1] - s[-1]) > 1e-12:
+        return
+    if not np.all(np.isfinite(sdot_w)) or np.any(sdot_w <= 0.0):
+        return
+    x_w = np.interp(s, s_w, sdot_w**2)
+    yield "[0, x_w (1 + rho)²], anchor x_w (warm)", 0.0 * x_w, x_w * (1.0 + RHO_START) ** 2, x_w
+
+
+def restriction_fixed_point(problem, torque_limits, tol, max_iterations, callback, warm=None):
+    """The default fixed point: a climb through verified steps (see
+    :mod:`topp_human.solver.fixed_point`), with the velocity envelope
+    (:mod:`topp_human.solver.relaxation`) to prove that no step exists.
+
+    0. With ``warm`` (the Result of the same problem on another grid: the grid-error check's
+       coarser solve), the first start is tried on the window around its profile
+       (:func:`warm_candidates`); with a verified step there, step 1 is skipped.
+    1. The static solve gives the shape of a first start window; the first start is tried on
+       it (:func:`~topp_human.solver.fixed_point.feasible_start`).
+    2. Without a start, the velocity envelope decides: no step there is a proof
+       (``proven = True``); else its fastest step and its speed bounds give further start
+       windows (and the static shape more), with the SOCP to rescue the periodic search.
+    3. From the start, :func:`~topp_human.solver.fixed_point.climb` climbs to the fixed point.
+       Without any start the error says that a step may exist but none was found.
+    """
+    length = problem.steps * problem.path.step_length  # the periodic unit's [m]
+    solves = 0
+    static_exc = None
+    start = None
+    if warm is not None:  # a solve on another grid: its profile gives the first window
+        start, tried = feasible_start(problem, warm_candidates(problem, warm))
+        solves += tried
+        if start is None:
+            logger.info("the warm start window has no verified step; starting from static")
+    shape = None
+    if start is None:
+        try:
+            _, prof_s, _, _ = problem.solve(None)
+            shape = prof_s.x
+            start, tried = feasible_start(problem, list(static_candidates(shape))[:1])
+            solves += 1 + tried
+        except InfeasibleError as exc:  # not a proof: the static limits are no relaxation
+            static_exc, shape, start = exc, None, None
+            solves += 1
+    if start is None:
+        try:
+            st_e, prof_e, _, _, bounds = solve_envelope(problem)
+        except InfeasibleError as exc:
+            if not getattr(exc, "proven", False):
+                raise
+            raise envelope_proof(exc, problem, torque_limits) from exc
+        candidates = list(envelope_candidates(prof_e.x, bounds.lb, bounds.ub))
+        if shape is not None:
+            candidates += list(static_candidates(shape))[1:]
+        start, tried = feasible_start(problem, candidates, rescue=True)
+        solves += 1 + tried
+        if start is None:
+            cause = static_exc or InfeasibleError(
+                "no start window had a step that meets the true limits"
+            )
+            err = bottleneck_error(cause, st_e, 0, torque_limits, problem.backend)
+            err.proven, err.relaxation = False, "velocity envelope"
+            err.lower_bound = None
+            err.upper_bound = length / step_time(st_e, prof_e.x)
+            raise with_verdict(err) from static_exc
+    state, history, converged, climbed, stalled = climb(
+        problem, start, tol, max_iterations, callback
+    )
+    solves += climbed
+    if stalled is not None:
+        raise ConvergenceError(
+            f"the velocity fixed point stalled at climb iteration {stalled}: no step of the "
+            "restricted problem passed the re-check against the true limits, even with "
+            f"narrower windows; its last verified step walks at {3.6 * length / history[-1]:.6g} "
+            "km/h (a lower bound on the speed); raising max_iterations will not help, another "
+            "n_grid or solver may"
+        )
+    if not converged:
+        raise ConvergenceError(
+            f"the velocity fixed point did not converge in {max_iterations} iterations; its "
+            f"last verified step walks at {3.6 * length / history[-1]:.6g} km/h (a lower bound "
+            "on the speed); raise max_iterations"
+        )
+    stages = problem.stages(per_phase(problem.prepared, state.x))  # tangents: exact at the step
+    info = {
+        "fixed_point": "restriction",
+        "secant_fallbacks": 0,
+        "iterate_speeds": tuple(length / t for t in history),
+    }
+    return stages, state.profile, state.K, solves, info
+
+
+def _settings(problem, options: SolveOptions, n_grid, info) -> dict:
+    """The settings recorded in a Result (plain values, JSON-friendly)."""
+    path = problem.path
+    return {
+        "step_length": path.step_length,
+        "pattern": getattr(path.pattern, "name", None),
+        "friction": None if options.friction is None else float(options.friction),
+        "torque_limits": options.torque_limits,
+        "n_grid": n_grid,
+        "solver": problem.backend.name,
+        "periodic": options.periodic,
+        "engine": options.engine,
+        "tol": options.tol,
+        "zmp": options.zmp,
+        "velocity_dependent": options.velocity_dependent,
+        "toe": options.toe,
+        "rear_toe": options.rear_toe,
+        "path_fit": options.path_fit,
+        "steps": problem.steps,
+        "prosthesis": tuple(repr(p) for p in problem.subject.prosthesis),
+        "constraints": tuple(c.family for c in problem.constraints),
+        "grid_tolerance": options.grid_tolerance,
+        **info,
+    }
+
+
+def solve_step(subject, options: SolveOptions, n_grid, warm=None) -> StepSolution:
+    """One solve on ``n_grid`` stages, without building its Result.
+
+    Parameters
+    ----------
+    subject : Subject or None
+        None: :meth:`~topp_human.Subject.default`.
+    options : SolveOptions
+    n_grid : int or dict
+        Stages over the step, or per phase.
+    warm : Result, optional
+        The Result of a solve of the same problem on another grid (the grid-error check's
+        coarser solve), whose profile gives the velocity fixed point its first start window
+        (:func:`restriction_fixed_point`).
+
+    Returns
+    -------
+    StepSolution
+
+    Raises
+    ------
+    InfeasibleError
+        No step (its verdict: :mod:`topp_human.solver.diagnosis`).
+    ConvergenceError
+        The velocity fixed point did not converge.
+    """
+    problem = build_problem(subject, options, n_grid)
+    subject, path, model, backend = problem.subject, problem.path, problem.model, problem.backend
+    timings = problem.timings
+    torque_limits, periodic = options.torque_limits, options.periodic
+    info = {"fixed_point": None, "secant_fallbacks": 0, "iterate_speeds": ()}
+    extra = {}
+    if torque_limits == "constant" and problem.torque is not None:
+        try:
+            bounds = speed_bounds(problem, periodic)
+        except InfeasibleError as exc:  # Anderson has no step; the box needs bounds only
+            bounds = exc.bounds  # speed_bounds raises only its proofs, which carry them
+        box = constant_box(problem, bounds)
+        old = problem.torque
+        problem.torque = TorqueLimits(subject.strength, "constant", toe=old.toe, box=box,
+                                      exclude=old.exclude)  # fmt: skip
+        extra["constant_box"] = MappingProxyType(dict(box))
+    velocity_dependent = options.velocity_dependent
+    if not problem.depends_on_velocity:
+        stages, prof, K, iterations = exact_model(problem, torque_limits, velocity_dependent)
+    else:
+        strategy = FIXED_POINTS[options.fixed_point]
+        stages, prof, K, iterations, info = strategy(problem, options, warm)
+    t1 = time.perf_counter()
+    prof = continuous_accelerations(stages, prof, backend)  # engine-independent s̈ and forces
+    timings["passes"] += time.perf_counter() - t1
+    return StepSolution(
+        subject=subject,
+        path=path,
+        model=model,
+        stages=stages,
+        profile=prof,
+        controllable=K,
+        constraints=problem.constraints,
+        iterations=iterations,
+        timings=timings,
+        settings=_settings(problem, options, n_grid, {**info, **extra}),
+        steps=problem.steps,
+    )
+
+
+def _restriction(problem, options: SolveOptions, warm=None):
+    """:func:`restriction_fixed_point` with the options of a solve."""
+    return restriction_fixed_point(
+        problem,
+        options.torque_limits,
+        options.tol,
+        options.max_iterations,
+        options.callback,
+        warm,
+    )
+
+
+def _tangent(problem, options: SolveOptions, warm=None):
+    """:func:`tangent_fixed_point` with the options of a solve (``warm`` is not used)."""
+    return tangent_fixed_point(problem, options.torque_limits, options.tol, options.max_iterations)
+
+
+#: The velocity fixed points by name (:attr:`SolveOptions.fixed_point`):
+#: ``strategy(problem, options, warm) -> (stages, profile, K, solves, info)``. Its keys are
+#: :data:`~topp_human.solver.options.FIXED_POINTS` (a test checks).
+FIXED_POINTS = MappingProxyType({"restriction": _restriction, "tangent": _tangent})
