@@ -92,7 +92,7 @@ def test_velocity_dependence_enters_as_the_active_torque_at_the_steps_own_veloci
     theta_dot*) at the solution (its slope terms cancel at y*), evaluated here independently by
     Strength.active_torque at the result's joint angles and velocities; and it differs from
     the isometric value, so the velocity dependence matters."""
-    from topp_human.sensitivities import _context, _stages, _zeroed
+    from topp_human.multipliers import _context, _stages, _zeroed
     from topp_human.solver.socp import solve_socp
 
     result, _ = solved["default"]
@@ -126,7 +126,7 @@ def test_a_kink_is_reported_with_both_sides():
     limit given twice) make every split of the multiplier optimal; a capacity that enters only
     one copy then has a kink: an increase gains nothing (the other copy still binds) and a
     decrease loses the full amount."""
-    from topp_human.sensitivities import _Face
+    from topp_human.multipliers import _Face
 
     class _Stages:
         pass

@@ -76,7 +76,15 @@ import time
 import numpy as np
 
 from .errors import ConfigError, InfeasibleError, ToppHumanError
-from .studies import StudyTable
+from .runner import (
+    RESULT_COLUMNS,
+    StudyTable,
+    as_subject,
+    bottleneck,
+    check_options,
+    progress_bar,
+    subject_spec,
+)
 
 logger = logging.getLogger(__name__)
 
@@ -597,7 +605,6 @@ def solve_person(task: dict) -> dict:
         built).
     """
     from .solver.engine import solve
-    from .studies import RESULT_COLUMNS, _bottleneck
 
     t0 = time.perf_counter()
     rec = dict.fromkeys(RESULT_COLUMNS)
@@ -633,7 +640,7 @@ def solve_person(task: dict) -> dict:
             speed, T = float(result.average_speed), float(result.step_time)
             rec["grid error [-]"] = result.grid_error
             rec["status"] = "ok"
-            rec["phase"], rec["s [-]"], rec["binding"] = _bottleneck(result)
+            rec["phase"], rec["s [-]"], rec["binding"] = bottleneck(result)
         rec["speed [m/s]"], rec["speed [km/h]"], rec["step time [s]"] = speed, 3.6 * speed, T
     except InfeasibleError as exc:
         rec["status"] = "infeasible" if getattr(exc, "proven", False) else "no step found"
@@ -779,14 +786,6 @@ def run(
     """
     import pathlib
 
-    from .studies import (
-        RESULT_COLUMNS,
-        _check_options,
-        _progress_bar,
-        _subject,
-        _subject_spec,
-    )
-
     groups = _groups(sex, age_group)
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
         raise ConfigError(f"population: n = {n!r} must be a positive integer (people per group).")
@@ -796,9 +795,9 @@ def run(
         raise ConfigError(
             f"population: calibration = {calibration!r} is not one of {CALIBRATIONS}."
         )
-    _check_options("population", solve_options, reserved=("explain", "callback"))
-    subject = _subject(subject)
-    spec = _subject_spec(subject)
+    check_options("population", solve_options, reserved=("explain", "callback"))
+    subject = as_subject(subject)
+    spec = subject_spec(subject)
     body = {k: spec[k] for k in ("mass", "height", "foot", "toe_limits")}
     if spec.get("strength_scale"):
         raise ConfigError(
@@ -853,7 +852,7 @@ def run(
 
     new: list = []
     if tasks:
-        bar = _progress_bar(progress, len(tasks), "population")
+        bar = progress_bar(progress, len(tasks), "population")
         client, cluster = dask_client(scheduler, n_workers)
         try:
             from dask.distributed import as_completed

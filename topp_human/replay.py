@@ -50,7 +50,7 @@ import numpy as np
 
 from .constraints import stack_rows
 from .dynamics import PlanarHumanModel
-from .dynamics.conventions import JOINTS
+from .dynamics.conventions import CONTACT_POINTS, JOINTS
 from .dynamics.model import STANDARD_GRAVITY
 from .dynamics.phases import phase_dynamics
 from .dynamics.whole_body import ground_action
@@ -59,11 +59,10 @@ from .path import StepPath
 from .path.legs import LegGeometry
 from .pattern.reference import TRIAL_MASS, force_plate
 from .pattern.reference import winter1991_moments as _winter1991
-from .result import CONTACT_POINTS, Result
 from .solver.assembly import eliminate
-from .solver.engine import constraint_families
 from .solver.options import SolveOptions
 from .solver.passes import LPBackend
+from .solver.problem import constraint_families
 from .subject import Subject
 
 logger = logging.getLogger(__name__)
@@ -479,7 +478,7 @@ def replay(
         A bad time law, factor, point count, subject or input (the message names it and the
         valid choices).
     """
-    if isinstance(result_or_path, Result):
+    if isinstance(getattr(result_or_path, "path", None), StepPath):  # a Result (duck-typed)
         res = result_or_path
         path = res.path
     elif isinstance(result_or_path, StepPath):

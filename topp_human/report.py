@@ -22,6 +22,10 @@ import re
 from pathlib import Path
 
 from .errors import ConfigError, ToppHumanError
+from .export import jsonable, package_versions, subject_record
+from .multipliers import sensitivity as _sensitivity
+from .paper import comparison_rows
+from .replay import replay as _replay
 
 logger = logging.getLogger(__name__)
 
@@ -162,8 +166,6 @@ def _summary_rows(result) -> list:
 
 
 def _jsonable_inputs(result, config) -> str:
-    from .export import jsonable, subject_record
-
     doc = {"settings": dict(result.settings), "subject": subject_record(result.subject)}
     if config is not None:
         inputs = config.as_dict()
@@ -173,8 +175,6 @@ def _jsonable_inputs(result, config) -> str:
 
 
 def _versions() -> dict:
-    from .export import package_versions
-
     out = package_versions()
     try:
         import matplotlib
@@ -188,8 +188,6 @@ def _versions() -> dict:
 def report_html(result, *, config=None, replay: bool = True, sensitivity: bool = True,
                 figures: bool = True) -> str:  # fmt: skip
     """The page of :func:`write_report` as a string (see there)."""
-    from .paper import comparison_rows
-
     sections = []
     speed = f"{result.average_speed:.4f} m/s"
     sections.append(
@@ -210,8 +208,6 @@ def report_html(result, *, config=None, replay: bool = True, sensitivity: bool =
     )
     rep = sens = None
     if replay:
-        from .replay import replay as _replay
-
         try:
             rep = _replay(result.path, subject=result.subject, n=101)
             text = rep.summary()
@@ -239,8 +235,6 @@ def report_html(result, *, config=None, replay: bool = True, sensitivity: bool =
         + _table(("phase", "constraint", "share"), phase_rows, numeric=(2,))
     )
     if sensitivity:
-        from .sensitivities import sensitivity as _sensitivity
-
         try:
             sens = _sensitivity(result)
             text = sens.to_text()

@@ -3,15 +3,20 @@
 from __future__ import annotations
 
 import logging
+import time
 from dataclasses import dataclass, field
 from types import MappingProxyType
 
 import numpy as np
 
-from .dynamics.conventions import JOINT_ANGLE_JACOBIAN, JOINTS
+from .constraints import stack_rows
+from .dynamics.conventions import CONTACT_POINTS, JOINT_ANGLE_JACOBIAN, JOINTS
 from .dynamics.conventions import joint_angles as _joint_angles
-from .errors import SolverError, VerificationError
+from .errors import InfeasibleError, SolverError, VerificationError
+from .glossary import label
+from .report import write_report
 from .solver.assembly import eliminate, end_accelerations
+from .solver.passes import LPBackend, stage_mvc, stage_rows_to, u_range
 from .subject import LINKS
 
 __all__ = ["Result", "build_result", "format_speed", "VERIFY_GRID_TOL", "VERIFY_DENSE_TOL"]
@@ -22,8 +27,6 @@ logger = logging.getLogger(__name__)
 VERIFY_GRID_TOL = 1e-6
 #: Largest relative violation accepted between grid points (discretisation error, O(Δs²)).
 VERIFY_DENSE_TOL = 5e-2
-
-CONTACT_POINTS = ("heel_r", "toe_r", "tip_r", "heel_l", "toe_l", "tip_l")
 
 
 def _freeze(a):
@@ -198,8 +201,6 @@ class Result:
         pathlib.Path
             The file written.
         """
-        from .report import write_report
-
         return write_report(self, path, config=config, replay=replay, sensitivity=sensitivity)
 
     @property
@@ -237,8 +238,6 @@ class Result:
         (:func:`topp_human.glossary.label`): ``stance ankle, dorsiflexion
         (torque:ankle_r:max) 92 %`` is the share of that phase's duration during which it binds.
         """
-        from .glossary import label
-
         unit = (
             f"step time {self.step_time:.4f} s"
             if self.steps == 1
@@ -314,16 +313,12 @@ def build_result(
     steps=1,
 ):
     """Assemble a :class:`Result` from a converged profile (and verify it)."""
-    import time
-
     t_start = time.perf_counter()
     timings = {} if timings is None else timings
     s = stages.s
     x = np.maximum(profile.x, 0.0)
     sdot = np.sqrt(x)
     if np.any(sdot <= 0.0):
-        from .errors import InfeasibleError
-
         raise InfeasibleError("the optimal profile stops (ṡ = 0) somewhere on the step")
     u_start, u_end = end_accelerations(profile)
     u = np.concatenate([u_start, u_end[-1:]])  # s̈ just after each grid point (the last: before)
@@ -374,8 +369,6 @@ def build_result(
         )
 
     # maximum velocity curve and binding rows at the grid points
-    from .solver.passes import LPBackend, stage_mvc
-
     backend = LPBackend()
     mvc = np.array([stage_mvc(stages, i, backend) or 0.0 for i in range(len(stages.G))])
     sdot_max = np.sqrt(np.concatenate([mvc, mvc[-1:]]))
@@ -478,8 +471,6 @@ def build_result(
 
 def _controllable_boundary(stages, i, K, backend):
     """The backward-pass LP solution at stage i: max x with x + 2 Δ u in K[i + 1]."""
-    from .solver.passes import stage_rows_to
-
     GG, hh = stage_rows_to(stages, i, K[i + 1])
     c = np.zeros(GG.shape[1])
     c[1] = -1.0
@@ -488,8 +479,6 @@ def _controllable_boundary(stages, i, K, backend):
 
 def _switch_points(stages, profile):
     """s where s̈ switches between maximum and minimum admissible acceleration."""
-    from .solver.passes import LPBackend, u_range
-
     backend = LPBackend()
     labels = []
     for i in range(len(stages.G)):
@@ -611,9 +600,6 @@ def _best_distribution(dyn, elim, constraints, u, x):
     Returns, per constraint family, the family's largest relative violation (>= 0) at that
     distribution, shape (N,).
     """
-    from .constraints import stack_rows
-    from .solver.passes import LPBackend
-
     parts = [c.rows(dyn, x) for c in constraints]  # exact at x (tangent point)
     rows = stack_rows(parts)
     scale = rows.scale

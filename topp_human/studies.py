@@ -23,10 +23,11 @@ the bottleneck's ``phase``, ``s`` and ``binding`` constraints from the
 :class:`~topp_human.InfeasibleError` (other failures of the solve, such as a step path that
 cannot be built, give ``status`` = the error's class name). Nothing is dropped.
 
-Variants run in parallel processes (:class:`concurrent.futures.ProcessPoolExecutor`; ``n_jobs``
-processes, ``None`` = ``os.cpu_count()``, ``1`` = in this process), with a tqdm progress bar when
-``progress`` is true, or when it is ``None`` and stderr is a terminal (no bar, and no error, when
-tqdm is not installed). The registry :data:`STUDIES` maps each study's name to its function.
+Variants run (:func:`topp_human.runner.run`) in parallel processes
+(:class:`concurrent.futures.ProcessPoolExecutor`; ``n_jobs`` processes, ``None`` =
+``os.cpu_count()``, ``1`` = in this process), with a tqdm progress bar when ``progress`` is
+true, or when it is ``None`` and stderr is a terminal (no bar, and no error, when tqdm is not
+installed). The registry :data:`STUDIES` maps each study's name to its function.
 
 Examples
 --------
@@ -37,23 +38,29 @@ Examples
 
 from __future__ import annotations
 
-import csv
-import inspect
 import logging
 import math
-import os
-import pathlib
-import pickle
-import sys
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
 from dataclasses import replace as _dc_replace
 
-from .errors import ConfigError, InfeasibleError, ToppHumanError
+from .errors import ConfigError
+from .population import run as population_run
+from .runner import (
+    RESULT_COLUMNS,
+    StudyTable,
+    as_subject,
+    check_options,
+    relative,
+    run,
+    solve_record,
+    subject_spec,
+    table,
+)
 
 logger = logging.getLogger(__name__)
 
 __all__ = [
+    "RESULT_COLUMNS",
     "STUDIES",
     "StudyTable",
     "ablation",
@@ -65,334 +72,7 @@ __all__ = [
     "strength",
 ]
 
-#: Result columns shared by every study (after the study's own columns).
-RESULT_COLUMNS = (
-    "speed [m/s]",
-    "speed [km/h]",
-    "step time [s]",
-    "grid error [-]",
-    "change [%]",
-    "status",
-    "phase",
-    "s [-]",
-    "binding",
-    "strength needed [-]",
-    "friction needed [-]",
-    "reason",
-)
-
-
-# --------------------------------------------------------------------------------------------
-# The table
-# --------------------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class StudyTable:
-    """The outcome of a study: one record per variant, in the study's order.
-
-    Attributes
-    ----------
-    name : str
-        The study's name (a key of :data:`STUDIES`).
-    columns : tuple of str
-        Column names, with their unit in brackets where they have one (``"speed [m/s]"``).
-        Every record has exactly these keys.
-    records : list of dict
-        One dict per variant. Result columns: ``speed [m/s]``, ``speed [km/h]``,
-        ``step time [s]`` (``None`` without a step); ``change [%]``, the speed change relative
-        to the study's reference variant (``None`` when either has no step); ``status``
-        (``"ok"``, ``"infeasible"`` (proven), ``"no step found"`` (not proven) or the
-        error's class name); ``phase``, ``s [-]``: the
-        bottleneck (of an infeasible variant, from the error; of a feasible one, where ṡ is
-        lowest); ``binding``: the binding constraints (of an infeasible variant, at its
-        bottleneck; of a feasible one, the three that bind longest, with their share of the
-        step time); ``strength needed [-]``, ``friction needed [-]``: of an infeasible variant,
-        the smallest uniform strength factor and friction coefficient with a step, when the
-        solve searched them (``explain=True``, the default of :func:`topp_human.solve`; pass
-        ``explain=False`` for a faster study); ``reason``: the error message, or ``""``.
-    settings : dict
-        The solve options common to all variants and the subject (for the record).
-    """
-
-    name: str
-    columns: tuple
-    records: list
-    settings: dict = field(default_factory=dict)
-
-    def to_text(self, max_width: int = 44) -> str:
-        """The table as aligned text (floats to 4 significant digits, ``-`` for None).
-
-        Parameters
-        ----------
-        max_width : int, default 44
-            Cells longer than this are cut (the full text stays in :attr:`records`).
-
-        Returns
-        -------
-        str
-        """
-        cells = [[_cell(r.get(c), max_width) for c in self.columns] for r in self.records]
-        widths = [
-            max([len(c)] + [len(row[k]) for row in cells]) for k, c in enumerate(self.columns)
-        ]
-        lines = [
-            "  ".join(c.ljust(w) for c, w in zip(self.columns, widths, strict=True)).rstrip(),
-            "  ".join("-" * w for w in widths),
-        ]
-        for row in cells:
-            lines.append(
-                "  ".join(
-                    (v.rjust(w) if _is_number_cell(v) else v.ljust(w))
-                    for v, w in zip(row, widths, strict=True)
-                ).rstrip()
-            )
-        return f"{self.name}\n" + "\n".join(lines)
-
-    def to_csv(self, path) -> pathlib.Path:
-        """Write the records as CSV (header = :attr:`columns`, empty cell for None).
-
-        Parameters
-        ----------
-        path : str or path-like
-
-        Returns
-        -------
-        pathlib.Path
-            The file written.
-        """
-        path = pathlib.Path(path)
-        with path.open("w", newline="", encoding="utf-8") as fh:
-            writer = csv.writer(fh)
-            writer.writerow(self.columns)
-            for r in self.records:
-                writer.writerow(["" if r.get(c) is None else r.get(c) for c in self.columns])
-        return path
-
-    def to_dataframe(self):
-        """The records as a pandas DataFrame (columns in :attr:`columns` order).
-
-        Raises
-        ------
-        ConfigError
-            If pandas is not installed (``pip install "topp-human[studies]"``).
-        """
-        try:
-            import pandas as pd
-        except ImportError as exc:
-            raise ConfigError(
-                'StudyTable.to_dataframe needs pandas: pip install "topp-human[studies]" '
-                "(or use .records, .to_text(), .to_csv())"
-            ) from exc
-        return pd.DataFrame.from_records(self.records, columns=list(self.columns))
-
-    def __str__(self) -> str:
-        return self.to_text()
-
-
-def _is_number_cell(v: str) -> bool:
-    try:
-        float(v)
-    except ValueError:
-        return False
-    return True
-
-
-def _cell(v, max_width: int) -> str:
-    if v is None:
-        return "-"
-    if isinstance(v, bool):
-        return str(v)
-    if isinstance(v, float):
-        return f"{v:.4g}" if math.isfinite(v) else str(v)
-    text = str(v)
-    return text if len(text) <= max_width else text[: max_width - 1] + "…"
-
-
-# --------------------------------------------------------------------------------------------
-# Running variants
-# --------------------------------------------------------------------------------------------
-
-
-def _subject_spec(subject) -> dict:
-    """Constructor arguments of a Subject (Subjects hold mapping proxies, which do not pickle)."""
-    return dict(
-        mass=subject.mass,
-        height=subject.height,
-        sex=subject.sex,
-        age_group=subject.age_group,
-        strength_scale=None if subject.strength_scale is None else dict(subject.strength_scale),
-        foot=subject.foot_geometry,
-        toe_limits=subject.toe_limits,
-        strength_calibration=subject.strength_calibration,
-        prosthesis=subject.prosthesis or None,
-        body=subject.body,
-        eccentric=subject.eccentric,
-    )
-
-
-def _solve_parameters() -> tuple[str, ...]:
-    from .solver.engine import solve
-
-    return tuple(p for p in inspect.signature(solve).parameters if p != "subject")
-
-
-def _check_options(study: str, solve_options: dict, reserved: Sequence[str] = ()) -> None:
-    valid = _solve_parameters()
-    unknown = sorted(set(solve_options) - set(valid))
-    if unknown:
-        raise ConfigError(
-            f"{study}: unknown solve option(s) {unknown}; valid: {list(valid)} "
-            "(and n_jobs, progress)."
-        )
-    clash = sorted(set(solve_options) & set(reserved))
-    if clash:
-        raise ConfigError(
-            f"{study}: {clash[0]} = {solve_options[clash[0]]!r} cannot be a common option, it is "
-            f"what the study varies; pass the study's own argument instead (see help({study}))."
-        )
-
-
-def _bottleneck(result) -> tuple[str, float, str]:
-    """Where ṡ is lowest (phase, s) and the three constraints binding longest over the step."""
-    import numpy as np
-
-    top = list(result.step_saturation().items())[:3]
-    text = ", ".join(f"{k} {100 * v:.0f}%" for k, v in top)
-    i = int(np.argmin(result.sdot))
-    s = float(result.s[i])
-    phase = next((n for n, a, b in result.phases if a <= s <= b), result.phases[-1][0])
-    return phase, s, text
-
-
-def _run_variant(task: tuple[dict, dict, dict]) -> dict:
-    """Solve one variant; a record of its labels and outcome (runs in a worker process)."""
-    return _solve_record(task)[0]
-
-
-def _solve_record(task: tuple[dict, dict, dict]):
-    """``(record, result)`` of one variant (result None without a step)."""
-    from .solver.engine import solve
-    from .subject import Subject
-
-    labels, spec, options = task
-    record = dict(labels)
-    record.update({c: None for c in RESULT_COLUMNS})
-    record["reason"] = ""
-    result = None
-    try:
-        result = solve(Subject(**spec), **options)
-    except ConfigError:
-        raise
-    except InfeasibleError as exc:
-        record["status"] = "infeasible" if getattr(exc, "proven", False) else "no step found"
-        record["phase"] = getattr(exc, "phase", None)
-        s = getattr(exc, "s", None)
-        record["s [-]"] = None if s is None else float(s)
-        binding = getattr(exc, "binding", None)
-        record["binding"] = ", ".join(binding) if binding else None
-        record["strength needed [-]"] = getattr(exc, "strength_scale", None)
-        record["friction needed [-]"] = getattr(exc, "friction_required", None)
-        record["reason"] = str(exc)
-        return record, None
-    except ToppHumanError as exc:
-        record["status"] = type(exc).__name__
-        record["reason"] = str(exc)
-        return record, None
-    record["status"] = "ok"
-    record["speed [m/s]"] = float(result.average_speed)
-    record["speed [km/h]"] = 3.6 * float(result.average_speed)
-    record["step time [s]"] = float(result.step_time)
-    record["grid error [-]"] = result.grid_error
-    record["phase"], record["s [-]"], record["binding"] = _bottleneck(result)
-    return record, result
-
-
-def _resolve_jobs(n_jobs, n_tasks: int) -> int:
-    if n_jobs is None:
-        n_jobs = os.cpu_count() or 1
-    if isinstance(n_jobs, bool) or not isinstance(n_jobs, int) or n_jobs < 1:
-        raise ConfigError(
-            f"n_jobs = {n_jobs!r} must be a positive integer (1 = in this process) or None "
-            "(one process per CPU)."
-        )
-    return max(1, min(n_jobs, n_tasks))
-
-
-def _progress_bar(progress, total: int, desc: str):
-    """A tqdm bar, or None (not asked for, not a terminal, or tqdm not installed)."""
-    if progress is None:
-        progress = bool(getattr(sys.stderr, "isatty", lambda: False)())
-    if progress not in (True, False):
-        raise ConfigError(f"progress = {progress!r} must be True, False or None (auto).")
-    if not progress:
-        return None
-    try:
-        from tqdm.auto import tqdm
-    except ImportError:
-        logger.debug("tqdm is not installed: no progress bar")
-        return None
-    return tqdm(total=total, desc=desc, unit="solve", file=sys.stderr)
-
-
-def _run(name: str, tasks: list, n_jobs, progress, worker=_run_variant) -> list[dict]:
-    """Records of all tasks, in order; parallel unless ``n_jobs`` resolves to 1. ``worker``
-    turns a task into its record (a module-level function, so that it pickles)."""
-    jobs = _resolve_jobs(n_jobs, len(tasks))
-    bar = _progress_bar(progress, len(tasks), name)
-    if jobs > 1:
-        try:
-            pickle.dumps(tasks)
-        except Exception as exc:  # e.g. a pattern object that does not pickle
-            logger.warning("%s: options do not pickle (%s); running in this process", name, exc)
-            jobs = 1
-    logger.info("study %s: %d variants on %d process(es)", name, len(tasks), jobs)
-    records: list = [None] * len(tasks)
-    try:
-        if jobs == 1:
-            for i, task in enumerate(tasks):
-                records[i] = worker(task)
-                if bar is not None:
-                    bar.update(1)
-        else:
-            from concurrent.futures import ProcessPoolExecutor, as_completed
-
-            with ProcessPoolExecutor(max_workers=jobs) as pool:
-                futures = {pool.submit(worker, t): i for i, t in enumerate(tasks)}
-                for fut in as_completed(futures):
-                    records[futures[fut]] = fut.result()
-                    if bar is not None:
-                        bar.update(1)
-    finally:
-        if bar is not None:
-            bar.close()
-    return records
-
-
-def _relative(records: list[dict], reference: int | None) -> None:
-    """Fill ``change [%]`` relative to ``records[reference]``."""
-    if reference is None:
-        return
-    ref = records[reference]["speed [m/s]"]
-    for r in records:
-        v = r["speed [m/s]"]
-        r["change [%]"] = None if v is None or ref is None else 100.0 * (v / ref - 1.0)
-
-
-def _table(name, own_columns, records, subject, solve_options) -> StudyTable:
-    settings = {"subject": _subject_spec(subject), **solve_options}
-    return StudyTable(name, tuple(own_columns) + RESULT_COLUMNS, records, settings)
-
-
-def _subject(subject):
-    from .subject import Subject
-
-    if subject is None:
-        return Subject.default()
-    if not isinstance(subject, Subject):
-        raise ConfigError(f"subject = {subject!r} must be a topp_human.Subject or None.")
-    return subject
-
+# The table and the running of variants: topp_human.runner.
 
 # --------------------------------------------------------------------------------------------
 # The studies
@@ -452,9 +132,9 @@ def ablation(subject=None, *, n_jobs=None, progress=None, **solve_options) -> St
         Columns ``variant``, ``option`` and the result columns; ``change [%]`` relative to the
         baseline.
     """
-    subject = _subject(subject)
-    _check_options("ablation", solve_options)
-    spec = _subject_spec(subject)
+    subject = as_subject(subject)
+    check_options("ablation", solve_options)
+    spec = subject_spec(subject)
     tasks = [
         ({"variant": label, "option": what}, spec, {**solve_options, **change})
         for label, what, change in ABLATIONS
@@ -462,14 +142,14 @@ def ablation(subject=None, *, n_jobs=None, progress=None, **solve_options) -> St
     tasks += [
         (
             {"variant": label, "option": what},
-            _subject_spec(subject.replace(**fields)),
+            subject_spec(subject.replace(**fields)),
             solve_options,
         )
         for label, what, fields in SUBJECT_ABLATIONS
     ]
-    records = _run("ablation", tasks, n_jobs, progress)
-    _relative(records, 0)
-    return _table("ablation", ("variant", "option"), records, subject, solve_options)
+    records = run("ablation", tasks, n_jobs, progress)
+    relative(records, 0)
+    return table("ablation", ("variant", "option"), records, subject, solve_options)
 
 
 #: Joints of :func:`strength`.
@@ -526,27 +206,27 @@ def strength(
         Columns ``joint`` (``"-"`` for the baseline), ``scale [-]`` and the result columns;
         ``change [%]`` relative to the baseline.
     """
-    subject = _subject(subject)
-    _check_options("strength", solve_options)
+    subject = as_subject(subject)
+    check_options("strength", solve_options)
     if isinstance(factor, bool) or not isinstance(factor, (int, float)) or not 0 < factor <= 10:
         raise ConfigError(f"factor = {factor!r} must be a number in (0, 10] (1.2 = +20 %).")
     joints = tuple(joints)
     bad = [j for j in joints if j not in STRENGTH_JOINTS]
     if bad or not joints:
         raise ConfigError(f"joints = {joints!r}: each must be one of {STRENGTH_JOINTS}.")
-    tasks = [({"joint": "-", "scale [-]": 1.0}, _subject_spec(subject), dict(solve_options))]
+    tasks = [({"joint": "-", "scale [-]": 1.0}, subject_spec(subject), dict(solve_options))]
     for joint in joints:
         scaled = _scaled_subject(subject, joint, float(factor))
         tasks.append(
             (
                 {"joint": joint, "scale [-]": float(factor)},
-                _subject_spec(scaled),
+                subject_spec(scaled),
                 dict(solve_options),
             )
         )
-    records = _run("strength", tasks, n_jobs, progress)
-    _relative(records, 0)
-    return _table("strength", ("joint", "scale [-]"), records, subject, solve_options)
+    records = run("strength", tasks, n_jobs, progress)
+    relative(records, 0)
+    return table("strength", ("joint", "scale [-]"), records, subject, solve_options)
 
 
 #: Friction coefficients of :func:`friction` (None = no friction limit).
@@ -578,16 +258,16 @@ def friction(
         Columns ``friction [-]`` and the result columns; ``change [%]`` relative to the
         paper's mu = 0.67 when it is among the values, else to the first value.
     """
-    subject = _subject(subject)
-    _check_options("friction", solve_options, reserved=("friction",))
+    subject = as_subject(subject)
+    check_options("friction", solve_options, reserved=("friction",))
     values = tuple(values)
     if not values:
         raise ConfigError("friction: values is empty; give friction coefficients, e.g. (0.5, 1).")
-    spec = _subject_spec(subject)
+    spec = subject_spec(subject)
     tasks = [({"friction [-]": mu}, spec, {**solve_options, "friction": mu}) for mu in values]
-    records = _run("friction", tasks, n_jobs, progress)
-    _relative(records, values.index(0.67) if 0.67 in values else 0)
-    return _table("friction", ("friction [-]",), records, subject, solve_options)
+    records = run("friction", tasks, n_jobs, progress)
+    relative(records, values.index(0.67) if 0.67 in values else 0)
+    return table("friction", ("friction [-]",), records, subject, solve_options)
 
 
 #: Step lengths of :func:`step_length`, relative to the pattern's own.
@@ -623,23 +303,23 @@ def step_length(
     """
     from .path import step_path
 
-    subject = _subject(subject)
-    _check_options("step_length", solve_options, reserved=("step_length",))
+    subject = as_subject(subject)
+    check_options("step_length", solve_options, reserved=("step_length",))
     own = float(step_path(subject, solve_options.get("pattern")).step_length)
     if values is None:
         values = tuple(f * own for f in STEP_LENGTH_FACTORS)
     values = tuple(float(v) for v in values)
     if not values or any(not math.isfinite(v) or v <= 0 for v in values):
         raise ConfigError(f"step_length: values = {values!r} must be positive lengths [m].")
-    spec = _subject_spec(subject)
+    spec = subject_spec(subject)
     tasks = [
         ({"step length [m]": v, "relative [-]": v / own}, spec, {**solve_options, "step_length": v})
         for v in values
     ]
-    records = _run("step_length", tasks, n_jobs, progress)
+    records = run("step_length", tasks, n_jobs, progress)
     ref = next((i for i, v in enumerate(values) if abs(v - own) <= 1e-9 * own), 0)
-    _relative(records, ref)
-    return _table(
+    relative(records, ref)
+    return table(
         "step_length", ("step length [m]", "relative [-]"), records, subject, solve_options
     )
 
@@ -665,8 +345,8 @@ def groups(subject=None, *, n_jobs=None, progress=None, **solve_options) -> Stud
     """
     from .subject.strength import AGE_GROUPS, SEXES
 
-    subject = _subject(subject)
-    _check_options("groups", solve_options)
+    subject = as_subject(subject)
+    check_options("groups", solve_options)
     tasks, ref = [], 0
     for sex in SEXES:
         for age in AGE_GROUPS:
@@ -674,11 +354,11 @@ def groups(subject=None, *, n_jobs=None, progress=None, **solve_options) -> Stud
                 ref = len(tasks)
             variant = subject.replace(sex=sex, age_group=age)
             tasks.append(
-                ({"sex": sex, "age group": age}, _subject_spec(variant), dict(solve_options))
+                ({"sex": sex, "age group": age}, subject_spec(variant), dict(solve_options))
             )
-    records = _run("groups", tasks, n_jobs, progress)
-    _relative(records, ref)
-    return _table("groups", ("sex", "age group"), records, subject, solve_options)
+    records = run("groups", tasks, n_jobs, progress)
+    relative(records, ref)
+    return table("groups", ("sex", "age group"), records, subject, solve_options)
 
 
 def population(
@@ -740,9 +420,7 @@ def population(
     >>> table = studies.population("male", "18-25", n=20, out="runs.parquet")  # doctest: +SKIP
     >>> table.to_dataframe().groupby("status")["speed [m/s]"].describe()       # doctest: +SKIP
     """
-    from .population import run
-
-    return run(sex, age_group, n, seed, out, scheduler, **solve_options)
+    return population_run(sex, age_group, n, seed, out, scheduler, **solve_options)
 
 
 # --------------------------------------------------------------------------------------------
@@ -779,7 +457,7 @@ def _run_prosthesis_variant(task) -> dict:
     import numpy as np
 
     labels = task[0]
-    record, result = _solve_record(task)
+    record, result = solve_record(task)
     record.update(dict.fromkeys(PROSTHESIS_MEASURES))
     if result is not None:
         joint = f"ankle_{labels['_side']}"
@@ -861,8 +539,8 @@ def prosthesis(
     from .constraints import PassiveAnkle, PoweredAnkle
     from .subject.strength import isometric_constant_limits
 
-    subject = _subject(subject).intact()
-    _check_options("prosthesis", solve_options, reserved=("stride",))
+    subject = as_subject(subject).intact()
+    check_options("prosthesis", solve_options, reserved=("stride",))
     placements = tuple(placements)
     bad = [p for p in placements if p not in PLACEMENTS]
     if bad or not placements:
@@ -880,7 +558,7 @@ def prosthesis(
     none = {"stiffness [N·m/rad/kg]": None, "plantarflexion [N·m]": None,
             "dorsiflexion [N·m]": None, "power limit [W]": None}  # fmt: skip
     tasks = [({"ankle": "intact", "placement": "-", **none, "_side": "r"},
-              _subject_spec(subject), {**solve_options, "stride": False})]  # fmt: skip
+              subject_spec(subject), {**solve_options, "stride": False})]  # fmt: skip
     for placement in placements:
         side, stride = _placement(placement)
         options = {**solve_options, "stride": stride}
@@ -888,7 +566,7 @@ def prosthesis(
             device = PassiveAnkle(side, k * mass, neutral=neutral, damping=damping)
             labels = {"ankle": "passive", "placement": placement, **none,
                       "stiffness [N·m/rad/kg]": float(k), "_side": side}  # fmt: skip
-            tasks.append((labels, _subject_spec(subject.replace(prosthesis=device)), options))
+            tasks.append((labels, subject_spec(subject.replace(prosthesis=device)), options))
         powered = [(1.0, p) for p in power] + [(f, None) for f in box if not (
             f == 1.0 and None in power)]  # fmt: skip
         for f, p in powered:
@@ -897,11 +575,11 @@ def prosthesis(
             labels = {"ankle": "powered", "placement": placement, **none,
                       "plantarflexion [N·m]": f * pf, "dorsiflexion [N·m]": f * df,
                       "power limit [W]": watts, "_side": side}  # fmt: skip
-            tasks.append((labels, _subject_spec(subject.replace(prosthesis=device)), options))
-    records = _run("prosthesis", tasks, n_jobs, progress, worker=_run_prosthesis_variant)
-    _relative(records, 0)
+            tasks.append((labels, subject_spec(subject.replace(prosthesis=device)), options))
+    records = run("prosthesis", tasks, n_jobs, progress, worker=_run_prosthesis_variant)
+    relative(records, 0)
     own = ("ankle", "placement", *none, *PROSTHESIS_MEASURES)
-    return _table("prosthesis", own, records, subject, solve_options)
+    return table("prosthesis", own, records, subject, solve_options)
 
 
 #: Study name to function, for the command line (``topp-human study NAME``).

@@ -97,6 +97,10 @@ LANDMARKS = (
     "tip_l",
 )
 
+#: The landmarks that can touch the ground (heel, toe joint and toe tip of each foot): the
+#: points whose contact forces a Result and a replay report.
+CONTACT_POINTS = ("heel_r", "toe_r", "tip_r", "heel_l", "toe_l", "tip_l")
+
 N_Q = len(COORDINATES)
 N_JOINTS = len(JOINTS)
 

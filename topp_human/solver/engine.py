@@ -55,6 +55,7 @@ __all__ = [
     "envelope_proof", "warm_candidates",
 ]  # fmt: skip
 
+
 def solve(
     subject=None,
     *,

@@ -77,6 +77,7 @@ __all__ = [
     "EXPLAIN_TOL",
 ]
 
+
 # ---------------------------------------------------------------------------------- public
 def minimum_strength_scale(subject=None, *, max_scale: float = 4.0, rtol: float = 0.01, **kw):
     """Smallest uniform strength factor (all joints, both directions) that allows a step.
