@@ -1,0 +1,177 @@
+"""The house's floors, read from the code: no import cycle, no private name imported across
+modules, and the registries that name the solver's choices agree with the options.
+
+The import graph is drawn here with :mod:`ast` from every ``import`` of the package, at module
+level and inside functions (so an import moved into a function does not hide a tie). An edge
+between a package and its own submodule is no cycle (a package re-exports its parts).
+docs/architecture.md describes the floors this test keeps.
+"""
+
+from __future__ import annotations
+
+import ast
+import pathlib
+
+import pytest
+
+import topp_human
+from topp_human.solver import options, problem, strategies
+
+PACKAGE = "topp_human"
+ROOT = pathlib.Path(topp_human.__file__).resolve().parent
+
+
+def _modules() -> dict[str, pathlib.Path]:
+    """Dotted module name to file, for every module of the package."""
+    out = {}
+    for path in sorted(ROOT.rglob("*.py")):
+        parts = [PACKAGE, *path.relative_to(ROOT).with_suffix("").parts]
+        if parts[-1] == "__init__":
+            parts = parts[:-1]
+        out[".".join(parts)] = path
+    return out
+
+
+def _target(module: str, node: ast.ImportFrom, is_package: bool) -> str:
+    """The absolute module name of ``from ... import`` in ``module``."""
+    if node.level == 0:
+        return node.module or ""
+    base = module.split(".") if is_package else module.split(".")[:-1]
+    base = base[: len(base) - (node.level - 1)]
+    return ".".join(base + ([node.module] if node.module else []))
+
+
+def import_graph() -> tuple[dict[str, set[str]], list[str]]:
+    """``(edges, private)``: the modules each module imports, and every ``from m import _x``
+    of a private name of another module (as ``"importer imports m._x"``)."""
+    mods = _modules()
+    edges: dict[str, set[str]] = {}
+    private: list[str] = []
+    for name, path in mods.items():
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        is_package = path.name == "__init__.py"
+        out: set[str] = set()
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom):
+                target = _target(name, node, is_package)
+                if not target.startswith(PACKAGE):
+                    continue
+                for alias in node.names:
+                    full = f"{target}.{alias.name}"
+                    if full in mods:
+                        out.add(full)
+                    elif target in mods:
+                        out.add(target)
+                        private_name = alias.name.startswith("_") and not alias.name.startswith(
+                            "__"
+                        )
+                        if private_name and target != name:
+                            private.append(f"{name} imports {target}.{alias.name}")
+            elif isinstance(node, ast.Import):
+                out.update(a.name for a in node.names if a.name in mods)
+        out.discard(name)
+        edges[name] = out
+    return edges, private
+
+
+def _related(a: str, b: str) -> bool:
+    """A package and one of its own submodules."""
+    return a.startswith(b + ".") or b.startswith(a + ".")
+
+
+def cycles(edges: dict[str, set[str]]) -> list[list[str]]:
+    """The strongly connected components of more than one module (Tarjan, iterative)."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on_stack: set[str] = set()
+    out: list[list[str]] = []
+    counter = 0
+    for root in edges:
+        if root in index:
+            continue
+        work = [(root, iter(sorted(edges[root])))]
+        index[root] = low[root] = counter
+        counter += 1
+        stack.append(root)
+        on_stack.add(root)
+        while work:
+            v, children = work[-1]
+            for w in children:
+                if _related(v, w) or w not in edges:
+                    continue
+                if w not in index:
+                    index[w] = low[w] = counter
+                    counter += 1
+                    stack.append(w)
+                    on_stack.add(w)
+                    work.append((w, iter(sorted(edges[w]))))
+                    break
+                if w in on_stack:
+                    low[v] = min(low[v], index[w])
+            else:
+                work.pop()
+                if work:
+                    parent = work[-1][0]
+                    low[parent] = min(low[parent], low[v])
+                if low[v] == index[v]:
+                    component = []
+                    while True:
+                        w = stack.pop()
+                        on_stack.discard(w)
+                        component.append(w)
+                        if w == v:
+                            break
+                    if len(component) > 1:
+                        out.append(sorted(component))
+    return out
+
+
+def test_the_cycle_finder_finds_a_cycle():
+    """The checker itself: a cycle of three and a package's own submodule (no cycle)."""
+    edges = {"p.a": {"p.b"}, "p.b": {"p.c"}, "p.c": {"p.a"}, "p": {"p.d"}, "p.d": {"p"}}
+    assert cycles(edges) == [["p.a", "p.b", "p.c"]]
+    assert cycles({"p.a": {"p.b"}, "p.b": set()}) == []
+
+
+def test_the_package_has_no_import_cycle():
+    edges, _ = import_graph()
+    assert len(edges) > 50  # the whole package was read
+    assert cycles(edges) == []
+
+
+def test_no_private_name_is_imported_across_modules():
+    _, private = import_graph()
+    assert private == []
+
+
+@pytest.mark.parametrize(
+    ("low", "high"),
+    [
+        ("topp_human.solver.problem", "topp_human.solver.engine"),
+        ("topp_human.solver.strategies", "topp_human.result"),
+        ("topp_human.solver.diagnosis", "topp_human.solver.engine"),
+        ("topp_human.solver.search", "topp_human.solver.engine"),
+        ("topp_human.multipliers", "topp_human.solver.engine"),
+        ("topp_human.replay", "topp_human.result"),
+        ("topp_human.runner", "topp_human.studies"),
+        ("topp_human.population", "topp_human.studies"),
+    ],
+)
+def test_a_floor_does_not_climb(low, high):
+    """What the floors of docs/architecture.md promise: nothing reaches ``high`` from ``low``."""
+    edges, _ = import_graph()
+    seen, todo = set(), [low]
+    while todo:
+        m = todo.pop()
+        for w in edges.get(m, ()):
+            if w not in seen and not _related(m, w):
+                seen.add(w)
+                todo.append(w)
+    assert high not in seen
+
+
+def test_the_registries_name_the_options_choices():
+    """Every engine and fixed point that SolveOptions accepts has its entry, and no other."""
+    assert set(problem.ENGINES) == set(options.ENGINES)
+    assert set(strategies.FIXED_POINTS) == set(options.FIXED_POINTS)
