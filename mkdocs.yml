@@ -34,6 +34,7 @@ nav:
       - The six groups: groups.md
       - "Validation: measured walking speeds": validation.md
       - Theory: theory.md
+      - Architecture: architecture.md
       - Benchmarks: benchmarks.md
       - Grid convergence: grid-convergence.md
       - Status: status.md
