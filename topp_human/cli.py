@@ -45,6 +45,9 @@ import textwrap
 import traceback
 from pathlib import Path
 
+from . import export, plots
+from .config import config_from_dict, did_you_mean, load_config, tomllib
+from .dynamics.conventions import COORDINATES
 from .errors import (
     ConfigError,
     ConvergenceError,
@@ -55,6 +58,18 @@ from .errors import (
     ToppHumanError,
     VerificationError,
 )
+from .export import CONVENTIONS, write_json, write_table
+from .fastest import DEFAULT_XTOL, fastest
+from .glossary import label
+from .paper import comparison_rows
+from .pattern.io import BUILTIN_PATTERNS
+from .plots import FIGURE_FORMATS, X_AXES
+from .population import PopulationTable, dask_client, run
+from .replay import replay
+from .sensitivities import sensitivity
+from .solver.engine import constraint_families
+from .solver.options import SolveOptions
+from .subject.strength import AGE_GROUPS, SEXES
 
 __all__ = [
     "main",
@@ -128,8 +143,6 @@ def _export_list(text: str) -> tuple[str, ...]:
 
 
 def _figure_formats(text: str) -> tuple[str, ...]:
-    from .plots import FIGURE_FORMATS
-
     items = tuple(dict.fromkeys(x.strip().lower() for x in text.split(",") if x.strip()))
     bad = [x for x in items if x not in FIGURE_FORMATS]
     if bad or not items:
@@ -183,8 +196,6 @@ def _length_list(text: str) -> tuple[float, ...]:
 
 
 def _study_param(text: str) -> tuple[str, object]:
-    from .config import tomllib
-
     key, sep, value = text.partition("=")
     key = key.strip()
     if not sep or not key.isidentifier():
@@ -198,7 +209,6 @@ def _study_param(text: str) -> tuple[str, object]:
 
 def _prosthesis_spec(text: str) -> dict:
     """``KIND:SIDE[:KEY=VALUE,...]`` as a ``[[subject.prosthesis]]`` table (a dict)."""
-    from .config import tomllib
 
     kind, _, rest = text.partition(":")
     side, _, params = rest.partition(":")
@@ -384,7 +394,6 @@ def _add_output_options(p, *, plots=True, formats=EXPORT_FORMATS, report=False) 
             help="draw the figures (phase plane, torques, ZMP, saturation, ...) as image files "
             "into DIR/figures/ (needs matplotlib: pip install 'topp-human[plot]')",
         )
-        from .plots import X_AXES
 
         g.add_argument(
             "--format",
@@ -691,7 +700,6 @@ _OVERRIDES = {
 
 def _config(args):
     """The RunConfig of the CONFIG file (or the defaults) with the command-line overrides."""
-    from .config import config_from_dict, load_config
 
     overrides: dict = {}
     origins: dict = {}
@@ -710,7 +718,6 @@ def _config(args):
         origins["run.periodic"] = "--free-ends"
     if "pattern" in overrides.get("run", {}):
         # a pattern file on the command line is relative to the current directory
-        from .pattern.io import BUILTIN_PATTERNS
 
         value = overrides["run"]["pattern"]
         if value.strip().lower() not in BUILTIN_PATTERNS:
@@ -766,8 +773,6 @@ def _infeasible_text(exc: InfeasibleError) -> str:
         lines.append(where)
     binding = getattr(exc, "binding", None)
     if binding:
-        from .glossary import label
-
         lines.append("  binding constraints:")
         lines += [f"    {label(str(b))}" for b in binding]
     scale = getattr(exc, "strength_scale", None)
@@ -814,8 +819,6 @@ def _report_error(exc: BaseException) -> int:
 
 
 def _write_outputs(result, cfg, args) -> list[Path]:
-    from . import export
-
     out = Path(args.out)
     files: list[Path] = []
     formats = args.export or ()
@@ -859,7 +862,6 @@ def _plot_report():
         raise ConfigError(
             "--plots needs matplotlib, which is not installed: pip install 'topp-human[plot]'"
         ) from None
-    from . import plots
 
     report = getattr(plots, "report", None)
     if report is None:
@@ -925,7 +927,6 @@ def _cmd_solve(args, implicit: bool) -> int:
 
 def _recorded_walk_line(cfg, path) -> str:
     """One line on the recorded walk replayed on the model (``docs/dynamic-consistency.md``)."""
-    from .replay import replay
 
     rep = replay(path, subject=cfg.subject, n=101)
     m = rep.metrics()
@@ -944,8 +945,6 @@ def _paper_comparison(cfg, result) -> str:
     (:func:`topp_human.paper.comparison_rows`)."""
     import textwrap
 
-    from .paper import comparison_rows
-
     rows = comparison_rows(result, cfg)
     width = max(len(r[0]) for r in rows)
     mid = min(60, max(len(r[1]) for r in rows))  # longer cells wrap onto continuation lines
@@ -961,7 +960,6 @@ def _paper_comparison(cfg, result) -> str:
 def _write_no_step(exc, cfg, args) -> list[Path]:
     """With --export / --plots and no step: the explanation (JSON), the prescribed path (CSV)
     and a figure of where it fails; a ``.mot`` needs a timed motion, so none is written."""
-    from . import export
 
     formats = set(args.export or ())
     if not formats and not args.plots:
@@ -982,8 +980,6 @@ def _write_no_step(exc, cfg, args) -> list[Path]:
     if "mot" in formats:
         print("stride.mot not written: there is no step, so no motion in time")
     if args.plots:
-        from . import plots
-
         plt = plots._pyplot()
         fig = plots.no_step(path, exc)
         files += _save_figure(fig, out / "figures" / "no_step", args)
@@ -995,9 +991,6 @@ def _write_path(path, out, formats) -> list[Path]:
     """The prescribed path as ``path.csv`` / ``path.json`` in ``out`` (``formats``)."""
 
     import numpy as np
-
-    from .dynamics.conventions import COORDINATES
-    from .export import CONVENTIONS, write_json, write_table
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -1045,8 +1038,6 @@ def _cmd_path(args) -> int:
 
 
 def _population_groups(items) -> tuple[list, list]:
-    from .subject.strength import AGE_GROUPS, SEXES
-
     pairs = []
     for item in items or ["male,18-25"]:
         if item.strip().lower() == "all":
@@ -1063,8 +1054,6 @@ def _population_groups(items) -> tuple[list, list]:
 
 
 def _cmd_population(args, cfg, params) -> int:
-    from .population import PopulationTable, dask_client, run
-
     pairs = _population_groups(args.group)
     if args.plots:
         _plot_report()
@@ -1094,8 +1083,6 @@ def _cmd_population(args, cfg, params) -> int:
     print(table.group_summary().to_text())
     print(f"wrote {out}")
     if args.plots:
-        from . import plots
-
         plt = plots._pyplot()
         fig = plots.population(table)
         target = out.parent / "figures" / "population.png"
@@ -1119,10 +1106,6 @@ def _quiet_dask() -> None:
 
 
 def _cmd_replay(args) -> int:
-    from .replay import replay
-    from .solver.engine import constraint_families
-    from .solver.options import SolveOptions
-
     cfg = _config(args)
     if args.time_law == "solution":
         result = cfg.solve()
@@ -1141,8 +1124,6 @@ def _cmd_replay(args) -> int:
     )
     print(rep.summary())
     if args.plots:
-        from . import plots
-
         plt = plots._pyplot()
         fig = plots.replay(rep)
         for target in _save_figure(fig, Path(args.out) / "figures" / "replay", args):
@@ -1152,8 +1133,6 @@ def _cmd_replay(args) -> int:
 
 
 def _cmd_sensitivity(args) -> int:
-    from .sensitivities import sensitivity
-
     cfg = _config(args)
     result = cfg.solve()
     print(result.summary())
@@ -1162,8 +1141,6 @@ def _cmd_sensitivity(args) -> int:
 
 
 def _cmd_fastest(args) -> int:
-    from .fastest import DEFAULT_XTOL, fastest
-
     cfg = _config(args)
     xtol = DEFAULT_XTOL if args.xtol is None else args.xtol
     res = fastest(cfg.subject, args.step_lengths, xtol=xtol, **dict(cfg.solve_options))
@@ -1193,8 +1170,6 @@ def _cmd_study(args) -> int:
         return EXIT_UNEXPECTED
     registry = getattr(studies, "STUDIES", {})
     if args.name not in registry and args.name != "population":
-        from .config import did_you_mean
-
         hint = did_you_mean(args.name, [*registry, "population"])
         raise ConfigError(
             f"study {args.name!r} is unknown{hint}; valid: {', '.join(registry)}, population "
@@ -1264,8 +1239,6 @@ def main(argv: list[str] | None = None) -> int:
     if implicit:
         argv = ["solve", *argv]
     elif first not in COMMANDS and first not in ("-h", "--help", "--version"):
-        from .config import did_you_mean
-
         print(
             f"topp-human: error: {first!r} is not a command{did_you_mean(first, COMMANDS)}; "
             f"valid: {', '.join(COMMANDS)} (or options and a CONFIG file for solve; "

@@ -32,6 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from .dynamics.conventions import JOINTS
+from .errors import ConfigError
 
 logger = logging.getLogger(__name__)
 
@@ -673,7 +674,6 @@ def to_mot(
     OpenSim pelvis body: give the model's offset to convert (the header says which). The joint
     angles keep topp_human's anatomical signs (see :data:`MOT_COLUMNS`).
     """
-    from .errors import ConfigError
 
     if names not in ("opensim", "topp_human"):
         raise ConfigError(f"names = {names!r} is not one of ('opensim', 'topp_human').")

@@ -37,6 +37,12 @@ from .errors import (
     SolverError,
     VerificationError,
 )
+from .path.legs import LegGeometry
+from .path.timing import initial_timing
+from .path.validation import valid_range
+from .pattern import GaitPattern, load_pattern
+from .solver.engine import solve
+from .subject import Subject
 
 __all__ = [
     "DEFAULT_FACTORS",
@@ -373,13 +379,6 @@ def fastest(
         message gives the value and the accepted range), repeated, fewer than two; ``xtol``
         not positive; ``step_length`` among the solve options; or any invalid solve option.
     """
-    from .path.legs import LegGeometry
-    from .path.timing import initial_timing
-    from .path.validation import valid_range
-    from .pattern import GaitPattern, load_pattern
-    from .solver.engine import solve
-    from .subject import Subject
-
     if subject is None:
         subject = Subject.default()
     elif not isinstance(subject, Subject):

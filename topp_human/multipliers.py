@@ -73,7 +73,12 @@ from types import MappingProxyType
 
 import numpy as np
 
+from .constraints import ContactConditions
 from .errors import ConfigError, SolverError
+from .solver.assembly import build_stages
+from .solver.fixed_point import per_phase, step_time
+from .solver.socp import solve_socp
+from .subject.strength import ACTION_KEYS
 
 logger = logging.getLogger(__name__)
 
@@ -351,7 +356,6 @@ def _context(result):
 def _zeroed(name, torque, contact):
     """(torque, contact, factor): the constraints with capacity ``name`` removed (or halved,
     for friction) and the factor that turns ``rows - rows_zeroed`` into d rows / d ln k."""
-    from .constraints import ContactConditions
 
     strength = torque.strength
     if name in STRENGTH_NAMES:
@@ -365,16 +369,11 @@ def _zeroed(name, torque, contact):
 
 
 def _stages(model, path, prepared, constraints, x):
-    from .solver.assembly import build_stages
-    from .solver.fixed_point import per_phase
-
     grids = [ph.s for ph in prepared]
     return build_stages(model, path, grids, constraints, per_phase(prepared, x), prepared)
 
 
 def _capacity(name, torque, contact) -> float | None:
-    from .subject.strength import ACTION_KEYS
-
     strength = torque.strength
     if name in STRENGTH_NAMES:
         key = next(k for k in ACTION_KEYS if f"{k[0]}_{k[1]}" == name)
@@ -554,9 +553,6 @@ def sensitivity(result) -> Sensitivity:
     >>> sens = topp_human.sensitivity(topp_human.solve())   # doctest: +SKIP
     >>> print(sens.to_text())                                # doctest: +SKIP
     """
-    from .solver.fixed_point import step_time
-    from .solver.socp import solve_socp
-
     model, path, prepared, torque, contact = _context(result)
     periodic = bool(result.settings.get("periodic", True))
     timings = {}

@@ -10,6 +10,10 @@ from __future__ import annotations
 
 from types import MappingProxyType
 
+from .errors import InfeasibleError, ToppHumanError
+from .glossary import label
+from .solver.options import SolveOptions
+
 __all__ = ["PAPER", "comparison_rows", "step_findings"]
 
 #: The paper's numbers and findings (units in the keys).
@@ -91,9 +95,6 @@ def comparison_rows(result, config=None) -> list:
     """
     from dataclasses import replace
 
-    from .errors import InfeasibleError, ToppHumanError
-    from .solver.options import SolveOptions
-
     def speed_of(calibration=None, **changes) -> str:
         """The speed with another strength calibration or solve options (the main result's
         own when they change nothing)."""
@@ -118,8 +119,6 @@ def comparison_rows(result, config=None) -> list:
         except ToppHumanError as exc:
             return f"{type(exc).__name__}"
         return f"{3.6 * other.average_speed:.2f} km/h"
-
-    from .glossary import label
 
     sub = result.subject
     f = step_findings(result)

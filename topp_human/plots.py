@@ -31,7 +31,14 @@ from types import MappingProxyType
 
 import numpy as np
 
+from .dynamics.model import STANDARD_GRAVITY
 from .errors import ConfigError
+from .glossary import describe
+from .glossary import label as key_label
+from .paper import PAPER
+from .path import jet as J
+from .pattern.reference import TRIAL_PATTERN, force_plate
+from .solver.stride import STRIDE_SUFFIX
 
 logger = logging.getLogger(__name__)
 
@@ -158,7 +165,6 @@ def _paper_marks(ax, result, x_axis="s"):
     ``"paper:s_c1"``, ``"paper:s_c2"``); returns whether they were drawn."""
     if x_axis != "s" or getattr(result, "steps", 1) != 1:
         return False
-    from .paper import PAPER
 
     for key in ("s_c1", "s_c2"):
         value = PAPER[f"{key} [-]"]
@@ -169,8 +175,6 @@ def _paper_marks(ax, result, x_axis="s"):
 
 
 def _paper_speed_text() -> str:
-    from .paper import PAPER
-
     return f"paper: {PAPER['speed, Anderson limits [km/h]']:g} km/h"
 
 
@@ -389,7 +393,6 @@ def support_points(result, phase: str) -> tuple[str, ...]:
     tuple of str
         Landmark names, in the order of the phase's contact list.
     """
-    from .solver.stride import STRIDE_SUFFIX
 
     base = phase[: -len(STRIDE_SUFFIX)] if phase.endswith(STRIDE_SUFFIX) else phase
     points = dict.fromkeys(p for p, _ in result.path.phase_spec(base).contacts)
@@ -431,7 +434,6 @@ def zmp(result, *, x_axis: str = "s", paper: bool = True):
     x, xlabel = x_values(result, x_axis)
     ax.plot(x, result.zmp, color="C0", lw=1.6, label="ZMP", gid="zmp", zorder=4)
     labelled = set()
-    from .glossary import describe
 
     stride = getattr(result, "steps", 1) > 1
     for name, a, b in result.phases:
@@ -541,7 +543,6 @@ def saturation(result, *, paper: bool = True):
         result.step_saturation()[key]``, the phases' shares weighted by their durations). The
         tick labels are :func:`topp_human.glossary.label` of the keys.
     """
-    from .glossary import label as key_label
 
     plt = _pyplot()
     step = result.step_saturation()
@@ -1063,7 +1064,6 @@ def pattern_reference(result) -> dict:
         the pattern's absolute trunk angle [rad], and ``"trunk (half-cycle part)"``, its
         half-cycle-periodic part (what a step that is the mirror of the next can follow).
     """
-    from .path import jet as J
 
     phi = _gait_phase(result)
     model = result.path.model
@@ -1161,9 +1161,6 @@ def ground_reactions(result, *, x_axis: str = "s", paper: bool = True, reference
         ``"plate:<foot>:<axis>"`` (foot ``right`` or ``body``) [-].
     """
     _check_x_axis(x_axis)
-    from .dynamics.model import STANDARD_GRAVITY
-    from .pattern.reference import TRIAL_PATTERN, force_plate
-
     plt = _pyplot()
     x, xlabel = x_values(result, x_axis)
     weight = float(sum(link["mass"] for link in result.links.values())) * STANDARD_GRAVITY
@@ -1361,7 +1358,6 @@ def population(table, top: int = 6):
     top : int, default 6
         Constraints shown (the others are summed as "other").
     """
-    from .glossary import label as key_label
 
     plt = _pyplot()
     recs = table.records

@@ -85,6 +85,28 @@ from .runner import (
     progress_bar,
     subject_spec,
 )
+from .solver.engine import DEFAULT_N_GRID, build_problem, envelope_proof, grid_error, solve
+from .solver.fixed_point import (
+    ITERATE_TOL,
+    SUPERLINEAR,
+    consistent,
+    grid_torque_violation,
+    per_phase,
+)
+from .solver.options import SolveOptions
+from .solver.relaxation import solve_envelope
+from .solver.socp import solve_socp
+from .subject import Subject
+from .subject.calibration import gait_calibration, normal_gait_kinetics, reference_calibration
+from .subject.strength import (
+    ACTION_KEYS,
+    AGE_GROUPS,
+    EXTENSION_ACTION,
+    FLEXION_ACTION,
+    SEXES,
+    Strength,
+    anderson_group,
+)
 
 logger = logging.getLogger(__name__)
 
@@ -187,8 +209,6 @@ class PopulationTable(StudyTable):
 
 
 def _direction_names():
-    from .subject.strength import ACTION_KEYS
-
     return tuple(f"{j}_{a}" for j, a in ACTION_KEYS)
 
 
@@ -216,9 +236,6 @@ def _walks(row, mean, mass) -> bool:
     where the moment needs its direction beyond the passive torque (the test of
     :func:`~topp_human.subject.calibration.gait_calibration`, which cannot calibrate it
     otherwise)."""
-    from .subject.calibration import normal_gait_kinetics
-    from .subject.strength import FLEXION_ACTION
-
     data = normal_gait_kinetics()
     joint = row.joint
     sign = 1.0 if row.action == FLEXION_ACTION[joint] else -1.0
@@ -255,7 +272,6 @@ def draw(
     dict of str to float
         Column name (:func:`parameter_columns`) to value, in the parameter's unit.
     """
-    from .subject.strength import anderson_group
 
     if (sex, age_group) not in _GROUP_INDEX:
         raise ConfigError(
@@ -294,8 +310,6 @@ def draw(
         for p, v in zip(ACTIVE_PARAMETERS, (c1, c2, c3, c4, c5, c6), strict=True):
             out[f"{name} {p} [{ACTIVE_PARAMETERS[p]}]"] = v
     if passive:
-        from .subject.strength import EXTENSION_ACTION, FLEXION_ACTION
-
         for joint, flex in FLEXION_ACTION.items():
             m, s = mean[(joint, flex)], std[(joint, flex)]
             values = {}
@@ -345,9 +359,6 @@ def person_strength(
         On an unknown calibration, or when the gait calibration cannot make normal walking fit
         (normal walking needs a torque where the drawn active torque is zero).
     """
-    from .subject.calibration import gait_calibration, reference_calibration
-    from .subject.strength import Strength
-
     if calibration not in CALIBRATIONS:
         raise ConfigError(
             f"calibration = {calibration!r} is not one of {CALIBRATIONS}: 'young' (the "
@@ -415,16 +426,12 @@ class _Template:
     """The shared step problem of one body, group and solve options, and its anchor step."""
 
     def __init__(self, body: dict, sex: str, age_group: str, options: dict):
-        from .solver.engine import DEFAULT_N_GRID, build_problem, solve
-        from .subject import Subject
-
         self.subject = Subject(**body, sex=sex, age_group=age_group)
         self.options = dict(options)
         self.anchor = None
         self.problem = None
         if not _fast_supported(options):
             return
-        from .solver.options import SolveOptions
 
         n_grid = options.get("n_grid") or DEFAULT_N_GRID
         # the anchor on the shared problem's own grid (no refinement moves it)
@@ -448,13 +455,6 @@ class _Template:
     def fast(self, strength, tol: float):
         """The fast path's step: (speed, step time, binding, phase, s); :data:`NO_SOCP_STEP`
         when its SOCP has no step (the fast proof may then close); None otherwise."""
-        from .solver.fixed_point import (
-            ITERATE_TOL,
-            SUPERLINEAR,  # the fast path stops early as the default climb does
-            consistent,
-            grid_torque_violation,
-            per_phase,
-        )
 
         if self.problem is None or self.anchor is None:
             return None
@@ -506,9 +506,6 @@ class _Template:
         infeasible, before the full solve (which would run the static solve and its start
         first). Returns the proven :class:`~topp_human.InfeasibleError` the full solve raises.
         """
-        from .solver.engine import envelope_proof
-        from .solver.relaxation import solve_envelope
-
         if self.problem is None:
             return None
         person = self._person(strength)
@@ -531,7 +528,6 @@ def _socp_pruned(stages, periodic, settings, keep):
     """The whole-step SOCP on the rows in ``keep`` (all when None), re-solved with every row
     that its solution violates until none does; then the rows to keep next time: those within
     :data:`PRUNE_SLACK` of binding at this solution. Returns (profile, keep)."""
-    from .solver.socp import solve_socp
 
     every = [np.ones(G.shape[0], dtype=bool) for G in stages.G]
     full = every if keep is None else keep
@@ -604,7 +600,6 @@ def solve_person(task: dict) -> dict:
         envelope on the shared problem), ``"full solve"`` or ``"-"`` when no strength could be
         built).
     """
-    from .solver.engine import solve
 
     t0 = time.perf_counter()
     rec = dict.fromkeys(RESULT_COLUMNS)
@@ -661,7 +656,6 @@ def _fast_grid_check(fast, task, strength, tol):
     from the fast path on twice the stages): ``(fast, error)``, or ``(None, None)`` when the
     check has no step or its error is above ``grid_tolerance`` (the full solve then refines).
     With ``grid_tolerance = None``: ``(fast, None)``."""
-    from .solver.engine import DEFAULT_N_GRID, grid_error
 
     options = task["options"]
     tolerance = options.get("grid_tolerance", 1e-3)
@@ -702,8 +696,6 @@ EXTRA_COLUMNS = ("solve time [s]", "solved by")
 
 
 def _groups(sex, age_group) -> list:
-    from .subject.strength import AGE_GROUPS, SEXES
-
     sexes = (sex,) if isinstance(sex, str) else tuple(sex)
     ages = (age_group,) if isinstance(age_group, str) else tuple(age_group)
     bad = [s for s in sexes if s not in SEXES] + [a for a in ages if a not in AGE_GROUPS]

@@ -21,6 +21,7 @@ import logging
 import re
 from pathlib import Path
 
+from . import plots
 from .errors import ConfigError, ToppHumanError
 from .export import jsonable, package_versions, subject_record
 from .multipliers import sensitivity as _sensitivity
@@ -114,7 +115,6 @@ def figure_svgs(result, *, rep=None, sens=None) -> dict:
         Figure name (of :data:`FIGURES`) to its ``<svg>`` element, in the order of
         :data:`FIGURES`.
     """
-    from . import plots
 
     plt = plots._pyplot()
     import matplotlib

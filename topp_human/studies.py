@@ -43,7 +43,9 @@ import math
 from collections.abc import Callable, Sequence
 from dataclasses import replace as _dc_replace
 
+from .constraints import PassiveAnkle, PoweredAnkle
 from .errors import ConfigError
+from .path import step_path
 from .population import run as population_run
 from .runner import (
     RESULT_COLUMNS,
@@ -56,6 +58,7 @@ from .runner import (
     subject_spec,
     table,
 )
+from .subject.strength import ACTIONS, AGE_GROUPS, SEXES, isometric_constant_limits
 
 logger = logging.getLogger(__name__)
 
@@ -158,7 +161,6 @@ STRENGTH_JOINTS = ("hip", "knee", "ankle", "toe")
 
 def _scaled_subject(subject, joint: str, factor: float):
     """The subject with one joint's strength (both directions) multiplied by ``factor``."""
-    from .subject.strength import ACTIONS
 
     if joint == "toe":
         toe = subject.strength.toe
@@ -301,7 +303,6 @@ def step_length(
         the result columns; ``change [%]`` relative to the pattern's own step length when it is
         among the values, else to the first value.
     """
-    from .path import step_path
 
     subject = as_subject(subject)
     check_options("step_length", solve_options, reserved=("step_length",))
@@ -343,7 +344,6 @@ def groups(subject=None, *, n_jobs=None, progress=None, **solve_options) -> Stud
         Columns ``sex``, ``age group`` and the result columns; ``change [%]`` relative to the
         subject's own group.
     """
-    from .subject.strength import AGE_GROUPS, SEXES
 
     subject = as_subject(subject)
     check_options("groups", solve_options)
@@ -536,9 +536,6 @@ def prosthesis(
         peak generated and absorbed power along the solution (``torque min [N·m]``, ``torque
         max [N·m]``, ``power max [W]``, ``power min [W]``), and the result columns.
     """
-    from .constraints import PassiveAnkle, PoweredAnkle
-    from .subject.strength import isometric_constant_limits
-
     subject = as_subject(subject).intact()
     check_options("prosthesis", solve_options, reserved=("stride",))
     placements = tuple(placements)

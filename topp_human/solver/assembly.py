@@ -31,6 +31,7 @@ import numpy as np
 
 from ..constraints import stack_rows
 from ..dynamics.phases import phase_dynamics
+from .stride import step_sources
 
 __all__ = [
     "end_accelerations",
@@ -218,7 +219,6 @@ def prepare_phases(model, path, grids, *, steps: int = 1, locked=()) -> list:
     list of PhaseGrid
         In path order (3 per step).
     """
-    from .stride import step_sources
 
     locked = tuple(locked)
     out = []

@@ -14,7 +14,9 @@ from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
+from ..constraints import PathConstraint
 from ..errors import ConfigError
+from ..path.step_path import PATH_FITS, PHASES
 
 __all__ = ["SolveOptions", "ENGINES", "FIXED_POINTS", "GRID_TOLERANCE_RANGE", "MAX_N_GRID"]
 
@@ -52,7 +54,6 @@ def check_int(name, value, lo, hi):
 
 def check_grid(n_grid):
     """Validate ``n_grid``: a total number of stages, or stages per phase (a dict)."""
-    from ..path.step_path import PHASES
 
     if not isinstance(n_grid, Mapping):
         return check_int("n_grid", n_grid, 12, 20000)
@@ -125,7 +126,6 @@ class SolveOptions:
                 f"stride = {self.stride!r} must be True (two steps: the step and its mirror), "
                 "False (one step) or None (a stride exactly when the subject has a prosthesis)."
             )
-        from ..path.step_path import PATH_FITS
 
         if not isinstance(self.path_fit, str) or self.path_fit not in PATH_FITS:
             raise ConfigError(
@@ -202,8 +202,6 @@ class SolveOptions:
 
 
 def _check_constraints(items) -> tuple:
-    from ..constraints import PathConstraint
-
     if isinstance(items, PathConstraint) or callable(items) and not isinstance(items, type):
         items = (items,)
     try:
