@@ -228,6 +228,44 @@ def _relaxed_h(stages, i):
     return cache[i]
 
 
+def _polygons(stages, backend):
+    """The stages' exact (s̈, ṡ²) polygons (:mod:`~topp_human.solver.projection`), computed on
+    first use and kept on ``stages``; None entries (and every entry for a back end chosen by
+    name, whose LPs the user asked for) keep their LPs."""
+    if getattr(backend, "name", None) != "auto":
+        return None
+    polys = stages.__dict__.get("_stage_polygons")
+    if polys is None:
+        from .projection import stage_polygons
+
+        n = len(stages.G)
+        polys = stage_polygons(stages.G, [_relaxed_h(stages, i) for i in range(n)], stages.delta)
+        stages.__dict__["_stage_polygons"] = polys
+    return polys
+
+
+def _half_difference(stages, i, u, x) -> float:
+    """The d of a projected stage's solution at (u, x): the admitted value closest to 0 (what
+    the stage LP's DAQP returns, to rounding: its proximal iterations start at y = 0), or the
+    middle of an interval empty by rounding (a vertex of the stage's polygon)."""
+    G, h = stages.G[i], _relaxed_h(stages, i)
+    a = G[:, 2]
+    r = h - G[:, 0] * u - G[:, 1] * x
+    up, dn = a > 0.0, a < 0.0
+    hi = float(np.min(r[up] / a[up])) if up.any() else math.inf
+    lo = float(np.max(r[dn] / a[dn])) if dn.any() else -math.inf
+    if lo <= hi:
+        return min(max(0.0, lo), hi)
+    return 0.5 * (lo + hi)
+
+
+def _band(delta, k_next):
+    """The relaxed band ``w_lo <= x + 2Δu <= w_hi`` of :func:`_rhs_to` (the same numbers)."""
+    hi, lo = float(k_next[1]), -float(k_next[0])
+    s = 2.0 * float(delta) + 1.0
+    return -(lo + ROW_TOL * (1.0 + abs(lo) + s)), hi + ROW_TOL * (1.0 + abs(hi) + s)
+
+
 def controllable_sets(stages, terminal, backend):
     """Backward pass: K_i for i = N..0, shape (N + 1, 2) [1/s²]; NaN rows where empty.
 
@@ -241,7 +279,16 @@ def controllable_sets(stages, terminal, backend):
     n = len(stages.G)
     K = np.full((n + 1, 2), np.nan)
     K[n] = terminal
+    polys = _polygons(stages, backend)
     for i in range(n - 1, -1, -1):
+        poly = None if polys is None else polys[i]
+        if poly is not None:
+            span = poly.x_range(*_band(stages.delta[i], K[i + 1]))
+            if span is not None:
+                K[i] = [max(span[0], 0.0), min(span[1], X_CAP)]
+                if K[i, 0] > K[i, 1]:
+                    K[i, 0] = K[i, 1]
+                continue
         cache = _stage_cache(stages, i)
         GG, hh = cache.G_to, _rhs_to(cache, K[i + 1])
         nv = GG.shape[1]
@@ -283,6 +330,17 @@ def _forward_step(stages, i, x, k_next, backend, smallest=False):
             u_hi = u_lo = 0.5 * (u_lo + u_hi)
         u = u_lo if smallest else u_hi
         return u, np.array([u, x])
+    polys = _polygons(stages, backend)
+    poly = None if polys is None else polys[i]
+    if poly is not None:
+        span = poly.u_range(x)
+        if span is not None:
+            w_lo, w_hi = _band(stages.delta[i], k_next)
+            two_d = 2.0 * float(stages.delta[i])
+            lo, hi = max(span[0], (w_lo - x) / two_d), min(span[1], (w_hi - x) / two_d)
+            if lo <= hi:
+                u = lo if smallest else hi
+                return u, np.array([u, x, _half_difference(stages, i, u, x)])
     cache = _stage_cache(stages, i)
     hh = _rhs_to(cache, k_next) - cache.x_col * x
     GG = cache.G_fixed_x  # variables [u, z..., d]

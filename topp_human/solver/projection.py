@@ -1,0 +1,412 @@
+"""Exact projection of the stage problems without free force components onto (s̈, ṡ²).
+
+A stage built by :func:`~topp_human.solver.assembly.build_stages` with ``k = 0`` free
+contact-force components per end (single support) has the unknowns ``y = [u, x, d]`` and the
+rows
+
+    start (m rows):  a_j (u - d) + c_j x             <= b_j    (the phase at s_i),
+    end (m rows):    a'_j (u + d) + c'_j (x + 2Δu)   <= b'_j   (the phase at s_{i+1}),
+    -x <= b_x                                                    (x >= 0),
+
+all with their right-hand sides relaxed by ``ROW_TOL`` as the passes relax them
+(:func:`~topp_human.solver.passes.relaxed_rhs`). The start rows are a polygon ``Q_s`` in the
+start point's (s̈, ṡ²) = (u - d, x) and the end rows a polygon ``Q_e`` in the end point's
+(s̈, ṡ²) = (u + d, x + 2Δu). Since ``x + 2Δu = x + Δ((u - d) + (u + d))``, the stage's
+admissible set of (u, x) is the image of
+
+    { (p, q) in Q_s × Q_e :  q_x = p_x + Δ (p_s + q_s) },    (u, x) = ((p_s + q_s) / 2, p_x),
+
+a plane section of the product of two polygons. The vertices of a section of a polytope lie on
+the polytope's edges, and the edges of ``Q_s × Q_e`` are (vertex of one) × (edge of the other),
+so the stage's polygon ``S`` is the convex hull of the images of those section points: a few
+dozen points per stage, all computed without an LP. (``q_x`` is the next state
+``x + 2Δu``; the passes' band on it is then a slab of ``S``.)
+
+The passes ask ``S`` what they asked the stage LP: the range of x over ``S`` inside the band
+``k_lo <= x + 2Δu <= k_hi`` (the controllable sets) and the range of u at a given x (the
+forward steps). Whatever the polygons cannot settle with a clear margin (an empty or
+degenerate polygon, a band that misses ``S``, a start outside it) returns None, and the caller
+solves the stage LP as before: every "infeasible" verdict stays the LP's.
+
+Stages with free force components (double support), or whose rows do not have the layout
+above, are not projected (:func:`stage_polygons` gives None for them) and keep their LPs.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .backends import LP_BOX
+
+logger = logging.getLogger(__name__)
+
+__all__ = [
+    "POLY_TOL",
+    "StagePolygon",
+    "point_polygons",
+    "section_hull",
+    "stage_polygons",
+]
+
+POLY_TOL = 1e-9
+"""Relative feasibility tolerance of a polygon vertex (dimensionless): a vertex lies at most
+``POLY_TOL (1 + |v|)`` outside each unit-normal row (the exact 2-D solver's LP2D_TOL)."""
+
+#: Two unit row normals whose cross product is at most this define no vertex [-].
+PARALLEL_TOL = 1e-12
+
+#: A vertex beyond this fraction of LP_BOX means a polygon unbounded but for the box: the
+#: stage keeps its LPs (whose box is on u, x, d, not on s̈).
+FAR = 0.5
+
+#: Points closer than this (relative to 1 + their size) are one vertex [-].
+MERGE_TOL = 1e-12
+
+
+@dataclass(frozen=True)
+class StagePolygon:
+    """The admissible (u, x) of one stage and its two end polygons.
+
+    Attributes
+    ----------
+    u, x : tuple of float, shape (n,)
+        The vertices of ``S`` counter-clockwise in (u, x) [1/s²], n >= 3.
+    delta : float
+        The stage's width Δ [-].
+    start, end : tuple of (tuple of float, tuple of float)
+        ``Q_s`` and ``Q_e``: (s̈, ṡ²) of their vertices, counter-clockwise [1/s²].
+    """
+
+    u: tuple
+    x: tuple
+    delta: float
+    start: tuple
+    end: tuple
+
+    def x_range(self, w_lo: float, w_hi: float):
+        """(min, max) of x over ``S`` with ``w_lo <= x + 2Δu <= w_hi``, or None when the slab
+        misses ``S``: the caller decides by its LP.
+
+        Parameters
+        ----------
+        w_lo, w_hi : float
+            The (already relaxed) band on the next state [1/s²].
+        """
+        two_d = 2.0 * self.delta
+        us, xs = self.u, self.x
+        n = len(us)
+        lo, hi = math.inf, -math.inf
+        ws = [xs[j] + two_d * us[j] for j in range(n)]
+        for j in range(n):
+            wj, xj = ws[j], xs[j]
+            if w_lo <= wj <= w_hi:
+                if xj < lo:
+                    lo = xj
+                if xj > hi:
+                    hi = xj
+            k = j + 1 if j + 1 < n else 0
+            wk = ws[k]
+            if wj == wk:
+                continue
+            for level in (w_lo, w_hi):
+                t = (level - wj) / (wk - wj)
+                if 0.0 < t < 1.0:
+                    xt = xj + t * (xs[k] - xj)
+                    if xt < lo:
+                        lo = xt
+                    if xt > hi:
+                        hi = xt
+        if lo > hi:
+            return None
+        return lo, hi
+
+    def u_range(self, x: float):
+        """(min, max) of u over ``S`` at this x, or None when the line misses ``S``."""
+        return _slice(self.u, self.x, x)
+
+
+def _slice(px, py, level):
+    """(min, max) of the first coordinate of a convex polygon (vertex lists px, py) on the line
+    second coordinate = level, or None when the line misses it."""
+    n = len(px)
+    lo, hi = math.inf, -math.inf
+    for j in range(n):
+        k = j + 1 if j + 1 < n else 0
+        yj, yk = py[j], py[k]
+        if yj == level:
+            v = px[j]
+            if v < lo:
+                lo = v
+            if v > hi:
+                hi = v
+        if (yj < level < yk) or (yk < level < yj):
+            v = px[j] + (level - yj) / (yk - yj) * (px[k] - px[j])
+            if v < lo:
+                lo = v
+            if v > hi:
+                hi = v
+    if lo > hi:
+        return None
+    return lo, hi
+
+
+def point_polygons(a, c, b, tol: float = POLY_TOL):
+    """The polygons ``{(s, x): a_j s + c_j x <= b_j}`` of many point row sets at once.
+
+    Every vertex is the meeting point of two rows (or of a row and the box ``|s|, |x| <=
+    LP_BOX``) that meets all rows to ``tol``; the vertices of a polygon, sorted by their angle
+    about their mean, are its boundary counter-clockwise (repeated and collinear vertices
+    included: they add no section point).
+
+    Parameters
+    ----------
+    a, c, b : ndarray, shape (E, r)
+        Rows of E polygons (coefficients of s̈ and ṡ², right-hand sides; a zero row with
+        b >= 0 is no constraint).
+    tol : float
+        Relative feasibility tolerance of a vertex (:data:`POLY_TOL`).
+
+    Returns
+    -------
+    vertices : ndarray, shape (E, V, 2)
+        Each polygon's vertices counter-clockwise, padded by repeating its last one.
+    ok : ndarray of bool, shape (E,)
+        False for an empty, degenerate (no area: a segment or a point) or box-bounded polygon,
+        whose vertices are not to be used.
+    """
+    a = np.asarray(a, dtype=float)
+    c = np.asarray(c, dtype=float)
+    b = np.asarray(b, dtype=float)
+    E = a.shape[0]
+    norms = np.hypot(a, c)
+    scale = norms.max(axis=1, keepdims=True)
+    zero = norms <= 1e-12 * np.maximum(scale, 1e-300)
+    bad = np.any(zero & (b < -tol), axis=1)
+    safe = np.where(zero, 1.0, norms)
+    box = float(LP_BOX)
+    R = np.empty((E, a.shape[1] + 4, 3))  # unit rows [a, c, -b]: R · (s, x, 1) <= 0
+    R[:, :-4, 0] = np.where(zero, 0.0, a / safe)
+    R[:, :-4, 1] = np.where(zero, 0.0, c / safe)
+    R[:, :-4, 2] = -np.where(zero, 1.0, b / safe)
+    R[:, -4:] = [[1.0, 0.0, -box], [-1.0, 0.0, -box], [0.0, 1.0, -box], [0.0, -1.0, -box]]
+    r = R.shape[1]
+    ii, jj = np.triu_indices(r, 1)
+    Ri, Rj = R[:, ii], R[:, jj]  # (E, P, 3)
+    det = Ri[..., 0] * Rj[..., 1] - Rj[..., 0] * Ri[..., 1]
+    good = np.abs(det) > PARALLEL_TOL
+    d = np.where(good, det, 1.0)
+    Vt = np.empty(det.shape + (3,))
+    Vt[..., 0] = (Rj[..., 2] * Ri[..., 1] - Ri[..., 2] * Rj[..., 1]) / d  # Cramer's rule
+    Vt[..., 1] = (Ri[..., 2] * Rj[..., 0] - Rj[..., 2] * Ri[..., 0]) / d
+    Vt[..., 2] = 1.0
+    res = np.matmul(Vt, np.swapaxes(R, 1, 2)).max(axis=2)  # (E, P)
+    size = 1.0 + np.abs(Vt[..., :2]).max(axis=2)
+    feas = good & (res <= tol * size)
+    count = feas.sum(axis=1)
+    ok = ~bad & (count >= 3)
+    far = np.where(feas, np.abs(Vt[..., :2]).max(axis=2), 0.0).max(axis=1) >= FAR * box
+    ok &= ~far
+    # sort each polygon's vertices by angle about their mean; the infeasible ones last
+    w = feas / np.maximum(count, 1)[:, None]
+    cs = (w * Vt[..., 0]).sum(axis=1)
+    cx = (w * Vt[..., 1]).sum(axis=1)
+    ang = np.arctan2(Vt[..., 1] - cx[:, None], Vt[..., 0] - cs[:, None])
+    ang = np.where(feas, ang, np.inf)
+    V = int(count.max(initial=1))
+    order = np.argsort(ang, axis=1)[:, :V]
+    last = np.take_along_axis(order, np.maximum(count - 1, 0)[:, None], axis=1)
+    order = np.where(np.arange(V)[None, :] < count[:, None], order, last)
+    out = np.take_along_axis(Vt[..., :2], order[:, :, None], axis=1)
+    # no area: a segment or a point (shoelace)
+    xs, ys = out[..., 0], out[..., 1]
+    area = 0.5 * (xs * np.roll(ys, -1, axis=1) - np.roll(xs, -1, axis=1) * ys).sum(axis=1)
+    big = 1.0 + np.abs(out).max(axis=(1, 2))
+    ok &= area > 1e-10 * big * big
+    return out, ok
+
+
+def _hull(P):
+    """Vertices of the convex hull of points P (shape (n, 2)) counter-clockwise, without
+    collinear or merged points; None when fewer than three remain (no area)."""
+    pts = sorted(map(tuple, P.tolist()))
+    size = 1.0 + max(max(abs(p[0]), abs(p[1])) for p in pts)
+    eps = MERGE_TOL * size
+    eps_area = MERGE_TOL * size * size
+
+    def chain(points):
+        out = []
+        for p in points:
+            if out and abs(out[-1][0] - p[0]) <= eps and abs(out[-1][1] - p[1]) <= eps:
+                continue
+            while len(out) >= 2:
+                o, q = out[-2], out[-1]
+                cross = (q[0] - o[0]) * (p[1] - o[1]) - (q[1] - o[1]) * (p[0] - o[0])
+                if cross <= eps_area:
+                    out.pop()
+                else:
+                    break
+            out.append(p)
+        return out
+
+    lower = chain(pts)
+    upper = chain(pts[::-1])
+    hull = lower[:-1] + upper[:-1]
+    if len(hull) < 3:
+        return None
+    return np.asarray(hull)
+
+
+def _padded(polys, V):
+    """Polygons (each shape (n_j, 2), n_j <= V) as one array (len, V, 2), each padded by
+    repeating its last vertex (zero-length edges, which add no section point)."""
+    out = np.empty((len(polys), V, 2))
+    for j, P in enumerate(polys):
+        n = P.shape[0]
+        out[j, :n] = P
+        out[j, n:] = P[-1]
+    return out
+
+
+def _section_points(Qs, Qe, delta):
+    """The section points of many stages at once (see the module notes).
+
+    Parameters
+    ----------
+    Qs, Qe : ndarray, shape (S, V, 2)
+        Padded end polygons (:func:`_padded`).
+    delta : ndarray, shape (S,)
+
+    Returns
+    -------
+    stage : ndarray of int, shape (n,)
+        The stage of each point, sorted.
+    points : ndarray, shape (n, 2)
+        (u, x) of the points.
+    """
+    dl = delta[:, None]
+    psi_s = Qs[:, :, 1] + dl * Qs[:, :, 0]  # (S, V)
+    psi_e = Qe[:, :, 1] - dl * Qe[:, :, 0]
+    stages, points = [], []
+    for V, W, psi_v, psi_w, first in ((Qs, Qe, psi_s, psi_e, True), (Qe, Qs, psi_e, psi_s, False)):
+        # the vertices of V against the edges of W; psi_w(w) = psi_v(v) is the section either
+        # way (psi_e(q) = psi_s(p))
+        W2 = np.roll(W, -1, axis=1)
+        f1 = psi_w[:, None, :] - psi_v[:, :, None]  # (S, n_v, n_w)
+        f2 = np.roll(psi_w, -1, axis=1)[:, None, :] - psi_v[:, :, None]
+        den = f1 - f2
+        cross = ((f1 <= 0.0) & (f2 >= 0.0) | (f1 >= 0.0) & (f2 <= 0.0)) & (den != 0.0)
+        k, iv, iw = np.nonzero(cross)
+        t = (f1[k, iv, iw] / den[k, iv, iw])[:, None]
+        w = W[k, iw] + t * (W2[k, iw] - W[k, iw])
+        v = V[k, iv]
+        p, q = (v, w) if first else (w, v)
+        stages.append(k)
+        points.append(np.stack([0.5 * (p[:, 0] + q[:, 0]), p[:, 1]], axis=1))
+    k = np.concatenate(stages)
+    order = np.argsort(k, kind="stable")
+    return k[order], np.concatenate(points)[order]
+
+
+def section_hull(Qs, Qe, delta: float):
+    """The stage polygon ``S`` in (u, x) of end polygons ``Q_s`` and ``Q_e`` (see the module
+    notes): counter-clockwise vertices, shape (n, 2), or None when it has no area.
+
+    Parameters
+    ----------
+    Qs, Qe : ndarray, shape (n_s, 2) and (n_e, 2)
+        The end polygons' vertices (s̈, ṡ²), counter-clockwise [1/s²].
+    delta : float
+        The stage's width Δ [-].
+    """
+    V = max(Qs.shape[0], Qe.shape[0])
+    _, pts = _section_points(_padded([Qs], V), _padded([Qe], V), np.array([float(delta)]))
+    # (one stage; stage_polygons does the same for many at once)
+    return _hull(pts) if pts.shape[0] else None
+
+
+def _layouts(Gs, delta):
+    """Which stages (rows Gs, shape (S, M, 3)) have the single-support layout of the module
+    notes, shape (S,) of bool."""
+    S, M, n = Gs.shape
+    if n != 3 or M < 3 or M % 2 == 0:
+        return np.zeros(S, dtype=bool)
+    m = (M - 1) // 2
+    ok = (Gs[:, 2 * m, 0] == 0.0) & (Gs[:, 2 * m, 1] == -1.0) & (Gs[:, 2 * m, 2] == 0.0)
+    ok &= np.all(Gs[:, :m, 2] == -Gs[:, :m, 0], axis=1)
+    end = Gs[:, m : 2 * m]
+    expect = end[:, :, 2] + 2.0 * delta[:, None] * end[:, :, 1]
+    scale = np.abs(end).sum(axis=2) + 1.0
+    ok &= np.all(np.abs(end[:, :, 0] - expect) <= 1e-12 * scale, axis=1)
+    return ok
+
+
+def stage_polygons(G_list, h_list, delta) -> list:
+    """The :class:`StagePolygon` of every projectable stage (None for the others).
+
+    Parameters
+    ----------
+    G_list : list of ndarray, shape (m_i, n_i)
+        The stages' rows on ``y = [u, x, ...]``.
+    h_list : list of ndarray, shape (m_i,)
+        Their right-hand sides, relaxed as the passes relax them.
+    delta : ndarray, shape (N,)
+        Stage widths [-].
+
+    Returns
+    -------
+    list of StagePolygon or None, length N
+    """
+    N = len(G_list)
+    out = [None] * N
+    delta = np.asarray(delta, dtype=float)
+    groups: dict = {}
+    for i in range(N):
+        groups.setdefault(G_list[i].shape, []).append(i)
+    for shape, idx in groups.items():
+        if len(shape) != 2 or shape[1] != 3:
+            continue
+        idx = np.asarray(idx)
+        Gs = np.stack([G_list[i] for i in idx])  # (S, M, 3)
+        ok = _layouts(Gs, delta[idx])
+        idx, Gs = idx[ok], Gs[ok]
+        if not idx.size:
+            continue
+        Hs = np.stack([h_list[i] for i in idx])  # (S, M)
+        S, M = Hs.shape
+        m = (M - 1) // 2
+        # start polygon: the start rows and x >= 0; end polygon: the end rows (one padding
+        # row 0 <= 1 to keep the shapes equal)
+        a_s = np.concatenate([Gs[:, :m, 0], Gs[:, 2 * m : 2 * m + 1, 0]], axis=1)
+        c_s = np.concatenate([Gs[:, :m, 1], Gs[:, 2 * m : 2 * m + 1, 1]], axis=1)
+        b_s = np.concatenate([Hs[:, :m], Hs[:, 2 * m : 2 * m + 1]], axis=1)
+        a_e = np.concatenate([Gs[:, m : 2 * m, 2], np.zeros((S, 1))], axis=1)
+        c_e = np.concatenate([Gs[:, m : 2 * m, 1], np.zeros((S, 1))], axis=1)
+        b_e = np.concatenate([Hs[:, m : 2 * m], np.ones((S, 1))], axis=1)
+        Q, good = point_polygons(
+            np.concatenate([a_s, a_e]), np.concatenate([c_s, c_e]), np.concatenate([b_s, b_e])
+        )
+        keep = np.flatnonzero(good[:S] & good[S:])
+        if not keep.size:
+            continue
+        Qs, Qe = Q[keep], Q[S + keep]
+        dl = delta[idx[keep]]
+        which, pts = _section_points(Qs, Qe, dl)
+        bounds = np.searchsorted(which, np.arange(keep.size + 1))
+        for j, i in enumerate(idx[keep].tolist()):
+            a, b = bounds[j], bounds[j + 1]
+            P = _hull(pts[a:b]) if b > a else None
+            if P is None:
+                continue
+            out[i] = StagePolygon(
+                tuple(P[:, 0].tolist()),
+                tuple(P[:, 1].tolist()),
+                float(dl[j]),
+                (tuple(Qs[j, :, 0].tolist()), tuple(Qs[j, :, 1].tolist())),
+                (tuple(Qe[j, :, 0].tolist()), tuple(Qe[j, :, 1].tolist())),
+            )
+    logger.debug("projected %d of %d stages onto (s̈, ṡ²)", sum(p is not None for p in out), N)
+    return out
