@@ -22,6 +22,7 @@ import numpy as np
 from ..constraints.window import WINDOW_CAP
 from ..errors import InfeasibleError, SolverError
 from .backends import LPSolver, LPStatus, available_backends
+from .projection import POLY_TOL
 
 logger = logging.getLogger(__name__)
 
@@ -338,6 +339,8 @@ def _forward_step(stages, i, x, k_next, backend, smallest=False):
             w_lo, w_hi = _band(stages.delta[i], k_next)
             two_d = 2.0 * float(stages.delta[i])
             lo, hi = max(span[0], (w_lo - x) / two_d), min(span[1], (w_hi - x) / two_d)
+            if hi < lo <= hi + POLY_TOL * (1.0 + abs(lo) + abs(hi)):
+                lo = hi = 0.5 * (lo + hi)  # the band touches S at a vertex (rounding)
             if lo <= hi:
                 u = lo if smallest else hi
                 return u, np.array([u, x, _half_difference(stages, i, u, x)])
@@ -686,6 +689,9 @@ def _interval_1d(a, h):
 def stage_mvc(stages, i, backend):
     """Largest admissible x at stage i alone (the maximum velocity curve there), or None if the
     stage admits no (u, x) at all."""
+    polys = _polygons(stages, backend)
+    if polys is not None and polys[i] is not None:
+        return max(max(polys[i].x), 0.0)
     G, h = stages.G[i], stages.h[i]
     c = np.zeros(G.shape[1])
     c[1] = -1.0
@@ -695,6 +701,11 @@ def stage_mvc(stages, i, backend):
 
 def u_range(stages, i, x, backend):
     """(min, max) admissible s̈ at stage i for ṡ² = x (no next-state constraint), or None."""
+    polys = _polygons(stages, backend)
+    if polys is not None and polys[i] is not None:
+        span = polys[i].u_range(x)
+        if span is not None:
+            return span
     G, h = stages.G[i], stages.h[i]
     hh = relaxed_rhs(h, G) - G[:, 1] * x
     GG = np.delete(G, 1, axis=1)

@@ -125,8 +125,20 @@ class StagePolygon:
         return lo, hi
 
     def u_range(self, x: float):
-        """(min, max) of u over ``S`` at this x, or None when the line misses ``S``."""
-        return _slice(self.u, self.x, x)
+        """(min, max) of u over ``S`` at this x, or None when the line misses ``S``.
+
+        A level above the top of ``S`` (or below its bottom) by at most ``POLY_TOL (1 + x)``
+        (rounding: the forward pass runs along the top of the controllable sets, which are
+        those of ``S``) is read at the top (bottom) vertex, as the stage LP's tolerance does.
+        """
+        xs = self.x
+        top, bottom = max(xs), min(xs)
+        slack = POLY_TOL * (1.0 + abs(x))
+        if top < x <= top + slack:
+            x = top
+        elif bottom - slack <= x < bottom:
+            x = bottom
+        return _slice(self.u, xs, x)
 
 
 def _slice(px, py, level):
@@ -204,11 +216,11 @@ def point_polygons(a, c, b, tol: float = POLY_TOL):
     Vt[..., 1] = (Ri[..., 2] * Rj[..., 0] - Rj[..., 2] * Ri[..., 0]) / d
     Vt[..., 2] = 1.0
     res = np.matmul(Vt, np.swapaxes(R, 1, 2)).max(axis=2)  # (E, P)
-    size = 1.0 + np.abs(Vt[..., :2]).max(axis=2)
-    feas = good & (res <= tol * size)
+    mag = np.maximum(np.abs(Vt[..., 0]), np.abs(Vt[..., 1]))  # (no reduction over 2)
+    feas = good & (res <= tol * (1.0 + mag))
     count = feas.sum(axis=1)
     ok = ~bad & (count >= 3)
-    far = np.where(feas, np.abs(Vt[..., :2]).max(axis=2), 0.0).max(axis=1) >= FAR * box
+    far = np.where(feas, mag, 0.0).max(axis=1) >= FAR * box
     ok &= ~far
     # sort each polygon's vertices by angle about their mean; the infeasible ones last
     w = feas / np.maximum(count, 1)[:, None]
@@ -231,30 +243,25 @@ def point_polygons(a, c, b, tol: float = POLY_TOL):
 
 def _hull(P):
     """Vertices of the convex hull of points P (shape (n, 2)) counter-clockwise, without
-    collinear or merged points; None when fewer than three remain (no area)."""
-    pts = sorted(map(tuple, P.tolist()))
-    size = 1.0 + max(max(abs(p[0]), abs(p[1])) for p in pts)
-    eps = MERGE_TOL * size
+    collinear or repeated points (a repeated point makes a zero cross product, so it goes
+    with the collinear ones); None when fewer than three remain (no area)."""
+    size = 1.0 + float(np.abs(P).max())
     eps_area = MERGE_TOL * size * size
+    pts = sorted(map(tuple, P.tolist()))
 
     def chain(points):
         out = []
         for p in points:
-            if out and abs(out[-1][0] - p[0]) <= eps and abs(out[-1][1] - p[1]) <= eps:
-                continue
             while len(out) >= 2:
                 o, q = out[-2], out[-1]
-                cross = (q[0] - o[0]) * (p[1] - o[1]) - (q[1] - o[1]) * (p[0] - o[0])
-                if cross <= eps_area:
+                if (q[0] - o[0]) * (p[1] - o[1]) - (q[1] - o[1]) * (p[0] - o[0]) <= eps_area:
                     out.pop()
                 else:
                     break
             out.append(p)
         return out
 
-    lower = chain(pts)
-    upper = chain(pts[::-1])
-    hull = lower[:-1] + upper[:-1]
+    hull = chain(pts)[:-1] + chain(pts[::-1])[:-1]
     if len(hull) < 3:
         return None
     return np.asarray(hull)
