@@ -127,34 +127,37 @@ class StagePolygon:
     def u_range(self, x: float):
         """(min, max) of u over ``S`` at this x, or None when the line misses ``S``.
 
-        A level above the top of ``S`` (or below its bottom) by at most ``POLY_TOL (1 + x)``
-        (rounding: the forward pass runs along the top of the controllable sets, which are
-        those of ``S``) is read at the top (bottom) vertex, as the stage LP's tolerance does.
+        Vertices within ``POLY_TOL (1 + |x|)`` of the level count as on it, as the stage LP's
+        tolerance counts them (along a nearly level edge of ``S``, at the top or the bottom
+        of the controllable sets, where the passes run, the LP reaches the edge's far end);
+        a level just above the top of ``S`` (below its bottom) is read there.
         """
         xs = self.x
-        top, bottom = max(xs), min(xs)
         slack = POLY_TOL * (1.0 + abs(x))
+        top, bottom = max(xs), min(xs)
         if top < x <= top + slack:
             x = top
         elif bottom - slack <= x < bottom:
             x = bottom
-        return _slice(self.u, xs, x)
+        return _slice(self.u, xs, x, slack)
 
 
-def _slice(px, py, level):
+def _slice(px, py, level, slack=0.0):
     """(min, max) of the first coordinate of a convex polygon (vertex lists px, py) on the line
-    second coordinate = level, or None when the line misses it."""
+    second coordinate = level, or None when the line misses it; vertices within ``slack`` of
+    the line count as on it."""
     n = len(px)
     lo, hi = math.inf, -math.inf
     for j in range(n):
-        k = j + 1 if j + 1 < n else 0
-        yj, yk = py[j], py[k]
-        if yj == level:
+        yj = py[j]
+        if abs(yj - level) <= slack:
             v = px[j]
             if v < lo:
                 lo = v
             if v > hi:
                 hi = v
+        k = j + 1 if j + 1 < n else 0
+        yk = py[k]
         if (yj < level < yk) or (yk < level < yj):
             v = px[j] + (level - yj) / (yk - yj) * (px[k] - px[j])
             if v < lo:
