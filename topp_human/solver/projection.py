@@ -172,10 +172,11 @@ def _slice(px, py, level, slack=0.0):
 def point_polygons(a, c, b, tol: float = POLY_TOL):
     """The polygons ``{(s, x): a_j s + c_j x <= b_j}`` of many point row sets at once.
 
-    Every vertex is the meeting point of two rows (or of a row and the box ``|s|, |x| <=
-    LP_BOX``) that meets all rows to ``tol``; the vertices of a polygon, sorted by their angle
-    about their mean, are its boundary counter-clockwise (repeated and collinear vertices
-    included: they add no section point).
+    Each row's line is cut by the other rows (and the box ``|s|, |x| <= LP_BOX``) to the
+    segment that meets them all, a 1-D LP per line (O(r²) per polygon, not the O(r³) of
+    testing every pair's meeting point); the segments' ends are the polygon's vertices. Sorted
+    by their angle about their mean, they are its boundary counter-clockwise (repeated and
+    collinear vertices included: they add no section point).
 
     Parameters
     ----------
@@ -208,19 +209,27 @@ def point_polygons(a, c, b, tol: float = POLY_TOL):
     R[:, :-4, 1] = np.where(zero, 0.0, c / safe)
     R[:, :-4, 2] = -np.where(zero, 1.0, b / safe)
     R[:, -4:] = [[1.0, 0.0, -box], [-1.0, 0.0, -box], [0.0, 1.0, -box], [0.0, -1.0, -box]]
-    r = R.shape[1]
-    ii, jj = np.triu_indices(r, 1)
-    Ri, Rj = R[:, ii], R[:, jj]  # (E, P, 3)
-    det = Ri[..., 0] * Rj[..., 1] - Rj[..., 0] * Ri[..., 1]
-    good = np.abs(det) > PARALLEL_TOL
-    d = np.where(good, det, 1.0)
-    Vt = np.empty(det.shape + (3,))
-    Vt[..., 0] = (Rj[..., 2] * Ri[..., 1] - Ri[..., 2] * Rj[..., 1]) / d  # Cramer's rule
-    Vt[..., 1] = (Ri[..., 2] * Rj[..., 0] - Rj[..., 2] * Ri[..., 0]) / d
-    Vt[..., 2] = 1.0
-    res = np.matmul(Vt, np.swapaxes(R, 1, 2)).max(axis=2)  # (E, P)
-    mag = np.maximum(np.abs(Vt[..., 0]), np.abs(Vt[..., 1]))  # (no reduction over 2)
-    feas = good & (res <= tol * (1.0 + mag))
+    A, C, B = R[..., 0], R[..., 1], -R[..., 2]  # (E, r)
+    # line i: p_i + t (-C_i, A_i), p_i = B_i (A_i, C_i); row j on it: t coef_ij <= rhs_ij
+    coef = A[:, :, None] * C[:, None, :] - C[:, :, None] * A[:, None, :]  # n_i × n_j
+    rhs = B[:, None, :] - B[:, :, None] * (
+        A[:, :, None] * A[:, None, :] + C[:, :, None] * C[:, None, :]
+    )
+    up, dn = coef > PARALLEL_TOL, coef < -PARALLEL_TOL
+    q = rhs / np.where(up | dn, coef, 1.0)
+    t_hi = np.where(up, q, np.inf).min(axis=2)  # (E, r)
+    t_lo = np.where(dn, q, -np.inf).max(axis=2)
+    par = ~(up | dn) & (rhs < -tol * (1.0 + np.abs(B)[:, :, None]))
+    line = ~_zero_full(zero) & ~par.any(axis=2)
+    line &= t_lo <= t_hi + tol * (1.0 + np.abs(t_lo) + np.abs(t_hi))
+    with np.errstate(invalid="ignore"):  # (lines of zero rows: not used)
+        t_hi = np.where(t_lo > t_hi, 0.5 * (t_lo + t_hi), t_hi)
+    # walking along (-C_i, A_i) is walking counter-clockwise (the normals point out): each
+    # vertex ends one edge, so the segments' far ends are all the vertices
+    tt = np.where(line, t_hi, 0.0)
+    Vt = np.stack([B * A - tt * C, B * C + tt * A], axis=2)  # (E, r, 2)
+    feas = line
+    mag = np.maximum(np.abs(Vt[..., 0]), np.abs(Vt[..., 1]))
     count = feas.sum(axis=1)
     ok = ~bad & (count >= 3)
     far = np.where(feas, mag, 0.0).max(axis=1) >= FAR * box
@@ -235,13 +244,18 @@ def point_polygons(a, c, b, tol: float = POLY_TOL):
     order = np.argsort(ang, axis=1)[:, :V]
     last = np.take_along_axis(order, np.maximum(count - 1, 0)[:, None], axis=1)
     order = np.where(np.arange(V)[None, :] < count[:, None], order, last)
-    out = np.take_along_axis(Vt[..., :2], order[:, :, None], axis=1)
+    out = np.take_along_axis(Vt, order[:, :, None], axis=1)
     # no area: a segment or a point (shoelace)
     xs, ys = out[..., 0], out[..., 1]
     area = 0.5 * (xs * np.roll(ys, -1, axis=1) - np.roll(xs, -1, axis=1) * ys).sum(axis=1)
     big = 1.0 + np.abs(out).max(axis=(1, 2))
     ok &= area > 1e-10 * big * big
     return out, ok
+
+
+def _zero_full(zero):
+    """The zero-row mask of :func:`point_polygons` with the box's four rows (never zero)."""
+    return np.concatenate([zero, np.zeros((zero.shape[0], 4), dtype=bool)], axis=1)
 
 
 def _hull(P):
@@ -309,6 +323,10 @@ def _section_points(Qs, Qe, delta):
         f2 = np.roll(psi_w, -1, axis=1)[:, None, :] - psi_v[:, :, None]
         den = f1 - f2
         cross = ((f1 <= 0.0) & (f2 >= 0.0) | (f1 >= 0.0) & (f2 <= 0.0)) & (den != 0.0)
+        # a vertex repeating the one before (the padding) gives the same points again
+        again = np.zeros(V.shape[:2], dtype=bool)
+        again[:, 1:] = np.all(V[:, 1:] == V[:, :-1], axis=2)
+        cross &= ~again[:, :, None]
         k, iv, iw = np.nonzero(cross)
         t = (f1[k, iv, iw] / den[k, iv, iw])[:, None]
         w = W[k, iw] + t * (W2[k, iw] - W[k, iw])
