@@ -343,7 +343,12 @@ def _forward_step(stages, i, x, k_next, backend, smallest=False):
                 lo = hi = 0.5 * (lo + hi)  # the band touches S at a vertex (rounding)
             if lo <= hi:
                 u = lo if smallest else hi
-                return u, np.array([u, x, _half_difference(stages, i, u, x)])
+                span = poly.d_range(u, x)
+                if span is None:
+                    d = _half_difference(stages, i, u, x)
+                else:
+                    d = min(max(0.0, span[0]), span[1]) if span[0] <= span[1] else 0.5 * sum(span)
+                return u, np.array([u, x, d])
     cache = _stage_cache(stages, i)
     hh = _rhs_to(cache, k_next) - cache.x_col * x
     GG = cache.G_fixed_x  # variables [u, z..., d]

@@ -141,6 +141,17 @@ class StagePolygon:
             x = bottom
         return _slice(self.u, xs, x, slack)
 
+    def d_range(self, u: float, x: float):
+        """(min, max) of d with (u - d, x) in ``Q_s`` and (u + d, x + 2Δu) in ``Q_e``, or
+        None when a level misses its polygon by more than rounding; (lo, hi) with lo > hi
+        (by rounding) at a vertex of ``S``, where d is unique."""
+        w = x + 2.0 * self.delta * u
+        a = _slice(*self.start, x, POLY_TOL * (1.0 + abs(x)))
+        b = _slice(*self.end, w, POLY_TOL * (1.0 + abs(w)))
+        if a is None or b is None:
+            return None
+        return max(u - a[1], b[0] - u), min(u - a[0], b[1] - u)
+
 
 def _slice(px, py, level, slack=0.0):
     """(min, max) of the first coordinate of a convex polygon (vertex lists px, py) on the line
@@ -259,12 +270,14 @@ def _zero_full(zero):
 
 
 def _hull(P):
-    """Vertices of the convex hull of points P (shape (n, 2)) counter-clockwise, without
-    collinear or repeated points (a repeated point makes a zero cross product, so it goes
-    with the collinear ones); None when fewer than three remain (no area)."""
-    size = 1.0 + float(np.abs(P).max())
+    """Vertices of the convex hull of points P (a sequence of (x, y)) counter-clockwise, a
+    list of tuples without collinear or repeated points (a repeated point makes a zero cross
+    product, so it goes with the collinear ones); None when fewer than three remain (no
+    area)."""
+    pts = sorted(map(tuple, P))
+    # (sorted by the first coordinate: its largest magnitude is at an end)
+    size = 1.0 + max(abs(pts[0][0]), abs(pts[-1][0]), max(abs(p[1]) for p in pts))
     eps_area = MERGE_TOL * size * size
-    pts = sorted(map(tuple, P.tolist()))
 
     def chain(points):
         out = []
@@ -281,7 +294,7 @@ def _hull(P):
     hull = chain(pts)[:-1] + chain(pts[::-1])[:-1]
     if len(hull) < 3:
         return None
-    return np.asarray(hull)
+    return hull
 
 
 def _padded(polys, V):
@@ -353,7 +366,8 @@ def section_hull(Qs, Qe, delta: float):
     V = max(Qs.shape[0], Qe.shape[0])
     _, pts = _section_points(_padded([Qs], V), _padded([Qe], V), np.array([float(delta)]))
     # (one stage; stage_polygons does the same for many at once)
-    return _hull(pts) if pts.shape[0] else None
+    hull = _hull(pts.tolist()) if pts.shape[0] else None
+    return None if hull is None else np.asarray(hull)
 
 
 def _layouts(Gs, delta):
@@ -423,18 +437,20 @@ def stage_polygons(G_list, h_list, delta) -> list:
         Qs, Qe = Q[keep], Q[S + keep]
         dl = delta[idx[keep]]
         which, pts = _section_points(Qs, Qe, dl)
-        bounds = np.searchsorted(which, np.arange(keep.size + 1))
+        bounds = np.searchsorted(which, np.arange(keep.size + 1)).tolist()
+        qs, qe, dls, pl = Qs.tolist(), Qe.tolist(), dl.tolist(), pts.tolist()
         for j, i in enumerate(idx[keep].tolist()):
             a, b = bounds[j], bounds[j + 1]
-            P = _hull(pts[a:b]) if b > a else None
+            P = _hull(pl[a:b]) if b > a else None
             if P is None:
                 continue
+            pu, px = zip(*P, strict=True)
             out[i] = StagePolygon(
-                tuple(P[:, 0].tolist()),
-                tuple(P[:, 1].tolist()),
-                float(dl[j]),
-                (tuple(Qs[j, :, 0].tolist()), tuple(Qs[j, :, 1].tolist())),
-                (tuple(Qe[j, :, 0].tolist()), tuple(Qe[j, :, 1].tolist())),
+                pu,
+                px,
+                dls[j],
+                tuple(zip(*qs[j], strict=True)),
+                tuple(zip(*qe[j], strict=True)),
             )
     logger.debug("projected %d of %d stages onto (s̈, ṡ²)", sum(p is not None for p in out), N)
     return out
