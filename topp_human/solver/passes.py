@@ -240,7 +240,7 @@ def _polygons(stages, backend):
         from .projection import stage_polygons
 
         n = len(stages.G)
-        polys = stage_polygons(stages.G, [_relaxed_h(stages, i) for i in range(n)], stages.delta)
+        polys = stage_polygons(stages.G, [relaxed_h(stages, i) for i in range(n)], stages.delta)
         stages.__dict__["_stage_polygons"] = polys
     return polys
 
@@ -249,7 +249,7 @@ def _half_difference(stages, i, u, x) -> float:
     """The d of a projected stage's solution at (u, x): the admitted value closest to 0 (what
     the stage LP's DAQP returns, to rounding: its proximal iterations start at y = 0), or the
     middle of an interval empty by rounding (a vertex of the stage's polygon)."""
-    G, h = stages.G[i], _relaxed_h(stages, i)
+    G, h = stages.G[i], relaxed_h(stages, i)
     a = G[:, 2]
     r = h - G[:, 0] * u - G[:, 1] * x
     up, dn = a > 0.0, a < 0.0
