@@ -108,6 +108,13 @@ LANDMARKS = (
 #: gives the Jacobian of the material point there, the one a force at the edge does work through).
 PATCH_LANDMARKS = ("fore_r", "hind_r", "toepad_r", "fore_l", "hind_l", "toepad_l")
 
+#: The points where contact forces act, whose forces a Result and a replay report: the heel,
+#: toe joint and toe tip of each foot and the patch edges (zero with point contacts).
+CONTACT_POINTS = (
+    "heel_r", "fore_r", "hind_r", "toe_r", "toepad_r", "tip_r",
+    "heel_l", "fore_l", "hind_l", "toe_l", "toepad_l", "tip_l",
+)  # fmt: skip
+
 N_Q = len(COORDINATES)
 N_JOINTS = len(JOINTS)
 

@@ -22,6 +22,7 @@ import numpy as np
 from ..constraints.window import WINDOW_CAP
 from ..errors import InfeasibleError, SolverError
 from .backends import LPSolver, LPStatus, available_backends
+from .projection import POLY_TOL
 
 logger = logging.getLogger(__name__)
 
@@ -199,7 +200,7 @@ def _stage_cache(stages, i) -> _StageRows:
         extra[:, :2] = band
         G_to = np.vstack([G, extra])
         rows = _StageRows(
-            h=_relaxed_h(stages, i),
+            h=relaxed_h(stages, i),
             G_to=G_to,
             band_sum=float(np.abs(band).sum(axis=1)[0]),
             G_fixed_x=np.delete(G_to, 1, axis=1),
@@ -220,12 +221,50 @@ def _rhs_to(cache: _StageRows, k_next) -> np.ndarray:
     return out
 
 
-def _relaxed_h(stages, i):
+def relaxed_h(stages, i):
     """Stage i's right-hand sides relaxed by ROW_TOL (as in :func:`stage_rows_to`), cached."""
     cache = stages.__dict__.setdefault("_relaxed_h_cache", {})
     if i not in cache:
         cache[i] = relaxed_rhs(stages.h[i], stages.G[i])
     return cache[i]
+
+
+def _polygons(stages, backend):
+    """The stages' exact (s̈, ṡ²) polygons (:mod:`~topp_human.solver.projection`), computed on
+    first use and kept on ``stages``; None entries (and every entry for a back end chosen by
+    name, whose LPs the user asked for) keep their LPs."""
+    if getattr(backend, "name", None) != "auto":
+        return None
+    polys = stages.__dict__.get("_stage_polygons")
+    if polys is None:
+        from .projection import stage_polygons
+
+        n = len(stages.G)
+        polys = stage_polygons(stages.G, [relaxed_h(stages, i) for i in range(n)], stages.delta)
+        stages.__dict__["_stage_polygons"] = polys
+    return polys
+
+
+def _half_difference(stages, i, u, x) -> float:
+    """The d of a projected stage's solution at (u, x): the admitted value closest to 0 (what
+    the stage LP's DAQP returns, to rounding: its proximal iterations start at y = 0), or the
+    middle of an interval empty by rounding (a vertex of the stage's polygon)."""
+    G, h = stages.G[i], relaxed_h(stages, i)
+    a = G[:, 2]
+    r = h - G[:, 0] * u - G[:, 1] * x
+    up, dn = a > 0.0, a < 0.0
+    hi = float(np.min(r[up] / a[up])) if up.any() else math.inf
+    lo = float(np.max(r[dn] / a[dn])) if dn.any() else -math.inf
+    if lo <= hi:
+        return min(max(0.0, lo), hi)
+    return 0.5 * (lo + hi)
+
+
+def _band(delta, k_next):
+    """The relaxed band ``w_lo <= x + 2Δu <= w_hi`` of :func:`_rhs_to` (the same numbers)."""
+    hi, lo = float(k_next[1]), -float(k_next[0])
+    s = 2.0 * float(delta) + 1.0
+    return -(lo + ROW_TOL * (1.0 + abs(lo) + s)), hi + ROW_TOL * (1.0 + abs(hi) + s)
 
 
 def controllable_sets(stages, terminal, backend):
@@ -241,7 +280,16 @@ def controllable_sets(stages, terminal, backend):
     n = len(stages.G)
     K = np.full((n + 1, 2), np.nan)
     K[n] = terminal
+    polys = _polygons(stages, backend)
     for i in range(n - 1, -1, -1):
+        poly = None if polys is None else polys[i]
+        if poly is not None:
+            span = poly.x_range(*_band(stages.delta[i], K[i + 1]))
+            if span is not None:
+                K[i] = [max(span[0], 0.0), min(span[1], X_CAP)]
+                if K[i, 0] > K[i, 1]:
+                    K[i, 0] = K[i, 1]
+                continue
         cache = _stage_cache(stages, i)
         GG, hh = cache.G_to, _rhs_to(cache, K[i + 1])
         nv = GG.shape[1]
@@ -268,7 +316,7 @@ def _forward_step(stages, i, x, k_next, backend, smallest=False):
         G = stages.G[i]
         band, hb = _band_rows(stages.delta[i], k_next)
         a = np.concatenate([G[:, 0], band[:, 0]])
-        hh = np.concatenate([_relaxed_h(stages, i) - G[:, 1] * x, hb - band[:, 1] * x])
+        hh = np.concatenate([relaxed_h(stages, i) - G[:, 1] * x, hb - band[:, 1] * x])
         up = a > 0
         dn = a < 0
         if np.any(hh[~(up | dn)] < 0):
@@ -283,6 +331,24 @@ def _forward_step(stages, i, x, k_next, backend, smallest=False):
             u_hi = u_lo = 0.5 * (u_lo + u_hi)
         u = u_lo if smallest else u_hi
         return u, np.array([u, x])
+    polys = _polygons(stages, backend)
+    poly = None if polys is None else polys[i]
+    if poly is not None:
+        span = poly.u_range(x)
+        if span is not None:
+            w_lo, w_hi = _band(stages.delta[i], k_next)
+            two_d = 2.0 * float(stages.delta[i])
+            lo, hi = max(span[0], (w_lo - x) / two_d), min(span[1], (w_hi - x) / two_d)
+            if hi < lo <= hi + POLY_TOL * (1.0 + abs(lo) + abs(hi)):
+                lo = hi = 0.5 * (lo + hi)  # the band touches S at a vertex (rounding)
+            if lo <= hi:
+                u = lo if smallest else hi
+                span = poly.d_range(u, x)
+                if span is None:
+                    d = _half_difference(stages, i, u, x)
+                else:
+                    d = min(max(0.0, span[0]), span[1]) if span[0] <= span[1] else 0.5 * sum(span)
+                return u, np.array([u, x, d])
     cache = _stage_cache(stages, i)
     hh = _rhs_to(cache, k_next) - cache.x_col * x
     GG = cache.G_fixed_x  # variables [u, z..., d]
@@ -587,7 +653,7 @@ def continuous_accelerations(stages, profile, backend) -> Profile:
             end_prev = float(y[0])
             continue
         u, x = float(y[0]), float(y[1])
-        G, h = stages.G[i], _relaxed_h(stages, i)
+        G, h = stages.G[i], relaxed_h(stages, i)
         rows = G[:, 2:]  # [z_start, z_end, d] at the fixed (u, x)
         rhs = h - G[:, 0] * u - G[:, 1] * x
         span = _interval_1d(rows[:, 0], rhs) if rows.shape[1] == 1 else None
@@ -628,6 +694,9 @@ def _interval_1d(a, h):
 def stage_mvc(stages, i, backend):
     """Largest admissible x at stage i alone (the maximum velocity curve there), or None if the
     stage admits no (u, x) at all."""
+    polys = _polygons(stages, backend)
+    if polys is not None and polys[i] is not None:
+        return max(max(polys[i].x), 0.0)
     G, h = stages.G[i], stages.h[i]
     c = np.zeros(G.shape[1])
     c[1] = -1.0
@@ -637,6 +706,11 @@ def stage_mvc(stages, i, backend):
 
 def u_range(stages, i, x, backend):
     """(min, max) admissible s̈ at stage i for ṡ² = x (no next-state constraint), or None."""
+    polys = _polygons(stages, backend)
+    if polys is not None and polys[i] is not None:
+        span = polys[i].u_range(x)
+        if span is not None:
+            return span
     G, h = stages.G[i], stages.h[i]
     hh = relaxed_rhs(h, G) - G[:, 1] * x
     GG = np.delete(G, 1, axis=1)
