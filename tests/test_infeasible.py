@@ -43,12 +43,14 @@ def _oracle(**kw):
     "scale",
     [
         pytest.param(dict.fromkeys(ACTION_KEYS, 0.3), id="every-joint-0.3"),
-        pytest.param({"knee_extension": 0.2}, id="knee-extension-0.2"),
+        pytest.param({"knee_extension": 0.1}, id="knee-extension-0.1"),
     ],
 )
 def test_weak_subject_gets_the_strength_factor(scale):
     """The factor is checked by the oracle (a step just above it, none just below), not
-    against a stored value."""
+    against a stored value. The knee extensors alone at 0.1: on the default model (sole patches,
+    the trial's calibration) 0.2 still has a step at 0.55 m (1.32 m/s), 0.1 has none (the knee
+    extensors bind in SSP_FF), measured with ``th.solve(..., explain=False)``."""
     weak = th.Subject(strength_scale=scale)
     err = _explained(subject=weak, step_length=0.55)
     assert any(b.startswith("torque:") for b in err.binding)
@@ -74,19 +76,28 @@ def test_slippery_floor_gets_the_friction_coefficient():
     assert not _oracle(step_length=0.55, friction=mu * BELOW)
 
 
+#: The previous default model: point contacts and Winter's 1991 calibration (the toe flexors
+#: not calibrated), on which the toe's flexors and friction conflict (see below).
+POINT_WINTER = th.Subject(
+    foot=th.subject.FootGeometry(heel_depth=0, ball_depth=0), strength_calibration="winter1991"
+)
+
+
 def test_no_factor_up_to_the_bound_is_said_so():
-    """Friction 0.1 at the default step length, 60 stages: at the end of single support the
+    """Friction 0.1 at the default step length, 60 stages, on the previous default model
+    (point contacts, ``strength_calibration="winter1991"``): at the end of single support the
     stance toe's flexors and the toe link's friction conflict (both families bind, so both
     factors are searched): no strength factor up to 8 gives a step, more grip does (the
-    factor found has a step: the oracle)."""
-    err = _explained(friction=0.1, n_grid=60)
+    factor found has a step: the oracle). On the default model the toe flexors are calibrated
+    (factor 2.881) and only friction and the ZMP bind, so strength would not be searched."""
+    err = _explained(subject=POINT_WINTER, friction=0.1, n_grid=60)
     assert {b.split(":")[0] for b in err.binding} >= {"friction", "torque"}
     assert err.strength_scale is None
     assert "no step even with every strength scale factor multiplied by 8" in str(err)
     assert "strength alone does not make this step possible" in err.strength_scale_reason
     assert 0.1 < err.friction_required < 1.0
-    assert _oracle(friction=err.friction_required * ABOVE)
-    assert not _oracle(friction=err.friction_required * BELOW)
+    assert _oracle(subject=POINT_WINTER, friction=err.friction_required * ABOVE)
+    assert not _oracle(subject=POINT_WINTER, friction=err.friction_required * BELOW)
     assert err.binding[0] in str(err)
 
 
