@@ -173,9 +173,11 @@ def test_beyond_the_valid_range_is_a_path_error():
 
 
 def test_just_above_the_strength_threshold():
-    """The weakest subject that still walks (0.1 % above the factor of test_infeasible)."""
+    """The weakest subject that still walks (0.1 % above the factor of test_infeasible:
+    ``InfeasibleError.strength_scale`` of the every-joint-0.3 subject at 0.55 m, measured
+    1.27594 on the default model; it was 3.3274 with point contacts and "winter1991")."""
     weak = th.Subject(strength_scale=dict.fromkeys(ACTION_KEYS, 0.3))
-    r = th.solve(_scaled_subject(weak, 3.3274 * 1.001), step_length=0.55, n_grid=80)
+    r = th.solve(_scaled_subject(weak, 1.27594 * 1.001), step_length=0.55, n_grid=80)
     assert_finite_and_verified(r)
 
 
@@ -207,10 +209,11 @@ def test_tiny_or_zero_strength_is_explained(factor):
 
 def test_zero_toe_torque_is_honoured():
     """Toe limits (0, 0): a passive toe hinge. The step that exists keeps every toe torque at
-    zero (the toe rows bind throughout the toe-supported phases) and passes its re-check."""
+    zero (the toe rows bind throughout the toe-supported phases) and passes its re-check.
+    120 stages: at 60 the sole patches' push-off fails the re-check between grid points."""
     subject = th.Subject(toe_limits=th.subject.strength.ToeLimits(0.0, 0.0))
     try:
-        r = th.solve(subject, step_length=STEP, n_grid=60, explain=False)
+        r = th.solve(subject, step_length=STEP, n_grid=120, explain=False)
     except th.InfeasibleError as err:  # a passive toe pins the centre of pressure to the MTP
         assert any("toe" in b or "zmp" in b for b in err.binding)
         return

@@ -205,7 +205,8 @@ def gait_calibration(strength, sources=SOURCES) -> dict:
     torque, the factor is ``(needed active torque) / (Anderson's active torque at that angle
     and velocity)``, maximised over the records' samples, and at least 1. The toe's factors
     are those of its active capacities (:class:`~topp_human.subject.strength.ToeLimits`, beyond
-    its passive spring), from the records that have the toe's moment. A sample of the trial
+    its passive spring), from the records that have the toe's moment; a direction with no
+    active capacity (a passive toe) keeps the factor 1. A sample of the trial
     where the row's active torque is 0 (an angle outside the row's range) is left out; in
     Winter 1991 it is an error.
 
@@ -269,11 +270,9 @@ def gait_calibration(strength, sources=SOURCES) -> dict:
         lo, hi = base.toe.bounds(base)  # the active capacities [N·m], uncalibrated
         for action, sign, cap in (("flexion", -1.0, -lo), ("extension", 1.0, hi)):
             needed = sign * (torque - passive)
-            if np.any(needed > 0.0) and cap <= 0.0:
-                raise ConfigError(
-                    f"gait calibration ({source}): normal walking needs toe {action} torque but "
-                    "the toe limits give no active capacity that way; no factor can make it fit."
-                )
+            # a direction the toe limits give no active capacity (ToeLimits(0, 0): a passive
+            # hinge, the caller's choice) has nothing to scale: its factor stays 1 and the
+            # solver meets the limits as they are
             if cap > 0.0:
                 key = (TOE_JOINT, action)
                 out[key] = max(out[key], float(np.max(needed, initial=0.0)) / cap)
