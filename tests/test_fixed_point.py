@@ -98,8 +98,10 @@ def test_restriction_and_tangent_fixed_points_agree():
 
 def test_engines_agree_on_the_climb():
     """The SOCP engine solves the same restricted rows at every iterate: the step times of
-    both engines agree to 1e-6 (interior-point gap 1e-10, rows to 1e-9; measured 1e-7)."""
-    kw = dict(step_length=0.55, n_grid=60, explain=False, **PATH)
+    both engines agree to 1e-6 (interior-point gap 1e-10, rows to 1e-9; measured 1.5e-9).
+    100 stages: at 60 and 80 the sole patches' push-off fails the re-check between grid
+    points."""
+    kw = dict(step_length=0.55, n_grid=100, explain=False, **PATH)
     a = th.solve(**kw)
     b = th.solve(engine="socp", **kw)
     assert b.step_time == pytest.approx(a.step_time, rel=1e-6)
@@ -249,9 +251,11 @@ def test_a_failure_that_proves_nothing_says_so(monkeypatch):
 
 
 def test_static_and_isometric_infeasibility_is_exact_for_the_model():
-    """A model without velocity dependence is decided by its own solve: a proof naming it."""
+    """A model without velocity dependence is decided by its own solve: a proof naming it.
+    The extensors at 0.2: on the default model (sole patches, the trial's calibration) 0.3
+    still has a static-limits step at 0.55 m on 40 stages (measured 0.82 m/s), 0.2 has none."""
     weak = th.Subject.default().replace(
-        strength_scale={k: 0.3 for k in ("hip_extension", "knee_extension", "ankle_plantarflexion")}
+        strength_scale={k: 0.2 for k in ("hip_extension", "knee_extension", "ankle_plantarflexion")}
     )
     with pytest.raises(th.InfeasibleError) as info:
         th.solve(weak, step_length=0.55, n_grid=40, explain=False, velocity_dependent=False, **PATH)
@@ -260,13 +264,14 @@ def test_static_and_isometric_infeasibility_is_exact_for_the_model():
 
 def test_relaxations_are_ordered_for_every_group():
     """speed(Anderson) <= speed(velocity envelope) <= speed(constant), for every group with a
-    step at D_s = 0.55 m, on a coarse grid (60 stages): on any one grid the envelope's
+    step at D_s = 0.55 m, on a coarse grid (120 stages; at 60 the sole patches' push-off fails
+    the re-check between grid points): on any one grid the envelope's
     admissible set contains every Anderson step (its rows bound the true limits from outside
     over windows that every step respects) and the constant box contains the envelope's rows
     (its angles and velocities include theirs), and both optima are global (convex problems),
     so the order holds on every grid. The static limits are reported beside them but are no
     relaxation (the eccentric factor exceeds 1), so nothing is asserted about them."""
-    kw = dict(step_length=0.55, n_grid=60, explain=False, **PATH)
+    kw = dict(step_length=0.55, n_grid=120, explain=False, **PATH)
     found = 0
     for sex, age in GROUPS:
         subject = th.Subject(sex=sex, age_group=age)
@@ -277,7 +282,7 @@ def test_relaxations_are_ordered_for_every_group():
             continue
         found += 1
         anderson = result.average_speed
-        env = th.velocity_envelope(subject, step_length=0.55, n_grid=60, **PATH)
+        env = th.velocity_envelope(subject, step_length=0.55, n_grid=120, **PATH)
         constant = th.solve(subject, torque_limits="constant", **kw).average_speed
         assert anderson <= env.speed * (1 + 1e-9) <= constant * (1 + 2e-9)
         # the windows hold every Anderson step: this one too (they are widened by 1e-7)
