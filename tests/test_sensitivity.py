@@ -26,23 +26,33 @@ from topp_human.sensitivities import CAPACITIES, finite_difference
 H = 1e-3
 RTOL, ATOL = 0.05, 2e-3
 
-#: (subject, solve options, capacities checked): the default subject at its own step length
-#: and two other groups at step lengths where they walk; the capacities with the largest
-#: sensitivities of each (those that bind), and friction.
+#: (subject, solve options, capacities checked, kinks checked): the default subject at its own
+#: step length, two other groups at step lengths where they walk, and the previous calibration
+#: ("winter1991", the toe as given); the capacities with the largest sensitivities of each (those
+#: that bind), and friction. Measured on the default model (sole patches, the trial's
+#: calibration): the capacities under "kinks" have one-sided derivatives that differ (by
+#: 0.7-4 %), there the central difference must lie between them. The calibrated toe flexors
+#: (x2.88 from the trial) are checked only on "winter1991": under "gait" the calibration raises
+#: the toe's capacity to what the trial needs whatever ``ToeLimits`` give, so the finite
+#: difference through ``ToeLimits`` (the oracle's only handle on the toe) measures 0 there
+#: (female 55-65: 0 against the multipliers' +0.0165 / -0.0166 m/s).
 CASES = {
-    "default": ({}, {}, ("ankle_plantarflexion", "ankle_dorsiflexion", "hip_flexion",
-                         "toe_flexion", "friction")),
+    "default": ({}, {}, ("hip_flexion", "ankle_dorsiflexion", "friction"),
+                ("toe_extension", "ankle_plantarflexion")),
     "male >65": ({"sex": "male", "age_group": ">65"}, {"step_length": 0.6},
-                 ("ankle_dorsiflexion", "hip_flexion", "toe_flexion")),
+                 ("ankle_dorsiflexion", "hip_flexion", "toe_flexion"), ()),
     "female 55-65": ({"sex": "female", "age_group": "55-65"}, {"step_length": 0.5},
-                     ("ankle_dorsiflexion", "hip_flexion", "toe_flexion")),
+                     ("knee_flexion", "hip_flexion", "knee_extension"),
+                     ("ankle_plantarflexion",)),
+    "winter1991": ({"strength_calibration": "winter1991"}, {}, ("ankle_plantarflexion",),
+                   ("toe_flexion", "hip_flexion", "toe_extension")),
 }  # fmt: skip
 
 
 @pytest.fixture(scope="module")
 def solved():
     out = {}
-    for label, (kw, opts, _) in CASES.items():
+    for label, (kw, opts, _, _) in CASES.items():
         result = topp_human.solve(Subject(**kw), **opts)
         out[label] = (result, topp_human.sensitivity(result))
     return out
@@ -50,7 +60,7 @@ def solved():
 
 @pytest.mark.parametrize("label", list(CASES))
 def test_sensitivities_agree_with_central_differences(solved, label):
-    kw, opts, names = CASES[label]
+    kw, opts, names, kinks = CASES[label]
     result, sens = solved[label]
     assert sens.step_time_gap < 1e-5  # the result is the optimum of its own tangents
     for name in names:
@@ -58,6 +68,12 @@ def test_sensitivities_agree_with_central_differences(solved, label):
         assert sens.differentiable[name], sens.notes[name]
         value = sens.speed[name]
         assert abs(value - fd) <= max(RTOL * abs(fd), ATOL), (label, name, value, fd)
+    for name in kinks:  # the central difference lies between the one-sided derivatives
+        fd, _, _ = finite_difference(Subject(**kw), name, H, **opts)
+        assert not sens.differentiable[name]
+        lo, hi = sens.increase[name], sens.decrease[name]
+        tol = max(RTOL * abs(fd), ATOL)
+        assert lo - tol <= fd <= hi + tol, (label, name, lo, hi, fd)
 
 
 def test_the_table_is_complete_and_consistent(solved):
@@ -71,20 +87,20 @@ def test_the_table_is_complete_and_consistent(solved):
         assert sens.increase[name] <= sens.decrease[name] + 1e-12
         if sens.differentiable[name]:
             assert sens.central[name] == pytest.approx(sens.speed[name], abs=1e-5)
-    # the default subject is limited by its stance ankle's dorsiflexors, which hold the heel
-    # strike's load in DSP and early SSP_FF (docs/dynamic-consistency.md); right leg only
-    assert sens.ranked()[0] == "ankle_dorsiflexion"
-    by_phase = sens.by_phase["ankle_dorsiflexion"]
-    assert by_phase["DSP"] + by_phase["SSP_FF"] == pytest.approx(
-        sens.speed["ankle_dorsiflexion"], rel=1e-6
-    )
+    # the default subject (sole patches, the trial's calibration) is limited by its swing
+    # (left) leg's hip flexors, where ṡ touches the maximum velocity curve early in SSP_FF
+    # (measured: 0.511 m/s, s = 0.242, 96 % of the gains; with point contacts and "winter1991"
+    # it was the stance ankle's dorsiflexors); left leg only, none of it in SSP_FR
+    lead = "hip_flexion"
+    assert sens.ranked()[0] == lead
+    by_phase = sens.by_phase[lead]
+    assert by_phase["DSP"] + by_phase["SSP_FF"] == pytest.approx(sens.speed[lead], rel=1e-6)
     assert by_phase["SSP_FR"] == pytest.approx(0.0, abs=1e-9)
-    assert sens.by_side["ankle_dorsiflexion"]["left"] == pytest.approx(0.0, abs=1e-9)
-    per = sens.per_torque["ankle_dorsiflexion"]
-    assert per == pytest.approx(sens.speed["ankle_dorsiflexion"] / sens.capacity[
-        "ankle_dorsiflexion"])  # fmt: skip
+    assert sens.by_side[lead]["right"] == pytest.approx(0.0, abs=1e-9)
+    per = sens.per_torque[lead]
+    assert per == pytest.approx(sens.speed[lead] / sens.capacity[lead])
     text = sens.to_text()
-    assert text.splitlines()[3].startswith("ankle_dorsiflexion")
+    assert text.splitlines()[3].startswith(lead)
 
 
 def test_velocity_dependence_enters_as_the_active_torque_at_the_steps_own_velocity(solved):
@@ -161,23 +177,32 @@ def test_a_result_with_other_constraint_families_is_a_config_error():
     from topp_human.constraints import PoweredAnkle
 
     subject = topp_human.Subject(prosthesis=PoweredAnkle("r", 150.0, 60.0))
-    result = topp_human.solve(subject, stride=False, n_grid=40, step_length=0.6)
+    # 100 stages: at 40 and 80 the sole patches' push-off fails the re-check between points
+    result = topp_human.solve(subject, stride=False, n_grid=100, step_length=0.6)
     with pytest.raises(topp_human.ConfigError, match="PoweredAnkle"):
         topp_human.sensitivity(result)
 
 
 def test_the_text_says_why_a_briefly_binding_capacity_can_lead(solved):
-    """The claim the table's note makes, checked on the default subject: each leading
-    capacity's gain comes mostly (over 80 %) from one point, a point where ṡ touches the
-    maximum velocity curve (within one grid step); its binding share agrees with the
+    """The claim the table's note makes, checked on the default subject: the gain of each
+    capacity with a large share of the gains (10 % or more) comes mostly (over 80 %) from one
+    point, a point where ṡ touches the maximum velocity curve (within one grid step); a
+    capacity binding along an arc gains little; its binding share agrees with the
     saturation table's (result.saturation weighted by the phases' durations, to one stage);
-    and a capacity can carry a large share of the gains while binding briefly."""
+    and a capacity can carry a large share of the gains while binding briefly. (On the
+    default model one capacity leads: the hip flexors, 96 % of the gains, 100 % from
+    s = 0.242; the next, the dorsiflexors, 3 %, bind along SSP_FF, 22 % of the step. With point
+    contacts and "winter1991" three capacities shared the gains, each from a touch point.)"""
     from topp_human.sensitivities import binding_shares
 
     result, sens = solved["default"]
     assert sens.touch_points
     ds = float(np.max(np.diff(result.s)))
-    for name in sens.ranked()[:3]:
+    gains = {n: max(sens.increase[n], 0.0) for n in CAPACITIES}
+    total = sum(gains.values())
+    leading = [n for n in sens.ranked() if gains[n] >= 0.1 * total]
+    assert leading and leading[0] == sens.ranked()[0]
+    for name in leading:
         assert sens.peak_share[name] > 0.8, name
         assert min(abs(sens.peak_s[name] - t) for t in sens.touch_points) <= ds * 1.01, name
     shares = binding_shares(result)
@@ -187,10 +212,10 @@ def test_the_text_says_why_a_briefly_binding_capacity_can_lead(solved):
                      k.endswith(":max"))  # fmt: skip
     stage = float(np.max(np.diff(result.t)) / result.t[-1])  # one stage's share of the step
     assert shares["ankle_dorsiflexion"] == pytest.approx(from_table, abs=2 * stage)
-    gains = {n: max(sens.increase[n], 0.0) for n in CAPACITIES}
-    total = sum(gains.values())
     hip = gains["hip_flexion"] / total
-    assert hip > 2.0 * shares["hip_flexion"]  # 28 % of the gains, bound 10 % of the step
+    assert hip > 2.0 * shares["hip_flexion"]  # 96 % of the gains, bound 1 % of the step
+    dorsi = gains["ankle_dorsiflexion"] / total
+    assert dorsi < 0.5 * shares["ankle_dorsiflexion"]  # 3 % of the gains, bound 22 %
     text = sens.to_text()
     assert "Binding time is not influence" in text
     assert f"{100 * hip:.0f}%" in text
