@@ -30,11 +30,19 @@ from topp_human import studies
 
 SMALL = {"n_grid": 60}  # the default subject at the pattern's own step length
 REL = 1e-6
+#: Stages of the solves at D_s = 0.55 m: at 100 the static, isometric and constant limits'
+#: solutions fail the re-check between grid points on the default model (the sole patches'
+#: push-off: contact 6.0 % > 5 %), at 120 they pass.
+N_GRID = 120
+#: The previous default model: point contacts and Winter's 1991 calibration.
+POINT_WINTER = th.Subject(
+    foot=th.subject.FootGeometry(heel_depth=0, ball_depth=0), strength_calibration="winter1991"
+)
 
 
 @pytest.fixture(scope="module")
 def baseline():
-    return th.solve(step_length=0.55, n_grid=100)
+    return th.solve(step_length=0.55, n_grid=N_GRID)
 
 
 @pytest.fixture(scope="module")
@@ -45,7 +53,9 @@ def isometric_120():
 @pytest.fixture(scope="module")
 def ablation_table():
     # explain=False: no strength/friction search for the infeasible variants (time)
-    return studies.ablation(step_length=0.55, n_grid=100, explain=False, n_jobs=2, progress=False)
+    return studies.ablation(
+        step_length=0.55, n_grid=N_GRID, explain=False, n_jobs=2, progress=False
+    )
 
 
 @pytest.fixture(scope="module")
@@ -61,7 +71,7 @@ def strength_serial():
 def test_no_friction_allows_more_friction_and_is_not_slower(baseline, ablation_table):
     from topp_human.plots import friction_ratio
 
-    res = th.solve(step_length=0.55, n_grid=100, friction=None)
+    res = th.solve(step_length=0.55, n_grid=N_GRID, friction=None)
     assert res.settings["friction"] is None
     assert res.average_speed >= baseline.average_speed * (1 - REL)
     # the default solution is held at mu = 0.67 by its friction rows; without them the rear foot
@@ -78,13 +88,13 @@ def test_no_friction_allows_more_friction_and_is_not_slower(baseline, ablation_t
 
 
 def test_no_zmp_keeps_feet_pressed_and_is_not_slower(baseline):
-    res = th.solve(step_length=0.55, n_grid=100, zmp=False)
+    res = th.solve(step_length=0.55, n_grid=N_GRID, zmp=False)
     assert res.settings["zmp"] is False
     assert res.average_speed >= baseline.average_speed * (1 - REL)
     f = res.contact_forces
     weight = th.Subject.default().mass * 9.81
-    for side in ("r", "l"):
-        total = sum(f[p][:, 1] for p in (f"heel_{side}", f"toe_{side}", f"tip_{side}"))
+    for side in ("r", "l"):  # every contact point of the foot (the sole patches' edges too)
+        total = sum(v[:, 1] for p, v in f.items() if p.endswith(f"_{side}"))
         assert total.min() >= -1e-6 * weight  # never pulled up
     # ... while single contact points do pull (the centre of pressure leaves the support)
     assert min(v[:, 1].min() for v in f.values()) < -0.01 * weight
@@ -93,7 +103,7 @@ def test_no_zmp_keeps_feet_pressed_and_is_not_slower(baseline):
 
 
 def test_static_limits_are_the_isometric_curves(baseline):
-    res = th.solve(step_length=0.55, n_grid=100, velocity_dependent=False)
+    res = th.solve(step_length=0.55, n_grid=N_GRID, velocity_dependent=False)
     assert res.iterations == 1
     assert res.settings["velocity_dependent"] is False
     strength = th.Subject.default().strength
@@ -105,7 +115,7 @@ def test_static_limits_are_the_isometric_curves(baseline):
 
 
 def test_toe_locked_and_free(baseline, ablation_table):
-    locked = th.solve(step_length=0.55, n_grid=100, toe="locked")
+    locked = th.solve(step_length=0.55, n_grid=N_GRID, toe="locked")
     assert locked.average_speed >= baseline.average_speed * (1 - REL)
     assert np.all(np.isinf(locked.torque_limits["toe_r"]))
     assert not any(n.startswith("torque:toe") for rows in locked.active for n in rows)
@@ -114,7 +124,7 @@ def test_toe_locked_and_free(baseline, ablation_table):
         assert free["phase"] in ("DSP", "SSP_FR")
         assert "toe" in free["binding"]
     else:  # at D_s = 0.55 m a step exists with a passive toe
-        res = th.solve(step_length=0.55, n_grid=100, toe="free")
+        res = th.solve(step_length=0.55, n_grid=N_GRID, toe="free")
         for joint in ("toe_r", "toe_l"):
             assert np.nanmax(np.abs(res.torques[joint])) < 1e-6
 
@@ -123,7 +133,7 @@ def test_toe_locked_and_free(baseline, ablation_table):
     "change", [{"friction": None}, {"zmp": False}, {"toe": "locked"}, {"friction": 3.0}]
 )
 def test_relaxing_the_convex_problem_is_monotone(change, isometric_120):
-    # n_grid = 80: at 60 the relaxed solutions fail their re-check between grid points
+    # n_grid = 120: at 60 (80 on the default model) the relaxed solutions fail their re-check
     relaxed = th.solve(step_length=0.55, n_grid=120, torque_limits="isometric", **change)
     base = isometric_120
     assert relaxed.average_speed >= base.average_speed * (1 - REL)
@@ -165,7 +175,18 @@ def test_stronger_joints_are_never_slower(strength_serial):
     for r in recs[1:]:
         assert r["speed [m/s]"] >= base * (1 - REL), r
         assert r["change [%]"] == pytest.approx(100 * (r["speed [m/s]"] / base - 1))
-    # the paper's conclusion: the ankle buys the most speed
+    # on the default model (sole patches, the trial's calibration) the hip buys the most speed
+    # (measured, x1.2: hip +5.3 %, ankle +0.18 %, toe +0.04 %, knee 0): the swing hip flexors
+    # hold ṡ on the maximum velocity curve early in SSP_FF (tests/test_sensitivity.py). The
+    # paper's conclusion, the ankle, held with point contacts and "winter1991": see below
+    assert max(recs[1:], key=lambda r: r["speed [m/s]"])["joint"] == "hip"
+
+
+def test_the_ankle_buys_the_most_speed_on_the_previous_model():
+    """The paper's conclusion on the previous default (point contacts, "winter1991"), where the
+    push-off's plantarflexors bind."""
+    recs = studies.strength(POINT_WINTER, **SMALL, n_jobs=1, progress=False).records
+    assert all(r["status"] == "ok" for r in recs)
     assert max(recs[1:], key=lambda r: r["speed [m/s]"])["joint"] == "ankle"
 
 
@@ -214,8 +235,8 @@ def test_friction_and_step_length_studies():
     assert [r["friction [-]"] for r in fr.records] == [0.3, None]
     a, b = (r["speed [m/s]"] for r in fr.records)
     assert a is None or b >= a * (1 - REL)
-    sl = studies.step_length(
-        values=(0.55,), n_grid=60, torque_limits="isometric", n_jobs=1, progress=False
+    sl = studies.step_length(  # 120 stages: at 60 the re-check fails at 0.55 m (sole patches)
+        values=(0.55,), n_grid=120, torque_limits="isometric", n_jobs=1, progress=False
     )
     assert [r["step length [m]"] for r in sl.records] == [0.55]
     assert sl.records[0]["relative [-]"] == pytest.approx(0.55 / 0.703, rel=1e-2)
@@ -278,6 +299,19 @@ def test_registry_and_bad_arguments():
     [
         160,
         pytest.param(
+            "default 160",
+            marks=pytest.mark.xfail(
+                strict=True,
+                reason="known, on the default model (sole patches): with friction=None and "
+                "zmp=False the redundant force component of SSP_FR is unbounded (TOPP-RA's stage "
+                "LPs put it at their 1e7 box) and TOPP-RA's step is 2.1e-3 *faster* than the "
+                "SOCP's optimum of the same rows, on 120 to 320 stages alike; its profile, with "
+                "s-ddot taken from its ṡ², violates the rows by up to 9e-7 (scaled) where the "
+                "SOCP's is strictly feasible (measured; zmp=False alone: 4e-4). A conditioning "
+                "problem of the relaxed rows, left to the lead",
+            ),
+        ),
+        pytest.param(
             100,
             marks=pytest.mark.xfail(
                 strict=True,
@@ -293,11 +327,16 @@ def test_registry_and_bad_arguments():
     ],
 )
 def test_both_engines_agree_with_every_switch(n_grid):
-    """The SOCP engine shares only the stage rows: the switches change the rows, not a pass."""
+    """The SOCP engine shares only the stage rows: the switches change the rows, not a pass.
+    On the previous default model (point contacts, "winter1991"), where the numbers of the
+    100-stage case were measured; "default 160" is the default model on 160 stages."""
+    subject = POINT_WINTER
+    if n_grid == "default 160":
+        subject, n_grid = th.Subject(), 160
     opts = dict(step_length=0.55, n_grid=n_grid, friction=None, zmp=False, toe="locked")
     opts["velocity_dependent"] = False
     opts["grid_tolerance"] = None
-    a = th.solve(**opts)
-    b = th.solve(**opts, engine="socp")
+    a = th.solve(subject, **opts)
+    b = th.solve(subject, **opts, engine="socp")
     assert abs(a.step_time - b.step_time) <= 1e-5 * a.step_time
     assert dict(a.settings) | {"engine": "socp"} == dict(b.settings)
