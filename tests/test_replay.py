@@ -33,7 +33,8 @@ H = 1e-4
 
 @pytest.fixture(scope="module")
 def result():
-    return topp_human.solve(Subject.default(), n_grid=40)
+    # 60 stages: at 40 the sole patches' push-off fails the re-check between grid points
+    return topp_human.solve(Subject.default(), n_grid=60)
 
 
 @pytest.fixture(scope="module")
@@ -153,9 +154,11 @@ def test_moment_about_the_hip_obeys_angular_balance(which, solution, recorded):
 
 
 def test_support_interval_and_per_phase_report(recorded):
-    """The support is the span of the phase's contact points; each phase has a worst row."""
+    """The support is the span of the phase's contact points; each phase has a worst row. In
+    SSP_FR the loaded sole patch of the rolling foot reaches back from the ball to ``hind_r``
+    (FootGeometry.ball_depth; a point contact at the ball, ``toe_r``, when it is 0)."""
     path = recorded.path
-    for name, lo_pt, hi_pt in (("SSP_FF", "heel_r", "toe_r"), ("SSP_FR", "toe_r", "tip_r")):
+    for name, lo_pt, hi_pt in (("SSP_FF", "heel_r", "toe_r"), ("SSP_FR", "hind_r", "tip_r")):
         sel = np.array([p == name for p in recorded.phase])
         lm = path.landmarks(recorded.s[sel], phase=name)
         np.testing.assert_allclose(recorded.support[sel, 0], lm[lo_pt][:, 0], atol=1e-12)
@@ -224,7 +227,9 @@ def test_cli_replay_runs(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "replay at the recorded law" in out and "Winter 1991" in out
     assert (tmp_path / "figures" / "replay.png").is_file()
-    assert main(["replay", "--time-law", "solution", "--n-grid", "40"]) == 0
+    assert (
+        main(["replay", "--time-law", "solution", "--n-grid", "60"]) == 0
+    )  # 40 fails the re-check
     assert "solution's own law" in capsys.readouterr().out
     assert main(["replay", "--time-scale", "-2"]) == 2
 
