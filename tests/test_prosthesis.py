@@ -1,6 +1,7 @@
 """Prosthetic ankles (issue 14): the laws hold, the physics holds, the oracles agree.
 
-Most solves here use a coarse grid (60 stages) and D_s = 0.6 m. A passive ankle has no step on
+Most solves here use a coarse grid (120 stages: at 60 the sole patches' push-off fails the
+re-check between grid points) and D_s = 0.6 m. A passive ankle has no step on
 the default contact model (``docs/tutorials/prosthesis.md`` says why); the cases that need one
 relax the contacts (``RELAXED``: no ZMP rows, no friction limit, the toes locked, free ends),
 which leaves the passive law and every torque limit in place.
@@ -24,6 +25,10 @@ RELAXED = dict(FAST, zmp=False, friction=None, toe="locked", periodic=False, str
 #: enough for the re-check between grid points (60 stages leave 5.02 % there, the bound is 5 %).
 CONVEX = dict(RELAXED, torque_limits="isometric", n_grid=120)
 G = 9.81  # gravity of the model [m/s²]
+#: The previous default model: point contacts and Winter's 1991 calibration.
+POINT_WINTER = th.Subject(
+    foot=th.subject.FootGeometry(heel_depth=0, ball_depth=0), strength_calibration="winter1991"
+)
 
 
 def _law_error(result, device):
@@ -209,8 +214,13 @@ def test_intact_stride_is_the_one_step_solution_twice():
 
 
 def test_intact_stride_agrees_for_the_socp_engine():
+    """On the previous default model (point contacts, "winter1991"), where the SOCP's optimum
+    is accurate to its gap (stride and step agree to 6e-13). On the default model (sole
+    patches) the SOCP is less accurate: measured, its stride is 3.5e-7 faster than its step,
+    and TOPP-RA's step (identical to its stride) 1.5e-6 faster than both (reported: the free
+    force components of the sole patches, see tests/test_studies.py)."""
     opts = dict(FAST, torque_limits="isometric", engine="socp")
-    step, stride = th.solve(**opts), th.solve(stride=True, **opts)
+    step, stride = th.solve(POINT_WINTER, **opts), th.solve(POINT_WINTER, stride=True, **opts)
     assert stride.average_speed == pytest.approx(step.average_speed, rel=1e-7)
 
 
@@ -325,7 +335,7 @@ def test_command_line_prosthesis(capsys, tmp_path):
     usage error (exit 2)."""
     from topp_human.cli import main
 
-    base = ["solve", "--step-length", "0.6", "--n-grid", "60"]
+    base = ["solve", "--step-length", "0.6", "--n-grid", "120"]  # 60 fails the re-check
     assert main([*base, "--prosthesis", "powered:r:plantarflexion=150,dorsiflexion=60"]) == 0
     out = capsys.readouterr().out
     assert "stride of two steps" in out and "SSP_FR_2" in out
@@ -357,11 +367,16 @@ def test_the_torque_band_contains_every_ankles_solution(passive, powered):
 
 
 def test_no_spring_fits_the_stance_band():
-    """The documented proof: the closest spring of any stiffness and neutral angle misses the
-    stance ankle's band (by ~28 N·m on the default grid; here 60 stages at 0.6 m)."""
+    """The documented proof, on the previous default model (point contacts, "winter1991"):
+    the closest spring of any stiffness and neutral angle misses the stance ankle's band (by
+    ~28 N·m on the default grid; here 120 stages at 0.6 m, measured 11.4 N·m). On the default
+    model (sole patches, the trial's calibration) a spring fits the band (measured: 464 N·m/rad,
+    gap 0), which proves nothing: the band is a necessary condition, and the passive ankle is
+    still proven infeasible there
+    (test_passive_stance_on_the_default_contacts_is_proven_infeasible)."""
     from topp_human.solver.band import ankle_torque_band
 
-    fit = ankle_torque_band(stride=False, **FAST).spring_fit()
+    fit = ankle_torque_band(POINT_WINTER, stride=False, **FAST).spring_fit()
     assert fit.gap > 5.0 and fit.stiffness > 0.0
 
 
