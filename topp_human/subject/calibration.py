@@ -283,14 +283,15 @@ def reference_calibration(strength, sources=SOURCES) -> dict:
     """The gait calibration of the young adults of ``strength``'s sex, for its group.
 
     :func:`gait_calibration` of ``Strength.for_group(sex, "18-25", mass, height)`` (Anderson's
-    means, the same eccentric model and toe limits), to be applied to ``strength``'s own rows:
-    each group keeps Anderson's ratios to the young adults of its sex.
+    means, the same eccentric model, the default toe limits), to be applied to ``strength``'s
+    own rows and toe limits: each group keeps Anderson's ratios to the young adults of its sex,
+    and a toe model its ratio to the default one.
 
     Parameters
     ----------
     strength : Strength
-        The subject's strength (its sex, mass, height, eccentric model and toe limits are
-        used; its own parameters are not).
+        The subject's strength (its sex, mass, height and eccentric model are used; its own
+        parameters and toe limits are not).
     sources : tuple of str, default ("winter1991", "trial")
         Records of normal walking (:data:`SOURCES`).
 
@@ -305,10 +306,13 @@ def reference_calibration(strength, sources=SOURCES) -> dict:
 
 
 def _young(strength):
-    """The young adults of ``strength``'s sex at its size, with its eccentric model and toe."""
+    """The young adults of ``strength``'s sex at its size, with its eccentric model and the
+    default toe limits (the reference toe: its factors then apply to the subject's own toe
+    limits as Anderson rows' do to its rows, so a changed ``ToeLimits`` keeps its ratio to the
+    calibrated default)."""
     return Strength.for_group(
         strength.sex, REFERENCE_AGE_GROUP, strength.mass, strength.height,
-        eccentric=strength.eccentric, toe=strength.toe,
+        eccentric=strength.eccentric,
     )  # fmt: skip
 
 
