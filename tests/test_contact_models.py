@@ -38,7 +38,19 @@ def test_rear_contact_is_the_tip_when_rolling_and_the_toe_link_when_flat(steps):
     assert r.contact_forces["tip_l"][dsp, 1].max() > 100.0  # it carries load [N]
     f = steps["flat"]
     dsp = f.s < f.phases[0][2]
-    assert f.contact_forces["toe_l"][dsp, 1].max() > 100.0  # the rear toe joint carries load
+    # the rear toe joint is a contact of the flat toe link: it carries the link's tangential
+    # force (the default step: up to 120 N; its normal load is at the tip, the ball's patch
+    # edge hind_l unloaded, one optimum of the redundant normal components)
+    assert np.abs(f.contact_forces["toe_l"][dsp, 0]).max() > 100.0
+    toe_link = sum(f.contact_forces[p][dsp, 1] for p in ("toe_l", "hind_l", "tip_l"))
+    assert toe_link.max() > 100.0
+    # with the paper's point contacts (and the previous calibration) the rear toe joint carries
+    # normal load
+    point = th.Subject(foot=th.subject.FootGeometry(heel_depth=0, ball_depth=0),
+                       strength_calibration="winter1991")  # fmt: skip
+    p = th.solve(point, rear_toe="flat", n_grid=N_GRID)
+    dsp = p.s < p.phases[0][2]
+    assert p.contact_forces["toe_l"][dsp, 1].max() > 100.0
 
 
 def test_the_flat_model_cannot_follow_the_pattern():

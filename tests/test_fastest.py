@@ -8,11 +8,15 @@ Oracles:
   of the grid's fastest.
 * The identity of a periodic step: its average speed is its step length over its step time.
 
-The search runs on the kinematic path (``path_fit="kinematic"``), whose speed is a smooth,
-single-peaked function of the step length for the default subject (about 3.13 km/h at 0.60-0.62
-m, falling on both sides; the legs cannot span 0.78 m). The dynamically consistent fit has
-several local minima, and its speed jumps by about 4 % between neighbouring step lengths
-(``docs/validation.md``), so no grid search can pin its maximum to better than that.
+The search runs on the kinematic path (``path_fit="kinematic"``) of the previous default model
+(point contacts, ``strength_calibration="winter1991"``: :data:`SUBJECT`), whose speed is a
+smooth, single-peaked function of the step length (about 3.13 km/h at 0.60-0.62 m, falling on
+both sides; the legs cannot span 0.78 m) and whose steps pass the dense re-check on 60 stages at
+these step lengths (the default feet's sole patches need about 120 at 0.55-0.6 m, which would
+make the sweep several times slower; the search does not depend on the contact model). The
+dynamically consistent fit has several local minima, and its speed jumps by about 4 % between
+neighbouring step lengths (``docs/validation.md``), so no grid search can pin its maximum to
+better than that.
 """
 
 import numpy as np
@@ -22,6 +26,10 @@ import topp_human as th
 from topp_human.fastest import STEP_LENGTH_LIMITS
 
 OPTIONS = {"n_grid": 60, "grid_tolerance": None, "path_fit": "kinematic"}
+#: The previous default model: the paper's point contacts and Winter 1991's calibration.
+SUBJECT = th.Subject(
+    foot=th.subject.FootGeometry(heel_depth=0, ball_depth=0), strength_calibration="winter1991"
+)
 #: The brute-force grid [m] and its spacing: the speed's peak lies inside it.
 GRID = (0.52, 0.56, 0.60, 0.64, 0.68)
 SPACING = 0.04
@@ -35,12 +43,12 @@ SPEED_TOL = 0.005
 
 @pytest.fixture(scope="module")
 def brute():
-    return [th.solve(step_length=d, **OPTIONS).average_speed for d in GRID]
+    return [th.solve(SUBJECT, step_length=d, **OPTIONS).average_speed for d in GRID]
 
 
 @pytest.fixture(scope="module")
 def search():
-    return th.fastest(step_lengths=SWEEP, xtol=XTOL, **OPTIONS)
+    return th.fastest(SUBJECT, step_lengths=SWEEP, xtol=XTOL, **OPTIONS)
 
 
 def test_fastest_agrees_with_a_brute_force_sweep(brute, search):
@@ -57,7 +65,7 @@ def test_fastest_agrees_with_a_brute_force_sweep(brute, search):
 
 
 def test_the_optimum_is_a_step_at_its_step_length(search):
-    again = th.solve(step_length=search.step_length, **OPTIONS)
+    again = th.solve(SUBJECT, step_length=search.step_length, **OPTIONS)
     assert again.average_speed == pytest.approx(search.speed, rel=1e-9)
     assert search.result.path.step_length == pytest.approx(search.step_length, rel=1e-12)
     # average speed = step length / step time (a periodic step)

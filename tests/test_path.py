@@ -100,6 +100,8 @@ def test_phase_specs_follow_the_contacts(path):
         patches = {("fore_r", "z")} if name == "DSP" else set()
         patches |= {("hind_r", "z")} if name == "SSP_FR" else set()
         patches |= {("hind_l", "z")} if name == "DSP" and path.rear_toe == "flat" else set()
+        # the rolling rear toe link turns about its tip: its patch's back edge
+        patches |= {("toepad_l", "z")} if name == "DSP" and path.rear_toe == "rolling" else set()
         assert set(spec.contacts) == expected | patches
 
 

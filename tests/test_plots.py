@@ -173,8 +173,10 @@ def test_zmp_figure_shades_the_support_over_each_whole_phase(result):
     fig = plots.zmp(result)
     ax = fig.axes[0]
     np.testing.assert_array_equal(_by_gid(ax, "zmp").get_ydata(), result.zmp)
-    expected = {"DSP": {"heel_r", "tip_l"}, "SSP_FF": {"heel_r", "toe_r"},
-                "SSP_FR": {"toe_r", "tip_r"}}  # fmt: skip
+    # the default feet's pivots carry a sole patch: its edge is a contact point too (the
+    # front heel's fore_r, the rolling rear toe link's toepad_l, the stance ball's hind_r)
+    expected = {"DSP": {"heel_r", "fore_r", "toepad_l", "tip_l"}, "SSP_FF": {"heel_r", "toe_r"},
+                "SSP_FR": {"hind_r", "toe_r", "tip_r"}}  # fmt: skip
     for name, a, b in result.phases:
         idx = np.flatnonzero((result.s >= a) & (result.s <= b))
         assert set(plots.support_points(result, name)) == expected[name]
@@ -266,8 +268,9 @@ def test_ground_reaction_figure_sums_the_contacts_and_shows_the_force_plate(resu
     weight = 9.81 * mass
     f = result.contact_forces
     for ax, k, axis in ((fig.axes[0], 0, "x"), (fig.axes[1], 1, "z")):
-        right = sum(f[p][:, k] for p in ("heel_r", "toe_r", "tip_r")) / weight
-        left = sum(f[p][:, k] for p in ("heel_l", "toe_l", "tip_l")) / weight
+        points = ("heel", "fore", "hind", "toe", "toepad", "tip")  # with the patches' edges
+        right = sum(f[f"{p}_r"][:, k] for p in points) / weight
+        left = sum(f[f"{p}_l"][:, k] for p in points) / weight
         np.testing.assert_allclose(_by_gid(ax, f"model:right:{axis}").get_ydata(), right)
         np.testing.assert_allclose(_by_gid(ax, f"model:left:{axis}").get_ydata(), left)
         body = _by_gid(ax, f"model:body:{axis}").get_ydata()
@@ -307,7 +310,8 @@ def test_friction_use_uses_the_result(result):
     fig = plots.friction_use(result)
     f = result.contact_forces
     for ax, side in zip(fig.axes, ("r", "l"), strict=True):
-        pts = (f"heel_{side}", f"toe_{side}", f"tip_{side}")
+        # every contact point of the foot, the sole patches' edges too
+        pts = [f"{p}_{side}" for p in ("heel", "fore", "hind", "toe", "toepad", "tip")]
         fx = sum(f[p][:, 0] for p in pts)
         fz = sum(f[p][:, 1] for p in pts)
         with np.errstate(divide="ignore", invalid="ignore"):

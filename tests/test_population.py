@@ -20,8 +20,12 @@ from topp_human import population as P
 from topp_human import studies
 from topp_human.subject.strength import anderson_group
 
-#: Small, quick runs: a coarse grid and a step length at which most young men walk.
-OPTIONS = {"n_grid": 40, "step_length": 0.6}
+#: Small, quick runs: a coarse grid at the pattern's own step length (with the default feet'
+#: sole patches 40 stages at 0.6 m fail the dense re-check; 60 stages at the pattern's length
+#: pass it for every one of the young men 0-29). The grid error of their speeds on 60 stages is
+#: 0.01-0.30 % (measured, the fast path's check on twice the stages), over the default 0.1 %
+#: tolerance for most; 0.5 % keeps that check in play without sending them to the full solve.
+OPTIONS = {"n_grid": 60, "grid_tolerance": 5e-3}
 
 
 def test_draws_are_reproducible_truncated_and_walk():
@@ -52,7 +56,7 @@ def test_the_fast_proof_agrees_with_the_full_solve():
     for i in range(16):
         task = {"sex": "male", "age_group": "18-25", "index": i,
                 "parameters": P.draw("male", "18-25", i), "body": {"mass": 70.0, "height": 1.7},
-                "calibration": "own", "options": {"n_grid": 40}, "fast": True}  # fmt: skip
+                "calibration": "own", "options": {"n_grid": 60}, "fast": True}  # fmt: skip
         fast = P.solve_person(task)
         if fast["solved by"] != "fast proof":
             continue
@@ -100,7 +104,7 @@ SCRIPT = textwrap.dedent(
     from topp_human import studies
     if __name__ == "__main__":
         studies.population("male", "18-25", n=int(sys.argv[2]), out=sys.argv[1], n_workers=1,
-                           progress=False, n_grid=40, step_length=0.6)
+                           progress=False, n_grid=60, grid_tolerance=5e-3)
     """
 )
 
@@ -206,7 +210,7 @@ def test_population_cli_is_quiet_and_summarises(tmp_path):
     pytest.importorskip("matplotlib")
     out = tmp_path / "pop.parquet"
     cmd = [sys.executable, "-m", "topp_human", "study", "population", "--group", "male,18-25",
-           "--n", "2", "--jobs", "1", "--n-grid", "40", "--step-length", "0.6", "--out",
+           "--n", "2", "--jobs", "1", "--n-grid", "60", "--grid-tolerance", "0.005", "--out",
            str(out), "--no-progress", "--plots"]  # fmt: skip
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300, env=env)

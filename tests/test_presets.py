@@ -8,19 +8,24 @@ import topp_human as th
 from topp_human.config import config_from_dict
 from topp_human.errors import ConfigError
 from topp_human.presets import PRESETS, SOLVE_DEFAULTS, SUBJECT_DEFAULTS, apply_preset
+from topp_human.subject import FootGeometry
 
 FAST = {"n_grid": 100, "grid_tolerance": None, "explain": False}
 # The paper's setup written out by hand, option by option (the oracle for the preset).
 PAPER_SUBJECT = {"strength_calibration": "none", "eccentric": "anderson", "body": "paper"}
+# ... and its point contacts: fields of the subject's foot (FootGeometry), not of the Subject
+PAPER_FOOT = {"heel_depth": 0.0, "ball_depth": 0.0}
 PAPER_SOLVE = {"rear_toe": "flat", "path_fit": "kinematic", "step_length": 0.70}
 
 
 def test_paper_preset_lists_the_papers_choices():
-    assert dict(PRESETS["paper"]["subject"]) == PAPER_SUBJECT
+    assert dict(PRESETS["paper"]["subject"]) == {**PAPER_SUBJECT, **PAPER_FOOT}
     assert dict(PRESETS["paper"]["solve"]) == PAPER_SOLVE
     # the defaults it replaces are the library's own
     subject = th.Subject()
-    assert {k: getattr(subject, k) for k in SUBJECT_DEFAULTS} == dict(SUBJECT_DEFAULTS)
+    fields = {k: getattr(subject.foot_geometry if k in PAPER_FOOT else subject, k)
+              for k in SUBJECT_DEFAULTS}  # fmt: skip
+    assert fields == dict(SUBJECT_DEFAULTS)
     import inspect
 
     sig = inspect.signature(th.solve).parameters
@@ -29,8 +34,9 @@ def test_paper_preset_lists_the_papers_choices():
 
 def test_paper_preset_equals_the_options_one_by_one():
     by_hand = th.solve(
-        th.Subject(**PAPER_SUBJECT), torque_limits="isometric", **PAPER_SOLVE, **FAST
-    )
+        th.Subject(**PAPER_SUBJECT, foot=FootGeometry(**PAPER_FOOT)),
+        torque_limits="isometric", **PAPER_SOLVE, **FAST,
+    )  # fmt: skip
     preset = th.solve(preset="paper", torque_limits="isometric", **FAST)
     assert preset.average_speed == by_hand.average_speed
     assert preset.step_time == by_hand.step_time
@@ -44,7 +50,8 @@ def test_paper_preset_with_anderson_limits_has_the_papers_verdict():
     """The paper's model (Anderson's means, flat toe) has no step on the default subject; the
     preset gives the same verdict as the options written out."""
     with pytest.raises(th.InfeasibleError) as by_hand:
-        th.solve(th.Subject(**PAPER_SUBJECT), **PAPER_SOLVE, **FAST)
+        paper = th.Subject(**PAPER_SUBJECT, foot=FootGeometry(**PAPER_FOOT))
+        th.solve(paper, **PAPER_SOLVE, **FAST)
     with pytest.raises(th.InfeasibleError) as preset:
         th.solve(preset="paper", **FAST)
     assert preset.value.phase == by_hand.value.phase

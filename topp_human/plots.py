@@ -582,7 +582,12 @@ def saturation(result, *, paper: bool = True):
 # Friction use (Fig. 13)
 # --------------------------------------------------------------------------------------------
 
-_FOOT_POINTS = {side: (f"heel_{side}", f"toe_{side}", f"tip_{side}") for side in ("r", "l")}
+#: Every contact point of each foot: heel, toe joint, toe tip and the sole patches' edges
+#: (``fore``, ``hind``, ``toepad``; :data:`topp_human.result.CONTACT_POINTS`).
+_FOOT_POINTS = {
+    side: tuple(f"{p}_{side}" for p in ("heel", "fore", "hind", "toe", "toepad", "tip"))
+    for side in ("r", "l")
+}
 
 
 def friction_ratio(result) -> dict:
@@ -596,8 +601,9 @@ def friction_ratio(result) -> dict:
     -------
     dict of {"r", "l"} to ndarray, shape (N,)
         Ratio [-] of the foot's tangential to normal ground force (sums over its heel, toe
-        joint and toe tip contacts); NaN where the foot carries less than 0.1 % of the largest
-        total normal force (off the ground). The friction rows impose ratio <= mu.
+        joint, toe tip and sole-patch edge contacts); NaN where the foot carries less than
+        0.1 % of the largest total normal force (off the ground). The friction rows impose
+        ratio <= mu.
     """
     forces = result.contact_forces
     fz = {side: sum(forces[p][:, 1] for p in pts) for side, pts in _FOOT_POINTS.items()}
@@ -1141,9 +1147,10 @@ def ground_reactions(result, *, x_axis: str = "s", paper: bool = True, reference
     """The ground reactions of each foot and of the whole body over the step [body weights].
 
     Two axes, the horizontal (forward) and the vertical reaction on the body: the right foot
-    (its heel, toe joint and toe tip), the left foot and their sum, each divided by the body
-    weight m g; with the trial's force plate (dashed: its right foot, and its whole body as the
-    right foot plus the right foot half a cycle later) at the gait phase the path shows.
+    (its heel, toe joint, toe tip and sole-patch edges), the left foot and their sum, each
+    divided by the body weight m g; with the trial's force plate (dashed: its right foot, and
+    its whole body as the right foot plus the right foot half a cycle later) at the gait phase
+    the path shows.
 
     Parameters
     ----------

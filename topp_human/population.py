@@ -760,9 +760,13 @@ def dask_client(scheduler, n_workers):
     import os
 
     n = n_workers or os.cpu_count() or 1
+    # no dashboard; the scheduler's HTTP server (health routes), which it starts even without
+    # one, on a free local port rather than on 8787 (taken by any other Dask on the machine,
+    # when distributed warns on stderr)
     cluster = LocalCluster(
-        n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None
-    )
+        n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+        scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
+    )  # fmt: skip
     return Client(cluster), cluster
 
 
