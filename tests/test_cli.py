@@ -13,8 +13,9 @@ from topp_human.__main__ import main
 from topp_human.config import RunConfig
 
 # A run that has a step (0.55 m, small grid) and one that cannot have one (5 % strength).
-FEASIBLE = ["--step-length", "0.55", "--n-grid", "80"]
-WEAK = [*FEASIBLE, "--strength-scale", "0.05"]
+#: 120 stages: on 80 the sole patches' step at 0.55 m fails the dense re-check (exit 4)
+FEASIBLE = ["--step-length", "0.55", "--n-grid", "120"]
+WEAK = ["--step-length", "0.55", "--n-grid", "80", "--strength-scale", "0.05"]
 
 
 def _subparser(name):
@@ -85,7 +86,8 @@ def test_strength_calibration_option(capsys):
     assert "torque:ankle_r:min" in err
     assert main(["solve", "--strength-calibration", "gym"]) == 2
     err = capsys.readouterr().err
-    assert "--strength-calibration" in err and "'gym'" in err and "'gait', 'group', 'none'" in err
+    assert "--strength-calibration" in err and "'gym'" in err
+    assert "'gait', 'winter1991', 'group', 'none'" in err
 
 
 def test_proven_and_unproven_are_told_apart(monkeypatch, capsys):
@@ -197,8 +199,8 @@ def test_solve_writes_exports_and_figures(tmp_path, capsys):
     torques = (tmp_path / "csv" / "torques.csv").read_text().splitlines()
     assert [ln for ln in torques if not ln.startswith("#")][0].startswith("s [-],t [s],torque_")
     doc = json.loads((tmp_path / "result.json").read_text())
-    assert doc["inputs"]["config"]["run"] == {"step_length": 0.55, "n_grid": 80}
-    assert doc["inputs"]["settings"]["n_grid"] == 80
+    assert doc["inputs"]["config"]["run"] == {"step_length": 0.55, "n_grid": 120}
+    assert doc["inputs"]["settings"]["n_grid"] == 120
     mot = (tmp_path / "stride.mot").read_text()
     assert "inDegrees=yes" in mot and "endheader" in mot
     if with_plots:

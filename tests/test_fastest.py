@@ -150,8 +150,11 @@ def test_plot_marks_the_step_lengths_without_a_step(search):
 def test_cli_fastest(search, capsys, tmp_path):
     from topp_human.cli import main
 
+    config = tmp_path / "subject.toml"  # SUBJECT
+    config.write_text('[subject]\nstrength_calibration = "winter1991"\n'
+                      "[subject.foot]\nheel_depth = 0.0\nball_depth = 0.0\n")  # fmt: skip
     code = main(
-        ["fastest", "--step-lengths", ",".join(map(str, SWEEP)), "--xtol", str(XTOL),
+        ["fastest", str(config), "--step-lengths", ",".join(map(str, SWEEP)), "--xtol", str(XTOL),
          "--n-grid", "60", "--grid-tolerance", "off", "--path-fit", "kinematic",
          "--plots", "--out", str(tmp_path)]
     )  # fmt: skip

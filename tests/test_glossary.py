@@ -27,6 +27,14 @@ def solves():
             **dict(FAST, zmp=False, friction=None, toe="locked", periodic=False, stride=False),
         ),
         "intact stride": th.solve(stride=True, **FAST),
+        # the paper's point contacts (and the previous calibration): two points per body
+        "point contacts": th.solve(
+            th.Subject(
+                foot=th.subject.FootGeometry(heel_depth=0, ball_depth=0),
+                strength_calibration="winter1991",
+            ),
+            n_grid=100,
+        ),  # fmt: skip
     }
 
 
@@ -67,10 +75,14 @@ def test_torque_phrases_follow_the_sign_convention(solves):
     assert np.median(-lim[:, 0] / lim[:, 1]) > 2.0
 
 
-def test_the_zmp_phrase_says_where_the_zmp_is(solves):
+@pytest.mark.parametrize("case", ["point contacts", "default"])
+def test_the_zmp_phrase_says_where_the_zmp_is(solves, case):
     """zmp:<point> binding means that point's normal force is zero, so the ZMP is at the
-    support's other edge: at the stance toe joint when the toe tip is unloaded in SSP_FR."""
-    result = solves["default"]
+    support's other edge: with point contacts at the stance toe joint when the toe tip is
+    unloaded in SSP_FR. The default stance ball carries a sole patch (hind_r to toe_r) as well:
+    there the ZMP is on what is left of the support, between the patch's back edge and the toe
+    joint (at the toe joint's edge of it or behind)."""
+    result = solves[case]
     assert "other edge" in glossary.describe("zmp:tip_r")
     start = next(a for n, a, _ in result.phases if n == "SSP_FR")
     # the points' own forces: not next to a switch, where s̈ (so the forces) may jump and a
@@ -85,7 +97,13 @@ def test_the_zmp_phrase_says_where_the_zmp_is(solves):
     assert len(idx) > 5
     idx = np.array(idx)
     np.testing.assert_allclose(result.contact_forces["tip_r"][idx, 1], 0.0, atol=1e-6 * 700)
-    np.testing.assert_allclose(result.zmp[idx], result.landmarks["toe_r"][idx, 0], atol=1e-6)
+    toe = result.landmarks["toe_r"][idx, 0]
+    if case == "point contacts":
+        np.testing.assert_allclose(result.zmp[idx], toe, atol=1e-6)
+    else:
+        hind = result.landmarks["hind_r"][idx, 0]
+        assert np.all(hind < toe)
+        assert np.all((result.zmp[idx] >= hind - 1e-6) & (result.zmp[idx] <= toe + 1e-6))
 
 
 def test_the_friction_phrase_has_the_right_sign(solves):
@@ -104,7 +122,9 @@ def test_the_friction_phrase_has_the_right_sign(solves):
         for key in {k for a in result.active for k in a if k.startswith("friction:")}:
             _, body, sign = key.split(":")
             side = body[-1]
-            points = ("toe", "tip") if body.startswith("toe") else ("heel", "toe")
+            # the body's points with its sole patch's edges (contact.support_groups)
+            points = ("toe", "hind", "toepad", "tip") if body.startswith("toe") else (
+                "heel", "fore", "hind", "toe")  # fmt: skip
             pts = [f"{p}_{side}" for p in points]
             for i, a in enumerate(result.active):
                 if key not in a or np.min(np.abs(np.asarray(ends) - result.s[i])) < 1e-12:

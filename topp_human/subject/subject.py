@@ -249,7 +249,8 @@ class Subject:
             raise ConfigError(
                 f"Subject strength_calibration = {strength_calibration!r} is not one of "
                 f"{CALIBRATIONS}: 'gait' (Anderson's limits raised by the young adults' "
-                "factors where normal walking needs more, the default), 'group' (each group's "
+                "factors where normal walking needs more, the default), 'winter1991' (Winter "
+                "1991's moments alone, the previous default), 'group' (each group's "
                 "own factors) or 'none' (Anderson's published means, the paper's model)."
             )
         if not isinstance(body, str) or body not in BODIES:
