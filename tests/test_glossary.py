@@ -110,14 +110,18 @@ def test_the_friction_phrase_has_the_right_sign(solves):
     """friction:<body>:- binding: the horizontal force on the body is -mu times the body's
     normal force (braking, the foot would slip forward); '+': +mu (pushing forward). Checked
     at every binding point where the body carries load (over 1 % of body weight; with no load
-    both rows bind at zero) whose forces are the point's own (not a phase's last point)."""
+    both rows bind at zero) whose forces are the point's own: not next to a switch or a phase
+    boundary, where s̈ (so the forces) may jump and a row binds with the stage before's forces
+    (as in the ZMP test above; with the sole patches a '+' row binds at s = 0.060, where s̈
+    jumps next to the switch at 0.070, with the stage before's forces only)."""
     assert "braking" in glossary.describe("friction:toe_l:-")
     assert "pushing" in glossary.describe("friction:toe_l:+")
     checked = {"+": 0, "-": 0}
     for result in (solves["default"], solves["flat toe"]):
         mu = result.settings["friction"]
         weight = 9.81 * sum(link["mass"] for link in result.links.values())
-        ends = [b for _, _, b in result.phases]
+        jumps = np.array([b for _, _, b in result.phases] + list(result.switch_points))
+        ds = float(np.max(np.diff(result.s)))
         f = result.contact_forces
         for key in {k for a in result.active for k in a if k.startswith("friction:")}:
             _, body, sign = key.split(":")
@@ -127,7 +131,7 @@ def test_the_friction_phrase_has_the_right_sign(solves):
                 "heel", "fore", "hind", "toe")  # fmt: skip
             pts = [f"{p}_{side}" for p in points]
             for i, a in enumerate(result.active):
-                if key not in a or np.min(np.abs(np.asarray(ends) - result.s[i])) < 1e-12:
+                if key not in a or np.min(np.abs(jumps - result.s[i])) <= 1.5 * ds:
                     continue
                 fx = sum(f[p][i, 0] for p in pts)
                 fz = sum(f[p][i, 1] for p in pts)
@@ -136,9 +140,11 @@ def test_the_friction_phrase_has_the_right_sign(solves):
                 assert fx == pytest.approx((1.0 if sign == "+" else -1.0) * mu * fz,
                                            abs=1e-5 * weight), (key, result.s[i])  # fmt: skip
                 checked[sign] += 1
-    assert checked["-"] > 5, checked
-    # no '+' row binds under load in these steps: its meaning from the row itself, the
-    # coefficient of the body's horizontal force is +1 (F_x - mu sum F_z <= 0)
+    # with the sole patches both bind under load (the '+' rows in double support: the front
+    # heel and the rear toe link push forward; 14 checked points on the default step)
+    assert checked["-"] > 5 and checked["+"] > 5, checked
+    # and the meaning from the row itself: the coefficient of the body's horizontal force is
+    # +1 in '+' (F_x - mu sum F_z <= 0), -1 in '-'
     from topp_human.constraints import ContactConditions
 
     dyn = solves["default"]._ctx["stages"].phases[0].dyn

@@ -181,7 +181,7 @@ def test_a_cap_below_the_first_check_leaves_no_estimate(caplog):
 
 def test_explicit_grid_is_kept_and_checked():
     result = th.solve(torque_limits="isometric", n_grid=60)  # 50 fail the dense re-check
-    assert result.settings["n_grid"] == 50
+    assert result.settings["n_grid"] == 60
     n = _stages(result)
     assert [g for g, _ in result.grid_speeds] == [n, 2 * n + 3]
     v, v_check = (v for _, v in result.grid_speeds)
