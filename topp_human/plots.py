@@ -583,8 +583,8 @@ def saturation(result, *, paper: bool = True):
 # Friction use (Fig. 13)
 # --------------------------------------------------------------------------------------------
 
-#: Each foot's contact points: heel, toe joint, toe tip and the loaded sole patch's edges (zero
-#: force with point contacts).
+#: Every contact point of each foot: heel, toe joint, toe tip and the sole patches' edges
+#: (``fore``, ``hind``, ``toepad``; :data:`topp_human.result.CONTACT_POINTS`).
 _FOOT_POINTS = {
     side: tuple(f"{p}_{side}" for p in ("heel", "fore", "hind", "toe", "toepad", "tip"))
     for side in ("r", "l")
@@ -1147,9 +1147,10 @@ def ground_reactions(result, *, x_axis: str = "s", paper: bool = True, reference
     """The ground reactions of each foot and of the whole body over the step [body weights].
 
     Two axes, the horizontal (forward) and the vertical reaction on the body: the right foot
-    (its heel, toe joint and toe tip), the left foot and their sum, each divided by the body
-    weight m g; with the trial's force plate (dashed: its right foot, and its whole body as the
-    right foot plus the right foot half a cycle later) at the gait phase the path shows.
+    (its heel, toe joint, toe tip and sole-patch edges), the left foot and their sum, each
+    divided by the body weight m g; with the trial's force plate (dashed: its right foot, and
+    its whole body as the right foot plus the right foot half a cycle later) at the gait phase
+    the path shows.
 
     Parameters
     ----------
