@@ -477,7 +477,7 @@ class PlanarHumanModel:
         """
         if isinstance(point, str) and point in PATCH_LANDMARKS:
             (q2,), shape = self._batch(q)
-            return self._patch(point, q2)[0].reshape(shape + (2,))
+            return self._patch(point, q2).reshape(shape + (2,))
         r = self._point_table(point)
         (q2,), shape = self._batch(q)
         th = q2[:, 2:]
@@ -509,7 +509,7 @@ class PlanarHumanModel:
         """
         if isinstance(point, str) and point in PATCH_LANDMARKS:
             (q2,), shape = self._batch(q)
-            return self._patch(point, q2)[1].reshape(shape + (2, N_Q))
+            return self._patch(point, q2, jacobian=True)[1].reshape(shape + (2, N_Q))
         r = self._point_table(point)
         (q2,), shape = self._batch(q)
         return self._jacobian(q2, r).reshape(shape + (2, N_Q))
@@ -567,8 +567,9 @@ class PlanarHumanModel:
         reach = np.where(lift > 0.0, depth / np.where(lift > 0.0, lift, 1.0), length)
         return np.minimum(reach, length)
 
-    def _patch(self, point: str, q2) -> tuple[np.ndarray, np.ndarray]:
-        """Position (N, 2) and material-point Jacobian (N, 2, 11) of a patch edge."""
+    def _patch(self, point: str, q2, jacobian: bool = False):
+        """Position (N, 2) of a patch edge, and with ``jacobian`` its material-point Jacobian
+        (N, 2, 11) as well."""
         pivot, link, _, sign, _ = self._patch_kind(point)
         reach = self._reach(point, q2)
         r = self._landmark_r[pivot]
@@ -579,6 +580,8 @@ class PlanarHumanModel:
         along = sign * reach
         pos = q2[:, :2] + np.stack([px.sum(1), pz.sum(1)], axis=-1)
         pos = pos + along[:, None] * np.stack([c[:, k], s[:, k]], axis=-1)
+        if not jacobian:
+            return pos
         jac = self._jacobian(q2, r)
         jac[:, 0, 2 + k] -= along * s[:, k]
         jac[:, 1, 2 + k] += along * c[:, k]
@@ -710,7 +713,7 @@ class PlanarHumanModel:
         pos = np.stack([px, pz], axis=-1) + q2[:, None, :2]  # (N, P, 2)
         out = {name: pos[:, i].reshape(shape + (2,)) for i, name in enumerate(LANDMARKS)}
         for name in PATCH_LANDMARKS:
-            out[name] = self._patch(name, q2)[0].reshape(shape + (2,))
+            out[name] = self._patch(name, q2).reshape(shape + (2,))
         return out
 
     def link_com(self, link: str, q) -> np.ndarray:

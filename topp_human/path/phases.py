@@ -136,7 +136,17 @@ def _model(rear_toe: str, heel: bool = False, ball: bool = False) -> tuple[Phase
 #: docstring).
 CONTACT_MODELS = MappingProxyType({name: _model(name) for name in ("rolling", "flat")})
 
-_PATCHES = {(h, b): f"{'+heel' if h else ''}{'+ball' if b else ''}" for h in (0, 1) for b in (0, 1)}
+#: Every table by (contact model, heel patch, ball patch), built once, with its name.
+_TABLES = {
+    (name, heel, ball): _model(name, heel, ball)
+    for name in CONTACT_MODELS
+    for heel in (False, True)
+    for ball in (False, True)
+}
+_NAMES = {
+    table: name + ("+heel" if heel else "") + ("+ball" if ball else "")
+    for (name, heel, ball), table in _TABLES.items()
+}
 
 
 def contact_table(rear_toe: str, heel: bool = False, ball: bool = False) -> tuple[Phase, ...]:
@@ -156,14 +166,10 @@ def contact_table(rear_toe: str, heel: bool = False, ball: bool = False) -> tupl
     """
     if not (heel or ball):
         return CONTACT_MODELS[rear_toe]
-    return _model(rear_toe, bool(heel), bool(ball))
+    return _TABLES[(rear_toe, bool(heel), bool(ball))]
 
 
 def table_name(table) -> str:
     """The name of a phase table: its contact model with ``+heel`` / ``+ball`` for the sole
     patches it has, or ``"custom"``."""
-    for name in CONTACT_MODELS:
-        for (h, b), suffix in _PATCHES.items():
-            if tuple(table) == _model(name, bool(h), bool(b)):
-                return name + suffix
-    return "custom"
+    return _NAMES.get(tuple(table), "custom")
