@@ -47,12 +47,24 @@ __all__ = [
     "WARM_START_FILE",
     "fit_path",
     "initial_parameters",
+    "polish_fit",
+    "shipped_step_length",
     "warm_key",
     "warm_start",
 ]
 
 #: Relative step of the forward differences of the fit's Jacobian [-].
 FD_STEP = 1e-7
+
+#: Relative tolerance of the polishing run of :func:`fit_path` (``ftol``, ``xtol``) [-].
+POLISH_TOLERANCE = 1e-10
+#: Budget of the polishing run (function evaluations) [-].
+POLISH_EVALUATIONS = 150
+#: Relative decrease of the cost [-] by which the polishing run must improve on the first
+#: fit to be kept: above the drift along the flat floor of a converged fit (6e-8 at the
+#: default subject's own step length, 1.6e-7 at 0.70 m), below the gain where the first fit
+#: stalled (3.6e-3 at 0.695 m). A converged fit is kept as it is.
+POLISH_GAIN = 1e-5
 
 #: The joints whose angles the fit follows.
 FIT_JOINTS = ("hip", "knee", "ankle")
@@ -211,6 +223,16 @@ def warm_start(model, options: FitOptions | None = None) -> np.ndarray | None:
     runs to convergence as from any start (tests check that a warm and a cold start reach the
     same parameters). Without a matching entry the fit starts cold.
     """
+    entry = _warm_entry(model, options)
+    if entry is None:
+        return None
+    p = np.asarray(entry["parameters"], dtype=float)
+    p[model.layout.start] *= model.step_length / float(entry["step_length"])
+    return p
+
+
+def _warm_entry(model, options: FitOptions | None) -> dict | None:
+    """The shipped table's entry for this model and options, or None."""
     import json
     from importlib import resources
 
@@ -221,12 +243,15 @@ def warm_start(model, options: FitOptions | None = None) -> np.ndarray | None:
         )
     except FileNotFoundError:
         return None
-    entry = table.get(warm_key(model, options))
-    if entry is None:
-        return None
-    p = np.asarray(entry["parameters"], dtype=float)
-    p[model.layout.start] *= model.step_length / float(entry["step_length"])
-    return p
+    return table.get(warm_key(model, options))
+
+
+def shipped_step_length(model, options: FitOptions | None = None) -> float | None:
+    """The step length [m] of the shipped fit that :func:`warm_start` starts this model from
+    (the default subject's own), or None without one. A model of the default subject at this
+    step length starts from its own converged fit."""
+    entry = _warm_entry(model, options)
+    return None if entry is None else float(entry["step_length"])
 
 
 def initial_parameters(model) -> np.ndarray:
@@ -327,7 +352,9 @@ class _Objective:
         return np.concatenate(res, axis=1)
 
 
-def fit_path(model, options: FitOptions | None = None, start=None, body=None) -> FitResult:
+def fit_path(
+    model, options: FitOptions | None = None, start=None, body=None, polish: bool = True
+) -> FitResult:
     """Fit a :class:`~topp_human.path.construction.PathModel`'s parameters to its pattern.
 
     Parameters
@@ -339,6 +366,11 @@ def fit_path(model, options: FitOptions | None = None, start=None, body=None) ->
     body : PlanarHumanModel, optional
         The subject's masses and inertias, needed when ``options.dynamics`` (the dynamic
         residuals, :mod:`topp_human.path.consistency`).
+    polish : bool, default True
+        After the fit, run on with tighter tests (:data:`POLISH_TOLERANCE`) and keep the result
+        if it lowers the cost by more than :data:`POLISH_GAIN` (relative). False for a start
+        that is already a converged fit of this very problem (the shipped fit of the default
+        subject at its own step length, :func:`warm_start`).
 
     Returns
     -------
@@ -384,4 +416,42 @@ def fit_path(model, options: FitOptions | None = None, start=None, body=None) ->
         "path fit: cost %.4g after %d evaluations (%.2f s): %s", sol.cost, evaluations, seconds,
         sol.message,
     )  # fmt: skip
-    return FitResult(p, float(sol.cost), evaluations, seconds, str(sol.message))
+    fit = FitResult(p, float(sol.cost), evaluations, seconds, str(sol.message))
+    return polish_fit(model, options, fit, body) if polish else fit
+
+
+def polish_fit(model, options: FitOptions, fit: FitResult, body=None) -> FitResult:
+    """Run on from a fit with tighter tests; the result if it lowers the cost markedly.
+
+    The solver's stopping tests are relative to a cost dominated by the pattern's irreducible
+    misfit, so it can stop on a stalled step in a narrow valley, far from the minimum (at
+    0.695 m for the default subject: cost 3.2744 where the minimum is 3.2626, and a step 1.7 %
+    slower). The fit runs on from there with :data:`POLISH_TOLERANCE`; its end point is kept
+    if it lowers the cost by more than :data:`POLISH_GAIN` (relative), else ``fit`` is
+    returned unchanged (a converged fit only drifts along the valley's floor).
+    """
+    from scipy.optimize import least_squares
+
+    t0 = time.perf_counter()
+    objective = _Objective(model, options, body)
+
+    def fun(x):
+        return objective(x[None, :])[0]
+
+    def jac(x):
+        h = FD_STEP * np.maximum(1.0, np.abs(x))
+        r = objective(np.vstack([x[None, :], x[None, :] + np.diag(h)]))
+        return ((r[1:] - r[0]) / h[:, None]).T
+
+    again = least_squares(
+        fun, fit.parameters, jac=jac, method="lm", ftol=POLISH_TOLERANCE, xtol=POLISH_TOLERANCE,
+        max_nfev=POLISH_EVALUATIONS,
+    )  # fmt: skip
+    seconds = fit.seconds + time.perf_counter() - t0
+    evaluations = fit.evaluations + int(again.nfev)
+    logger.debug("path fit polish: cost %.6g -> %.6g (%d evaluations)", fit.cost, again.cost,
+                 again.nfev)  # fmt: skip
+    if again.cost < fit.cost * (1.0 - POLISH_GAIN):
+        return FitResult(np.asarray(again.x), float(again.cost), evaluations, seconds,
+                         str(again.message))  # fmt: skip
+    return replace(fit, evaluations=evaluations, seconds=seconds)

@@ -31,7 +31,7 @@ from ..errors import ConfigError, PathError
 from ..pattern.reference import TRIAL_PATTERN, force_plate
 from . import jet as J
 from .construction import HIP_REFERENCES, PathModel
-from .fit import FitOptions, fit_path, warm_start
+from .fit import POLISH_GAIN, FitOptions, fit_path, polish_fit, shipped_step_length, warm_start
 from .legs import LegGeometry
 from .phases import CONTACT_MODELS, PHASES, contact_table
 from .timing import initial_timing, inverse_timing, timing_jet
@@ -255,12 +255,44 @@ class StepPath:
             from ..dynamics.model import PlanarHumanModel
 
             body = PlanarHumanModel.from_subject(subject)
-        self.fit = fit_path(self.model, fit_options, start=start, body=body)
+        if start is not None and _is_shipped_fit(subject, self.model, fit_options):
+            # the shipped fit itself (default body, its own step length): converged as it is
+            self.fit = fit_path(self.model, fit_options, start=start, body=body, polish=False)
+        else:
+            self.fit = self._continued_fit(start, body, warm)
         self._set_parameters(self.fit.parameters)
         if validate:
             problems = check_path(self)
             if problems:
                 raise _no_path(self, problems)
+
+    def _continued_fit(self, start, body, warm: bool):
+        """The fit at this step length: from the shipped start and, away from the pattern's
+        own step length, also from the fit at the neighbouring step length of the
+        continuation lattice (:func:`continuation_lengths`) towards the pattern's own; the
+        lower cost is kept (the shipped start's unless the other is lower by
+        :data:`~topp_human.path.fit.POLISH_GAIN`), then polished."""
+        opts = self.fit_options
+        first = fit_path(self.model, opts, start=start, body=body, polish=False)
+        chain = continuation_lengths(self.pattern_step_length, self.step_length)
+        if warm and start is not None and chain:
+            try:
+                near = step_path(
+                    self.subject, self.pattern, chain[-1], rear_toe=self.rear_toe,
+                    hip_reference=self.hip_reference, fit_options=opts,
+                )  # fmt: skip
+            except PathError:
+                near = None
+            if near is not None:
+                p = np.array(near.parameters, dtype=float)
+                p[self.model.layout.start] *= self.step_length / near.step_length
+                other = fit_path(self.model, opts, start=p, body=body, polish=False)
+                logger.debug("path at %.4f m: cost %.6g from the shipped start, %.6g from "
+                             "%.4f m", self.step_length, first.cost, other.cost,
+                             near.step_length)  # fmt: skip
+                if other.cost < first.cost * (1.0 - POLISH_GAIN):
+                    first = other
+        return polish_fit(self.model, opts, first, body)
 
     def _set_parameters(self, params: np.ndarray) -> None:
         self.parameters = np.asarray(params, dtype=float).copy()
@@ -564,6 +596,32 @@ def _no_path(path: StepPath, problems: list[str]) -> PathError:
         + f". The valid range for this subject and pattern is about [{lo:.3f}, {hi:.3f}] m "
         f"(the pattern's own step length is {path.pattern_step_length:.3f} m)."
     )
+
+
+#: Spacing of the continuation lattice in step length, relative to the pattern's own [-].
+CONTINUATION_STEP = 0.025
+
+
+def continuation_lengths(own: float, step_length: float) -> tuple[float, ...]:
+    """The lattice step lengths [m] from the pattern's own towards ``step_length``, strictly
+    between: ``own * (1 + k * CONTINUATION_STEP)``, k = ±1, ±2, ... (empty within one spacing
+    of the pattern's own). The fit at a step length starts from the lattice's last point (its
+    neighbour towards the pattern's own), whose fit starts from the one before, so the fits
+    follow one branch of minima from the pattern's own step length."""
+    k = (step_length / own - 1.0) / CONTINUATION_STEP
+    n = math.ceil(abs(k) - 1e-9) - 1  # a lattice point itself starts from the one before
+    sign = 1.0 if k > 0 else -1.0
+    return tuple(own * (1.0 + sign * j * CONTINUATION_STEP) for j in range(1, n + 1))
+
+
+def _is_shipped_fit(subject, model, fit_options) -> bool:
+    """Is this the shipped, converged fit itself: the default body (of this foot) at the
+    shipped fit's step length (:func:`~topp_human.path.fit.shipped_step_length`)?"""
+    from ..subject import Subject
+
+    if shipped_step_length(model, fit_options) != model.step_length:
+        return False
+    return subject.segments == Subject(foot=subject.foot_geometry).segments
 
 
 def _cache_key(subject, pattern, step_length, rear_toe, hip_reference, fit_options):
