@@ -31,7 +31,7 @@ from ..errors import ConfigError, PathError
 from ..pattern.reference import TRIAL_PATTERN, force_plate
 from . import jet as J
 from .construction import HIP_REFERENCES, PathModel
-from .fit import POLISH_GAIN, FitOptions, fit_path, polish_fit, shipped_step_length, warm_start
+from .fit import POLISH_GAIN, FitOptions, fit_path, shipped_step_length, warm_start
 from .legs import LegGeometry
 from .phases import CONTACT_MODELS, PHASES, contact_table
 from .timing import initial_timing, inverse_timing, timing_jet
@@ -267,32 +267,36 @@ class StepPath:
                 raise _no_path(self, problems)
 
     def _continued_fit(self, start, body, warm: bool):
-        """The fit at this step length: from the shipped start and, away from the pattern's
-        own step length, also from the fit at the neighbouring step length of the
-        continuation lattice (:func:`continuation_lengths`) towards the pattern's own; the
-        lower cost is kept (the shipped start's unless the other is lower by
-        :data:`~topp_human.path.fit.POLISH_GAIN`), then polished."""
+        """The fit at this step length: from the shipped start and from the fits at the
+        neighbouring points of the continuation lattice (:func:`continuation_lengths`): the
+        one towards the pattern's own step length and, between lattice points, the one
+        beyond. Each is polished (:func:`~topp_human.path.fit.polish_fit`), and the lowest
+        cost is kept (the shipped start's unless another is lower by
+        :data:`~topp_human.path.fit.POLISH_GAIN`)."""
         opts = self.fit_options
-        first = fit_path(self.model, opts, start=start, body=body, polish=False)
-        chain = continuation_lengths(self.pattern_step_length, self.step_length)
-        if warm and start is not None and chain:
+        first = fit_path(self.model, opts, start=start, body=body)
+        own, length = self.pattern_step_length, self.step_length
+        chain = continuation_lengths(own, length)
+        neighbours = [chain[-1]] if chain else []
+        beyond = lattice_beyond(own, length)
+        if beyond is not None:
+            neighbours.append(beyond)
+        for d in neighbours if warm and start is not None else ():
             try:
                 near = step_path(
-                    self.subject, self.pattern, chain[-1], rear_toe=self.rear_toe,
+                    self.subject, self.pattern, d, rear_toe=self.rear_toe,
                     hip_reference=self.hip_reference, fit_options=opts,
                 )  # fmt: skip
             except PathError:
-                near = None
-            if near is not None:
-                p = np.array(near.parameters, dtype=float)
-                p[self.model.layout.start] *= self.step_length / near.step_length
-                other = fit_path(self.model, opts, start=p, body=body, polish=False)
-                logger.debug("path at %.4f m: cost %.6g from the shipped start, %.6g from "
-                             "%.4f m", self.step_length, first.cost, other.cost,
-                             near.step_length)  # fmt: skip
-                if other.cost < first.cost * (1.0 - POLISH_GAIN):
-                    first = other
-        return polish_fit(self.model, opts, first, body)
+                continue
+            p = np.array(near.parameters, dtype=float)
+            p[self.model.layout.start] *= length / near.step_length
+            other = fit_path(self.model, opts, start=p, body=body)
+            logger.debug("path at %.4f m: cost %.6g kept, %.6g from the fit at %.4f m",
+                         length, first.cost, other.cost, d)  # fmt: skip
+            if other.cost < first.cost * (1.0 - POLISH_GAIN):
+                first = other
+        return first
 
     def _set_parameters(self, params: np.ndarray) -> None:
         self.parameters = np.asarray(params, dtype=float).copy()
@@ -612,6 +616,16 @@ def continuation_lengths(own: float, step_length: float) -> tuple[float, ...]:
     n = math.ceil(abs(k) - 1e-9) - 1  # a lattice point itself starts from the one before
     sign = 1.0 if k > 0 else -1.0
     return tuple(own * (1.0 + sign * j * CONTINUATION_STEP) for j in range(1, n + 1))
+
+
+def lattice_beyond(own: float, step_length: float) -> float | None:
+    """The continuation lattice's first point [m] beyond ``step_length`` (away from the
+    pattern's own), or None if ``step_length`` is a lattice point (whose fit starts only from
+    the point before it, so that the lattice's fits never start from each other in a loop)."""
+    k = (step_length / own - 1.0) / CONTINUATION_STEP
+    if abs(k - round(k)) < 1e-9:
+        return None
+    return own * (1.0 + math.copysign(math.ceil(abs(k)), k) * CONTINUATION_STEP)
 
 
 def _is_shipped_fit(subject, model, fit_options) -> bool:
