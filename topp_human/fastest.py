@@ -9,7 +9,10 @@ family is the one :func:`topp_human.step_path` builds (``docs/step-path.md``, "S
   (or shrunk) to D_s (``x_hip(s) = x_i + D_s s``); the timing map s(phi), the foot placement
   x_i and the postures' corrections are refitted, so that the contacts still hold exactly;
 * the pattern's own step length on the subject (:attr:`StepPath.pattern_step_length`, 0.706 m
-  for the default subject) is the one the angles give unchanged;
+  for the default subject) is the one the angles give unchanged; at other step lengths the
+  fit continues from it along a lattice of step lengths, so the paths follow one branch of
+  the fit's minima (:func:`topp_human.path.step_path.continuation_lengths`,
+  ``docs/step-path.md``, "Step length");
 * a step the legs cannot span raises :class:`~topp_human.errors.PathError`: before fitting when
   the unfitted path's closed leg cannot reach its contact (an estimated valid range,
   :func:`topp_human.path.validation.valid_range`, about [0.14, 0.77] m for the default
