@@ -1,23 +1,39 @@
 """Constraint families as plug-ins: a new family is one class, and the solver, the
-verification, the saturation shares and the explanation of an infeasible step take it as it is.
+verification, the saturation shares, the explanation of an infeasible step, the TOML
+configuration and the command line take it as it is.
 
 The family below, ``KneeCap``, is the whole of such a plug-in (the kind of file a new family
-is): a symmetric cap on one knee's torque.
+is): a symmetric cap on one knee's torque, registered under ``knee_cap`` with the schema of its
+parameters, which makes it the TOML table ``[run.constraints.knee_cap]`` and the flag
+``--constraint knee_cap:cap=...`` (docs/architecture.md, "A constraint family").
 """
 
 from __future__ import annotations
+
+import json
 
 import numpy as np
 import pytest
 
 import topp_human as th
-from topp_human.constraints import PathConstraint
-from topp_human.constraints.prosthesis import bound_rows
+from topp_human.cli import EXIT_INPUT, EXIT_OK, main
+from topp_human.config import config_from_dict
+from topp_human.constraints import PathConstraint, bound_rows, register_family
+from topp_human.schema import Field, number
 from topp_human.solver.engine import SolveOptions, default_constraints
 
 FAST = dict(step_length=0.6, n_grid=120, explain=False, torque_limits="isometric")
 
 
+@register_family(
+    "knee_cap",
+    {
+        "cap": number("N*m", "largest knee torque", 0.0, 1e4, lo_open=True),
+        "joint": Field("str", "-", "the knee capped", choices=("knee_r", "knee_l")),
+    },
+    required=("cap",),
+    doc="a cap on one knee's torque",
+)
 class KneeCap(PathConstraint):
     """``|tau_knee| <= cap`` [N·m] on one knee: a third family, written from the base alone."""
 
@@ -111,3 +127,39 @@ def test_solve_options_validate_and_replace():
         SolveOptions(stride="yes")
     with pytest.raises(th.ConfigError, match="unknown option"):
         opts.replace(frictoin=0.5)
+
+
+def test_a_registered_family_is_a_toml_table():
+    """``[run.constraints.knee_cap]`` adds the family to the default ones, validated against
+    its schema (a bad value names the key, the value and the range)."""
+    cfg = config_from_dict({"run": {"constraints": {"knee_cap": {"cap": 150.0}}}})
+    first, cap = cfg.solve_options["constraints"]
+    assert first is default_constraints and isinstance(cap, KneeCap)
+    assert (cap.cap, cap.joint) == (150.0, "knee_r")
+    assert cfg.as_dict()["run"]["constraints"] == {"knee_cap": {"cap": 150.0}}
+    with pytest.raises(
+        th.ConfigError, match=r"run\.constraints\.knee_cap\.cap = -1\.0.*\(0, 10000\]"
+    ):
+        config_from_dict({"run": {"constraints": {"knee_cap": {"cap": -1.0}}}})
+    with pytest.raises(th.ConfigError, match=r"knee_cap\.cap = None is missing"):
+        config_from_dict({"run": {"constraints": {"knee_cap": {"joint": "knee_l"}}}})
+    with pytest.raises(th.ConfigError, match="did you mean 'knee_cap'"):
+        config_from_dict({"run": {"constraints": {"knee_cpa": {"cap": 1.0}}}})
+
+
+def test_a_registered_family_is_a_command_line_flag(baseline, tmp_path, capsys):
+    """``--constraint knee_cap:cap=...`` solves with the cap: the exported torques respect it
+    and the settings name the family; a bad value exits with 2 naming the range."""
+    cap = 0.8 * float(np.nanmax(np.abs(baseline.torques["knee_r"])))
+    argv = ["solve", "--step-length", "0.6", "--n-grid", "120", "--torque-limits", "isometric",
+            "--constraint", f"knee_cap:cap={cap!r}", "--export", "json",
+            "--out", str(tmp_path)]  # fmt: skip
+    assert main(argv) == EXIT_OK
+    doc = json.loads((tmp_path / "result.json").read_text())
+    assert doc["inputs"]["settings"]["constraints"] == ["torque", "contact", "knee_cap"]
+    assert doc["inputs"]["config"]["run"]["constraints"] == {"knee_cap": {"cap": cap}}
+    knee = np.asarray(doc["arrays"]["torques"]["knee_r"], dtype=float)
+    assert np.nanmax(np.abs(knee)) <= cap * (1.0 + 1e-8)
+    capsys.readouterr()
+    assert main(["solve", "--constraint", "knee_cap:cap=0"]) == EXIT_INPUT
+    assert "(0, 10000]" in capsys.readouterr().err

@@ -46,7 +46,9 @@ import traceback
 from pathlib import Path
 
 from . import export, plots
-from .config import config_from_dict, did_you_mean, load_config, tomllib
+from .config import SCHEMA, config_from_dict, did_you_mean, load_config, tomllib
+from .constraints import family_kinds
+from .constraints.prosthesis import PROSTHESIS_SIDES
 from .dynamics.conventions import COORDINATES
 from .errors import (
     ConfigError,
@@ -66,6 +68,7 @@ from .pattern.io import BUILTIN_PATTERNS
 from .plots import FIGURE_FORMATS, X_AXES
 from .population import PopulationTable, dask_client, run
 from .replay import replay
+from .schema import NO_DEFAULT
 from .sensitivities import sensitivity
 from .solver.engine import constraint_families
 from .solver.options import SolveOptions
@@ -207,19 +210,9 @@ def _study_param(text: str) -> tuple[str, object]:
     return key, parsed
 
 
-def _prosthesis_spec(text: str) -> dict:
-    """``KIND:SIDE[:KEY=VALUE,...]`` as a ``[[subject.prosthesis]]`` table (a dict)."""
-
-    kind, _, rest = text.partition(":")
-    side, _, params = rest.partition(":")
-    kind, side = kind.strip().lower(), side.strip().lower()
-    if kind not in ("passive", "powered") or side not in ("r", "l"):
-        raise argparse.ArgumentTypeError(
-            f"{text!r} is not KIND:SIDE[:KEY=VALUE,...] with KIND passive or powered and SIDE r or "
-            "l, e.g. passive:r:stiffness=315 or powered:r:plantarflexion=120,dorsiflexion=40"
-        )
-    table: dict = {"type": kind, "side": side}
-    for item in filter(None, (x.strip() for x in params.split(","))):
+def _key_values(item_text: str, text: str, table: dict) -> dict:
+    """``KEY=VALUE,...`` (TOML values) into ``table``."""
+    for item in filter(None, (x.strip() for x in item_text.split(","))):
         key, sep, value = item.partition("=")
         if not sep or not key.strip().isidentifier():
             raise argparse.ArgumentTypeError(
@@ -234,6 +227,90 @@ def _prosthesis_spec(text: str) -> dict:
     return table
 
 
+def _prosthesis_spec(text: str) -> dict:
+    """``KIND:SIDE[:KEY=VALUE,...]`` as a ``[[subject.prosthesis]]`` table (a dict); KIND a
+    registered device (:func:`~topp_human.constraints.family_kinds`)."""
+
+    kinds = family_kinds("prosthesis")
+    kind, _, rest = text.partition(":")
+    side, _, params = rest.partition(":")
+    kind, side = kind.strip().lower(), side.strip().lower()
+    if kind not in kinds or side not in PROSTHESIS_SIDES:
+        raise argparse.ArgumentTypeError(
+            f"{text!r} is not KIND:SIDE[:KEY=VALUE,...] with KIND {' or '.join(kinds)} and SIDE "
+            f"{' or '.join(PROSTHESIS_SIDES)}, e.g. passive:r:stiffness=315 or "
+            "powered:r:plantarflexion=120,dorsiflexion=40"
+        )
+    return _key_values(params, text, {"type": kind, "side": side})
+
+
+def _constraint_spec(text: str) -> tuple[str, dict]:
+    """``NAME[:KEY=VALUE,...]`` as a ``[run.constraints.NAME]`` table: ``(NAME, table)``."""
+    kinds = family_kinds("constraints")
+    name, _, params = text.partition(":")
+    name = name.strip()
+    if name not in kinds:
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: {name!r} is not a registered constraint family"
+            + did_you_mean(name, kinds)
+            + f"; valid: {', '.join(kinds) or 'none registered'} (NAME[:KEY=VALUE,...])"
+        )
+    return name, _key_values(params, text, {})
+
+
+def _field_help(f) -> str:
+    """A flag's help from its Field: the text, the unit, the valid values and the default
+    (unless the text says them)."""
+    text = f.help or f.doc
+    if f.choices is not None and not f.help:
+        text += ": " + " or ".join(map(str, f.choices))
+    valid = ""
+    if f.lo is not None or f.hi is not None:
+        valid = ", " + f.interval().replace(", ", "..") + (" or off" if f.false_is_none else "")
+    unit = f" [{f.unit}]" if f.kind in ("float", "int") else ""
+    shown = ""
+    if f.default not in (None, NO_DEFAULT) and "default" not in text:
+        shown = f" ({f.default:g})" if isinstance(f.default, (int, float)) else f" ({f.default})"
+    return f"{text}{unit}{valid}{shown}"
+
+
+_TYPES = {"float": float, "int": int}
+
+
+def _add_fields(g, fields: dict) -> None:
+    """One flag per Field with ``flag`` set (``--name-with-dashes``)."""
+    for name, f in fields.items():
+        if not getattr(f, "flag", False):
+            continue
+        kind = _grid_tolerance if f.false_is_none else _TYPES.get(f.kind)
+        g.add_argument("--" + name.replace("_", "-"), dest=name, type=kind,
+                       metavar=f.metavar or None, help=_field_help(f))  # fmt: skip
+
+
+def _family_help(section: str) -> str:
+    """The registered families of ``section`` and their parameters, for a flag's help."""
+    out = []
+    for name, kind in family_kinds(section).items():
+        keys = ",".join(f"{k}={f.unit}" for k, f in kind.schema.items() if k != "side")
+        out.append(f"{name}{':SIDE' if section == 'prosthesis' else ''}[:{keys}]")
+    return "; ".join(out)
+
+
+#: The command-line options that set a key of the configuration, by their ``argparse`` name:
+#: the subject's and the run's flagged fields (:data:`~topp_human.config.SCHEMA`, from
+#: :data:`~topp_human.solver.options.OPTIONS`) and the flags written by hand below.
+_OVERRIDES = {
+    **{name: f"subject.{name}" for name, f in SCHEMA["subject"].items()
+       if getattr(f, "flag", False)},
+    "strength_scale": "subject.strength.uniform",
+    "prosthesis": "subject.prosthesis",
+    "preset": "run.preset",
+    **{name: f"run.{name}" for name, f in SCHEMA["run"].items() if getattr(f, "flag", False)},
+    "stride": "run.stride",
+    "constraint": "run.constraints",
+}  # fmt: skip
+
+
 def _add_config_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "config",
@@ -243,38 +320,12 @@ def _add_config_options(p: argparse.ArgumentParser) -> None:
         "default: the default subject and run. Options below override the file.",
     )
     g = p.add_argument_group("subject (override the [subject] table)")
-    g.add_argument("--mass", type=float, metavar="KG", help="body mass [kg], 30..200 (70)")
-    g.add_argument("--height", type=float, metavar="M", help="stature [m], 1.20..2.30 (1.70)")
-    g.add_argument("--sex", metavar="SEX", help="male or female (male)")
-    g.add_argument("--age-group", metavar="GROUP", help="18-25, 55-65 or >65 (18-25)")
+    _add_fields(g, SCHEMA["subject"])
     g.add_argument(
         "--strength-scale",
         type=float,
         metavar="FACTOR",
-        help="uniform scale factor [-] of every joint's active torque, 0..10 (1 = the "
-        "subject's limits: Anderson 2007's means, raised by the gait calibration where normal "
-        "walking needs more, or as published with --strength-calibration none); multiplies the "
-        "per-joint factors of [subject.strength]",
-    )
-    g.add_argument(
-        "--strength-calibration",
-        metavar="MODEL",
-        help="gait (default: Anderson's limits and the toe's raised by the factors with which "
-        "the young adults of the subject's sex admit normal walking's joint moments, Winter "
-        "1991's and the default pattern's trial), winter1991 (Winter 1991 alone, the previous "
-        "default), group (each group's own factors) or none (Anderson's published means, the "
-        "paper's model)",
-    )
-    g.add_argument(
-        "--eccentric",
-        metavar="MODEL",
-        help="plateau (default: the eccentric velocity factor held at its peak beyond it) or "
-        "anderson (Anderson's mirrored form, 0 at fast lengthening; the paper's)",
-    )
-    g.add_argument(
-        "--body",
-        metavar="MODEL",
-        help="winter (default: Winter's HAT on its own segment) or paper (Table 1's trunk)",
+        help=_field_help(SCHEMA["subject"]["strength"]["uniform"]),
     )
     g.add_argument(
         "--prosthesis",
@@ -282,9 +333,8 @@ def _add_config_options(p: argparse.ArgumentParser) -> None:
         type=_prosthesis_spec,
         metavar="KIND:SIDE[:KEY=VALUE,...]",
         help="a prosthetic ankle (repeat for both sides; replaces the file's "
-        "[[subject.prosthesis]]): passive:r[:stiffness=N*m/rad|stiffness_per_kg=N*m/rad/kg,"
-        "neutral=rad,damping=N*m*s/rad] or powered:r:plantarflexion=N*m,dorsiflexion=N*m"
-        "[,power=W]; both take shank_mass=kg,foot_mass=kg. Side r is the step's stance leg",
+        f"[[subject.prosthesis]]): {_family_help('prosthesis')}. Side r is the step's stance "
+        "leg",
     )
     g = p.add_argument_group("run (override the [run] table)")
     g.add_argument(
@@ -294,76 +344,7 @@ def _add_config_options(p: argparse.ArgumentParser) -> None:
         "with their eccentric form, Table 1's body, the kinematic path fit, 0.70 m); keys "
         "given in the file or on the command line win",
     )
-    g.add_argument(
-        "--pattern",
-        metavar="NAME|CSV",
-        help="normal pattern of motion: winter2009 (default), winter1991 or a CSV file",
-    )
-    g.add_argument(
-        "--step-length",
-        type=float,
-        metavar="M",
-        help="step length D_s [m], > 0 (default: the pattern's own, 0.706 m for the default "
-        "subject)",
-    )
-    g.add_argument(
-        "--friction",
-        type=float,
-        metavar="MU",
-        help="Coulomb friction coefficient [-], (0, 5] (0.67)",
-    )
-    g.add_argument(
-        "--torque-limits",
-        metavar="MODEL",
-        help="anderson2007 (angle- and velocity-dependent, default), isometric (constant peak "
-        "isometric torques) or constant (constant limits that contain Anderson's: a "
-        "relaxation)",
-    )
-    g.add_argument(
-        "--n-grid",
-        type=int,
-        metavar="N",
-        help="number of stages over the step [-], 12..20000 (default 100, refined "
-        "automatically while the self-check fails)",
-    )
-    g.add_argument(
-        "--grid-tolerance",
-        type=_grid_tolerance,
-        metavar="REL",
-        help="largest estimated relative grid error of the speed [-], 1e-5..0.1 (default "
-        "1e-3: the default grid is refined, about doubling, until the estimate is below it), or "
-        "off (one solve, no estimate)",
-    )
-    g.add_argument(
-        "--max-n-grid",
-        type=int,
-        metavar="N",
-        help="stage cap of the grid refinement [-], check grid included, 24..20000 (1600)",
-    )
-    g.add_argument("--engine", metavar="ENGINE", help="toppra (default) or socp")
-    g.add_argument(
-        "--toe",
-        metavar="MODEL",
-        help="toe-joint torque: limited (the subject's toe box, default), locked (unbounded, a "
-        "rigid foot) or free (zero, a passive hinge)",
-    )
-    g.add_argument(
-        "--rear-toe",
-        metavar="MODEL",
-        help="rear-foot contact in double support: rolling (default: the rear toe link rolls "
-        "about its tip, as in the gait data) or flat (the paper's: toe link flat on the ground)",
-    )
-    g.add_argument(
-        "--path-fit",
-        metavar="FIT",
-        help="how the step path is fitted: dynamic (default: to the trial's force plate as well "
-        "as its angles) or kinematic (the angles only, the previous path)",
-    )
-    g.add_argument(
-        "--solver",
-        metavar="NAME",
-        help="stage LP back end: auto (default), daqp, highs, clarabel, osqp, scipy, ...",
-    )
+    _add_fields(g, SCHEMA["run"])
     g.add_argument(
         "--stride",
         action=argparse.BooleanOptionalAction,
@@ -376,6 +357,15 @@ def _add_config_options(p: argparse.ArgumentParser) -> None:
         action="store_true",
         default=None,
         help="do not impose the periodic step ṡ(0) = ṡ(1) (fastest single step)",
+    )
+    g.add_argument(
+        "--constraint",
+        action="append",
+        type=_constraint_spec,
+        metavar="NAME[:KEY=VALUE,...]",
+        help="add a registered constraint family to the default ones (repeatable; merged over "
+        "the file's [run.constraints.NAME] tables): "
+        + (_family_help("constraints") or "none registered"),
     )
     p.add_argument("-v", "--verbose", action="store_true", help="log progress to stderr")
 
@@ -673,32 +663,6 @@ def _options_by_command(sub) -> str:
 # configuration from the arguments
 # ---------------------------------------------------------------------------------------------
 
-_OVERRIDES = {
-    "mass": "subject.mass",
-    "height": "subject.height",
-    "sex": "subject.sex",
-    "age_group": "subject.age_group",
-    "strength_scale": "subject.strength.uniform",
-    "strength_calibration": "subject.strength_calibration",
-    "eccentric": "subject.eccentric",
-    "body": "subject.body",
-    "preset": "run.preset",
-    "pattern": "run.pattern",
-    "step_length": "run.step_length",
-    "friction": "run.friction",
-    "torque_limits": "run.torque_limits",
-    "n_grid": "run.n_grid",
-    "grid_tolerance": "run.grid_tolerance",
-    "max_n_grid": "run.max_n_grid",
-    "engine": "run.engine",
-    "solver": "run.solver",
-    "rear_toe": "run.rear_toe",
-    "path_fit": "run.path_fit",
-    "toe": "run.toe",
-    "prosthesis": "subject.prosthesis",
-    "stride": "run.stride",
-}
-
 
 def _config(args):
     """The RunConfig of the CONFIG file (or the defaults) with the command-line overrides."""
@@ -709,6 +673,8 @@ def _config(args):
         value = getattr(args, attr, None)
         if value is None:
             continue
+        if attr == "constraint":  # (name, table) pairs: a table of tables
+            value = dict(value)
         node = overrides
         *parents, leaf = dotted.split(".")
         for key in parents:

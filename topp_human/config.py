@@ -107,7 +107,15 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
 
+from .constraints import family_kinds
 from .errors import ConfigError, ToppHumanError
+from .presets import PRESETS
+from .schema import Field, number
+from .solver.options import OPTIONS
+from .solver.problem import default_constraints
+from .subject.anthropometry import BODIES
+from .subject.calibration import CALIBRATIONS
+from .subject.strength import AGE_GROUPS, ECCENTRIC_MODELS, SEXES
 
 try:  # Python >= 3.11
     import tomllib
@@ -118,6 +126,9 @@ logger = logging.getLogger(__name__)
 
 __all__ = [
     "PROSTHESIS_SCHEMA",
+    "constraints_from_mapping",
+    "constraints_schema",
+    "prosthesis_schema",
     "RunConfig",
     "SCHEMA",
     "STRENGTH_KEYS",
@@ -139,51 +150,11 @@ STRENGTH_KEYS = (
 _EXAMPLE = "examples/subject.toml"
 
 
-@dataclass(frozen=True)
-class _Field:
-    """One configuration key: type, unit, valid values and a one-line description."""
-
-    kind: str  # "float", "int", "str", "bool", "path"
-    unit: str
-    doc: str
-    lo: float | None = None
-    hi: float | None = None
-    lo_open: bool = False
-    hi_open: bool = False
-    choices: tuple | None = None
-    false_is_none: bool = False  # ``false`` switches the option off (None; TOML has no null)
-
-    def valid(self) -> str:
-        """The valid values, as text."""
-        if self.false_is_none:
-            return _Field(self.kind, self.unit, self.doc, self.lo, self.hi).valid() + " or false"
-        if self.choices is not None:
-            return "one of " + ", ".join(repr(c) for c in self.choices)
-        if self.kind == "bool":
-            return "true or false"
-        if self.lo is not None or self.hi is not None:
-            left = "(" if self.lo_open else "["
-            right = ")" if self.hi_open else "]"
-            kind = "an integer" if self.kind == "int" else "a number"
-            unit = "" if self.unit == "-" else f" {self.unit}"
-            return f"{kind} in {left}{self.lo:g}, {self.hi:g}{right}{unit}"
-        return {"str": "a string", "path": "a built-in name or a file path"}.get(self.kind, "")
-
-
-def _num(unit, doc, lo, hi, lo_open=False, hi_open=False):
-    return _Field("float", unit, doc, lo, hi, lo_open, hi_open)
+def _num(unit, doc, lo, hi, lo_open=False, hi_open=False, **more):
+    return number(unit, doc, lo, hi, lo_open, hi_open, **more)
 
 
 def _schema():
-    from .constraints.torque import TOE_MODELS, TORQUE_MODELS
-    from .path.step_path import PATH_FITS, REAR_TOE_MODELS
-    from .pattern.io import BUILTIN_PATTERNS
-    from .presets import PRESETS
-    from .solver.options import ENGINES, GRID_TOLERANCE_RANGE
-    from .subject.anthropometry import BODIES
-    from .subject.calibration import CALIBRATIONS
-    from .subject.strength import AGE_GROUPS, ECCENTRIC_MODELS, SEXES
-
     foot = dict.fromkeys(("heel_back", "toe_forward", "toe_length", "ankle_height"))
     foot_docs = {
         "heel_back": "ankle back to heel",
@@ -203,97 +174,119 @@ def _schema():
         key: _num("-", f"scale of the active {key.replace('_', ' ')} torque", 0.0, 10.0)
         for key in STRENGTH_KEYS
     }
-    strength["uniform"] = _num("-", "multiplies all six scale factors", 0.0, 10.0)
+    strength["uniform"] = _num(
+        "-", "multiplies all six scale factors", 0.0, 10.0, default=1.0,
+        help="uniform scale factor of every joint's active torque (1 = the subject's limits: "
+        "Anderson 2007's means, raised by the gait calibration where normal walking needs more, "
+        "or as published with --strength-calibration none); multiplies the per-joint factors of "
+        "[subject.strength]",
+    )  # fmt: skip
     return {
         "subject": {
-            "mass": _num("kg", "body mass", 30.0, 200.0),
-            "height": _num("m", "stature", 1.20, 2.30),
-            "sex": _Field("str", "-", "strength group", choices=SEXES),
-            "age_group": _Field("str", "-", "strength group", choices=AGE_GROUPS),
-            "strength_calibration": _Field(
-                "str", "-", "Anderson limits raised to admit normal walking", choices=CALIBRATIONS
+            "mass": _num("kg", "body mass", 30.0, 200.0, default=70.0, flag=True, metavar="KG"),
+            "height": _num("m", "stature", 1.20, 2.30, default=1.70, flag=True, metavar="M"),
+            "sex": Field(
+                "str",
+                "-",
+                "strength group",
+                choices=SEXES,
+                default="male",
+                flag=True,
+                metavar="SEX",
+            ),  # fmt: skip
+            "age_group": Field(
+                "str",
+                "-",
+                "strength group",
+                choices=AGE_GROUPS,
+                default="18-25",
+                flag=True,
+                metavar="GROUP",
+            ),  # fmt: skip
+            "strength_calibration": Field(
+                "str",
+                "-",
+                "Anderson limits raised to admit normal walking",
+                choices=CALIBRATIONS,
+                default="gait",
+                flag=True,
+                metavar="MODEL",
+                help="gait (default: Anderson's limits and the toe's raised by the factors with "
+                "which the young adults of the subject's sex admit normal walking's joint "
+                "moments, Winter 1991's and the default pattern's trial), winter1991 (Winter 1991 "
+                "alone, the previous default), group (each group's own factors) or none "
+                "(Anderson's published means, the paper's model)",
             ),
-            "eccentric": _Field(
+            "eccentric": Field(
                 "str",
                 "-",
                 "eccentric branch of Anderson's velocity factor",
                 choices=ECCENTRIC_MODELS,
+                default="plateau",
+                flag=True,
+                metavar="MODEL",
+                help="plateau (default: the eccentric velocity factor held at its peak beyond it) "
+                "or anderson (Anderson's mirrored form, 0 at fast lengthening; the paper's)",
             ),  # fmt: skip
-            "body": _Field("str", "-", "trunk mass model", choices=BODIES),
+            "body": Field(
+                "str",
+                "-",
+                "trunk mass model",
+                choices=BODIES,
+                default="winter",
+                flag=True,
+                metavar="MODEL",
+                help="winter (default: Winter's HAT on its own segment) or paper (Table 1's trunk)",
+            ),
             "strength": strength,
             "toe": {
                 "flexion": _num("N*m", "toe flexor capacity (N*m/kg with per_kg)", 0.0, 1000.0),
                 "extension": _num("N*m", "toe extensor capacity", 0.0, 1000.0),
-                "relative_to_ankle": _Field("bool", "-", "toe limits as ankle fractions"),
-                "per_kg": _Field("bool", "-", "toe limits per kg of body mass"),
+                "relative_to_ankle": Field("bool", "-", "toe limits as ankle fractions"),
+                "per_kg": Field("bool", "-", "toe limits per kg of body mass"),
                 "stiffness": _num("N*m/rad", "passive toe (MTP) stiffness", 0.0, 1000.0),
             },
             "foot": foot,
         },
         "run": {
-            "preset": _Field("str", "-", "named set of modelling choices", choices=tuple(PRESETS)),
-            "pattern": _Field("path", "-", f"built-in ({', '.join(BUILTIN_PATTERNS)}) or CSV file"),
-            "step_length": _num("m", "step length D_s", 0.0, 2.0, lo_open=True),
-            "friction": _num("-", "Coulomb friction coefficient", 0.0, 5.0, lo_open=True),
-            "torque_limits": _Field("str", "-", "torque-limit model", choices=TORQUE_MODELS),
-            "n_grid": _Field("int", "-", "stages over the step", 12, 20000),
-            "engine": _Field("str", "-", "solver engine", choices=ENGINES),
-            "solver": _Field("str", "-", "stage LP back end"),
-            "periodic": _Field("bool", "-", "impose a repeating step"),
-            "tol": _num("-", "fixed-point tolerance", 0.0, 1.0, True, True),
-            "max_iterations": _Field("int", "-", "fixed-point iteration budget", 1, 1000),
-            "zmp": _Field("bool", "-", "keep the per-point normal-force (ZMP) rows"),
-            "velocity_dependent": _Field("bool", "-", "Anderson limits at the joint velocity"),
-            "toe": _Field("str", "-", "toe torque model", choices=TOE_MODELS),
-            "rear_toe": _Field("str", "-", "rear-foot contact in DSP", choices=REAR_TOE_MODELS),
-            "path_fit": _Field(
-                "str", "-", "how the path is fitted to the pattern", choices=PATH_FITS
-            ),
-            "stride": _Field("bool", "-", "solve two steps (the step and its mirror)"),
-            "grid_tolerance": _Field(
-                "float",
-                "-",
-                "largest estimated relative grid error of the speed (false: off)",
-                *GRID_TOLERANCE_RANGE,
-                false_is_none=True,
-            ),  # fmt: skip
-            "max_n_grid": _Field("int", "-", "stage cap of the grid refinement", 24, 20000),
+            "preset": Field("str", "-", "named set of modelling choices", choices=tuple(PRESETS)),
+            **{name: f for name, f in OPTIONS.items() if f.toml},
         },
     }
 
 
-def _prosthesis_schema():
-    from .constraints.passive_ankle import DAMPING_RANGE, NEUTRAL_RANGE, STIFFNESS_RANGE
-    from .constraints.powered_ankle import POWER_RANGE, TORQUE_RANGE
-    from .constraints.prosthesis import MASS_RANGES, PROSTHESIS_SIDES
-
-    common = {
-        "type": _Field("str", "-", "kind of prosthetic ankle", choices=("passive", "powered")),
-        "side": _Field("str", "-", "leg (r: the step's stance leg)", choices=PROSTHESIS_SIDES),
-        "shank_mass": _num("kg", "prosthetic shank mass", *MASS_RANGES["shank_mass"]),
-        "foot_mass": _num("kg", "prosthetic foot mass", *MASS_RANGES["foot_mass"]),
-    }
-    return {
-        "passive": {
-            **common,
-            "stiffness": _num("N*m/rad", "spring stiffness", *STIFFNESS_RANGE),
-            "stiffness_per_kg": _num("N*m/rad/kg", "spring stiffness per body mass", 0.0, 1e3),
-            "neutral": _num("rad", "angle of zero spring torque", *NEUTRAL_RANGE),
-            "damping": _num("N*m*s/rad", "damping", *DAMPING_RANGE),
-        },
-        "powered": {
-            **common,
-            "plantarflexion": _num("N*m", "plantarflexion torque capacity", *TORQUE_RANGE),
-            "dorsiflexion": _num("N*m", "dorsiflexion torque capacity", *TORQUE_RANGE),
-            "power": _num("W", "peak power", *POWER_RANGE, lo_open=True),
-        },
-    }
-
-
-#: The schema: nested dict of section -> key -> field (type, unit, valid range, description).
+#: The schema: nested dict of section -> key -> field (type, unit, valid range, description);
+#: the ``[run]`` keys are the solve's options (:data:`topp_human.solver.options.OPTIONS`).
+#: ``[run.constraints.NAME]`` and ``[[subject.prosthesis]]`` tables take the registered
+#: families' schemas (:func:`prosthesis_schema`, :func:`constraints_schema`).
 SCHEMA = _schema()
-#: The keys of a ``[[subject.prosthesis]]`` table, by its ``type``.
-PROSTHESIS_SCHEMA = _prosthesis_schema()
+
+
+def prosthesis_schema() -> dict:
+    """The keys of a ``[[subject.prosthesis]]`` table, by its ``type``: the registered devices
+    (:func:`~topp_human.constraints.register_family`, ``section="prosthesis"``)."""
+    kinds = family_kinds("prosthesis")
+    kind = Field("str", "-", "kind of prosthetic ankle", choices=tuple(kinds))
+    return {name: {"type": kind, **k.schema} for name, k in kinds.items()}
+
+
+def constraints_schema() -> dict:
+    """The keys of each ``[run.constraints.NAME]`` table, by ``NAME``: the registered families
+    (:func:`~topp_human.constraints.register_family`, ``section="constraints"``)."""
+    return {name: dict(k.schema) for name, k in family_kinds("constraints").items()}
+
+
+#: The keys of a ``[[subject.prosthesis]]`` table, by its ``type`` (the devices registered when
+#: this module was imported; :func:`prosthesis_schema` has any registered since).
+PROSTHESIS_SCHEMA = prosthesis_schema()
+
+
+def _check_required(where, key, kind, data, origin):
+    for name in kind.required:
+        if name not in data:
+            f = kind.schema[name]
+            _fail(where, f"{key}.{name}", None, "is missing", f.valid(),
+                  f"Give {name} ({f.doc}).", origin)  # fmt: skip
 
 
 def prosthesis_from_mapping(where: str, key: str, data, mass: float, origin=None):
@@ -322,42 +315,75 @@ def prosthesis_from_mapping(where: str, key: str, data, mass: float, origin=None
     ConfigError
         Naming the key, the value, the valid values and what to do.
     """
-    from .constraints import PassiveAnkle, PoweredAnkle
-
     if not isinstance(data, Mapping):
         _fail(where, key, data, "is not a table", "a table with type, side, ...",
               "Write it as [[subject.prosthesis]] with keys type, side and the device's.",
               origin)  # fmt: skip
+    kinds = family_kinds("prosthesis")
     kind = data.get("type")
-    if kind not in PROSTHESIS_SCHEMA:
+    if kind not in kinds:
         _fail(where, f"{key}.type", kind, "is missing or not a valid option",
-              "one of " + ", ".join(repr(k) for k in PROSTHESIS_SCHEMA),
-              "Give type = \"passive\" (a spring and damper) or \"powered\" (a torque box).",
+              "one of " + ", ".join(repr(k) for k in kinds),
+              "Give type = " + " or ".join(f"{k!r} ({v.doc})" for k, v in kinds.items()) + ".",
               origin)  # fmt: skip
-    if "side" not in data:
-        _fail(where, f"{key}.side", None, "is missing", "'r' or 'l'",
-              "Give the leg of the prosthesis: side = \"r\" (the step's stance leg) or \"l\".",
-              origin)  # fmt: skip
+    _check_required(where, key, kinds[kind], data, origin)
     named = {f"{key}.{k}": origin for k in data} if origin else {}
-    clean = _validate(where, key, PROSTHESIS_SCHEMA[kind], data, named)
+    clean = _validate(where, key, prosthesis_schema()[kind], data, named)
     args = {k: v for k, v in clean.items() if k != "type"}
-    if kind == "passive" and "stiffness_per_kg" in args:
-        if "stiffness" in args:
-            _fail(
-                where,
-                f"{key}.stiffness_per_kg",
-                args["stiffness_per_kg"],
-                "is given together with stiffness",
-                "one of them",
-                "Give the stiffness either in N*m/rad or per kg of body mass.",
-                origin,
-            )
-        args["stiffness"] = args.pop("stiffness_per_kg") * mass
-    cls = PassiveAnkle if kind == "passive" else PoweredAnkle
     try:
-        return cls(**args), clean
+        return kinds[kind].make(args, mass), clean
     except ConfigError as exc:
         raise ConfigError(f"{where}: {key}: {exc} Fix the table.") from exc
+
+
+def constraints_from_mapping(where: str, data, mass: float, origin=None):
+    """The families of a ``[run.constraints]`` table ``{NAME: {parameters}, ...}``.
+
+    Parameters
+    ----------
+    where : str
+        The file (or "command line") named in errors.
+    data : mapping
+        The table: one sub-table per registered family (an empty one takes its defaults).
+    mass : float
+        Body mass [kg], for parameters given per kg.
+    origin : str, optional
+        Where the table came from (e.g. ``"--constraint"``), named in errors.
+
+    Returns
+    -------
+    (list of PathConstraint, dict)
+        The families, in the table's order, and the validated table.
+
+    Raises
+    ------
+    ConfigError
+        An unregistered name or a bad parameter (naming the key, the value, the valid values
+        and what to do).
+    """
+    kinds = family_kinds("constraints")
+    if not isinstance(data, Mapping):
+        _fail(where, "run.constraints", data, "is not a table", "[run.constraints.NAME] tables",
+              "Write one table per family, e.g. [run.constraints.NAME] with its parameters.",
+              origin)  # fmt: skip
+    out, clean = [], {}
+    for name, table in data.items():
+        key = f"run.constraints.{name}"
+        if name not in kinds:
+            _fail(where, key, table, "is not a registered constraint family"
+                  + did_you_mean(name, kinds), ", ".join(kinds) or "none registered",
+                  "Use a registered name (topp_human.constraints.register_family), or import "
+                  "the module that registers it.", origin)  # fmt: skip
+        if not isinstance(table, Mapping):
+            table = {}
+        _check_required(where, key, kinds[name], table, origin)
+        named = {f"{key}.{k}": origin for k in table} if origin else {}
+        clean[name] = _validate(where, key, dict(kinds[name].schema), table, named)
+        try:
+            out.append(kinds[name].make(clean[name], mass))
+        except ConfigError as exc:
+            raise ConfigError(f"{where}: {key}: {exc} Fix the table.") from exc
+    return out, clean
 
 
 def did_you_mean(word, candidates) -> str:
@@ -380,7 +406,7 @@ def _fail(where: str, key: str, value, problem: str, valid: str, todo: str, orig
     )
 
 
-def _check_value(where, key, f: _Field, value, origin=None):
+def _check_value(where, key, f: Field, value, origin=None):
     unit = "dimensionless" if f.unit == "-" else f"unit {f.unit}"
     todo = f"Fix {key} ({f.doc}, {unit}) or remove it to use the default."
     if f.false_is_none and value is False:
@@ -404,9 +430,7 @@ def _check_value(where, key, f: _Field, value, origin=None):
     x = float(value)
     if not math.isfinite(x):
         _fail(where, key, value, "is not finite", f.valid(), todo, origin)
-    too_low = f.lo is not None and (x <= f.lo if f.lo_open else x < f.lo)
-    too_high = f.hi is not None and (x >= f.hi if f.hi_open else x > f.hi)
-    if too_low or too_high:
+    if not f.contains(x):
         extra = ""
         if key == "subject.height" and x > 3.0:
             extra = " (give the height in metres, not centimetres)"
@@ -585,6 +609,10 @@ def config_from_dict(
     if isinstance(raw.get("subject"), Mapping) and "prosthesis" in raw["subject"]:
         raw["subject"] = dict(raw["subject"])
         tables = raw["subject"].pop("prosthesis")
+    families = None
+    if isinstance(raw.get("run"), Mapping) and "constraints" in raw["run"]:
+        raw["run"] = dict(raw["run"])
+        families = raw["run"].pop("constraints")
     clean = _validate(where, "", SCHEMA, raw, origins)
     sub = dict(clean.get("subject", {}))
     run = dict(clean.get("run", {}))
@@ -650,10 +678,18 @@ def config_from_dict(
             sub["prosthesis"].append(valid)
     subject = build("subject", Subject, **body, strength_scale=scale, foot=foot, toe_limits=toe,
                     prosthesis=prostheses or None)  # fmt: skip
+    if families is not None:  # added to the default families
+        added, run["constraints"] = constraints_from_mapping(
+            where, families, float(sub.get("mass", 70.0)), origins.get("run.constraints")
+        )
+        options = {k: v for k, v in run.items() if k not in ("preset", "constraints")}
+        options["constraints"] = (default_constraints, *added)
+    else:
+        options = {k: v for k, v in run.items() if k != "preset"}
     return RunConfig(
         subject=subject,
         # the preset is resolved above: solve() gets its choices, not its name
-        solve_options=MappingProxyType({k: v for k, v in run.items() if k != "preset"}),
+        solve_options=MappingProxyType(options),
         source=None if source is None else Path(source),
         data=MappingProxyType({"subject": sub, "run": run}),
     )

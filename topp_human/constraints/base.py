@@ -38,18 +38,41 @@ of a :class:`~topp_human.Result`, its saturation shares and the explanation of a
 * :attr:`~PathConstraint.inner_is_restriction`: whether its inner-window rows lie inside its
   true rows (the climb's iterates then meet it exactly; otherwise it is met at the converged
   fixed point only, where the rows are exact);
-* optionally :meth:`~PathConstraint.for_subject` (defaults that depend on the subject) and
+* optionally :meth:`~PathConstraint.for_subject` (defaults that depend on the subject),
   :meth:`~PathConstraint.joint_limits` (the torque range it allows a joint, for
-  ``Result.torque_limits``).
+  ``Result.torque_limits``) and :attr:`~PathConstraint.remedies` (the knob that relaxes its
+  rows, which the explanation of an infeasible step searches).
+
+A family becomes a key of the TOML configuration and of the command line by
+:func:`register_family`: its name, the schema of its parameters (one
+:class:`~topp_human.schema.Field` each) and where it is written (a ``[run.constraints.NAME]``
+table and ``--constraint NAME:KEY=VALUE,...``, or, for a prosthetic device, a
+``[[subject.prosthesis]]`` table with ``type = NAME`` and ``--prosthesis NAME:SIDE:...``).
+:func:`bound_rows` writes rows on one joint torque, :func:`check_number` validates a parameter.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
 
 import numpy as np
 
+from ..errors import ConfigError
+from ..schema import Field
+
 __all__ = [
+    "FAMILY_KINDS",
+    "FAMILY_SECTIONS",
+    "REMEDIES",
+    "FamilyKind",
+    "bound_rows",
+    "check_number",
+    "family_kinds",
+    "register_family",
+    "remedies_of",
     "PathConstraint",
     "Rows",
     "Secant",
@@ -187,11 +210,50 @@ def stack_rows(parts: list[Rows]) -> Rows:
     )
 
 
+#: What relaxes the rows of each label prefix: prefix -> knob, from every family class's
+#: :attr:`PathConstraint.remedies` (filled as the classes are defined).
+REMEDIES: dict[str, str] = {}
+
+
+def remedies_of(binding) -> set[str]:
+    """The knobs (:attr:`PathConstraint.remedies`) that relax the rows labelled ``binding``.
+
+    Parameters
+    ----------
+    binding : iterable of str
+        Row labels ``"<prefix>:<item>"`` (e.g. ``"torque:ankle_r:max"``).
+
+    Returns
+    -------
+    set of str
+        E.g. ``{"strength", "friction"}``; rows of families without a remedy add nothing.
+    """
+    prefixes = {str(b).split(":", 1)[0] for b in binding}
+    return {REMEDIES[p] for p in prefixes if p in REMEDIES}
+
+
 class PathConstraint:
     """Base class of path constraints: one family of rows each (see the module docstring).
 
     Subclasses set :attr:`family` and implement :meth:`rows`; the rest has defaults.
     """
+
+    #: The knob that relaxes this family's rows, by the prefix of their labels: ``"strength"``
+    #: (the uniform strength factor of the subject), ``"friction"`` (the friction
+    #: coefficient), ``"device"`` (another prosthesis: no factor of the subject helps). The
+    #: explanation of an infeasible step (:mod:`topp_human.solver.diagnosis`) searches the
+    #: knobs of the rows that bind; an empty mapping (the default) names none.
+    remedies: Mapping[str, str] = MappingProxyType({})
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        for prefix, knob in cls.__dict__.get("remedies", {}).items():
+            if REMEDIES.get(prefix, knob) != knob:
+                raise TypeError(
+                    f"{cls.__name__}.remedies: rows {prefix!r} are relaxed by {REMEDIES[prefix]!r} "
+                    f"already (another family); a label prefix has one remedy, not {knob!r}."
+                )
+            REMEDIES[prefix] = knob
 
     #: Family name: the prefix of the row labels and the key of ``Result.verify()``.
     family: str = "constraint"
@@ -301,3 +363,200 @@ class PathConstraint:
         rows = self.rows(dyn, x)  # exact at x (the tangent point)
         lhs = np.einsum("nmj,nj->nm", rows.Cw, w) + rows.Cx * x[:, None]
         return np.maximum(lhs - rows.d, 0.0), rows
+
+
+def check_number(owner: str, name: str, value, lo: float, hi: float, unit: str, what: str,
+                 lo_open: bool = False) -> float:  # fmt: skip
+    """``value`` as a float in [lo, hi] (or (lo, hi]), else a ConfigError naming it.
+
+    Parameters
+    ----------
+    owner : str
+        Who has the parameter (a class name), named in the message.
+    name : str
+        The parameter's name.
+    value : object
+        The value given.
+    lo, hi : float
+        The valid range [unit].
+    unit : str
+        Its unit, e.g. ``"N*m/rad"``.
+    what : str
+        What it is, e.g. ``"the spring's stiffness"`` (the message says what to give).
+    lo_open : bool, default False
+        Exclude ``lo``.
+
+    Returns
+    -------
+    float
+    """
+    left = "(" if lo_open else "["
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ConfigError(
+            f"{owner} {name} = {value!r} is not a number; give {what} in {unit}, within "
+            f"{left}{lo:g}, {hi:g}] {unit}."
+        )
+    value = float(value)
+    bad_lo = value <= lo if lo_open else value < lo
+    if not math.isfinite(value) or bad_lo or value > hi:
+        sign = " (it is negative)" if value < 0 <= lo else ""
+        raise ConfigError(
+            f"{owner} {name} = {value:g} {unit} is outside the valid range {left}{lo:g}, {hi:g}] "
+            f"{unit}{sign}; give {what} in {unit}."
+        )
+    return value
+
+
+def bound_rows(dyn, joint: str, bounds: list, scale: float) -> Rows:
+    """Rows on one joint torque from a list of one-sided linear bounds in x.
+
+    Parameters
+    ----------
+    dyn : PhaseDynamics
+    joint : str
+        An actuated joint of the phase (``"ankle_r"``, ...).
+    bounds : list of (str, int, ndarray, ndarray, ndarray, ndarray)
+        ``(name, sign, value, slope, anchor, active)`` per row, arrays of shape (N,): with
+        ``sign = +1`` the row ``tau <= value + slope (x - anchor)``, with ``-1`` the row
+        ``tau >= value + slope (x - anchor)`` [N·m, N·m·s², 1/s²]; ``active`` (bool) switches
+        the row off where False (no bound there).
+    scale : float
+        Typical magnitude of the rows [N·m].
+
+    Returns
+    -------
+    Rows
+    """
+    n = dyn.s.size
+    n_w = dyn.A.shape[2]
+    k = dyn.spec.actuated.index(joint)
+    m = len(bounds)
+    Cw = np.zeros((n, m, n_w))
+    Cx = np.zeros((n, m))
+    d = np.zeros((n, m))
+    names = []
+    for r, (name, sign, value, slope, anchor, active) in enumerate(bounds):
+        on = np.asarray(active, dtype=float)
+        value = np.where(active, value, 0.0)
+        slope = np.where(active, slope, 0.0)
+        # sign * (tau - slope x) <= sign * (value - slope anchor)
+        Cw[:, r, k] = sign * on
+        Cx[:, r] = -sign * slope
+        d[:, r] = sign * (value - slope * anchor) * on
+        names.append(name)
+    return Rows(Cw, Cx, d, tuple(names), np.full(m, float(scale)))
+
+
+#: Where a registered family is written: ``"constraints"``, a ``[run.constraints.NAME]`` table
+#: and ``--constraint NAME:KEY=VALUE,...`` (added to the default families); ``"prosthesis"``, a
+#: ``[[subject.prosthesis]]`` table with ``type = NAME`` and ``--prosthesis NAME:SIDE:...`` (a
+#: device of the subject, :attr:`~topp_human.Subject.prosthesis`).
+FAMILY_SECTIONS = ("constraints", "prosthesis")
+
+
+@dataclass(frozen=True)
+class FamilyKind:
+    """A family that the configuration and the command line know by name.
+
+    Attributes
+    ----------
+    name : str
+        Its key: ``[run.constraints.NAME]``, ``--constraint NAME:...`` (or the ``type`` of a
+        ``[[subject.prosthesis]]`` table).
+    cls : type
+        The :class:`PathConstraint` subclass.
+    schema : mapping of str to Field
+        Its parameters: type, unit, valid range, default, description.
+    section : {"constraints", "prosthesis"}
+        Where it is written (:data:`FAMILY_SECTIONS`).
+    required : tuple of str
+        Parameters without a default (the table must give them).
+    build : callable
+        ``build(args, mass) -> PathConstraint`` from the validated parameters and the body
+        mass [kg] (for parameters given per kg); default ``cls(**args)``.
+    doc : str
+        One line on what it is (listed in messages and in the flag's help).
+    """
+
+    name: str
+    cls: type
+    schema: Mapping
+    section: str = "constraints"
+    required: tuple = ()
+    build: Callable | None = field(default=None, compare=False)
+    doc: str = ""
+
+    def make(self, args: Mapping, mass: float) -> PathConstraint:
+        """The family from validated parameters ``args`` (body mass ``mass`` [kg])."""
+        if self.build is not None:
+            return self.build(dict(args), float(mass))
+        return self.cls(**args)
+
+
+#: The registered families, by name (:func:`register_family`).
+FAMILY_KINDS: dict[str, FamilyKind] = {}
+
+
+def register_family(name: str, schema: Mapping, *, section: str = "constraints",
+                    required=(), build=None, doc: str = ""):  # fmt: skip
+    """Register a family class under ``name`` for the TOML configuration and the command line
+    (a class decorator).
+
+    Parameters
+    ----------
+    name : str
+        Its key (a Python identifier).
+    schema : mapping of str to Field
+        Its parameters (``Field.default`` is informative: the class's own default applies to a
+        parameter not given).
+    section : {"constraints", "prosthesis"}, default "constraints"
+        See :data:`FAMILY_SECTIONS`.
+    required : iterable of str
+        Parameters the table must give.
+    build : callable, optional
+        ``build(args, mass) -> PathConstraint`` (default: the class called with ``args``).
+    doc : str
+        One line on what it is.
+
+    Returns
+    -------
+    callable
+        The decorator; it returns the class unchanged.
+
+    Raises
+    ------
+    ValueError
+        ``name`` is not an identifier, ``section`` unknown, a schema entry not a Field, or the
+        name taken by another class.
+    """
+    if not isinstance(name, str) or not name.isidentifier():
+        raise ValueError(f"register_family: name = {name!r} must be an identifier (e.g. knee_cap).")
+    if section not in FAMILY_SECTIONS:
+        raise ValueError(f"register_family: section = {section!r} is not in {FAMILY_SECTIONS}.")
+    bad = [k for k, v in schema.items() if not isinstance(v, Field)]
+    if bad:
+        raise ValueError(f"register_family({name!r}): schema entries {bad} are not Fields.")
+    missing = [k for k in required if k not in schema]
+    if missing:
+        raise ValueError(f"register_family({name!r}): required {missing} are not in the schema.")
+
+    def decorate(cls):
+        if not (isinstance(cls, type) and issubclass(cls, PathConstraint)):
+            raise ValueError(f"register_family({name!r}): {cls!r} is not a PathConstraint class.")
+        old = FAMILY_KINDS.get(name)
+        if old is not None and old.cls.__qualname__ != cls.__qualname__:
+            raise ValueError(
+                f"register_family: {name!r} is taken by {old.cls.__qualname__}; choose another "
+                "name."
+            )
+        FAMILY_KINDS[name] = FamilyKind(
+            name, cls, MappingProxyType(dict(schema)), section, tuple(required), build, doc
+        )
+        return cls
+
+    return decorate
+
+
+def family_kinds(section: str) -> dict[str, FamilyKind]:
+    """The registered families written in ``section`` (:data:`FAMILY_SECTIONS`), by name."""
+    return {k: v for k, v in FAMILY_KINDS.items() if v.section == section}

@@ -3,13 +3,17 @@
 from __future__ import annotations
 
 import math
+from types import MappingProxyType
 
 import numpy as np
 
 from ..errors import ConfigError
 from .base import PathConstraint, Rows
 
-__all__ = ["ContactConditions", "support_groups"]
+__all__ = ["FRICTION_RANGE", "ContactConditions", "support_groups"]
+
+#: Valid range of the Coulomb friction coefficient [-], open at 0: (0, 5] (the paper: 0.67).
+FRICTION_RANGE = (0.0, 5.0)
 
 
 def support_groups(spec) -> list[tuple[str, list[int], int | None]]:
@@ -65,6 +69,8 @@ class ContactConditions(PathConstraint):
     """
 
     family = "contact"
+    #: The knob that relaxes its friction rows: the friction coefficient.
+    remedies = MappingProxyType({"friction": "friction"})
 
     def __init__(self, friction: float | None = 0.67, zmp: bool = True):
         if friction is not None:
@@ -74,9 +80,11 @@ class ContactConditions(PathConstraint):
                     "or None (no friction limit)."
                 )
             friction = float(friction)
-            if not math.isfinite(friction) or not 0.0 < friction <= 5.0:
+            lo, hi = FRICTION_RANGE
+            if not math.isfinite(friction) or not lo < friction <= hi:
                 raise ConfigError(
-                    f"friction = {friction} is outside the valid range (0, 5] (or None for no "
+                    f"friction = {friction} is outside the valid range ({lo:g}, {hi:g}] (or None "
+                    "for no "
                     "friction limit); the paper uses 0.67."
                 )
         if not isinstance(zmp, bool):

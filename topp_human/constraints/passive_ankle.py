@@ -26,10 +26,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .base import Secant, SpeedWindow
-from .prosthesis import LAW_BAND, ProstheticAnkle, bound_rows, check_number
+from ..errors import ConfigError
+from ..schema import number
+from .base import Secant, SpeedWindow, bound_rows, check_number, register_family
+from .prosthesis import COMMON_SCHEMA, LAW_BAND, ProstheticAnkle
 
-__all__ = ["PassiveAnkle", "DEFAULT_STIFFNESS_PER_KG", "STIFFNESS_RANGE"]
+__all__ = ["PassiveAnkle", "DEFAULT_STIFFNESS_PER_KG", "PASSIVE_SCHEMA", "STIFFNESS_RANGE"]
 
 #: Default stiffness per body mass [N·m/rad/kg]: the intact ankle's quasi-stiffness in
 #: controlled dorsiflexion (derived from three gait data sets, range 3.5-6.5); provenance in
@@ -42,7 +44,31 @@ NEUTRAL_RANGE = (-1.0, 1.0)
 #: Accepted damping [N·m·s/rad].
 DAMPING_RANGE = (0.0, 1.0e3)
 
+#: The parameters of a ``[[subject.prosthesis]]`` table with ``type = "passive"``.
+PASSIVE_SCHEMA = {
+    **COMMON_SCHEMA,
+    "stiffness": number("N*m/rad", "spring stiffness", *STIFFNESS_RANGE),
+    "stiffness_per_kg": number("N*m/rad/kg", "spring stiffness per body mass", 0.0, 1e3),
+    "neutral": number("rad", "angle of zero spring torque", *NEUTRAL_RANGE),
+    "damping": number("N*m*s/rad", "damping", *DAMPING_RANGE),
+}
 
+
+def _from_table(args: dict, mass: float):
+    """A PassiveAnkle from its table's parameters; ``stiffness_per_kg`` times ``mass`` [kg]."""
+    if "stiffness_per_kg" in args:
+        if "stiffness" in args:
+            raise ConfigError(
+                f"stiffness_per_kg = {args['stiffness_per_kg']!r} is given together with "
+                f"stiffness = {args['stiffness']!r}; give the stiffness either in N*m/rad or per "
+                "kg of body mass (one of them)."
+            )
+        args["stiffness"] = args.pop("stiffness_per_kg") * mass
+    return PassiveAnkle(**args)
+
+
+@register_family("passive", PASSIVE_SCHEMA, section="prosthesis", required=("side",),
+                 build=_from_table, doc="a spring and damper")  # fmt: skip
 @dataclass(frozen=True)
 class PassiveAnkle(ProstheticAnkle):
     """A passive prosthetic ankle on one side: ``tau = -k (theta - neutral) - c theta_dot``.

@@ -28,17 +28,28 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ConfigError
-from .base import Secant, SpeedWindow
-from .prosthesis import ProstheticAnkle, bound_rows, check_number
+from ..schema import number
+from .base import Secant, SpeedWindow, bound_rows, check_number, register_family
+from .prosthesis import COMMON_SCHEMA, ProstheticAnkle
 
-__all__ = ["PoweredAnkle", "TORQUE_RANGE", "POWER_RANGE"]
+__all__ = ["PoweredAnkle", "POWERED_SCHEMA", "TORQUE_RANGE", "POWER_RANGE"]
 
 #: Accepted torque capacities [N·m] (each direction).
 TORQUE_RANGE = (0.0, 1000.0)
 #: Accepted peak power [W].
 POWER_RANGE = (0.0, 1.0e4)
 
+#: The parameters of a ``[[subject.prosthesis]]`` table with ``type = "powered"``.
+POWERED_SCHEMA = {
+    **COMMON_SCHEMA,
+    "plantarflexion": number("N*m", "plantarflexion torque capacity", *TORQUE_RANGE),
+    "dorsiflexion": number("N*m", "dorsiflexion torque capacity", *TORQUE_RANGE),
+    "power": number("W", "peak power", *POWER_RANGE, lo_open=True),
+}
 
+
+@register_family("powered", POWERED_SCHEMA, section="prosthesis", required=("side",),
+                 doc="a torque box")  # fmt: skip
 @dataclass(frozen=True)
 class PoweredAnkle(ProstheticAnkle):
     """A powered prosthetic ankle on one side: a torque box and an optional power limit.

@@ -25,21 +25,24 @@ does not change.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field, replace
+from types import MappingProxyType
 
 import numpy as np
 
 from ..dynamics.conventions import JOINT_ANGLE_JACOBIAN, JOINTS, joint_angles
 from ..errors import ConfigError
-from .base import PathConstraint, Rows
+from ..schema import Field, number
+from .base import PathConstraint, bound_rows, check_number
 
 __all__ = [
+    "COMMON_SCHEMA",
     "LAW_BAND",
     "MASS_RANGES",
     "PROSTHESIS_SIDES",
     "ProstheticAnkle",
-    "bound_rows",
+    "bound_rows",  # at home in .base; kept here for earlier imports
+    "check_number",
 ]
 
 #: The sides a prosthesis can be on: right or left (the step's stance leg is the right one).
@@ -48,6 +51,15 @@ PROSTHESIS_SIDES = ("r", "l")
 #: Accepted ranges of the prosthetic segment masses [kg]: (shank, foot). An intact 70 kg body
 #: has a 3.3 kg shank and a 1.0 kg foot (Table 1); transtibial prostheses weigh 1-2.5 kg.
 MASS_RANGES = {"shank_mass": (0.05, 20.0), "foot_mass": (0.05, 10.0)}
+
+#: The parameters every prosthetic device's table has (its ``type`` aside): the side and the
+#: segment masses [kg] (:data:`MASS_RANGES`). Each kind's schema
+#: (:func:`~topp_human.constraints.register_family`, ``section="prosthesis"``) adds its law's.
+COMMON_SCHEMA = MappingProxyType({
+    "side": Field("str", "-", "leg (r: the step's stance leg)", choices=PROSTHESIS_SIDES),
+    "shank_mass": number("kg", "prosthetic shank mass", *MASS_RANGES["shank_mass"]),
+    "foot_mass": number("kg", "prosthetic foot mass", *MASS_RANGES["foot_mass"]),
+})  # fmt: skip
 
 #: Half-width of the band by which an equality row (a passive law) is written as two
 #: inequalities, relative to the family's torque scale [-]: with 0.1 m g h = 117 N·m for the
@@ -66,66 +78,6 @@ def _check_mass(owner: str, name: str, value):
         return None
     what = "the prosthetic segment's mass (None keeps the intact segment's)"
     return check_number(owner, name, value, *MASS_RANGES[name], "kg", what)
-
-
-def check_number(owner: str, name: str, value, lo: float, hi: float, unit: str, what: str,
-                 lo_open: bool = False) -> float:  # fmt: skip
-    """``value`` as a float in [lo, hi] (or (lo, hi]), else a ConfigError naming it."""
-    left = "(" if lo_open else "["
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ConfigError(
-            f"{owner} {name} = {value!r} is not a number; give {what} in {unit}, within "
-            f"{left}{lo:g}, {hi:g}] {unit}."
-        )
-    value = float(value)
-    bad_lo = value <= lo if lo_open else value < lo
-    if not math.isfinite(value) or bad_lo or value > hi:
-        sign = " (it is negative)" if value < 0 <= lo else ""
-        raise ConfigError(
-            f"{owner} {name} = {value:g} {unit} is outside the valid range {left}{lo:g}, {hi:g}] "
-            f"{unit}{sign}; give {what} in {unit}."
-        )
-    return value
-
-
-def bound_rows(dyn, joint: str, bounds: list, scale: float) -> Rows:
-    """Rows on one joint torque from a list of one-sided linear bounds in x.
-
-    Parameters
-    ----------
-    dyn : PhaseDynamics
-    joint : str
-        An actuated joint of the phase (``"ankle_r"``, ...).
-    bounds : list of (str, int, ndarray, ndarray, ndarray, ndarray)
-        ``(name, sign, value, slope, anchor, active)`` per row, arrays of shape (N,): with
-        ``sign = +1`` the row ``tau <= value + slope (x - anchor)``, with ``-1`` the row
-        ``tau >= value + slope (x - anchor)`` [N·m, N·m·s², 1/s²]; ``active`` (bool) switches
-        the row off where False (no bound there).
-    scale : float
-        Typical magnitude of the rows [N·m].
-
-    Returns
-    -------
-    Rows
-    """
-    n = dyn.s.size
-    n_w = dyn.A.shape[2]
-    k = dyn.spec.actuated.index(joint)
-    m = len(bounds)
-    Cw = np.zeros((n, m, n_w))
-    Cx = np.zeros((n, m))
-    d = np.zeros((n, m))
-    names = []
-    for r, (name, sign, value, slope, anchor, active) in enumerate(bounds):
-        on = np.asarray(active, dtype=float)
-        value = np.where(active, value, 0.0)
-        slope = np.where(active, slope, 0.0)
-        # sign * (tau - slope x) <= sign * (value - slope anchor)
-        Cw[:, r, k] = sign * on
-        Cx[:, r] = -sign * slope
-        d[:, r] = sign * (value - slope * anchor) * on
-        names.append(name)
-    return Rows(Cw, Cx, d, tuple(names), np.full(m, float(scale)))
 
 
 @dataclass(frozen=True)
@@ -149,6 +101,8 @@ class ProstheticAnkle(PathConstraint):
     """
 
     family = "prosthesis"
+    #: Muscle strength and friction do not relax a device's rows: another device does.
+    remedies = MappingProxyType({"prosthesis": "device"})
 
     side: str
     shank_mass: float | None = field(default=None, kw_only=True)

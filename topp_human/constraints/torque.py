@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from types import MappingProxyType
 
 import numpy as np
 
@@ -338,6 +339,8 @@ class TorqueLimits(PathConstraint):
     """
 
     family = "torque"
+    #: The knob that relaxes its rows: the subject's uniform strength factor.
+    remedies = MappingProxyType({"torque": "strength"})
 
     def __init__(
         self,

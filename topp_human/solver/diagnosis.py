@@ -19,6 +19,7 @@ import math
 
 import numpy as np
 
+from ..constraints import remedies_of
 from ..errors import ConfigError, InfeasibleError, ToppHumanError
 from ..subject import Subject
 from .options import SolveOptions
@@ -212,10 +213,11 @@ def explain_infeasible(err: InfeasibleError, subject, options, solve_options) ->
     def solve(who, **changes):
         return solve_options(who, base.replace(**changes))
 
-    families = binding_families(getattr(err, "binding", ()) or ())
-    want_friction = "friction" in families
-    device = "prosthesis" in families
-    want_strength = "torque" in families or not (want_friction or device)
+    # what relaxes the binding rows, as their families declare it (PathConstraint.remedies)
+    knobs = remedies_of(getattr(err, "binding", ()) or ())
+    want_friction = "friction" in knobs
+    device = "device" in knobs
+    want_strength = "strength" in knobs or not (want_friction or device)
     if options.toe in ("locked", "free"):
         toe_note = f" (toe={options.toe!r}: the toe limits are not scaled)"
     else:

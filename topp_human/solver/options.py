@@ -11,14 +11,27 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, fields, replace
+from types import MappingProxyType
 
 import numpy as np
 
 from ..constraints import PathConstraint
+from ..constraints.contact import FRICTION_RANGE
+from ..constraints.torque import TOE_MODELS, TORQUE_MODELS
 from ..errors import ConfigError
-from ..path.step_path import PATH_FITS, PHASES
+from ..path.step_path import PATH_FITS, PHASES, REAR_TOE_MODELS
+from ..pattern.io import BUILTIN_PATTERNS
+from ..schema import Field, number
 
-__all__ = ["SolveOptions", "ENGINES", "FIXED_POINTS", "GRID_TOLERANCE_RANGE", "MAX_N_GRID"]
+__all__ = [
+    "SolveOptions",
+    "ENGINES",
+    "FIXED_POINTS",
+    "GRID_TOLERANCE_RANGE",
+    "MAX_N_GRID",
+    "N_GRID_RANGE",
+    "OPTIONS",
+]
 
 #: Names of the engines.
 ENGINES = ("toppra", "socp")
@@ -31,6 +44,111 @@ FIXED_POINTS = ("restriction", "tangent")
 GRID_TOLERANCE_RANGE = (1e-5, 0.1)
 #: Default cap on the stages of any solve of the grid refinement (the check grid included).
 MAX_N_GRID = 1600
+#: Valid range of ``n_grid`` [-], the stages over the step (4 to 20000 per phase).
+N_GRID_RANGE = (12, 20000)
+#: Valid range of the stages of one phase in a per-phase ``n_grid`` [-].
+PHASE_GRID_RANGE = (4, 20000)
+
+
+def _int(doc, lo, hi, default, **more) -> Field:
+    return Field("int", "-", doc, lo, hi, default=default, **more)
+
+
+def _choice(doc, choices, default, **more) -> Field:
+    return Field("str", "-", doc, choices=tuple(choices), default=default, **more)
+
+
+def _bool(doc, default, **more) -> Field:
+    return Field("bool", "-", doc, default=default, **more)
+
+
+#: The option schema of a solve: every option of :func:`~topp_human.solve` but the subject and
+#: the preset, declared once with its type, unit, valid range, default and help. The TOML
+#: ``[run]`` table (:data:`topp_human.config.SCHEMA`) and the command-line flags are generated
+#: from it; :class:`SolveOptions`, ``solve``'s signature, ``velocity_envelope``'s and the keys of
+#: ``Result.settings`` are checked against it (``tests/test_options.py``).
+OPTIONS = MappingProxyType({
+    "pattern": Field(
+        "path", "-", f"built-in ({', '.join(BUILTIN_PATTERNS)}) or CSV file", default=None,
+        recorded=True, flag=True, metavar="NAME|CSV",
+        help="normal pattern of motion: winter2009 (default), winter1991 or a CSV file",
+    ),
+    "step_length": number(
+        "m", "step length D_s", 0.0, 2.0, lo_open=True, default=None, recorded=True, flag=True,
+        metavar="M",
+        help="step length D_s (default: the pattern's own, 0.706 m for the default subject)",
+    ),
+    "friction": number(
+        "-", "Coulomb friction coefficient", *FRICTION_RANGE, lo_open=True, default=0.67,
+        recorded=True, flag=True, metavar="MU", help="Coulomb friction coefficient",
+    ),
+    "torque_limits": _choice(
+        "torque-limit model", TORQUE_MODELS, "anderson2007", recorded=True, flag=True,
+        metavar="MODEL",
+        help="anderson2007 (angle- and velocity-dependent, default), isometric (constant peak "
+        "isometric torques) or constant (constant limits that contain Anderson's: a "
+        "relaxation)",
+    ),
+    "n_grid": _int(
+        "stages over the step", *N_GRID_RANGE, None, recorded=True, flag=True, metavar="N",
+        help="number of stages over the step (default 100, refined automatically while the "
+        "self-check fails)",
+    ),
+    "engine": _choice(
+        "solver engine", ENGINES, "toppra", recorded=True, flag=True, metavar="ENGINE",
+        help="toppra (default) or socp",
+    ),
+    "solver": Field(
+        "str", "-", "stage LP back end", default=None, recorded=True, flag=True, metavar="NAME",
+        help="stage LP back end: auto (default), daqp, highs, clarabel, osqp, scipy, ...",
+    ),
+    "periodic": _bool("impose a repeating step", True, recorded=True),
+    "tol": number("-", "fixed-point tolerance", 0.0, 1.0, True, True, default=1e-6,
+                  recorded=True),  # fmt: skip
+    "max_iterations": _int("fixed-point iteration budget", 1, 1000, 50),
+    "zmp": _bool("keep the per-point normal-force (ZMP) rows", True, recorded=True),
+    "velocity_dependent": _bool("Anderson limits at the joint velocity", True, recorded=True),
+    "toe": _choice(
+        "toe torque model", TOE_MODELS, "limited", recorded=True, flag=True, metavar="MODEL",
+        help="toe-joint torque: limited (the subject's toe box, default), locked (unbounded, a "
+        "rigid foot) or free (zero, a passive hinge)",
+    ),
+    "rear_toe": _choice(
+        "rear-foot contact in DSP", REAR_TOE_MODELS, "rolling", recorded=True, flag=True,
+        metavar="MODEL",
+        help="rear-foot contact in double support: rolling (default: the rear toe link rolls "
+        "about its tip, as in the gait data) or flat (the paper's: toe link flat on the ground)",
+    ),
+    "path_fit": _choice(
+        "how the path is fitted to the pattern", PATH_FITS, "dynamic", recorded=True,
+        flag=True, metavar="FIT",
+        help="how the step path is fitted: dynamic (default: to the trial's force plate as well "
+        "as its angles) or kinematic (the angles only, the previous path)",
+    ),
+    "stride": Field("bool", "-", "solve two steps (the step and its mirror)", default=None),
+    "grid_tolerance": number(
+        "-", "largest estimated relative grid error of the speed (false: off)",
+        *GRID_TOLERANCE_RANGE, false_is_none=True, default=1e-3, recorded=True, flag=True,
+        metavar="REL",
+        help="largest estimated relative grid error of the speed (default 1e-3: the default "
+        "grid is refined, about doubling, until the estimate is below it), or off (one solve, "
+        "no estimate)",
+    ),
+    "max_n_grid": _int(
+        "stage cap of the grid refinement", 24, 20000, MAX_N_GRID, recorded=True, flag=True,
+        metavar="N", help="stage cap of the grid refinement, check grid included",
+    ),
+    "explain": _bool("search the strength or friction that allows a step", True, toml=False),
+    "fixed_point": _choice(
+        "the velocity fixed point", FIXED_POINTS, "restriction", toml=False, recorded=True
+    ),
+    "callback": Field("object", "-", "called with each verified iterate", default=None,
+                      toml=False),  # fmt: skip
+    "constraints": Field(
+        "object", "-", "the constraint families (TOML: [run.constraints.NAME] tables)",
+        default=None, toml=False, recorded=True,
+    ),
+})  # fmt: skip
 
 _INT_HINTS = {
     "n_grid": "the number of stages over the step; None picks the default grid",
@@ -56,13 +174,13 @@ def check_grid(n_grid):
     """Validate ``n_grid``: a total number of stages, or stages per phase (a dict)."""
 
     if not isinstance(n_grid, Mapping):
-        return check_int("n_grid", n_grid, 12, 20000)
+        return check_int("n_grid", n_grid, *N_GRID_RANGE)
     if set(n_grid) != set(PHASES):
         raise ConfigError(
             f"n_grid = {dict(n_grid)!r}: a per-phase grid needs exactly the keys {PHASES} "
             "(stages per phase), or give one integer for the whole step."
         )
-    return {p: check_int(f"n_grid[{p!r}]", n_grid[p], 4, 20000) for p in PHASES}
+    return {p: check_int(f"n_grid[{p!r}]", n_grid[p], *PHASE_GRID_RANGE) for p in PHASES}
 
 
 @dataclass(frozen=True)
@@ -155,14 +273,15 @@ class SolveOptions:
         if (
             isinstance(tol, bool)
             or not isinstance(tol, (int, float, np.floating))
-            or not (math.isfinite(tol) and 0.0 < tol < 1.0)
+            or not (math.isfinite(tol) and OPTIONS["tol"].contains(tol))
         ):
             raise ConfigError(
-                f"tol = {tol!r} is outside the valid range (0, 1); it is the relative "
+                f"tol = {tol!r} is outside the valid range {OPTIONS['tol'].interval()}; it is the "
+                "relative "
                 "convergence tolerance of the velocity fixed point, max |Δṡ| / ṡ (default 1e-6)."
             )
-        check_int("max_iterations", self.max_iterations, 1, 1000)
-        check_int("max_n_grid", self.max_n_grid, 24, 20000)
+        check_int("max_iterations", self.max_iterations, *OPTIONS["max_iterations"].range)
+        check_int("max_n_grid", self.max_n_grid, *OPTIONS["max_n_grid"].range)
         gt = self.grid_tolerance
         lo, hi = GRID_TOLERANCE_RANGE
         if gt is not None and (
