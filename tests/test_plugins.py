@@ -18,7 +18,7 @@ import pytest
 import topp_human as th
 from topp_human.cli import EXIT_INPUT, EXIT_OK, main
 from topp_human.config import config_from_dict
-from topp_human.constraints import PathConstraint, bound_rows, register_family
+from topp_human.constraints import PathConstraint, bound_rows, register_family, remedies_of
 from topp_human.schema import Field, number
 from topp_human.solver.engine import SolveOptions, default_constraints
 
@@ -163,3 +163,18 @@ def test_a_registered_family_is_a_command_line_flag(baseline, tmp_path, capsys):
     capsys.readouterr()
     assert main(["solve", "--constraint", "knee_cap:cap=0"]) == EXIT_INPUT
     assert "(0, 10000]" in capsys.readouterr().err
+
+
+def test_families_declare_what_relaxes_their_rows():
+    """The explanation searches the knobs the binding rows' families declare (no family-name
+    matching): torque rows the strength, friction rows the friction, a device's rows another
+    device; rows of a family without a remedy (this file's knee_cap, the zmp rows) add none."""
+    binding = ["torque:ankle_r:max", "friction:foot_r:+", "zmp:heel_r", "knee_cap:knee_r:max"]
+    assert remedies_of(binding) == {"strength", "friction"}
+    assert remedies_of(["prosthesis:ankle_r:law"]) == {"device"}
+    assert remedies_of(["knee_cap:knee_r:min"]) == set()
+    with pytest.raises(TypeError, match="one remedy"):
+
+        class Confused(PathConstraint):  # noqa: F841 - defining it is the test
+            family = "confused"
+            remedies = {"torque": "friction"}

@@ -58,8 +58,19 @@ arguments of that class in its units: passive ``stiffness`` [N·m/rad] (or ``sti
 [N·m/rad/kg], times the body mass; default 4.5 N·m/rad/kg), ``neutral`` [rad], ``damping``
 [N·m·s/rad]; powered ``plantarflexion`` and ``dorsiflexion`` [N·m] (required), ``power`` [W];
 both ``shank_mass`` and ``foot_mass`` [kg]. ``examples/prosthesis.toml`` is an example.
+The kinds are the devices registered with
+:func:`~topp_human.constraints.register_family` (``section="prosthesis"``), each with the
+schema of its parameters.
+
+``[run.constraints.NAME]`` -- a constraint family added to the default ones (torque limits,
+contact, prostheses): ``NAME`` a family registered with
+:func:`~topp_human.constraints.register_family`, the table's keys its parameters (validated
+against its schema); ``--constraint NAME:KEY=VALUE,...`` on the command line.
 
 ``[run]`` -- the solve (keyword arguments of :func:`topp_human.solve`)
+
+The keys, their units, ranges and defaults are declared once, in
+:data:`topp_human.solver.options.OPTIONS`; the table below shows them.
 
 ==================  ======  ========================  =======================================
 key                 unit    valid                     meaning
