@@ -14,10 +14,12 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import inspect
+import re
 
 import pytest
 
 import topp_human as th
+import topp_human.config as config
 from topp_human.cli import build_parser
 from topp_human.config import SCHEMA, config_from_dict
 from topp_human.constraints import ContactConditions
@@ -150,3 +152,16 @@ def test_n_grid_and_friction_ranges_are_the_schema():
         assert ContactConditions(inside).friction == inside
         with pytest.raises(th.ConfigError, match=r"friction = .*\(0, 5\]"):
             ContactConditions(beyond)
+
+
+@pytest.mark.parametrize("name", NUMERIC)
+def test_the_config_docstring_table_states_the_schema_range(name):
+    """The [run] table of topp_human.config's docstring (read by people, not generated) gives
+    each numeric key the schema's range, ends and brackets."""
+    f = OPTIONS[name]
+    (line,) = [ln for ln in config.__doc__.splitlines() if ln.startswith(f"``{name}``")]
+    m = re.search(r"([\[(])([-+.\de]+), ([-+.\de]+)([\])])", line)
+    assert m, line
+    assert (m[1] == "(", float(m[2]), float(m[3]), m[4] == ")") == (
+        f.lo_open, f.lo, f.hi, f.hi_open,
+    )  # fmt: skip
