@@ -165,3 +165,12 @@ def test_the_config_docstring_table_states_the_schema_range(name):
     assert (m[1] == "(", float(m[2]), float(m[3]), m[4] == ")") == (
         f.lo_open, f.lo, f.hi, f.hi_open,
     )  # fmt: skip
+
+
+def test_the_subject_flags_state_the_subjects_defaults():
+    """The subject's flagged keys show Subject's own defaults (its signature)."""
+    params = inspect.signature(th.Subject).parameters
+    flagged = {k: f for k, f in SCHEMA["subject"].items() if getattr(f, "flag", False)}
+    assert flagged
+    for name, f in flagged.items():
+        assert params[name].default == f.default, name
