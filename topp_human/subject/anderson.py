@@ -38,7 +38,8 @@ with
 * ``A(theta, omega) = C1 m g h * cos+(C2 (theta - C3)) * f(omega)`` the active torque (Eq. 14)
   with ``g = GRAVITY_ANDERSON = 9.81``, where ``cos+`` is the cosine on its central lobe and 0
   elsewhere and ``f`` is clamped at 0 (see "Clamping" below);
-* ``s_flex``, ``s_ext`` the user scale factors of :attr:`~topp_human.subject.strength.Strength.scale` (default 1). **A scale
+* ``s_flex``, ``s_ext`` the user scale factors of
+  :attr:`~topp_human.subject.strength.Strength.scale` (default 1). **A scale
   factor multiplies the active torque of its joint and direction only**, never the passive torque.
 
 Velocity factor (Eq. 14). With ``a = 2 C4 C5``, ``b = C5 - 3 C4``, ``c = 2 C5 - 4 C4``:
@@ -84,7 +85,8 @@ Clamping (documented deviations from the raw formula)
   numerator is positive the denominator is at least as large, hence positive, provided
   ``0 < C4 < C5``. All 36 mean rows of Table 3 satisfy this (test ``test_denominator_safe``), so the
   unclamped part of ``f`` has no pole at any velocity. A parameter row with ``C5 <= C4`` (or
-  ``C4 <= 0``, ``C6 < 0``) would allow a pole or a sign error; :class:`~topp_human.subject.strength.Strength` rejects such rows
+  ``C4 <= 0``, ``C6 < 0``) would allow a pole or a sign error;
+  :class:`~topp_human.subject.strength.Strength` rejects such rows
   with :class:`~topp_human.errors.ConfigError` rather than evaluating them.
 
 Properties of the model worth knowing (not changed here)
@@ -107,7 +109,8 @@ Properties of the model worth knowing (not changed here)
 
 Derivatives
 -----------
-:meth:`~topp_human.subject.strength.Strength.limit_derivatives` returns ``d tau_min / d thetadot`` and
+:meth:`~topp_human.subject.strength.Strength.limit_derivatives` returns
+``d tau_min / d thetadot`` and
 ``d tau_max / d thetadot`` analytically. The limits are continuous at ``thetadot = 0`` but have a
 kink there (concentric and eccentric branches have different slopes). At exactly
 ``thetadot == 0`` the argument ``side`` chooses which one-sided derivative is returned:
@@ -175,7 +178,8 @@ ACTIONS = {
 FLEXION_ACTION = {"hip": "flexion", "knee": "flexion", "ankle": "dorsiflexion"}
 #: The action whose torque is negative in the anatomical convention.
 EXTENSION_ACTION = {"hip": "extension", "knee": "extension", "ankle": "plantarflexion"}
-#: The six (joint, action) keys of :attr:`~topp_human.subject.strength.Strength.parameters` and :attr:`~topp_human.subject.strength.Strength.scale`.
+#: The six (joint, action) keys of ``Strength.parameters`` and ``Strength.scale``
+#: (:class:`~topp_human.subject.strength.Strength`).
 ACTION_KEYS = tuple((joint, action) for joint in JOINTS for action in ACTIONS[joint])
 SEXES = ("male", "female")
 AGE_GROUPS = ("18-25", "55-65", ">65")
