@@ -9,6 +9,7 @@ For each case: the speed on the default (proportional) grid of N = 50 ... 3200 s
 SSP_FR grid point nearest to the bottleneck where the profile touches the maximum velocity
 curve, and the speed on the grids of 2 m, 2 m + 1 and 2 m - 1 stages per phase of m from two
 grids. Errors are relative to the 3200-stage speed. Several minutes (the 3200-stage solves).
+The cases are solved on the model on which they were found (:data:`PREVIOUS_MODEL`).
 """
 
 import sys
@@ -18,15 +19,24 @@ import numpy as np
 import topp_human as th
 from topp_human.solver.assembly import make_grid
 
-#: The two cases: solve keyword arguments (those of tests/test_grid_error.py).
+#: The model on which the two cases were found (the default until 2026-12-23): the paper's point
+#: contacts (no loaded sole patch) and the calibration on Winter 1991 alone. On it the doubled
+#: check grid misjudged their grid error; docs/grid-convergence.md quotes this model's numbers.
+PREVIOUS_MODEL = {
+    "foot": th.FootGeometry(heel_depth=0.0, ball_depth=0.0),
+    "strength_calibration": "winter1991",
+}
+#: The two cases: solve keyword arguments (those of tests/test_grid_error.py, on PREVIOUS_MODEL).
 CASES = {
     "male 55-65, 0.6 m (kinematic path)": {
-        "subject": th.Subject(age_group="55-65"),
+        "subject": th.Subject(age_group="55-65", **PREVIOUS_MODEL),
         "step_length": 0.6,
         "path_fit": "kinematic",
     },
     "drawn >65, 80.3 kg, 1.62 m (paper body, kinematic path)": {
-        "subject": th.Subject(mass=80.29972242670493, height=1.62, age_group=">65", body="paper"),
+        "subject": th.Subject(
+            mass=80.29972242670493, height=1.62, age_group=">65", body="paper", **PREVIOUS_MODEL
+        ),
         "step_length": 0.3168911931996382 * 1.62,
         "path_fit": "kinematic",
     },

@@ -60,7 +60,7 @@ def _uniform(name, kwargs, data):
         step_length=kwargs.get("step_length"),
         rear_toe=kwargs.get("rear_toe", "rolling"),
     )
-    prev, first_ok = None, None
+    prev, first_ok, first_step, changes = None, None, None, []
     for n in UNIFORM:
         counts = " / ".join(str(g.size - 1) for g in make_grid(path, n))
         r, wall, err = _solve(kwargs, n)
@@ -70,6 +70,9 @@ def _uniform(name, kwargs, data):
             prev = None
         else:
             v = 3.6 * r.average_speed
+            first_step = n if first_step is None else first_step
+            if prev is not None:
+                changes.append((n, abs(v / prev - 1)))
             change = "" if prev is None else f"{100 * (v - prev) / prev:+.3f} %"
             if prev is not None and abs(v / prev - 1) < CRITERION and first_ok is None:
                 first_ok = n // 2
@@ -78,7 +81,9 @@ def _uniform(name, kwargs, data):
             data.append([name, n, *counts.split(" / "), f"{v:.7f}", rel, f"{wall:.3f}"])
             prev = v
         print(name, rows[-1], flush=True)
-    return "\n".join(rows), first_ok
+    later = [c for n, c in changes if first_ok is not None and n >= 2 * first_ok]
+    worst = f"{100 * max(later):.3f} %" if later else ""
+    return "\n".join(rows), first_ok, first_step, worst
 
 
 def _per_phase(kwargs):
@@ -108,35 +113,51 @@ def main() -> int:
     data = [["case", "N", "DSP stages", "SSP_FF stages", "SSP_FR stages"]]
     data[0] += ["speed [km/h]", "change vs N/2 [%]", "solve [s]"]
     for name, kwargs in CASES.items():
-        table, first_ok = _uniform(name, kwargs, data)
+        table, first_ok, first_step, worst = _uniform(name, kwargs, data)
         sections.append(f"### {name}\n\n{table}\n")
         summary.append(
-            f"| {name} | {first_ok if first_ok is not None else '> ' + str(UNIFORM[-2])} |"
+            f"| {name} | {first_step if first_step is not None else 'none'} | "
+            f"{first_ok if first_ok is not None else '> ' + str(UNIFORM[-2])} | {worst} |"
         )
+    rows = {(r[0], r[1]): r for r in data[1:]}
+    default_change = float(rows[("default solve (Anderson)", 2 * DEFAULT_N_GRID)][6])
     per_phase = _per_phase(CASES["default solve (Anderson)"])
     doc = f"""# Grid convergence
 
 Measured by `python benchmarks/grid_convergence.py` on {datetime.date.today()}
-({platform.machine()}, Python {platform.python_version()}). Each row is one full solve (velocity
-fixed point converged, periodic, verified on a denser grid); "change" is the relative change of
-the speed against the previous (half as fine) grid.
+({platform.machine()}, Python {platform.python_version()}) on the default model (the loaded sole
+patch of a pivoting foot, the gait calibration on Winter 1991 and the recorded trial). Each row
+is one full solve (velocity fixed point converged, periodic, re-checked between the grid points
+by `Result.verify`); "change" is the relative change of the speed against the previous (half as
+fine) grid.
 
 ## The default grid
 
 `solve` uses {DEFAULT_N_GRID} stages by default (`topp_human.solver.engine.DEFAULT_N_GRID`),
 split over the phases in proportion to their length, with a grid point on each phase boundary
 and on any knot of the path (`StepPath.knots`, none on the step paths). On the default solve
-doubling it changes the speed by less than 0.1 % (tables below; `tests/test_engine.py`
-checks it for Anderson's limits and the constant envelope). Smallest N from which doubling
-changes the speed by less than {100 * CRITERION:g} %:
+doubling it changes the speed by {default_change:+.3f} % (tables below; `tests/test_engine.py`
+checks that it stays below 0.1 % for Anderson's limits and the constant envelope). Per case:
+the smallest N that returns a step, the smallest N from which doubling changes the speed by
+less than {100 * CRITERION:g} %, and the largest change of a doubling from that N on:
 
-| case | N |
-|---|---:|
+| case | step from N | doubling < {100 * CRITERION:g} % from N | largest change from N on |
+|---|---:|---:|---:|
 {chr(10).join(summary)}
 
-Other cases can converge more slowly (the table): pass `n_grid` and compare with `2 * n_grid`
-when the answer matters to 0.1 %. A row marked with an error's name is a solve that did not
-return a step at that grid (e.g. `ConvergenceError`: the velocity fixed point's climb stalled).
+A row marked with an error's name is a solve that did not return a step at that grid. On the
+loaded sole patch the coarse grids fail their own re-check (`VerificationError`): the contact
+rows, which hold at the grid points, are broken by more than 5 % between them (the default
+subject on 50 stages: the re-check's `contact` family at 5.2 %), and `solve` refuses the
+result, naming a finer grid. From the default grid on every case here converges from either
+side within a few hundredths of a per cent, not always monotonically; other cases can converge
+more slowly: pass `n_grid` and compare with `2 * n_grid` when the answer matters to 0.1 % (or
+rely on `solve`'s own check grid, `Result.grid_error`).
+
+`tests/test_docs_numbers.py` ("grid-convergence.md") checks this page against the run that
+wrote it (`docs/grid-convergence.csv`) and re-solves the 50-, 100- and 200-stage rows of every
+case, the one-phase table and the cheap rows of the bottleneck section. The solve times are
+from the one run that wrote the page, on a shared machine, and are not checked.
 
 ## Whole grid doubled
 
@@ -151,7 +172,12 @@ The same numbers as plot data: `docs/grid-convergence.csv` (one row per solve).
 
 Measured by `python benchmarks/grid_bottleneck.py` on 2026-12-23: the two cases where the
 grid-error estimate from a doubled check grid missed the error against 8N by more than a
-factor 3 (issue 22). Errors are against the speed on 3200 stages.
+factor 3 (issue 22). Errors are against the speed on 3200 stages. They were found on the model
+that was then the default, and this section and the benchmark stay on it
+(`grid_bottleneck.PREVIOUS_MODEL`): the paper's point contacts,
+`FootGeometry(heel_depth=0, ball_depth=0)`, and `strength_calibration="winter1991"`; the
+current default (the loaded sole patch and the gait calibration) gives both cases other
+speeds.
 
 **The male 55–65 at D_s = 0.6 m** (kinematic path). His speed is set by a bottleneck late in
 SSP_FR, where the profile touches the maximum velocity curve with the right toe's and the left

@@ -378,3 +378,411 @@ def test_quoted_no_step_is_the_tools(case):
     if case.phase is not None:
         assert res.phase == case.phase
         assert abs(res.s - case.s) <= 0.0005 + 1e-9
+
+
+# ------------------------------------------------------------------------------------------------
+# docs/grid-convergence.md and docs/tutorials/which-muscle.md (branch docs2)
+#
+# benchmarks/grid_convergence.py writes the grid page and its CSV in one run (several minutes).
+# Here the page's tables are compared with the CSV (the same run), and the rows of 50, 100 and
+# 200 stages of every case, the one-phase table and the cheap rows of the bottleneck section
+# (benchmarks/grid_bottleneck.py, on the model where its cases were found) are re-solved fresh:
+# about 40 s on this shared 2-core machine. The solve times of the page are not checked.
+# ------------------------------------------------------------------------------------------------
+
+import csv  # noqa: E402
+import importlib.util  # noqa: E402
+import math  # noqa: E402
+
+GRID_PAGE = ROOT / "docs" / "grid-convergence.md"
+GRID_CSV = ROOT / "docs" / "grid-convergence.csv"
+#: Uniform grids re-solved fresh (the 25-stage rows fail like the 50-stage ones, and the finer
+#: grids cost up to 10 s a solve).
+FRESH_N = (50, 100, 200)
+
+
+def _benchmark(name):
+    spec = importlib.util.spec_from_file_location(
+        f"_bench_{name}", ROOT / "benchmarks" / f"{name}.py"
+    )
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@functools.cache
+def _grid_bench():
+    return _benchmark("grid_convergence")
+
+
+@functools.cache
+def _bottleneck_bench():
+    return _benchmark("grid_bottleneck")
+
+
+def _table_rows(block: str) -> list[list[str]]:
+    """The body rows of the first Markdown table in ``block``, cells stripped."""
+    rows = [ln for ln in block.splitlines() if ln.startswith("|")]
+    return [[c.strip() for c in ln.strip().strip("|").split("|")] for ln in rows[2:]]
+
+
+def _grid_section(title: str) -> str:
+    text = GRID_PAGE.read_text(encoding="utf-8")
+    start = text.index(title)
+    end = text.find("\n#", start + len(title))
+    return text[start : end if end > 0 else None]
+
+
+@functools.cache
+def _grid_case_rows(case: str) -> dict[int, list[str]]:
+    """The page's "Whole grid doubled" table of one case: N -> its row."""
+    return {int(r[0]): r for r in _table_rows(_grid_section(f"### {case}\n"))}
+
+
+@functools.cache
+def _grid_solve(case: str, n_grid):
+    """One row's solve as the benchmark makes it: the speed [km/h] or the error's class name."""
+    kwargs = _grid_bench().CASES[case] if isinstance(case, str) else dict(case)
+    grid = dict(n_grid) if isinstance(n_grid, tuple) else n_grid
+    try:
+        return 3.6 * th.solve(n_grid=grid, explain=False, **kwargs).average_speed
+    except th.ToppHumanError as exc:
+        return type(exc).__name__
+
+
+def test_grid_page_is_the_csv_of_its_run():
+    """Every row of the page's tables is the CSV's row (one run wrote both)."""
+    cases = list(_grid_bench().CASES)
+    with GRID_CSV.open(newline="") as fh:
+        data = list(csv.DictReader(fh))
+    assert {r["case"] for r in data} == set(cases)
+    for rec in data:
+        row = _grid_case_rows(rec["case"])[int(rec["N"])]
+        counts = f"{rec['DSP stages']} / {rec['SSP_FF stages']} / {rec['SSP_FR stages']}"
+        assert row[1] == counts, (rec["case"], rec["N"])
+        if rec["speed [km/h]"]:
+            assert row[2] == f"{float(rec['speed [km/h]']):.5f}", (rec["case"], rec["N"])
+        else:
+            assert row[2].startswith("(") and row[2].endswith("Error)"), (rec["case"], row)
+    assert sum(len(_grid_case_rows(c)) for c in cases) == len(data)
+
+
+@pytest.mark.parametrize("case", list(_benchmark("grid_convergence").CASES))
+def test_grid_page_stage_counts_are_the_grid_builders(case):
+    """The DSP / SSP_FF / SSP_FR column of every row (no solve: make_grid on the case's path)."""
+    from topp_human.solver.assembly import make_grid
+
+    kwargs = _grid_bench().CASES[case]
+    path = th.step_path(kwargs.get("subject"), step_length=kwargs.get("step_length"),
+                        rear_toe=kwargs.get("rear_toe", "rolling"))  # fmt: skip
+    for n, row in _grid_case_rows(case).items():
+        assert row[1] == " / ".join(str(g.size - 1) for g in make_grid(path, n)), (case, n)
+
+
+@pytest.mark.parametrize("n", FRESH_N)
+@pytest.mark.parametrize("case", list(_benchmark("grid_convergence").CASES))
+def test_grid_page_row_is_a_fresh_solve(case, n):
+    row = _grid_case_rows(case)[n]
+    fresh = _grid_solve(case, n)
+    if row[2].startswith("("):
+        assert fresh == row[2].strip("()"), f"{case}, N = {n}: the page says {row[2]}, now {fresh}"
+        return
+    assert not isinstance(fresh, str), f"{case}, N = {n}: {fresh}, the page says {row[2]}"
+    assert abs(fresh - float(row[2])) <= 0.5e-5 + 1e-9, (case, n, fresh, row[2])
+    if row[3]:  # the change against N/2, when that solve gave a step
+        prev = _grid_solve(case, n // 2)
+        change = 100 * (fresh - prev) / prev
+        assert abs(change - float(row[3].rstrip(" %"))) <= 0.0005 + 1e-6, (case, n, change)
+
+
+def test_grid_page_summary_is_its_tables():
+    """The summary table restates the case tables (smallest N with a step, first N whose
+    doubling changes the speed by less than 0.1 %, the largest change from it on)."""
+    summary = {r[0]: r[1:] for r in _table_rows(_grid_section("| case | step from N |"))}
+    for case in _grid_bench().CASES:
+        rows = _grid_case_rows(case)
+        speeds = {n: float(r[2]) for n, r in rows.items() if not r[2].startswith("(")}
+        first_step = min(speeds)
+        ns = sorted(rows)
+        pairs = [(a, b) for a, b in zip(ns, ns[1:], strict=False) if a in speeds and b in speeds]
+        ok = next(a for a, b in pairs if abs(speeds[b] / speeds[a] - 1) < 1e-3)
+        later = [abs(float(rows[n][3].rstrip(" %"))) for n in ns if n >= 2 * ok]
+        assert summary[case][0] == str(first_step)
+        assert summary[case][1] == str(ok)
+        assert abs(float(summary[case][2].rstrip(" %")) - max(later)) <= 0.0015, case
+
+
+def test_grid_page_default_doubling_and_coarse_failure():
+    text = _page("docs/grid-convergence.md")
+    v1, v2 = (
+        _grid_solve("default solve (Anderson)", 100),
+        _grid_solve("default solve (Anderson)", 200),
+    )
+    change = 100 * (v2 - v1) / v1
+    match = re.search(r"doubling it changes the speed by ([+-]\d\.\d{3}) %", text)
+    assert match and abs(change - float(match.group(1))) <= 0.0005 + 1e-9, (change, match)
+    # the 50-stage default solve fails its re-check on the `contact` family at the quoted share
+    match = re.search(r"the default subject on 50 stages: the re-check's `contact` family at "
+                      r"(\d+\.\d) %", text)  # fmt: skip
+    assert match
+    with pytest.raises(th.VerificationError) as info:
+        th.solve(n_grid=50, explain=False)
+    found = re.search(r"'contact': ([0-9.e-]+)", str(info.value))
+    assert found, str(info.value)
+    assert abs(100 * float(found.group(1)) - float(match.group(1))) <= 0.05 + 1e-9
+
+
+def test_grid_page_one_phase_table_is_fresh():
+    """Each phase's grid doubled from the default grid, the others fixed."""
+    from topp_human.solver.assembly import make_grid
+    from topp_human.solver.engine import DEFAULT_N_GRID
+
+    path = th.step_path()
+    grids = make_grid(path, DEFAULT_N_GRID)
+    base = {name: g.size - 1 for (name, _, _), g in zip(path.phases, grids, strict=True)}
+    rows = _table_rows(_grid_section("| doubled phase |"))
+    assert rows[0][0] == "none (default grid)" and int(rows[0][1]) == sum(base.values())
+    v0 = _grid_solve("default solve (Anderson)", tuple(base.items()))
+    assert abs(v0 - float(rows[0][2])) <= 0.5e-5 + 1e-9
+    for row in rows[1:]:
+        phase = row[0].split()[0]
+        grid = {**base, phase: 2 * base[phase]}
+        assert row[0] == f"{phase} ({base[phase]} -> {grid[phase]})"
+        v = _grid_solve("default solve (Anderson)", tuple(grid.items()))
+        assert abs(v - float(row[2])) <= 0.5e-5 + 1e-9, (phase, v, row[2])
+        assert abs(100 * (v - v0) / v0 - float(row[3].rstrip(" %"))) <= 0.0005 + 1e-6
+
+
+@functools.cache
+def _bottleneck(case: str, n_grid, **kw):
+    kwargs = _bottleneck_bench().CASES[case]
+    options = {"grid_tolerance": None, **kw}
+    if n_grid is not None:  # None: solve's default grid and its refinement
+        options["n_grid"] = n_grid
+    return th.solve(**kwargs, explain=False, **options)
+
+
+MALE = "male 55-65, 0.6 m (kinematic path)"
+DRAWN = "drawn >65, 80.3 kg, 1.62 m (paper body, kinematic path)"
+
+
+@pytest.mark.parametrize(("case", "label", "n"), [
+    (MALE, "The male 55–65", 100), (MALE, "The male 55–65", 200),
+    (DRAWN, "The drawn man", 100), (DRAWN, "The drawn man", 200),
+])  # fmt: skip
+def test_grid_page_bottleneck_rows_are_fresh(case, label, n):
+    """The bottleneck section's 100- and 200-stage rows, on the model its benchmark keeps."""
+    section = _grid_section(f"**{label}")
+    row = next(r for r in _table_rows(section[section.index("| N |") :]) if r[0] == str(n))
+    res = _bottleneck(case, n)
+    assert abs(3.6 * res.average_speed - float(row[2])) <= 0.5e-6 + 1e-9, (case, n, row)
+
+
+def test_grid_page_bottleneck_estimates_are_fresh():
+    """The section's "What the estimate does now": the male's refinement, both grid errors."""
+    text = _page("docs/grid-convergence.md")
+    assert "100 → 203 (49 / 53 / 101) → 409 (99 / 107 / 203)" in text
+    assert "the result on 203 stages has the estimate 1.06e-4" in text
+    assert "The drawn man's result stays on 100 stages, with the estimate 1.49e-4" in text
+    male = _bottleneck(MALE, None, grid_tolerance=1e-3)
+    assert [n for n, _ in male.grid_speeds] == [100, 203, 409] and male.s.size - 1 == 203
+    assert abs(male.grid_error - 1.06e-4) <= 0.005e-4
+    drawn = _bottleneck(DRAWN, None, grid_tolerance=1e-3)
+    assert drawn.s.size - 1 == 100
+    assert abs(drawn.grid_error - 1.49e-4) <= 0.005e-4
+
+
+# docs/tutorials/which-muscle.md: the sensitivity table is printed when the site is built; the
+# figures of the text are re-computed here (the finite differences: two solves each).
+
+
+@functools.cache
+def _sens():
+    return th.sensitivity(default())
+
+
+@functools.cache
+def _fd(name, h, subject=None, **kw):
+    from topp_human.sensitivities import finite_difference
+
+    sub = default().subject if subject is None else subject
+    return finite_difference(sub, name, h, **kw)
+
+
+def _one_sided(name, h, side):
+    _, v_minus, v_plus = _fd(name, h)
+    v0 = default().average_speed
+    return (v_plus - v0) / math.log1p(h) if side > 0 else (v0 - v_minus) / -math.log1p(-h)
+
+
+@functools.cache
+def _old65():
+    sub = th.Subject(age_group=">65")
+    return sub, th.sensitivity(th.solve(sub, step_length=0.6))
+
+
+def _old65_one_sided(side):
+    sub, _ = _old65()
+    _, v_minus, v_plus = _fd("toe_extension", 1e-3, sub, step_length=0.6)
+    v0 = th.solve(sub, step_length=0.6, grid_tolerance=None).average_speed
+    return (v_plus - v0) / math.log1p(1e-3) if side > 0 else (v0 - v_minus) / -math.log1p(-1e-3)
+
+
+WM = "docs/tutorials/which-muscle.md"
+WHICH_MUSCLE = [
+    Figure(WM, "+10 % of their strength is worth +{0.18} km/h",
+           lambda: 3.6 * 0.1 * _sens().speed["hip_flexion"]),
+    Figure(WM, "the end of double support (s = {0.242}), where ṡ touches",
+           lambda: _sens().touch_points[0]),
+    Figure(WM, "which bind for {22} % of the step",
+           lambda: 100 * _sens().binding_share["ankle_dorsiflexion"]),
+    Figure(WM, "are worth +{0.007} km/h per +10 %",
+           lambda: 3.6 * 0.1 * _sens().speed["ankle_dorsiflexion"]),
+    Figure(WM, "hip flexors {0.511481} against", lambda: _fd("hip_flexion", 1e-3)[0]),
+    Figure(WM, "hip flexors 0.511481 against {0.511482} m/s",
+           lambda: _sens().speed["hip_flexion"]),
+    Figure(WM, "ankle dorsiflexors {0.0182181} against",
+           lambda: _fd("ankle_dorsiflexion", 1e-3)[0], slow=True),
+    Figure(WM, "ankle dorsiflexors 0.0182181 against {0.0182181})",
+           lambda: _sens().speed["ankle_dorsiflexion"]),
+    Figure(WM, "for friction ({0.0001425} against", lambda: _fd("friction", 1e-3)[0], slow=True),
+    Figure(WM, "for friction (0.0001425 against {0.0001424})", lambda: _sens().speed["friction"]),
+    Figure(WM, "ankle plantarflexors {0.0007617} to the left",
+           lambda: _one_sided("ankle_plantarflexion", 1e-3, -1), slow=True),
+    Figure(WM, "and {0.0007624} to the right, in",
+           lambda: _one_sided("ankle_plantarflexion", 1e-3, +1), slow=True),
+    Figure(WM, "to the right, in {0.0007476} to 0.0007765",
+           lambda: _sens().increase["ankle_plantarflexion"]),
+    Figure(WM, "to the right, in 0.0007476 to {0.0007765}",
+           lambda: _sens().decrease["ankle_plantarflexion"]),
+    Figure(WM, "one-sided differences, {0.51056} to the left",
+           lambda: _one_sided("hip_flexion", 1e-2, -1), slow=True),
+    Figure(WM, "and {0.51239} to the right, differ",
+           lambda: _one_sided("hip_flexion", 1e-2, +1), slow=True),
+    Figure(WM, "{0.003628} m/s to the left", lambda: _old65_one_sided(-1), slow=True),
+    Figure(WM, "{0.003631} to the right, lie", lambda: _old65_one_sided(+1), slow=True),
+    Figure(WM, "inside the reported {0.003609} to 0.003650",
+           lambda: _old65()[1].increase["toe_extension"], slow=True),
+    Figure(WM, "inside the reported 0.003609 to {0.003650}",
+           lambda: _old65()[1].decrease["toe_extension"], slow=True),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("fig", [_param(f) for f in WHICH_MUSCLE])
+def test_which_muscle_number_is_the_tools(fig):
+    test_quoted_number_is_the_tools(fig)
+
+
+@pytest.mark.slow
+def test_which_muscle_kinks_bracket_their_differences():
+    """The page's claim: where a kink is reported, the one-sided finite differences lie between
+    the reported one-sided derivatives (the extremes over the dual face)."""
+    sens = _sens()
+    lo, hi = sorted((sens.increase["ankle_plantarflexion"], sens.decrease["ankle_plantarflexion"]))
+    for side in (-1, +1):
+        assert lo <= _one_sided("ankle_plantarflexion", 1e-3, side) <= hi
+
+
+def _grid_csv_speed(case, n):
+    with GRID_CSV.open(newline="") as fh:
+        rec = next(r for r in csv.DictReader(fh) if r["case"] == case and int(r["N"]) == n)
+    return float(rec["speed [km/h]"])
+
+
+def test_reproduction_and_status_quote_the_grid_page():
+    """docs/reproduction.md and docs/status.md quote the grid study: the 100- and 200-stage
+    figures against fresh solves, the 400 and 1600 against the study's CSV (generated)."""
+    text = _page("docs/reproduction.md")
+    quoted = "the default step on 100, 200, 400 and 1600 stages walks at {} km/h"
+    speeds = (6.60882, 6.61070, 6.61138, 6.61146)
+    numbers = ", ".join(f"{v:.5f}" for v in speeds[:3]) + f" and {speeds[3]:.5f}"
+    assert quoted.format(numbers) in text
+    case = "default solve (Anderson)"
+    for n, v in zip((100, 200, 400, 1600), speeds, strict=True):
+        assert abs(_grid_csv_speed(case, n) - v) <= 0.5e-5 + 1e-9, n
+        if n <= 200:
+            assert abs(_grid_solve(case, n) - v) <= 0.5e-5 + 1e-9, n
+    iso = "default, isometric"
+    change = 100 * (_grid_solve(iso, 200) / _grid_solve(iso, 100) - 1)
+    assert "the isometric limits change by +0.030 % from 100 to 200 stages" in text
+    assert abs(change - 0.030) <= 0.0005 + 1e-9
+    default_change = 100 * (_grid_solve(case, 200) / _grid_solve(case, 100) - 1)
+    assert "(doubling them changes the default step's speed by +0.028 %)" in _page("docs/status.md")
+    assert abs(default_change - 0.028) <= 0.0005 + 1e-9
+    # "coarser grids (25 and 50 stages) fail their re-check": the grid page's rows (the 50-stage
+    # ones are re-solved by test_grid_page_row_is_a_fresh_solve)
+    for c in _grid_bench().CASES:
+        for n in (25, 50):
+            assert _grid_case_rows(c)[n][2] == "(VerificationError)", (c, n)
+
+
+# docs/tutorials/ablation.md: the prose under the studies' tables (the tables themselves are
+# printed when the site is built). The page's options: n_grid=100, explain=False.
+
+
+def _abl(**kw):
+    return kmh(n_grid=100, explain=False, **kw)
+
+
+def _abl_change(**kw):
+    return 100 * (_abl(**kw) / _abl() - 1)
+
+
+@functools.cache
+def _strength_study():
+    from topp_human import studies
+
+    table = studies.strength(factor=1.2, n_jobs=1, progress=False, n_grid=100, explain=False)
+    return {r["joint"]: r for r in table.records}
+
+
+@functools.cache
+def _groups_study():
+    from topp_human import studies
+
+    table = studies.groups(n_jobs=1, progress=False, n_grid=100, explain=False)
+    return {(r["sex"], r["age group"]): r for r in table.records}
+
+
+AB = "docs/tutorials/ablation.md"
+ABLATION = [
+    Figure(AB, "the baseline is {6.609} km/h", lambda: _abl()),
+    Figure(AB, "raise it most: {8.216} km/h", lambda: _abl(**STATIC)),
+    Figure(AB, "(+{24.3} %) with `velocity_dependent=False`", lambda: _abl_change(**STATIC)),
+    Figure(AB, "{8.170} km/h (+23.6 %) isometric", lambda: _abl(**ISO)),
+    Figure(AB, "8.170 km/h (+{23.6} %) isometric", lambda: _abl_change(**ISO)),
+    Figure(AB, "{8.672} km/h (+31.2 %) constant", lambda: _abl(**CONST)),
+    Figure(AB, "8.672 km/h (+{31.2} %) constant", lambda: _abl_change(**CONST)),
+    Figure(AB, "Dropping the ZMP rows gives {6.983} km/h", lambda: _abl(zmp=False)),
+    Figure(AB, "6.983 km/h (+{5.7} %)", lambda: _abl_change(zmp=False)),
+    Figure(AB, "({6.610} km/h without it", lambda: _abl(friction=None)),
+    Figure(AB, "km/h without it, +{0.02} %)", lambda: _abl_change(friction=None)),
+    Figure(AB, "(locked +{0.04} %, free", lambda: _abl_change(toe="locked")),
+    Figure(AB, "free −{0.03} %)", lambda: -_abl_change(toe="free")),
+    Figure(AB, "until toe-off the step is {4.150} km/h", lambda: _abl(**FLAT)),
+    Figure(AB, "4.150 km/h (−{37.2} %)", lambda: -_abl_change(**FLAT)),
+    Figure(AB, "the hips +{5.2} % (6.955 km/h)",
+           lambda: _strength_study()["hip"]["change [%]"], slow=True),
+    Figure(AB, "the hips +5.2 % ({6.955} km/h)",
+           lambda: _strength_study()["hip"]["speed [km/h]"], slow=True),
+    Figure(AB, "the ankles +{0.18} %", lambda: _strength_study()["ankle"]["change [%]"], slow=True),
+    Figure(AB, "the toes +{0.03} %", lambda: _strength_study()["toe"]["change [%]"], slow=True),
+    Figure(AB, "μ = 0.3 costs {0.04} % (6.606 km/h)", lambda: -_abl_change(friction=0.3)),
+    Figure(AB, "μ = 0.3 costs 0.04 % ({6.606} km/h)", lambda: _abl(friction=0.3)),
+    Figure(AB, "{5.818} km/h at 0.55 m", lambda: _abl(step_length=0.55), slow=True),
+    Figure(AB, "{6.587} km/h at 0.65 m", lambda: _abl(step_length=0.65), slow=True),
+    Figure(AB, "{6.619} km/h at 0.70 m", lambda: _abl(step_length=0.70), slow=True),
+    Figure(AB, "from {6.859} km/h (+3.8 %, women 18-25",
+           lambda: _groups_study()[("female", "18-25")]["speed [km/h]"], slow=True),
+    Figure(AB, "from 6.859 km/h (+{3.8} %, women 18-25",
+           lambda: _groups_study()[("female", "18-25")]["change [%]"], slow=True),
+    Figure(AB, "{5.918} km/h (−10.4 %, women over 65)",
+           lambda: _groups_study()[("female", ">65")]["speed [km/h]"], slow=True),
+    Figure(AB, "5.918 km/h (−{10.4} %, women over 65)",
+           lambda: -_groups_study()[("female", ">65")]["change [%]"], slow=True),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("fig", [_param(f) for f in ABLATION])
+def test_ablation_number_is_the_tools(fig):
+    test_quoted_number_is_the_tools(fig)
