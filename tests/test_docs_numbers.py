@@ -786,3 +786,65 @@ ABLATION = [
 @pytest.mark.parametrize("fig", [_param(f) for f in ABLATION])
 def test_ablation_number_is_the_tools(fig):
     test_quoted_number_is_the_tools(fig)
+
+
+# docs/theory.md: the default subject at D_s = 0.55 m, 100 stages (the examples of the method).
+TH = "docs/theory.md"
+AT_055 = {"step_length": 0.55, "n_grid": 100, "grid_tolerance": None, "explain": False}
+
+
+@functools.cache
+def _climb_055():
+    """The climb's solve and its iterates (iterate 0 is the start)."""
+    iterates = []
+    res = th.solve(callback=iterates.append, **AT_055)
+    return res, tuple(iterates)
+
+
+def _start_speed_055():
+    res, iterates = _climb_055()
+    return 3.6 * res.path.step_length / iterates[0].step_time
+
+
+@functools.cache
+def _envelope_speed_055():
+    from topp_human.solver.fixed_point import step_time
+    from topp_human.solver.options import SolveOptions
+    from topp_human.solver.problem import build_problem
+    from topp_human.solver.relaxation import solve_envelope
+
+    options = {k: v for k, v in AT_055.items() if k != "n_grid"}
+    problem = build_problem(None, SolveOptions(**options), AT_055["n_grid"])
+    stages, profile, *_ = solve_envelope(problem)
+    return 3.6 * problem.path.step_length / step_time(stages, profile.x)
+
+
+def _tangent_gap_055():
+    tangent = th.solve(fixed_point="tangent", **AT_055)
+    return abs(tangent.average_speed / _climb_055()[0].average_speed - 1)
+
+
+THEORY = [
+    Figure(TH, "doubling the default grid (100 to 200 stages) changes the speed by {0.008} %",
+           lambda: 100 * (kmh(**{**AT_055, "n_grid": 200}) / kmh(**AT_055) - 1)),
+    Figure(TH, "(100 stages) it walks at {5.811} km/h, 0.13 % below", _start_speed_055),
+    Figure(TH, "5.811 km/h, {0.13} % below the fixed point",
+           lambda: 100 * (1 - _start_speed_055() / kmh(**AT_055))),
+    Figure(TH, "below the fixed point ({5.818} km/h).", lambda: kmh(**AT_055)),
+    Figure(TH, "100 stages: {5.81845} km/h both", lambda: 3.6 * _climb_055()[0].average_speed),
+    Figure(TH, "(100 stages) it walks at {5.818509} km/h, against", _envelope_speed_055),
+    Figure(TH, "against {5.818447} km/h for the", lambda: kmh(**AT_055)),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("fig", [_param(f) for f in THEORY])
+def test_theory_number_is_the_tools(fig):
+    test_quoted_number_is_the_tools(fig)
+
+
+def test_theory_climb_and_tangent_agree():
+    """The climb and the tangent iteration converge to the same step (measured: 1e-14 apart)."""
+    assert "5.81845 km/h both, equal to 1e-9 relatively" in _page(TH)
+    assert _tangent_gap_055() <= 1e-9
+    # the envelope is a relaxation: its fastest step is not slower than the fixed point
+    assert _envelope_speed_055() >= kmh(**AT_055)
