@@ -848,3 +848,45 @@ def test_theory_climb_and_tangent_agree():
     assert _tangent_gap_055() <= 1e-9
     # the envelope is a relaxation: its fastest step is not slower than the fixed point
     assert _envelope_speed_055() >= kmh(**AT_055)
+
+
+# docs/dynamic-consistency.md, docs/step-path.md and docs/replay.md: the prose around their
+# generated tables (cheap: the cached default solve, the calibration factors, one replay).
+
+
+def _toe_need():
+    """The active toe flexor capacity the gait calibration gives [N·m/kg]: the cap times its
+    factor."""
+    cap = th.Subject(strength_calibration="none").strength.toe.flexion
+    return cap * _calibration("male", "18-25", ("toe", "flexion"))
+
+
+DC, SP, RP = "docs/dynamic-consistency.md", "docs/step-path.md", "docs/replay.md"
+PROSE = [
+    Figure(DC, "the plantarflexors' factor to {1.63} (`torque:ankle_r:min`",
+           lambda: _calibration("male", "18-25", calibration="winter1991")),
+    Figure(DC, "raises the plantarflexors' factor to {2.65} and the toe",
+           lambda: _calibration("male", "18-25")),
+    Figure(DC, "and the toe flexors' to {2.88} (0.58",
+           lambda: _calibration("male", "18-25", ("toe", "flexion"))),
+    Figure(DC, "to 2.88 ({0.58} N·m/kg of active capacity", _toe_need),
+    Figure(DC, "The cost of this calibration is plausibility at the toe: {0.58} N·m/kg", _toe_need),
+    Figure(DC, "whose fastest step ({6.609} km/h) is not slower", lambda: kmh()),
+    Figure(DC, "not slower than the recorded walk ({5.149} km/h)", _replay_speed),
+    Figure(DC, "keeps the measured toe cap and gives {4.790} km/h (row 2)",
+           lambda: kmh(calibration="winter1991")),
+    Figure(SP, "x{2.881} on the toe flexors for the default subject",
+           lambda: _calibration("male", "18-25", ("toe", "flexion"))),
+    Figure(SP, "through the model, needs {0.58} N·m/kg of active toe flexor", _toe_need),
+    Figure(SP, "beyond the passive spring (x{2.881} of the 0.20 N·m/kg cap",
+           lambda: _calibration("male", "18-25", ("toe", "flexion"))),
+    Figure(SP, "(x2.881 of the {0.20} N·m/kg cap",
+           lambda: th.Subject(strength_calibration="none").strength.toe.flexion),
+    Figure(RP, "solver's fastest step, {6.609} km/h, is faster", lambda: kmh()),
+    Figure(RP, "is faster than the recorded walk ({5.15} km/h)", _replay_speed),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("fig", [_param(f) for f in PROSE])
+def test_prose_number_is_the_tools(fig):
+    test_quoted_number_is_the_tools(fig)
