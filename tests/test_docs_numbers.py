@@ -884,6 +884,12 @@ PROSE = [
            lambda: th.Subject(strength_calibration="none").strength.toe.flexion),
     Figure(RP, "solver's fastest step, {6.609} km/h, is faster", lambda: kmh()),
     Figure(RP, "is faster than the recorded walk ({5.15} km/h)", _replay_speed),
+    Figure("README.md", "grid error estimated at {0.038} %), the paper",
+           lambda: 100 * default().grid_error),
+    Figure("README.md", "the recorded walk the pattern comes from {5.15} km/h", _replay_speed),
+    Figure("README.md", "the paper's constant comparison, {8.17} km/h", lambda: kmh(**ISO)),
+    Figure(AB, "the check grid of 203 stages changes the baseline's speed by {0.029} %",
+           _doubling_change, tol=0.0005),
 ]  # fmt: skip
 
 
