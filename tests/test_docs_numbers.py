@@ -896,3 +896,70 @@ PROSE = [
 @pytest.mark.parametrize("fig", [_param(f) for f in PROSE])
 def test_prose_number_is_the_tools(fig):
     test_quoted_number_is_the_tools(fig)
+
+
+# docs/tutorials/prosthesis.md: the speeds of its prose (the study's table is printed when the site
+# is built). The page's calls: PoweredAnkle("r" or "l", 294.1, 38.5, power=...) [N·m, W].
+
+
+@functools.cache
+def _powered(side="r", power=None, stride=None):
+    from topp_human.constraints import PoweredAnkle
+
+    subject = th.Subject(prosthesis=PoweredAnkle(side, 294.1, 38.5, power=power))
+    try:
+        return th.solve(subject, stride=stride, explain=False)
+    except th.InfeasibleError as err:
+        return err
+
+
+def _powered_kmh(**kw):
+    res = _powered(**kw)
+    assert not isinstance(res, Exception), f"no step for {kw}: {res}"
+    return 3.6 * res.average_speed
+
+
+PR = "docs/tutorials/prosthesis.md"
+PROSTHESIS = [
+    Figure(PR, "the same time ({0.3817} s with the prosthesis in stance",
+           lambda: _powered().step_times[0]),
+    Figure(PR, "0.3817 s with the prosthesis in stance, {0.3842} s with the intact leg",
+           lambda: _powered().step_times[1]),
+    Figure(PR, "the stride walks at {6.637} km/h, barely faster", lambda: _powered_kmh()),
+    Figure(PR, "barely faster than the intact subject ({6.609} km/h)", lambda: kmh()),
+    Figure(PR, "without a power limit ({6.662} against 6.609 km/h)",
+           lambda: _powered_kmh(stride=False)),
+    Figure(PR, "A power limit costs much: {5.03} km/h with 4 W/kg (280 W)",
+           lambda: _powered_kmh(stride=False, power=280.0)),
+    Figure(PR, "{4.00} km/h with 3 W/kg (210 W)",
+           lambda: _powered_kmh(stride=False, power=210.0), slow=True),
+    Figure(PR, "the speed hardly depends on its power or its box ({6.612} km/h without",
+           lambda: _powered_kmh(side="l", stride=False), slow=True),
+    Figure(PR, "6.599, 6.594 and {6.569} km/h with 4, 3 and 2 W/kg",
+           lambda: _powered_kmh(side="l", stride=False, power=140.0), slow=True),
+    Figure(PR, "between the two ({6.637} km/h, 114.5 N·m", lambda: _powered_kmh()),
+    Figure(PR, "{5.44} and 4.47 km/h with 4 and 3 W/kg", lambda: _powered_kmh(power=280.0),
+           slow=True),
+    Figure(PR, "5.44 and {4.47} km/h with 4 and 3 W/kg", lambda: _powered_kmh(power=210.0),
+           slow=True),
+    Figure(PR, "8 W/kg (560 W: {6.636} km/h)", lambda: _powered_kmh(power=560.0), slow=True),
+    Figure(PR, "6 W/kg (420 W: {6.564} km/h)", lambda: _powered_kmh(power=420.0), slow=True),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("fig", [_param(f) for f in PROSTHESIS])
+def test_prosthesis_number_is_the_tools(fig):
+    test_quoted_number_is_the_tools(fig)
+
+
+@pytest.mark.slow
+def test_prosthesis_no_step_at_2_w_per_kg():
+    """The page: "with 2 W/kg (140 W) no step (proven; the device's power row binds at s = 0.990 in
+    SSP_FR", in stance; and the stride "no step with 2 W/kg, proven as in stance"."""
+    text = _page(PR)
+    assert "no step (proven; the device's power row binds at s = 0.990 in SSP_FR" in text
+    for stride in (False, None):
+        err = _powered(power=140.0, stride=stride)
+        assert isinstance(err, th.InfeasibleError) and err.proven, (stride, err)
+    err = _powered(power=140.0, stride=False)
+    assert err.phase == "SSP_FR" and abs(err.s - 0.990) <= 0.0005 + 1e-9, (err.phase, err.s)
