@@ -1,12 +1,19 @@
-"""The exact projection of single-support stages onto (s̈, ṡ²) (issue 20).
+"""The exact projection of the stages without or with one free force component per end onto
+(s̈, ṡ²) (issue 20).
 
 Oracle: HiGHS (``scipy.optimize.linprog``) on the stage LP over the stage's own rows
-``G y <= h`` (relaxed as the passes relax them) and the LP box, in y = [u, x, d].
+``G y <= h`` (relaxed as the passes relax them) and the LP box, in y = [u, x, d] (single
+support on the flat foot) or y = [u, x, z_start, z_end, d] (one free contact-force component
+per end: single support on the toe, whose patch force has a free component), the free
+components eliminated by the projection and kept as variables by the LP.
 
 * The polygon's support function equals the LP's optimum in random directions, on the
-  stages of the default solve and on random stages of the same layout (hypothesis).
+  stages of the default solve and on random stages of both layouts (hypothesis).
 * The passes' questions (x's range inside a band, u's range at a given x) equal the LP's.
-* Stages with free force components (double support) or another layout are not projected.
+* The passes' forward steps through the polygons equal the LP's and their y (with the free
+  components recovered) meets the stage's rows.
+* Stages with more free components (double support: three per end) or another layout are
+  not projected.
 """
 
 from __future__ import annotations
@@ -53,12 +60,14 @@ def default_stages():
 
 def test_single_support_is_projected_and_double_support_is_not(default_stages):
     stages, _, polys, _ = default_stages
+    assert set(stages.k.tolist()) == {0, 1, 3}  # the default model's three phases
     for i, p in enumerate(polys):
-        if stages.k[i] > 0:
-            assert p is None  # free force components: the stage keeps its LPs
+        if stages.k[i] > 1:
+            assert p is None  # three free components per end: the stage keeps its LPs
         else:
             assert p is not None, i  # every single-support stage of the default solve
             assert len(p.u) >= 3
+            assert p.k == stages.k[i]
 
 
 def test_another_layout_is_not_projected(default_stages):
@@ -75,7 +84,7 @@ def test_another_layout_is_not_projected(default_stages):
 @given(index=st.integers(0, 10_000), angle=st.floats(0.0, 2.0 * np.pi))
 def test_support_function_equals_the_lp_on_the_default_stages(default_stages, index, angle):
     stages, hs, polys, _ = default_stages
-    ssp = np.flatnonzero(stages.k == 0)
+    ssp = np.flatnonzero(stages.k <= 1)
     i = int(ssp[index % ssp.size])
     direction = np.array([np.cos(angle), np.sin(angle)])
     c = np.zeros(stages.G[i].shape[1])
@@ -83,6 +92,68 @@ def test_support_function_equals_the_lp_on_the_default_stages(default_stages, in
     value, _ = _lp(c, stages.G[i], hs[i])
     got = _support(polys[i], direction)
     assert abs(got - (-value)) <= TOL * (1.0 + abs(value))
+
+
+def _random_free_stage(rng, m, delta, n_free, bounded=True):
+    """Rows of a random stage with one free component per end: start rows on
+    (u - d, x, z_start), end rows on (u + d, x + 2Δu, z_end), x >= 0. ``n_free`` random rows
+    per end carry z (the others carry rounding-sized 1e-17, as the eliminated equations of
+    motion leave). ``bounded``: each end also has the rows |s̈| <= 5, |ṡ²| <= 5 and two rows
+    bounding z with both signs, so its polygon is bounded; without them z may be bounded by
+    the LP box alone. Each end admits (s̈, ṡ², z) = (0, 1, 0) strictly."""
+    extra = 6 if bounded else 0
+    r = m + extra
+    G = np.zeros((2 * r + 1, 5))
+    h = np.zeros(2 * r + 1)
+    for end in (0, 1):
+        ang = rng.uniform(0.0, 2.0 * np.pi, m)
+        a, c = np.cos(ang), np.sin(ang)
+        g = rng.choice([-1e-17, 1e-17], m)
+        g[:n_free] = rng.uniform(-2.0, 2.0, n_free)
+        b = c * 1.0 + rng.uniform(0.05, 2.0, m)  # (0, 1, 0) strictly inside
+        if bounded:
+            a = np.concatenate([a, [1.0, -1.0, 0.0, 0.0, 0.3, -0.2]])
+            c = np.concatenate([c, [0.0, 0.0, 1.0, -1.0, 0.2, 0.1]])
+            g = np.concatenate([g, [0.0, 0.0, 0.0, 0.0, 1.0, -1.0]])
+            b = np.concatenate([b, [5.0, 5.0, 5.0, 5.0, 4.0, 4.0]])
+        rows = slice(end * r, (end + 1) * r)
+        if end == 0:
+            G[rows] = np.stack([a, c, g, 0.0 * a, -a], axis=1)
+        else:
+            G[rows] = np.stack([a + 2.0 * delta * c, c, 0.0 * a, g, a], axis=1)
+        h[rows] = b
+    G[2 * r] = [0.0, -1.0, 0.0, 0.0, 0.0]
+    return G, h
+
+
+@settings(max_examples=80, deadline=None)
+@given(
+    seed=st.integers(0, 2**31 - 1),
+    m=st.integers(3, 12),
+    n_free=st.integers(1, 6),
+    delta=st.floats(1e-3, 0.1),
+    angle=st.floats(0.0, 2.0 * np.pi),
+)
+def test_support_function_equals_the_lp_with_a_free_component(seed, m, n_free, delta, angle):
+    """The projection with z eliminated (Fourier-Motzkin) against the LP in (u, x, z, z, d)."""
+    rng = np.random.default_rng(seed)
+    G, h = _random_free_stage(rng, m, delta, min(n_free, m))
+    (poly,) = stage_polygons([G], [h], np.array([delta]))
+    direction = np.array([np.cos(angle), np.sin(angle)])
+    res = _lp(np.array([-direction[0], -direction[1], 0.0, 0.0, 0.0]), G, h)
+    assert res is not None  # (u, x, z, z, d) = (0, 1, 0, 0, 0) is admitted
+    assert poly is not None and poly.k == 1  # bounded, with area: projected
+    assert abs(_support(poly, direction) + res[0]) <= TOL * (1.0 + abs(res[0]))
+
+
+def test_a_free_component_bounded_by_the_box_alone_is_not_trusted():
+    """All z coefficients of one sign: z runs to the LP box, and the polygon's vertices with
+    it; such a polygon is flagged (far) and the stage keeps its LP."""
+    rng = np.random.default_rng(3)
+    G, h = _random_free_stage(rng, 6, 0.01, 6, bounded=False)
+    G[:6, 2] = np.abs(G[:6, 2]) + 0.1
+    (poly,) = stage_polygons([G], [h], np.array([0.01]))
+    assert poly is None
 
 
 def _random_stage(rng, m, delta):
@@ -131,18 +202,23 @@ def test_support_function_equals_the_lp_on_random_stages(seed, m, delta, angle):
 @given(index=st.integers(0, 10_000), a=st.floats(0.0, 1.0), b=st.floats(0.0, 1.0))
 def test_band_and_level_queries_equal_the_lp(default_stages, index, a, b):
     """x's range inside a band (the controllable sets) and u's range at a level x (the forward
-    steps), against the LP with the band's rows and with x fixed."""
+    steps), against the LP with the band's rows and with x fixed (free components kept as
+    variables)."""
     stages, hs, polys, _ = default_stages
-    ssp = np.flatnonzero(stages.k == 0)
+    ssp = np.flatnonzero(stages.k <= 1)
     i = int(ssp[index % ssp.size])
     poly = polys[i]
+    n = stages.G[i].shape[1]
     x_lo, x_hi = min(poly.x), max(poly.x)
     w = sorted([x_lo + a * (x_hi - x_lo) * 1.5, x_lo + b * (x_hi - x_lo) * 1.5])
-    G = np.vstack(
-        [stages.G[i], [[2.0 * stages.delta[i], 1.0, 0.0], [-2.0 * stages.delta[i], -1.0, 0.0]]]
-    )
+    band = np.zeros((2, n))
+    band[:, :2] = [[2.0 * stages.delta[i], 1.0], [-2.0 * stages.delta[i], -1.0]]
+    G = np.vstack([stages.G[i], band])
     h = np.concatenate([hs[i], [w[1], -w[0]]])
-    top, bottom = _lp(np.array([0.0, -1.0, 0.0]), G, h), _lp(np.array([0.0, 1.0, 0.0]), G, h)
+    c = np.zeros(n)
+    c[1] = -1.0
+    top = _lp(c, G, h)
+    bottom = _lp(-c, G, h)
     got = poly.x_range(w[0], w[1])
     if top is None:
         assert got is None or got[1] - got[0] <= TOL * (1.0 + abs(got[1]))
@@ -151,38 +227,44 @@ def test_band_and_level_queries_equal_the_lp(default_stages, index, a, b):
         assert abs(got[1] + top[0]) <= TOL * (1.0 + abs(top[0]))
         assert abs(got[0] - bottom[0]) <= TOL * (1.0 + abs(bottom[0]))
     x = x_lo + a * (x_hi - x_lo)
-    Gx = stages.G[i][:, [0, 2]]
+    Gx = np.delete(stages.G[i], 1, axis=1)
     hx = hs[i] - stages.G[i][:, 1] * x
-    left, right = _lp(np.array([1.0, 0.0]), Gx, hx), _lp(np.array([-1.0, 0.0]), Gx, hx)
+    c = np.zeros(n - 1)
+    c[0] = 1.0
+    left, right = _lp(c, Gx, hx), _lp(-c, Gx, hx)
     span = poly.u_range(x)
     assert span is not None and left is not None and right is not None
     assert abs(span[0] - left[0]) <= TOL * (1.0 + abs(left[0]))
     assert abs(span[1] + right[0]) <= TOL * (1.0 + abs(right[0]))
 
 
-def test_forward_steps_through_the_polygons_equal_the_lp(default_stages):
+@pytest.mark.parametrize("k", [0, 1])
+def test_forward_steps_through_the_polygons_equal_the_lp(default_stages, k):
     """The passes' forward step with the default back end (polygons in single support)
-    against the LP at that x, largest and smallest s̈, and its y meets the stage's rows."""
-    stages, hs, _, backend = default_stages
+    against the LP at that x, largest and smallest s̈, and its y (d and the free components
+    recovered from the polygons and the rows) meets the stage's rows."""
+    stages, hs, polys, backend = default_stages
     K, fail = passes.controllable_sets(stages, (0.0, passes.X_CAP), backend)
     assert fail is None
-    for i in np.flatnonzero(stages.k == 0).tolist():
+    for i in np.flatnonzero(stages.k == k).tolist():
+        assert polys[i] is not None
+        n = stages.G[i].shape[1]
+        band = np.zeros((2, n))
+        band[:, :2] = [[2.0 * stages.delta[i], 1.0], [-2.0 * stages.delta[i], -1.0]]
+        G = np.vstack([stages.G[i], band])
+        h = passes._rhs_to(passes._stage_cache(stages, i), K[i + 1])
         lo, hi = K[i]
         for x in (lo, 0.5 * (lo + hi), hi):
             for smallest in (False, True):
                 got = passes._forward_step(stages, i, x, K[i + 1], backend, smallest)
-                G = np.vstack(
-                    [
-                        stages.G[i],
-                        [[2.0 * stages.delta[i], 1.0, 0.0], [-2.0 * stages.delta[i], -1.0, 0.0]],
-                    ]
-                )
-                h = passes._rhs_to(passes._stage_cache(stages, i), K[i + 1])
-                res = _lp(np.array([1.0 if smallest else -1.0, 0.0]), G[:, [0, 2]], h - G[:, 1] * x)
+                c = np.zeros(n - 1)
+                c[0] = 1.0 if smallest else -1.0
+                res = _lp(c, np.delete(G, 1, axis=1), h - G[:, 1] * x)
                 assert got is not None and res is not None
                 want = res[0] if smallest else -res[0]
                 assert abs(got[0] - want) <= TOL * (1.0 + abs(want))
                 y = got[1]
+                assert y.shape == (n,) and y[1] == x
                 assert np.all(G @ y - h <= 1e-9 * (1.0 + np.abs(h)))
 
 

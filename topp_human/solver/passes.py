@@ -22,7 +22,7 @@ import numpy as np
 from ..constraints.window import WINDOW_CAP
 from ..errors import InfeasibleError, SolverError
 from .backends import LPSolver, LPStatus, available_backends
-from .projection import POLY_TOL
+from .projection import POLY_TOL, free_mask
 
 logger = logging.getLogger(__name__)
 
@@ -260,6 +260,34 @@ def _half_difference(stages, i, u, x) -> float:
     return 0.5 * (lo + hi)
 
 
+def _with_free(stages, i, u, x, d):
+    """``[u, x, z_start, z_end, d]`` of a projected stage with one free component per end:
+    each z the admitted value closest to 0 at the stage's (u, x, d), or the middle of an
+    interval empty by rounding (an end at a vertex of its polygon); None when a z is not
+    settled (a side without a row, or an interval empty by more than rounding: the caller's
+    LP decides)."""
+    G, h = stages.G[i], relaxed_h(stages, i)
+    m = (G.shape[0] - 1) // 2
+    r = h - G[:, 0] * u - G[:, 1] * x - G[:, 4] * d
+    out = np.empty(5)
+    out[0], out[1], out[4] = u, x, d
+    for j, rows in ((2, slice(0, m)), (3, slice(m, 2 * m))):
+        g, rj = G[rows, j], r[rows]
+        free = free_mask(G[rows, 0], G[rows, 1], g)
+        up, dn = free & (g > 0.0), free & (g < 0.0)
+        if not (up.any() and dn.any()):
+            return None
+        hi = float(np.min(rj[up] / g[up]))
+        lo = float(np.max(rj[dn] / g[dn]))
+        if lo <= hi:
+            out[j] = min(max(0.0, lo), hi)
+        elif lo - hi <= POLY_TOL * (1.0 + abs(lo) + abs(hi)):
+            out[j] = 0.5 * (lo + hi)
+        else:
+            return None
+    return out
+
+
 def _band(delta, k_next):
     """The relaxed band ``w_lo <= x + 2Δu <= w_hi`` of :func:`_rhs_to` (the same numbers)."""
     hi, lo = float(k_next[1]), -float(k_next[0])
@@ -344,11 +372,15 @@ def _forward_step(stages, i, x, k_next, backend, smallest=False):
             if lo <= hi:
                 u = lo if smallest else hi
                 span = poly.d_range(u, x)
-                if span is None:
+                if span is None and not poly.k:
                     d = _half_difference(stages, i, u, x)
-                else:
+                elif span is not None:
                     d = min(max(0.0, span[0]), span[1]) if span[0] <= span[1] else 0.5 * sum(span)
-                return u, np.array([u, x, d])
+                if not poly.k:
+                    return u, np.array([u, x, d])
+                y = None if span is None else _with_free(stages, i, u, x, d)
+                if y is not None:
+                    return u, y
     cache = _stage_cache(stages, i)
     hh = _rhs_to(cache, k_next) - cache.x_col * x
     GG = cache.G_fixed_x  # variables [u, z..., d]

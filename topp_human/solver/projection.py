@@ -47,6 +47,8 @@ logger = logging.getLogger(__name__)
 __all__ = [
     "POLY_TOL",
     "StagePolygon",
+    "eliminate_free",
+    "free_mask",
     "point_polygons",
     "section_hull",
     "stage_polygons",
@@ -66,6 +68,11 @@ FAR = 0.5
 #: Points closer than this (relative to 1 + their size) are one vertex [-].
 MERGE_TOL = 1e-12
 
+FREE_TOL = 1e-12
+"""A free force component's coefficient in a row at most this share of the row's
+``|a| + |c| + |g|`` counts as 0 (:func:`free_mask`): the elimination of the equations of
+motion leaves about 1e-17 there in the rows of joints the contact force does not reach [-]."""
+
 
 @dataclass(frozen=True)
 class StagePolygon:
@@ -78,7 +85,10 @@ class StagePolygon:
     delta : float
         The stage's width Δ [-].
     start, end : tuple of (tuple of float, tuple of float)
-        ``Q_s`` and ``Q_e``: (s̈, ṡ²) of their vertices, counter-clockwise [1/s²].
+        ``Q_s`` and ``Q_e``: (s̈, ṡ²) of their vertices, counter-clockwise [1/s²] (with
+        free components, the projections of the ends' rows: the components eliminated).
+    k : int
+        Free force components per end (0 or 1).
     """
 
     u: tuple
@@ -86,6 +96,7 @@ class StagePolygon:
     delta: float
     start: tuple
     end: tuple
+    k: int = 0
 
     def x_range(self, w_lo: float, w_hi: float):
         """(min, max) of x over ``S`` with ``w_lo <= x + 2Δu <= w_hi``, or None when the slab
@@ -370,20 +381,86 @@ def section_hull(Qs, Qe, delta: float):
     return None if hull is None else np.asarray(hull)
 
 
-def _layouts(Gs, delta):
-    """Which stages (rows Gs, shape (S, M, 3)) have the single-support layout of the module
-    notes, shape (S,) of bool."""
+def _layouts(Gs, delta, k):
+    """Which stages (rows Gs, shape (S, M, 3 + 2k)) have the layout of the module notes with
+    ``k`` free components per end (columns ``[u, x, z_start, z_end, d]``), shape (S,) of
+    bool."""
     S, M, n = Gs.shape
-    if n != 3 or M < 3 or M % 2 == 0:
+    if n != 3 + 2 * k or M < 3 or M % 2 == 0:
         return np.zeros(S, dtype=bool)
     m = (M - 1) // 2
-    ok = (Gs[:, 2 * m, 0] == 0.0) & (Gs[:, 2 * m, 1] == -1.0) & (Gs[:, 2 * m, 2] == 0.0)
-    ok &= np.all(Gs[:, :m, 2] == -Gs[:, :m, 0], axis=1)
+    last = np.zeros(n)
+    last[1] = -1.0
+    ok = np.all(Gs[:, 2 * m] == last, axis=1)
+    ok &= np.all(Gs[:, :m, -1] == -Gs[:, :m, 0], axis=1)
     end = Gs[:, m : 2 * m]
-    expect = end[:, :, 2] + 2.0 * delta[:, None] * end[:, :, 1]
+    expect = end[:, :, -1] + 2.0 * delta[:, None] * end[:, :, 1]
     scale = np.abs(end).sum(axis=2) + 1.0
     ok &= np.all(np.abs(end[:, :, 0] - expect) <= 1e-12 * scale, axis=1)
+    if k:  # each end's components only in its own rows
+        ok &= np.all(Gs[:, :m, 2 + k : 2 + 2 * k] == 0.0, axis=(1, 2))
+        ok &= np.all(Gs[:, m : 2 * m, 2 : 2 + k] == 0.0, axis=(1, 2))
     return ok
+
+
+def free_mask(a, c, g):
+    """Which rows carry the free component: ``|g| > FREE_TOL (|a| + |c| + |g|)``, shape as
+    ``g``; the others' g (rounding of the elimination, about 1e-17 of the row) counts as 0."""
+    return np.abs(g) > FREE_TOL * (np.abs(a) + np.abs(c) + np.abs(g))
+
+
+def eliminate_free(a, c, g, b):
+    """Fourier-Motzkin elimination of one free component z from many point row sets.
+
+    The rows ``a_j s + c_j x + g_j z <= b_j`` of E points become rows on (s, x) alone whose
+    polygon is the projection ``{(s, x): some z meets the rows}``: the rows without z (in the
+    sense of :func:`free_mask`) as they are, and for each pair of rows with opposite signs of
+    g the combination ``|g_n| row_p + g_p row_n``; every other entry of the output is the
+    row ``0 <= 1``. The LP box ``|z| <= LP_BOX`` takes part as two rows. Only the rows that
+    carry z at some point enter the pairs (the same
+    layout at every point of a phase: a handful).
+
+    Parameters
+    ----------
+    a, c, g, b : ndarray, shape (E, r)
+
+    Returns
+    -------
+    a, c, b : ndarray, shape (E, r')
+        Rows on (s̈, ṡ²) for :func:`point_polygons`.
+    """
+    E = a.shape[0]
+    # the LP box on z, |z| <= LP_BOX, as two more rows (the projection is then that of the
+    # stage LP's own set)
+    zero = np.zeros((E, 2))
+    a = np.concatenate([a, zero], axis=1)
+    c = np.concatenate([c, zero], axis=1)
+    g = np.concatenate([g, np.tile([1.0, -1.0], (E, 1))], axis=1)
+    b = np.concatenate([b, np.full((E, 2), float(LP_BOX))], axis=1)
+    free = free_mask(a, c, g)
+    cols = np.flatnonzero(free.any(axis=0))
+    keep = ~free
+    a0, c0, b0 = np.where(keep, a, 0.0), np.where(keep, c, 0.0), np.where(keep, b, 1.0)
+    if not cols.size:
+        return a0, c0, b0
+    ga = np.where(free[:, cols], g[:, cols], 0.0)
+    gp = np.maximum(ga, 0.0)[:, :, None]  # row p: g > 0
+    gn = np.maximum(-ga, 0.0)[:, None, :]  # row n: g < 0
+    pair = (gp > 0.0) & (gn > 0.0)
+    ac, cc, bc = a[:, cols], c[:, cols], b[:, cols]
+
+    def comb(v):
+        return (gn * v[:, :, None] + gp * v[:, None, :]).reshape(E, -1)
+
+    pair = pair.reshape(E, -1)
+    a1 = np.where(pair, comb(ac), 0.0)
+    c1 = np.where(pair, comb(cc), 0.0)
+    b1 = np.where(pair, comb(bc), 1.0)
+    return (
+        np.concatenate([a0, a1], axis=1),
+        np.concatenate([c0, c1], axis=1),
+        np.concatenate([b0, b1], axis=1),
+    )
 
 
 def stage_polygons(G_list, h_list, delta) -> list:
@@ -409,11 +486,12 @@ def stage_polygons(G_list, h_list, delta) -> list:
     for i in range(N):
         groups.setdefault(G_list[i].shape, []).append(i)
     for shape, idx in groups.items():
-        if len(shape) != 2 or shape[1] != 3:
+        if len(shape) != 2 or shape[1] not in (3, 5):
             continue
+        k = (shape[1] - 3) // 2
         idx = np.asarray(idx)
-        Gs = np.stack([G_list[i] for i in idx])  # (S, M, 3)
-        ok = _layouts(Gs, delta[idx])
+        Gs = np.stack([G_list[i] for i in idx])  # (S, M, 3 + 2k)
+        ok = _layouts(Gs, delta[idx], k)
         idx, Gs = idx[ok], Gs[ok]
         if not idx.size:
             continue
@@ -421,16 +499,28 @@ def stage_polygons(G_list, h_list, delta) -> list:
         S, M = Hs.shape
         m = (M - 1) // 2
         # start polygon: the start rows and x >= 0; end polygon: the end rows (one padding
-        # row 0 <= 1 to keep the shapes equal)
+        # row 0 <= 1 to keep the shapes equal); with a free component z per end, z
+        # eliminated
         a_s = np.concatenate([Gs[:, :m, 0], Gs[:, 2 * m : 2 * m + 1, 0]], axis=1)
         c_s = np.concatenate([Gs[:, :m, 1], Gs[:, 2 * m : 2 * m + 1, 1]], axis=1)
         b_s = np.concatenate([Hs[:, :m], Hs[:, 2 * m : 2 * m + 1]], axis=1)
-        a_e = np.concatenate([Gs[:, m : 2 * m, 2], np.zeros((S, 1))], axis=1)
+        a_e = np.concatenate([Gs[:, m : 2 * m, -1], np.zeros((S, 1))], axis=1)
         c_e = np.concatenate([Gs[:, m : 2 * m, 1], np.zeros((S, 1))], axis=1)
         b_e = np.concatenate([Hs[:, m : 2 * m], np.ones((S, 1))], axis=1)
-        Q, good = point_polygons(
-            np.concatenate([a_s, a_e]), np.concatenate([c_s, c_e]), np.concatenate([b_s, b_e])
-        )
+        if k:
+            g_s = np.concatenate([Gs[:, :m, 2], np.zeros((S, 1))], axis=1)
+            g_e = np.concatenate([Gs[:, m : 2 * m, 3], np.zeros((S, 1))], axis=1)
+            a2, c2, b2 = eliminate_free(
+                np.concatenate([a_s, a_e]),
+                np.concatenate([c_s, c_e]),
+                np.concatenate([g_s, g_e]),
+                np.concatenate([b_s, b_e]),
+            )
+            Q, good = point_polygons(a2, c2, b2)
+        else:
+            Q, good = point_polygons(
+                np.concatenate([a_s, a_e]), np.concatenate([c_s, c_e]), np.concatenate([b_s, b_e])
+            )
         keep = np.flatnonzero(good[:S] & good[S:])
         if not keep.size:
             continue
@@ -451,6 +541,7 @@ def stage_polygons(G_list, h_list, delta) -> list:
                 dls[j],
                 tuple(zip(*qs[j], strict=True)),
                 tuple(zip(*qe[j], strict=True)),
+                k,
             )
     logger.debug("projected %d of %d stages onto (s̈, ṡ²)", sum(p is not None for p in out), N)
     return out
