@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import logging
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 
 import numpy as np
@@ -582,15 +582,36 @@ def _stage_violations(res: Result, n_dense: int) -> dict:
             # Between grid points the force distribution is not unique: the question is whether
             # SOME distribution satisfies every constraint at the motion's (s, ṡ, s̈). Solve for
             # the distribution that minimises the largest relative violation.
-            best = _best_distribution(dyn, elim, constraints, uu, xx)
-            for fam, arr in best.items():
-                families[fam] = np.where(on_grid, families[fam], np.minimum(families[fam], arr))
+            # (only where the interpolated distribution violates something: elsewhere the
+            # minimum with the best one's violation, >= 0, is 0 already)
+            need = ~on_grid & np.any([families[c.family] > 0.0 for c in constraints], axis=0)
+            if need.any():
+                sel = np.flatnonzero(need)
+                best = _best_distribution(
+                    _dyn_at(dyn, sel), _elim_at(elim, sel), constraints, uu[sel], xx[sel]
+                )
+                for fam, arr in best.items():
+                    families[fam][sel] = np.minimum(families[fam][sel], arr)
         families["eom"] = eom
         shape = (idx.size, theta.size)
         for fam, arr in families.items():
             out[fam][idx] = arr.reshape(shape).max(axis=1)
             out[fam + "_grid"][idx] = np.where(on_grid, arr, 0.0).reshape(shape).max(axis=1)
     return out
+
+
+#: The per-point arrays of a PhaseDynamics (its B and L are constant).
+_PER_POINT = ("s", "q", "dq", "ddq", "mass_matrix", "a", "b", "c", "J", "A")
+
+
+def _dyn_at(dyn, sel):
+    """The phase dynamics at some of its points (index array ``sel``)."""
+    return replace(dyn, **{f: getattr(dyn, f)[sel] for f in _PER_POINT})
+
+
+def _elim_at(elim, sel):
+    """The elimination at some of its points (index array ``sel``)."""
+    return type(elim)(elim.Wu[sel], elim.Wx[sel], elim.Wc[sel], elim.Nz[sel])
 
 
 def _best_distribution(dyn, elim, constraints, u, x):

@@ -266,25 +266,42 @@ def _with_free(stages, i, u, x, d):
     interval empty by rounding (an end at a vertex of its polygon); None when a z is not
     settled (a side without a row, or an interval empty by more than rounding: the caller's
     LP decides)."""
-    G, h = stages.G[i], relaxed_h(stages, i)
-    m = (G.shape[0] - 1) // 2
-    r = h - G[:, 0] * u - G[:, 1] * x - G[:, 4] * d
-    out = np.empty(5)
-    out[0], out[1], out[4] = u, x, d
-    for j, rows in ((2, slice(0, m)), (3, slice(m, 2 * m))):
-        g, rj = G[rows, j], r[rows]
-        free = free_mask(G[rows, 0], G[rows, 1], g)
-        up, dn = free & (g > 0.0), free & (g < 0.0)
-        if not (up.any() and dn.any()):
-            return None
-        hi = float(np.min(rj[up] / g[up]))
-        lo = float(np.max(rj[dn] / g[dn]))
+    rows = _free_rows(stages, i)
+    if rows is None:
+        return None
+    zs = []
+    for up, dn in rows:  # (g, h, a_u, a_x, a_d) of the rows bounding z above, below
+        hi = min((h - au * u - ax * x - ad * d) / g for g, h, au, ax, ad in up)
+        lo = max((h - au * u - ax * x - ad * d) / g for g, h, au, ax, ad in dn)
         if lo <= hi:
-            out[j] = min(max(0.0, lo), hi)
+            zs.append(min(max(0.0, lo), hi))
         elif lo - hi <= POLY_TOL * (1.0 + abs(lo) + abs(hi)):
-            out[j] = 0.5 * (lo + hi)
+            zs.append(0.5 * (lo + hi))
         else:
             return None
+    return np.array([u, x, zs[0], zs[1], d])
+
+
+def _free_rows(stages, i):
+    """The rows of stage i that carry its free components (one per end), per end the rows
+    with g > 0 and those with g < 0 as tuples ``(g, h, G_u, G_x, G_d)`` (h relaxed), kept on
+    ``stages``; None when an end's component is not bounded on both sides by its rows."""
+    cache = stages.__dict__.setdefault("_free_rows_cache", {})
+    if i in cache:
+        return cache[i]
+    G, h = stages.G[i], relaxed_h(stages, i)
+    m = (G.shape[0] - 1) // 2
+    out = []
+    for j, rows in ((2, slice(0, m)), (3, slice(m, 2 * m))):
+        g = G[rows, j]
+        free = free_mask(G[rows, 0], G[rows, 1], g)
+        sel = np.stack([g, h[rows], G[rows, 0], G[rows, 1], G[rows, 4]], axis=1)
+        up, dn = sel[free & (g > 0.0)].tolist(), sel[free & (g < 0.0)].tolist()
+        if not (up and dn):
+            out = None
+            break
+        out.append((up, dn))
+    cache[i] = out
     return out
 
 

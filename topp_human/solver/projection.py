@@ -453,6 +453,12 @@ def eliminate_free(a, c, g, b):
         return (gn * v[:, :, None] + gp * v[:, None, :]).reshape(E, -1)
 
     pair = pair.reshape(E, -1)
+    used = np.flatnonzero(pair.any(axis=0))  # pairs of opposite signs somewhere
+    pair = pair[:, used]
+
+    def comb(v, comb=comb):
+        return comb(v)[:, used]
+
     a1 = np.where(pair, comb(ac), 0.0)
     c1 = np.where(pair, comb(cc), 0.0)
     b1 = np.where(pair, comb(bc), 1.0)
