@@ -551,8 +551,11 @@ class LPSolver:
         backend = self._pair if n == 2 else self._large
         if type(backend) is DAQPBackend:
             flag, y = backend.solve_raw(c, G, h)
+            tol = FEASIBILITY_FACTOR * backend.accuracy
+            # :meth:`solve`'s two checks of an optimum (the absolute residual, then each row
+            # relative to its size) on this point, without solving the LP again there
             if flag > 0 and (
-                G.shape[0] == 0 or (G.dot(y) - h).max() <= FEASIBILITY_FACTOR * backend.accuracy
+                G.shape[0] == 0 or (G.dot(y) - h).max() <= tol or row_excess(G, h, y) <= tol
             ):
                 y.setflags(write=False)
                 return y

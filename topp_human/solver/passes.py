@@ -684,10 +684,11 @@ def continuous_accelerations(stages, profile, backend) -> Profile:
     (u, x): the TOPP-RA passes and the SOCP return whichever vertex or interior point their
     solver finds, so s̈ could jump at grid points where the motion does not need it, and the
     grid-point torques would depend on the engine. Here, stage by stage, the interval of d
-    admitted at the profile's (u, x) is found (two LPs) and d is set to the value closest to
-    ``u_i - s̈_end(i-1)`` (0 for the first stage), so s̈ jumps only where no continuous choice
-    exists (a switch); then the free force components are taken at that d. (u, x), and so the
-    step time, are unchanged. Stages without d (rows in (u, x) only) are kept as they are.
+    admitted at the profile's (u, x) is found (two LPs, or the stage's polygons where it has
+    them) and d is set to the value closest to ``u_i - s̈_end(i-1)`` (0 for the first stage),
+    so s̈ jumps only where no continuous choice exists (a switch); then the free force
+    components are taken at that d. (u, x), and so the step time, are unchanged. Stages
+    without d (rows in (u, x) only) are kept as they are.
 
     Returns
     -------
@@ -695,6 +696,7 @@ def continuous_accelerations(stages, profile, backend) -> Profile:
     """
     ys = []
     end_prev = None
+    polys = _polygons(stages, backend)
     for i, y in enumerate(profile.y):
         y = np.asarray(y, dtype=float)
         if y.size <= 2:
@@ -706,7 +708,14 @@ def continuous_accelerations(stages, profile, backend) -> Profile:
         rows = G[:, 2:]  # [z_start, z_end, d] at the fixed (u, x)
         rhs = h - G[:, 0] * u - G[:, 1] * x
         span = _interval_1d(rows[:, 0], rhs) if rows.shape[1] == 1 else None
-        if span is not None:  # d alone (single support): its interval directly
+        if span is None and polys is not None and polys[i] is not None and polys[i].k:
+            # one free component per end: d's interval from the stage's end polygons (the
+            # components eliminated), as its two LPs would give it; a vertex's interval empty
+            # by rounding is its point
+            span = polys[i].d_range(u, x)
+            if span is not None and span[0] > span[1]:
+                span = (0.5 * (span[0] + span[1]),) * 2
+        if span is not None:  # d alone (single support), or from the polygons
             lo, hi = np.array([span[0]]), np.array([span[1]])
         else:
             c = np.zeros(rows.shape[1])
