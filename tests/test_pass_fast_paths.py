@@ -9,6 +9,10 @@ Oracle: HiGHS's interior point (``scipy.optimize.linprog(method="highs-ipm")``) 
   in single support) against the two one-variable LPs.
 * :meth:`~topp_human.solver.backends.LPSolver.solve_point` (no LPResult) against
   :meth:`~topp_human.solver.backends.LPSolver.solve`: the same point.
+* The forward passes' memo of their steps: passes from many starts equal the steps solved
+  one by one (``_forward_step``, no memo).
+* d's interval from the polygons of stages with one free component per end
+  (``continuous_accelerations``) against the two LPs over (z_start, z_end, d).
 """
 
 from __future__ import annotations
@@ -109,3 +113,51 @@ def test_solve_point_is_the_point_of_solve(n):
             assert point is None
         else:
             np.testing.assert_array_equal(point, full.y)
+
+
+def test_memoised_forward_passes_equal_their_steps(default_stages):
+    """Forward passes (largest and smallest s̈) from starts across K_0, the later ones reusing
+    the earlier ones' steps, equal the passes rebuilt step by step by ``_forward_step`` with
+    the same clamping: the same x, u and y (exact equality: the same computations)."""
+    stages, K = default_stages
+    backend = passes.LPBackend()
+    lo, hi = K[0]
+    for smallest in (False, True):
+        for x0 in np.linspace(lo, hi, 7)[1:-1]:
+            prof = passes.forward_pass(stages, x0, K, backend, smallest)
+            x = x0
+            for i in range(len(stages.G)):
+                u, y = passes._forward_step(stages, i, x, K[i + 1], backend, smallest)
+                assert prof.x[i] == x and prof.u[i] == u
+                np.testing.assert_array_equal(prof.y[i], y)
+                x = min(max(x + 2.0 * stages.delta[i] * u, K[i + 1, 0]), K[i + 1, 1])
+            assert prof.x[-1] == x
+    assert len(stages.__dict__["_forward_steps"]) > 0
+
+
+def test_d_interval_from_the_polygons_equals_the_lps(default_stages):
+    """At the profile's (u, x) of every stage with one free component per end, the continuous
+    choice of d stays inside the interval that the two LPs over (z_start, z_end, d) give
+    (HiGHS), and lands on its nearest end when the target lies outside it."""
+    stages, K = default_stages
+    backend = passes.LPBackend()
+    prof = passes.forward_pass(stages, 0.5 * (K[0, 0] + K[0, 1]), K, backend)
+    out = passes.continuous_accelerations(stages, prof, backend)
+    end_prev = None
+    checked = 0
+    for i, y in enumerate(out.y):
+        if stages.k[i] == 1:
+            u, x = float(y[0]), float(y[1])
+            G, h = stages.G[i], passes.relaxed_h(stages, i)
+            rows, rhs = G[:, 2:], h - G[:, 0] * u - G[:, 1] * x
+            box = [(-LP_BOX, LP_BOX)] * 3
+            lo = linprog([0, 0, 1.0], A_ub=rows, b_ub=rhs, bounds=box, method="highs")
+            hi = linprog([0, 0, -1.0], A_ub=rows, b_ub=rhs, bounds=box, method="highs")
+            assert lo.status == 0 and hi.status == 0
+            d_lo, d_hi = lo.x[2], hi.x[2]
+            target = 0.0 if end_prev is None else u - end_prev
+            want = min(max(target, d_lo), d_hi)
+            assert abs(y[-1] - want) <= 1e-7 * (1.0 + abs(want))
+            checked += 1
+        end_prev = float(y[0]) + float(y[-1])
+    assert checked == int(np.sum(stages.k == 1))

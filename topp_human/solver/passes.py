@@ -284,25 +284,34 @@ def _with_free(stages, i, u, x, d):
 
 def _free_rows(stages, i):
     """The rows of stage i that carry its free components (one per end), per end the rows
-    with g > 0 and those with g < 0 as tuples ``(g, h, G_u, G_x, G_d)`` (h relaxed), kept on
-    ``stages``; None when an end's component is not bounded on both sides by its rows."""
+    with g > 0 and those with g < 0 as tuples ``(g, h, G_u, G_x, G_d)`` (h relaxed); None
+    when an end's component is not bounded on both sides by its rows. Computed for every
+    stage of i's shape at once on first use, kept on ``stages``."""
     cache = stages.__dict__.setdefault("_free_rows_cache", {})
     if i in cache:
         return cache[i]
-    G, h = stages.G[i], relaxed_h(stages, i)
-    m = (G.shape[0] - 1) // 2
-    out = []
-    for j, rows in ((2, slice(0, m)), (3, slice(m, 2 * m))):
-        g = G[rows, j]
-        free = free_mask(G[rows, 0], G[rows, 1], g)
-        sel = np.stack([g, h[rows], G[rows, 0], G[rows, 1], G[rows, 4]], axis=1)
-        up, dn = sel[free & (g > 0.0)].tolist(), sel[free & (g < 0.0)].tolist()
-        if not (up and dn):
-            out = None
-            break
-        out.append((up, dn))
-    cache[i] = out
-    return out
+    shape = stages.G[i].shape
+    idx = [j for j in range(len(stages.G)) if stages.G[j].shape == shape]
+    G = np.stack([stages.G[j] for j in idx])  # (S, 2m + 1, 5)
+    h = np.stack([relaxed_h(stages, j) for j in idx])
+    m = (shape[0] - 1) // 2
+    ends = []
+    for col, rows in ((2, slice(0, m)), (3, slice(m, 2 * m))):
+        g = G[:, rows, col]
+        free = free_mask(G[:, rows, 0], G[:, rows, 1], g)
+        sel = np.stack([g, h[:, rows], G[:, rows, 0], G[:, rows, 1], G[:, rows, 4]], axis=2)
+        ends.append((sel.tolist(), (free & (g > 0.0)).tolist(), (free & (g < 0.0)).tolist()))
+    for n, j in enumerate(idx):
+        out = []
+        for sel, up, dn in ends:
+            rows_up = [r for r, keep in zip(sel[n], up[n], strict=True) if keep]
+            rows_dn = [r for r, keep in zip(sel[n], dn[n], strict=True) if keep]
+            if not (rows_up and rows_dn):
+                out = None
+                break
+            out.append((rows_up, rows_dn))
+        cache[j] = out
+    return cache[i]
 
 
 def _band(delta, k_next):
@@ -444,8 +453,25 @@ def forward_pass(stages, x0, K, backend, smallest=False):
     u = np.zeros(n)
     ys = []
     x[0] = x0
+    memo = stages.__dict__.setdefault("_forward_steps", {})
+    name = getattr(backend, "name", None)  # (a back end without a name: no memo)
+
+    def _step(i, xi):
+        # a forward step depends on (stage, x, K_{i+1}, direction, back end) alone, and the
+        # periodic search's passes from nearby starts meet on the same clamped states after a
+        # few stages: each distinct step is solved once per stages (the same answer)
+        if name is None:
+            return _forward_step(stages, i, xi, K[i + 1], backend, smallest)
+        key = (i, float(xi), float(K[i + 1, 0]), float(K[i + 1, 1]), smallest, name)
+        if key not in memo:
+            res = _forward_step(stages, i, xi, K[i + 1], backend, smallest)
+            if res is not None:
+                res[1].setflags(write=False)
+            memo[key] = res
+        return memo[key]
+
     for i in range(n):
-        res = _forward_step(stages, i, x[i], K[i + 1], backend, smallest)
+        res = _step(i, x[i])
         if res is None:
             # rounding at a tight controllable bound: retry from marginally lower states (at
             # the upper bound of K_i) or higher ones (at its lower bound, where the
@@ -454,7 +480,7 @@ def forward_pass(stages, x0, K, backend, smallest=False):
             sign = 1.0 if x[i] - lo < hi - x[i] else -1.0
             for shrink in (1e-9, 1e-7, 1e-5):
                 xi = min(max(x[i] * (1.0 + sign * shrink), lo), hi)
-                res = _forward_step(stages, i, xi, K[i + 1], backend, smallest)
+                res = _step(i, xi)
                 if res is not None:
                     x[i] = xi
                     break
