@@ -1,8 +1,9 @@
-"""Exact projection of the stage problems without free force components onto (s̈, ṡ²).
+"""Exact projection of the stage problems with at most one free force component per end onto
+(s̈, ṡ²).
 
 A stage built by :func:`~topp_human.solver.assembly.build_stages` with ``k = 0`` free
-contact-force components per end (single support) has the unknowns ``y = [u, x, d]`` and the
-rows
+contact-force components per end (single support on the flat foot) has the unknowns
+``y = [u, x, d]`` and the rows
 
     start (m rows):  a_j (u - d) + c_j x             <= b_j    (the phase at s_i),
     end (m rows):    a'_j (u + d) + c'_j (x + 2Δu)   <= b'_j   (the phase at s_{i+1}),
@@ -28,8 +29,16 @@ forward steps). Whatever the polygons cannot settle with a clear margin (an empt
 degenerate polygon, a band that misses ``S``, a start outside it) returns None, and the caller
 solves the stage LP as before: every "infeasible" verdict stays the LP's.
 
-Stages with free force components (double support), or whose rows do not have the layout
-above, are not projected (:func:`stage_polygons` gives None for them) and keep their LPs.
+With ``k = 1`` (single support on the toe: the patch force has one free component z per end,
+``y = [u, x, z_start, z_end, d]``) each end's rows are on (s̈, ṡ², z); z is eliminated by
+Fourier-Motzkin (:func:`eliminate_free`: the rows without z, and one row per pair of rows
+with opposite signs of z, the LP box on z included), which gives the end polygons, and the
+rest is as above. A forward step recovers each z at the step's (u, x, d) from its rows
+(the admitted value closest to 0, as DAQP returns it).
+
+Stages with more free components (double support: three per end), or whose rows do not have
+the layout above, are not projected (:func:`stage_polygons` gives None for them) and keep
+their LPs.
 """
 
 from __future__ import annotations
