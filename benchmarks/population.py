@@ -5,11 +5,16 @@ Run from the repository root (a few minutes on 2 cores)::
     PYTHONPATH=. python benchmarks/population.py [N] > docs/population-benchmark.txt
 
 1. In this process, for N people of the young men (default body, default grid, the pattern's
-   own step length): each person solved by :func:`topp_human.population.solve_person` (the
-   shared step problem and the fast path, the full solve where it does not apply) and, in the
-   same run, by :func:`topp_human.solve` with the same strength. Reported: the median cost
-   per person of both, over all people and over those the fast path solved, and the largest
-   speed difference between the two.
+   own step length, the study's default calibration ``"young"``): each person solved by
+   :func:`topp_human.population.solve_person` (the shared step problem and the fast path, the
+   full solve where it does not apply) and, in the same run, by :func:`topp_human.solve` of
+   the same person (the same strength, calibration included:
+   :func:`topp_human.population.person_strength` with the same ``calibration``). Reported:
+   the median cost per person of both, over all people and over those the fast path solved,
+   the largest speed difference between the two and their agreement on step or no step.
+   (Until 2026-12-24 the full solve's strength was built with the default calibration while
+   the fast path's was ``"own"``: two different people, hence the 27-of-40 agreement and the
+   12 % speed differences of that re-run.)
 2. :func:`topp_human.studies.population` on a LocalCluster with 1 and 2 workers: people per
    second, with and without the cluster's start and the workers' first (template) solves.
 """
@@ -21,6 +26,9 @@ import time
 
 import numpy as np
 
+#: The calibration of both solves (the study's default).
+CALIBRATION = "young"
+
 
 def main(n: int = 40) -> None:
     import topp_human
@@ -28,6 +36,7 @@ def main(n: int = 40) -> None:
     from topp_human import studies
 
     group = ("male", "18-25")
+    body = {"mass": 70.0, "height": 1.7}
     rows = []
     P.solve_person(  # build the shared problem and the mean's anchor step first
         {
@@ -35,8 +44,8 @@ def main(n: int = 40) -> None:
             "age_group": group[1],
             "index": 0,
             "parameters": {},
-            "body": {"mass": 70.0, "height": 1.7},
-            "calibration": "own",
+            "body": body,
+            "calibration": CALIBRATION,
             "options": {},
             "fast": True,
         }  # fmt: skip
@@ -44,13 +53,14 @@ def main(n: int = 40) -> None:
     for i in range(n):
         params = P.draw(*group, i)
         task = {"sex": group[0], "age_group": group[1], "index": i, "parameters": params,
-                "body": {"mass": 70.0, "height": 1.7}, "calibration": "own", "options": {},
+                "body": body, "calibration": CALIBRATION, "options": {},
                 "fast": True}  # fmt: skip
         t0 = time.perf_counter()
         rec = P.solve_person(task)
         t_fast = time.perf_counter() - t0
-        strength = P.person_strength(*group, params)
-        subject = P._with_strength(topp_human.Subject(), strength)
+        strength = P.person_strength(*group, params, calibration=CALIBRATION, **body)
+        subject = P.with_strength(topp_human.Subject(**body, sex=group[0], age_group=group[1]),
+                                  strength)  # fmt: skip
         t0 = time.perf_counter()
         try:
             v_full = topp_human.solve(subject, explain=False).average_speed
@@ -65,7 +75,8 @@ def main(n: int = 40) -> None:
     on_fast = np.array([r[1] == "fast path" for r in rows])
     diffs = [abs(r[2] - r[5]) / r[5] for r in rows if r[2] is not None and r[5] is not None]
     agree = sum(1 for r in rows if (r[2] is None) == (r[5] is None))
-    print(f"# population benchmark: {n} young men, default grid and step length")
+    print(f"# population benchmark: {n} young men, default grid and step length, "
+          f"calibration={CALIBRATION!r} in both solves")  # fmt: skip
     print(f"statuses: { {s: sum(1 for r in rows if r[0] == s) for s in {r[0] for r in rows}} }")
     by = {b: sum(1 for r in rows if r[1] == b) for b in {r[1] for r in rows}}
     print(f"solved by the fast path: {int(on_fast.sum())} of {n}; solved by: {by}")
@@ -88,6 +99,12 @@ def main(n: int = 40) -> None:
         f"largest relative speed difference fast vs full: {max(diffs, default=0.0):.2e}; "
         f"step / no step agree for {agree} of {n}"
     )
+    for i, r in enumerate(rows):
+        if (r[2] is None) != (r[5] is None) or (
+            r[2] is not None and abs(r[2] - r[5]) > 1e-6 * r[5]
+        ):
+            print(f"  person {i}: {r[0]} by {r[1]} ({r[2]}) against the full solve's {r[4]} "
+                  f"({r[5]})")  # fmt: skip
     for workers in (1, 2):
         t0 = time.perf_counter()
         table = studies.population(*group, n=n, seed=1, n_workers=workers, progress=False)

@@ -156,6 +156,8 @@ def test_no_private_name_is_imported_across_modules():
         ("topp_human.replay", "topp_human.result"),
         ("topp_human.runner", "topp_human.studies"),
         ("topp_human.population", "topp_human.studies"),
+        ("topp_human.solver.batch", "topp_human.solver.engine"),
+        ("topp_human.solver.batch", "topp_human.population"),
     ],
 )
 def test_a_floor_does_not_climb(low, high):

@@ -42,25 +42,27 @@ Each person is identified by (sex, age group, index) and drawn from its own rand
 
 Speed: variants that differ only in strength
 ---------------------------------------------
-:func:`solve_person` reuses, per worker process, one :class:`~topp_human.solver.fixed_point.
-StepProblem` per body, group and solve options (the step path, the grid, the phases'
-dynamics and elimination, the contact rows' constraint) and the step of the group's mean
-subject. A person is then first solved by the **fast path**: the tangent iteration of the
-velocity fixed point (each Anderson limit replaced by its tangent in ṡ² at the last iterate,
-no windows) by the whole-step SOCP (:mod:`topp_human.solver.socp`), started at the mean's step;
-it stops as the default fixed point does (``max |Δṡ| / ṡ < tol``, or quadratic convergence
-puts the next change below it), and its step is accepted only if it meets the person's true
-limits at every grid point (:func:`~topp_human.solver.fixed_point.grid_torque_violation`, the
-test every iterate of the default climb passes). At the fixed point both iterations reach the
-same step (docs/theory.md). Otherwise (no step, a violation, no convergence in
-:data:`FAST_ITERATIONS`) the person gets the full :func:`topp_human.solve`, whose status then
-tells a step, a proven "infeasible" and a "no step found" apart. Where the fast path's SOCP
-has no step, the full solve's proof is tried first on the shared problem (the **fast proof**,
-:meth:`_Template.prove_none`: the velocity-envelope relaxation of the person's limits, without
-the full solve's static solve and start); when it has no step the person is proven infeasible
-as the full solve would prove it, else the full solve runs. The fast path does not run
-``Result.verify``'s check between grid points (a discretisation check, which depends on the
-grid and the path, not on the strength; the full solve of the group's mean passed it).
+:func:`solve_person` reuses, per worker process, one :class:`~topp_human.solver.batch.
+StrengthBatch` per body, group and solve options (the shared step problem: the step path, the
+grid, the phases' dynamics and elimination, the contact rows' constraint) anchored at the step
+of the group's mean subject. A person is then first solved by the **fast path**
+(:meth:`StrengthBatch.solve <topp_human.solver.batch.StrengthBatch.solve>`: the tangent
+iteration of the velocity fixed point by the whole-step SOCP, started at the mean's step, its
+step accepted only if it meets the person's true limits at every grid point). Its grid error is
+estimated as the full solve estimates it: from the fast path on the full solve's check grid
+(:func:`~topp_human.solver.engine.check_grid`, 2 m + 1 stages per phase of m). At the fixed
+point both iterations reach the same step (docs/theory.md; ``tests/test_batch.py`` checks the
+speed against :func:`topp_human.solve` of the same person to 1e-6). Otherwise (no step, a
+violation, no convergence, a grid error above ``grid_tolerance``) the person gets the full
+:func:`topp_human.solve` (of :func:`with_strength`), whose status then tells a step, a proven
+"infeasible" and a "no step found" apart. Where the fast path's SOCP has no step, the full
+solve's proof is tried first on the shared problem (the **fast proof**, :meth:`StrengthBatch.
+prove_none <topp_human.solver.batch.StrengthBatch.prove_none>`: the velocity-envelope
+relaxation of the person's limits, without the full solve's static solve and start); when it
+has no step the person is proven infeasible as the full solve would prove it, else the full
+solve runs. The fast path does not run ``Result.verify``'s check between grid points (a
+discretisation check, which depends on the grid and the path, not on the strength; the full
+solve of the group's mean passed it).
 ``benchmarks/population.py`` measures both side by side.
 """
 
@@ -85,17 +87,9 @@ from .runner import (
     progress_bar,
     subject_spec,
 )
-from .solver.engine import DEFAULT_N_GRID, build_problem, envelope_proof, grid_error, solve
-from .solver.fixed_point import (
-    ITERATE_TOL,
-    SUPERLINEAR,
-    consistent,
-    grid_torque_violation,
-    per_phase,
-)
-from .solver.options import SolveOptions
-from .solver.relaxation import solve_envelope
-from .solver.socp import solve_socp
+from .solver.batch import BatchStep, StrengthBatch
+from .solver.engine import DEFAULT_N_GRID, build_problem, check_grid, grid_error, solve
+from .solver.options import MAX_N_GRID, SolveOptions
 from .subject import Subject
 from .subject.calibration import gait_calibration, normal_gait_kinetics, reference_calibration
 from .subject.strength import (
@@ -114,13 +108,13 @@ __all__ = [
     "ACTIVE_PARAMETERS",
     "PopulationTable",
     "CALIBRATIONS",
-    "FAST_ITERATIONS",
     "PASSIVE_PARAMETERS",
     "TRUNCATION",
     "draw",
     "parameter_columns",
     "person_strength",
     "solve_person",
+    "with_strength",
 ]
 
 #: The active parameters of Eq. 14 drawn for every joint direction, with their units.
@@ -134,18 +128,6 @@ TRUNCATION = 2.0
 REDRAWS = 200
 #: Gait calibrations of a drawn person (see the module docstring).
 CALIBRATIONS = ("young", "own", "group", "none")
-#: Largest number of SOCPs of the fast path's tangent iteration before the full solve.
-FAST_ITERATIONS = 8
-#: What :meth:`_Template.fast` returns when its SOCP has no step.
-NO_SOCP_STEP = "no SOCP step"
-#: Rows whose slack, divided by ``1 + sum |G_row|``, exceeds this at an iterate are left out
-#: of the next iterate's SOCP (and put back if its solution violates them) [-].
-PRUNE_SLACK = 0.05
-#: Rounds of putting violated rows back before the SOCP is given every row.
-PRUNE_ROUNDS = 3
-#: clarabel's tolerances in the fast path [-] (the engine's SOCP uses 1e-10).
-FAST_SOCP_TOL = 1e-9
-
 _GROUP_INDEX = {
     (sex, age): k
     for k, (sex, age) in enumerate(
@@ -394,12 +376,25 @@ def person_strength(
 _TEMPLATES: dict = {}
 
 
-def _with_strength(subject, strength):
+def with_strength(subject, strength):
     """A copy of ``subject`` (same body) whose joint strength is ``strength``.
 
     :class:`~topp_human.Subject` builds its strength from its group's means; a drawn person's
-    is set on a copy, as ``Subject.__init__`` sets its own (``Subject.replace`` would rebuild
-    the mean, so such a subject must not be ``replace``-d)."""
+    (:func:`person_strength`) is set on a copy, as ``Subject.__init__`` sets its own
+    (``Subject.replace`` would rebuild the mean, so such a subject must not be ``replace``-d).
+    ``topp_human.solve(with_strength(subject, strength))`` is the full solve of the person
+    that :func:`solve_person` falls back to.
+
+    Parameters
+    ----------
+    subject : Subject
+        The body (mass, height, foot); its sex and age group should be the strength's.
+    strength : Strength
+
+    Returns
+    -------
+    Subject
+    """
     import copy
 
     out = copy.copy(subject)
@@ -413,166 +408,49 @@ def _options_key(options: dict) -> str:
 
 
 def _fast_supported(options: dict) -> bool:
-    """The fast path covers Anderson's velocity-dependent limits on a uniform-count grid."""
-    n_grid = options.get("n_grid")
-    return (
-        options.get("torque_limits", "anderson2007") == "anderson2007"
-        and bool(options.get("velocity_dependent", True))
-        and (n_grid is None or isinstance(n_grid, int))
+    """The fast path covers Anderson's velocity-dependent limits on a given or default grid."""
+    return options.get("torque_limits", "anderson2007") == "anderson2007" and bool(
+        options.get("velocity_dependent", True)
     )
 
 
 class _Template:
-    """The shared step problem of one body, group and solve options, and its anchor step."""
+    """The shared step problem of one body, group and solve options (a
+    :class:`~topp_human.solver.batch.StrengthBatch`) anchored at the group mean's step."""
 
     def __init__(self, body: dict, sex: str, age_group: str, options: dict):
         self.subject = Subject(**body, sex=sex, age_group=age_group)
         self.options = dict(options)
-        self.anchor = None
-        self.problem = None
+        self.batch = None
         if not _fast_supported(options):
             return
-
         n_grid = options.get("n_grid") or DEFAULT_N_GRID
         # the anchor on the shared problem's own grid (no refinement moves it)
         fixed = {**options, "explain": False, "n_grid": n_grid, "grid_tolerance": None}
-        self.problem = build_problem(self.subject, SolveOptions(**fixed), n_grid)
-        self.keep = None
+        self.batch = StrengthBatch(build_problem(self.subject, SolveOptions(**fixed), n_grid))
         try:
             mean = solve(self.subject, **fixed)
-            self.anchor = np.asarray(mean.sdot, dtype=float) ** 2
         except ToppHumanError as exc:
             logger.info("population: the group mean has no step (%s); no anchor yet", exc)
-
-    def _person(self, strength):
-        """The shared problem with this person's Anderson limits in place of the group's."""
-        from dataclasses import replace
-
-        person = replace(self.problem, constraints=list(self.problem.constraints), timings={})
-        person.torque = self.problem.torque.with_strength(strength)
-        return person
-
-    def fast(self, strength, tol: float):
-        """The fast path's step: (speed, step time, binding, phase, s); :data:`NO_SOCP_STEP`
-        when its SOCP has no step (the fast proof may then close); None otherwise."""
-
-        if self.problem is None or self.anchor is None:
-            return None
-        person = self._person(strength)
-        periodic = bool(self.options.get("periodic", True))
-        settings = {"tol_gap_abs": FAST_SOCP_TOL, "tol_gap_rel": FAST_SOCP_TOL,
-                    "tol_feas": FAST_SOCP_TOL}  # fmt: skip
-        x = self.anchor
-        prev = None
-        keep = self.keep  # rows given to the SOCP: those near binding at the last iterate
-        for _ in range(FAST_ITERATIONS):
-            stages = person.stages(per_phase(person.prepared, x))
-            try:
-                prof, keep = _socp_pruned(stages, periodic, settings, keep)
-            except ToppHumanError as exc:
-                logger.info("population fast path: %s", exc)
-                return NO_SOCP_STEP if isinstance(exc, InfeasibleError) else None
-            sd_old, sd_new = np.sqrt(x), np.sqrt(np.maximum(prof.x, 0.0))
-            change = float(np.max(np.abs(sd_new - sd_old) / np.maximum(sd_new, 1e-12)))
-            x = np.maximum(prof.x, 0.0)
-            if change < tol or (
-                prev is not None and change < SUPERLINEAR * prev and change**2 / prev < tol
-            ):
-                break
-            prev = change
         else:
-            return None
-        # the rows near binding for any person so far start the next person's iteration
-        if self.keep is not None:
-            keep = [a | b for a, b in zip(self.keep, keep, strict=True)]
-        self.keep = keep
-        if not np.all(x > 0.0):
-            return None
-        prof, defect = consistent(stages, prof, person.backend)
-        if defect > 1e-6:
-            return None
-        viol = float(grid_torque_violation(stages, prof, person.torque).max(initial=0.0))
-        if viol > ITERATE_TOL:
-            logger.info("population fast path: violation %.3g of the true limits", viol)
-            return None
-        return _record_of(stages, prof, person.path.step_length)
+            self.remember(mean)
+
+    def fast(self, strength, tol: float) -> BatchStep:
+        """The fast path's :class:`~topp_human.solver.batch.BatchStep` of a strength."""
+        if self.batch is None:
+            return BatchStep("declined", "the solve options are not covered by the fast path")
+        return self.batch.solve(strength, tol)
 
     def prove_none(self, strength):
-        """The proof that this person has no step, or None when the proof does not close.
-
-        The velocity-envelope relaxation of the person's Anderson limits on the shared problem,
-        as the full solve's proof (:func:`topp_human.solver.relaxation.solve_envelope`): when
-        it has no step, neither do the true limits. Tried when the fast path's SOCP was
-        infeasible, before the full solve (which would run the static solve and its start
-        first). Returns the proven :class:`~topp_human.InfeasibleError` the full solve raises.
-        """
-        if self.problem is None:
-            return None
-        person = self._person(strength)
-        try:
-            solve_envelope(person)
-        except InfeasibleError as exc:
-            if getattr(exc, "proven", False):
-                return envelope_proof(exc, person, "anderson2007")
-        return None
+        """The fast proof (:meth:`~topp_human.solver.batch.StrengthBatch.prove_none`)."""
+        return None if self.batch is None else self.batch.prove_none(strength)
 
     def remember(self, result) -> None:
-        """Use a person's step as the anchor where the group mean had none."""
-        if self.anchor is None and self.problem is not None:
+        """Use a step on the shared grid as the anchor while there is none."""
+        if self.batch is not None and self.batch.anchor is None:
             x = np.asarray(result.sdot, dtype=float) ** 2
-            if x.size == sum(ph.s.size for ph in self.problem.prepared) - 2:
-                self.anchor = x
-
-
-def _socp_pruned(stages, periodic, settings, keep):
-    """The whole-step SOCP on the rows in ``keep`` (all when None), re-solved with every row
-    that its solution violates until none does; then the rows to keep next time: those within
-    :data:`PRUNE_SLACK` of binding at this solution. Returns (profile, keep)."""
-
-    every = [np.ones(G.shape[0], dtype=bool) for G in stages.G]
-    full = every if keep is None else keep
-    for attempt in range(PRUNE_ROUNDS + 1):
-        if attempt == PRUNE_ROUNDS:  # still violating: every row
-            full = every
-        sub = dataclasses.replace(
-            stages,
-            G=[G[k] for G, k in zip(stages.G, full, strict=True)],
-            h=[h[k] for h, k in zip(stages.h, full, strict=True)],
-        )
-        prof = solve_socp(sub, periodic, settings)
-        slack = [
-            (h - G @ np.asarray(y, dtype=float)) / (1.0 + np.abs(G).sum(axis=1))
-            for G, h, y in zip(stages.G, stages.h, prof.y, strict=True)
-        ]
-        violated = [(sl < -1e-9) & ~k for sl, k in zip(slack, full, strict=True)]
-        if not any(v.any() for v in violated):
-            return prof, [sl <= PRUNE_SLACK for sl in slack]
-        full = [k | v for k, v in zip(full, violated, strict=True)]
-    raise InfeasibleError("the whole-step SOCP violates its own rows")
-
-
-def _record_of(stages, prof, step_length):
-    """(speed, step time, binding text, phase, s) of a stage solution: the three rows that bind
-    longest (share of the step time, a stage's rows counted on its own time), and where ṡ is
-    lowest."""
-    sd = np.sqrt(np.asarray(prof.x, dtype=float))
-    dt = 2.0 * stages.delta / (sd[1:] + sd[:-1])
-    T = float(dt.sum())
-    totals: dict = {}
-    for i, G in enumerate(stages.G):
-        y = np.asarray(prof.y[i], dtype=float)
-        slack = (stages.h[i] - G @ y) / (1.0 + np.abs(G).sum(axis=1))
-        names = stages.names[stages.phase_index[i]]
-        m = len(names)
-        for name in dict.fromkeys(names[j % m] for j in np.flatnonzero(slack < 1e-7) if j < 2 * m):
-            totals[name] = totals.get(name, 0.0) + dt[i]
-    top = sorted(totals.items(), key=lambda kv: -kv[1])[:3]
-    text = ", ".join(f"{k} {100 * v / T:.0f}%" for k, v in top)
-    i = int(np.argmin(sd))
-    s = float(stages.s[i])
-    st = min(i, len(stages.G) - 1)
-    phase = stages.phases[stages.phase_index[st]].name
-    return step_length / T, T, text, phase, s
+            if x.size == self.batch.n_points and np.all(x > 0.0):
+                self.batch.set_anchor(x)
 
 
 def _template(body: dict, sex: str, age_group: str, options: dict) -> _Template:
@@ -580,6 +458,11 @@ def _template(body: dict, sex: str, age_group: str, options: dict) -> _Template:
     if key not in _TEMPLATES:
         _TEMPLATES[key] = _Template(body, sex, age_group, options)
     return _TEMPLATES[key]
+
+
+def _binding_text(binding) -> str:
+    """``"name 51%, ..."`` of (name, share) pairs, as :func:`topp_human.runner.bottleneck`."""
+    return ", ".join(f"{k} {100 * v:.0f}%" for k, v in binding)
 
 
 def solve_person(task: dict) -> dict:
@@ -618,19 +501,26 @@ def solve_person(task: dict) -> dict:
         tol = float(options.get("tol", 1e-6))
         fast = tmpl.fast(strength, tol) if task.get("fast") else None
         error = None
-        if fast is not None and fast != NO_SOCP_STEP:
-            fast, error = _fast_grid_check(fast, task, strength, tol)
-        if fast is not None and fast != NO_SOCP_STEP:
-            speed, T, binding, phase, s = fast
-            rec.update({"status": "ok", "phase": phase, "s [-]": s, "binding": binding})
+        if fast is not None and fast.status == "step":
+            fast, error = _fast_grid_check(fast, task, tmpl, strength, tol)
+        if fast is not None and fast.status == "step":
+            speed, T = fast.speed, fast.step_time
+            rec.update({"status": "ok", "phase": fast.phase, "s [-]": fast.s,
+                        "binding": _binding_text(fast.binding)})  # fmt: skip
             rec["grid error [-]"] = error
             rec["solved by"] = "fast path"
-        elif fast == NO_SOCP_STEP and (proof := tmpl.prove_none(strength)):
+        elif (
+            fast is not None
+            and fast.status == "no SOCP step"
+            and (proof := tmpl.prove_none(strength))
+        ):
             rec["solved by"] = "fast proof"
             raise proof
         else:
+            if fast is not None:
+                logger.info("population fast path: %s (%s); full solve", fast.status, fast.reason)
             rec["solved by"] = "full solve"
-            result = solve(_with_strength(tmpl.subject, strength), **options)
+            result = solve(with_strength(tmpl.subject, strength), **options)
             tmpl.remember(result)
             speed, T = float(result.average_speed), float(result.step_time)
             rec["grid error [-]"] = result.grid_error
@@ -651,23 +541,32 @@ def solve_person(task: dict) -> dict:
     return rec
 
 
-def _fast_grid_check(fast, task, strength, tol):
-    """The fast path's step with its grid error (:func:`topp_human.solver.engine.grid_error`,
-    from the fast path on twice the stages): ``(fast, error)``, or ``(None, None)`` when the
-    check has no step or its error is above ``grid_tolerance`` (the full solve then refines).
-    With ``grid_tolerance = None``: ``(fast, None)``."""
+def _fast_grid_check(fast, task, tmpl, strength, tol):
+    """The fast path's step with its grid error, as the full solve estimates it: from the fast
+    path on the full solve's check grid (:func:`topp_human.solver.engine.check_grid`, 2 m + 1
+    stages per phase of m) and :func:`topp_human.solver.engine.grid_error`. Returns ``(fast,
+    error)``, or ``(None, None)`` when the check has no step or its error is above
+    ``grid_tolerance`` (the full solve then refines). With ``grid_tolerance = None``: ``(fast,
+    None)``."""
 
     options = task["options"]
     tolerance = options.get("grid_tolerance", 1e-3)
     if tolerance is None:
         return fast, None
     n_grid = options.get("n_grid") or DEFAULT_N_GRID
+    path = tmpl.batch.problem.path
+    finer_grid = check_grid(path, n_grid)
+    fine = sum(finer_grid.values())
+    if fine > options.get("max_n_grid", MAX_N_GRID):
+        return None, None  # the full solve reports why there is no estimate
     finer = _template(task["body"], task["sex"], task["age_group"],
-                      {**options, "n_grid": 2 * n_grid})  # fmt: skip
+                      {**options, "n_grid": finer_grid})  # fmt: skip
     check = finer.fast(strength, tol)
-    if check is None or check == NO_SOCP_STEP:
+    if check.status != "step":
+        logger.info("population fast path: the grid check's %s (%s)", check.status, check.reason)
         return None, None
-    error = grid_error(fast[0], check[0])
+    ratio = fine / tmpl.batch.n_stages
+    error = grid_error(fast.speed, check.speed, ratio=ratio)
     if error > tolerance:
         logger.info("population fast path: grid error %.3g > %g, full solve", error, tolerance)
         return None, None

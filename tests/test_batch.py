@@ -1,0 +1,105 @@
+"""The batch solver (topp_human.solver.batch): many strengths on one shared step problem.
+
+Oracle: :func:`topp_human.solve` of the same person (the same strength, calibration included,
+the same body, grid and options), an independent solve (its own problem, static start and
+windowed climb of the velocity fixed point). Both solve one problem; the batch's tangent
+iteration must stop at the same fixed point, so the speeds agree to 1e-6 relatively, and the
+verdicts (a step, or a proof that there is none) agree. Both stop their iterations at
+``max |Δṡ| / ṡ < TOL`` with ``TOL = 1e-8``, so each speed is within a few 1e-8 of the fixed
+point's, and 1e-6 leaves room for the SOCP's own tolerance (1e-9) and the climb's rounding.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import topp_human
+from topp_human import population as P
+from topp_human.errors import ConfigError, InfeasibleError
+from topp_human.solver.batch import BatchStep, StrengthBatch
+from topp_human.solver.engine import build_problem
+from topp_human.solver.options import SolveOptions
+
+#: A coarse grid (the dense re-check passes on it for these people; see test_population.py),
+#: no refinement, so that both solves stay on the same grid.
+OPTIONS = {"n_grid": 60, "grid_tolerance": None, "tol": 1e-8, "explain": False}
+BODY = {"mass": 70.0, "height": 1.7}
+#: Two groups, the people drawn of each.
+GROUPS = {("male", "18-25"): range(6), ("female", "55-65"): range(6)}
+
+
+def _batch(sex, age):
+    subject = topp_human.Subject(**BODY, sex=sex, age_group=age)
+    problem = build_problem(subject, SolveOptions(**OPTIONS), OPTIONS["n_grid"])
+    mean = topp_human.solve(subject, **OPTIONS)
+    return subject, StrengthBatch(problem, np.asarray(mean.sdot) ** 2)
+
+
+@pytest.mark.parametrize("group", list(GROUPS))
+def test_the_batch_agrees_with_the_full_solve(group):
+    subject, batch = _batch(*group)
+    steps = proofs = 0
+    for i in GROUPS[group]:
+        strength = P.person_strength(*group, P.draw(*group, i), **BODY)
+        fast = batch.solve(strength, OPTIONS["tol"])
+        try:
+            full = topp_human.solve(P.with_strength(subject, strength), **OPTIONS)
+        except InfeasibleError as exc:
+            full, verdict = None, exc
+        if fast.status == "step":
+            assert full is not None, f"person {i}: a batch step where the full solve has none"
+            assert fast.speed == pytest.approx(full.average_speed, rel=1e-6), i
+            assert fast.step_time == pytest.approx(full.step_time, rel=1e-6), i
+            steps += 1
+        elif fast.status == "no SOCP step":
+            proof = batch.prove_none(strength)
+            if proof is not None:  # a proof: the full solve must prove the same
+                assert proof.proven
+                assert full is None and getattr(verdict, "proven", False), i
+                proofs += 1
+        # "declined": no verdict, the population solves the person in full
+    # both verdicts were exercised in each group (measured: 2-5 of 6 each)
+    assert steps >= 1 and steps + proofs >= 4, (steps, proofs)
+
+
+def test_solve_person_agrees_with_the_full_solve():
+    """The population's record (fast path, its grid check off) against topp_human.solve of the
+    same person: same speed to 1e-6, same step / no step, the two groups."""
+    options = {k: v for k, v in OPTIONS.items() if k != "explain"}
+    for group in GROUPS:
+        subject = topp_human.Subject(**BODY, sex=group[0], age_group=group[1])
+        fast_ones = 0
+        for i in list(GROUPS[group])[:4]:
+            params = P.draw(*group, i)
+            task = {"sex": group[0], "age_group": group[1], "index": i, "parameters": params,
+                    "body": BODY, "calibration": "young", "options": options,
+                    "fast": True}  # fmt: skip
+            rec = P.solve_person(task)
+            strength = P.person_strength(*group, params, calibration="young", **BODY)
+            try:
+                v = topp_human.solve(P.with_strength(subject, strength), **OPTIONS).average_speed
+            except InfeasibleError:
+                v = None
+            assert (rec["status"] == "ok") == (v is not None), (group, i, rec["status"])
+            if v is not None:
+                assert rec["speed [m/s]"] == pytest.approx(v, rel=1e-6), (group, i)
+            fast_ones += rec["solved by"] in ("fast path", "fast proof")
+        assert fast_ones >= 2, group  # the fast path decided for some of them
+
+
+def test_bad_problems_and_anchors_are_refused():
+    subject = topp_human.Subject()
+    constant = build_problem(subject, SolveOptions(n_grid=30, velocity_dependent=False), 30)
+    with pytest.raises(ConfigError, match="velocity-dependent"):
+        StrengthBatch(constant)
+    problem = build_problem(subject, SolveOptions(n_grid=30), 30)
+    batch = StrengthBatch(problem)
+    assert batch.n_points == 31 and batch.s.shape == (31,)
+    assert batch.solve(subject.strength) == BatchStep("declined", "no anchor step")
+    with pytest.raises(ConfigError, match="anchor"):
+        batch.set_anchor(np.ones(30))
+    with pytest.raises(ConfigError, match="anchor"):
+        batch.set_anchor(np.zeros(31))
+    with pytest.raises(ConfigError, match="max_iterations"):
+        StrengthBatch(problem, max_iterations=0)

@@ -1,0 +1,330 @@
+"""Many steps that differ only in strength: one shared step problem, one tangent iteration each.
+
+A population study (:mod:`topp_human.population`) solves the same step, on the same path,
+grid and contact model, for many people whose Anderson torque limits differ. Everything but the
+torque limits is shared: the step path, the grid, the phases' dynamics and the elimination of
+their forces, the contact rows. :class:`StrengthBatch` holds that shared
+:class:`~topp_human.solver.problem.StepProblem` and solves one strength after the other on it.
+
+The iteration (:meth:`StrengthBatch.solve`) is the tangent iteration of the velocity fixed
+point: each Anderson limit replaced by its tangent in ṡ² at the last iterate (no windows), the
+step of those rows solved by the whole-step SOCP (:func:`~topp_human.solver.socp.solve_socp`),
+started at an anchor step (the group mean's, say). It stops as the default fixed point does
+(``max |Δṡ| / ṡ < tol``, or quadratic convergence puts the next change below it). At the fixed
+point the tangent rows and the true limits agree, so both iterations reach the same step
+(docs/theory.md); the step is accepted only if it meets the true limits at every grid point
+(:func:`~topp_human.solver.fixed_point.grid_torque_violation`, the check every iterate of the
+default climb passes) and its stages are consistent
+(:func:`~topp_human.solver.fixed_point.consistent`).
+
+Rows far from binding are left out of the SOCP: those whose slack, divided by ``1 + sum
+|G_row|``, exceeded :data:`PRUNE_SLACK` at the last iterate of any strength solved so far; a row
+the SOCP's solution violates is put back and the SOCP solved again (after
+:data:`PRUNE_ROUNDS` rounds with every row). The pruning changes which SOCPs are solved, never
+the step accepted: the accepted step meets every row.
+
+What :meth:`StrengthBatch.solve` does not decide is left to the caller, with a reason
+(:class:`BatchStep`): an SOCP without a step at some iterate is no proof that the true limits
+have none (the tangent rows are not a relaxation); :meth:`StrengthBatch.prove_none` is the
+proof (the velocity-envelope relaxation of the strength's limits, as the full solve's). The
+grid error and the dense re-check between grid points are the caller's
+(:func:`topp_human.solve` runs them).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..constraints import TorqueLimits
+from ..errors import ConfigError, InfeasibleError, ToppHumanError
+from .diagnosis import envelope_proof
+from .fixed_point import ITERATE_TOL, SUPERLINEAR, consistent, grid_torque_violation, per_phase
+from .problem import StepProblem
+from .relaxation import solve_envelope
+from .socp import solve_socp
+
+logger = logging.getLogger(__name__)
+
+__all__ = [
+    "BATCH_ITERATIONS",
+    "BATCH_SOCP_TOL",
+    "PRUNE_ROUNDS",
+    "PRUNE_SLACK",
+    "BatchStep",
+    "StrengthBatch",
+]
+
+#: Largest number of tangent iterates (SOCPs of the tangent rows) before :meth:`StrengthBatch.
+#: solve` gives up ("not converged").
+BATCH_ITERATIONS = 8
+#: Rows whose slack, divided by ``1 + sum |G_row|``, exceeds this at an iterate are left out
+#: of the next iterate's SOCP (and put back if its solution violates them) [-].
+PRUNE_SLACK = 0.05
+#: Rounds of putting violated rows back before the SOCP is given every row.
+PRUNE_ROUNDS = 3
+#: clarabel's tolerances in the batch's SOCPs [-] (the engine's SOCP uses 1e-10).
+BATCH_SOCP_TOL = 1e-9
+
+#: :attr:`BatchStep.status` values.
+STATUSES = ("step", "no SOCP step", "declined")
+
+
+@dataclass(frozen=True)
+class BatchStep:
+    """What :meth:`StrengthBatch.solve` found for one strength.
+
+    Attributes
+    ----------
+    status : {"step", "no SOCP step", "declined"}
+        ``"step"``: a converged step that meets the true limits at every grid point.
+        ``"no SOCP step"``: the SOCP of some iterate's tangent rows has no step (no proof: try
+        :meth:`StrengthBatch.prove_none`). ``"declined"``: no verdict (no anchor, no
+        convergence in ``max_iterations``, a violation of the true limits, an inconsistent
+        stage, a failed SOCP): the caller solves the strength in full.
+    reason : str
+        Why, for any status but ``"step"`` ("" for a step).
+    speed : float or None
+        Average speed [m/s] (step length / step time).
+    step_time : float or None
+        Step time [s], ``sum 2 Δ_i / (ṡ_i + ṡ_{i+1})``.
+    sdot_sq : ndarray, shape (N + 1,), or None
+        ṡ² at the grid points [1/s²].
+    grid : ndarray, shape (N + 1,), or None
+        The grid points [-].
+    binding : tuple of (str, float)
+        The three constraint rows that bind longest, with their share of the step time [-]
+        (a stage's rows counted on its own time), longest first.
+    phase : str or None
+        The phase where ṡ is lowest.
+    s : float or None
+        Where ṡ is lowest [-].
+    socps : int
+        SOCPs solved (the iterates and the pruning's re-solves).
+    iterations : int
+        Tangent iterates.
+    """
+
+    status: str
+    reason: str = ""
+    speed: float | None = None
+    step_time: float | None = None
+    sdot_sq: np.ndarray | None = field(default=None, repr=False)
+    grid: np.ndarray | None = field(default=None, repr=False)
+    binding: tuple = ()
+    phase: str | None = None
+    s: float | None = None
+    socps: int = 0
+    iterations: int = 0
+
+
+class StrengthBatch:
+    """Solve many strengths on one shared step problem (see the module docstring).
+
+    Parameters
+    ----------
+    problem : StepProblem
+        The shared problem (:func:`~topp_human.solver.problem.build_problem`) with Anderson's
+        velocity-dependent torque limits (:class:`~topp_human.constraints.TorqueLimits`); it is
+        not modified.
+    anchor : array_like, shape (N + 1,), optional
+        ṡ² at the grid points of a step of a nearby strength [1/s²] (the group mean's): the
+        first iterate. Without one, :meth:`solve` declines until :meth:`set_anchor` gives one.
+    max_iterations : int, default :data:`BATCH_ITERATIONS`
+        Largest number of tangent iterates per strength.
+
+    Raises
+    ------
+    ConfigError
+        When ``problem`` has no velocity-dependent Anderson torque limits (a constant box has
+        no tangent iteration: solve it with :func:`topp_human.solve`), or a bad anchor.
+
+    Notes
+    -----
+    Not thread-safe: the batch keeps, between strengths, the rows near binding so far.
+    """
+
+    def __init__(
+        self, problem: StepProblem, anchor=None, *, max_iterations: int = BATCH_ITERATIONS
+    ):
+        torque = problem.torque
+        if not isinstance(torque, TorqueLimits) or not torque.depends_on_velocity:
+            raise ConfigError(
+                "StrengthBatch needs a step problem with Anderson's velocity-dependent torque "
+                f"limits (torque_limits='anderson2007', velocity_dependent=True), got {torque!r}; "
+                "solve other problems with topp_human.solve."
+            )
+        if (
+            isinstance(max_iterations, bool)
+            or not isinstance(max_iterations, int)
+            or max_iterations < 1
+        ):
+            raise ConfigError(f"max_iterations = {max_iterations!r} must be an integer >= 1.")
+        self.problem = problem
+        self.max_iterations = max_iterations
+        self.n_points = sum(ph.s.size for ph in problem.prepared) - (len(problem.prepared) - 1)
+        self.n_stages = self.n_points - 1
+        prepared = problem.prepared
+        #: The grid points of the shared problem, shape (N + 1,) [-].
+        self.s = np.concatenate([ph.s[:-1] for ph in prepared[:-1]] + [prepared[-1].s])
+        self.anchor = None
+        self._keep = None  # per stage: rows near binding for some strength so far
+        if anchor is not None:
+            self.set_anchor(anchor)
+
+    def set_anchor(self, anchor) -> None:
+        """Set the first iterate: ṡ² at the grid points, shape (N + 1,) [1/s²], all > 0."""
+        x = np.asarray(anchor, dtype=float)
+        if x.shape != (self.n_points,) or not np.all(np.isfinite(x)) or not np.all(x > 0.0):
+            raise ConfigError(
+                f"anchor: ṡ² at the {self.n_points} grid points of the shared problem, finite "
+                f"and > 0 [1/s²], got shape {x.shape}; give the sdot**2 of a Result on the "
+                "same grid."
+            )
+        self.anchor = x
+
+    def variant(self, strength) -> StepProblem:
+        """The shared problem with ``strength``'s Anderson limits in place of its own (a copy;
+        the shared dynamics, path and rows are not copied)."""
+        person = dataclasses.replace(
+            self.problem, constraints=list(self.problem.constraints), timings={}
+        )
+        person.torque = self.problem.torque.with_strength(strength)
+        return person
+
+    def solve(self, strength, tol: float = 1e-6) -> BatchStep:
+        """The step of ``strength`` by the tangent iteration from the anchor.
+
+        Parameters
+        ----------
+        strength : Strength
+            The limits (its calibration and scale applied, as the solver applies them).
+        tol : float, default 1e-6
+            The fixed point's tolerance on ``max |Δṡ| / ṡ`` [-], as ``solve(tol=...)``.
+
+        Returns
+        -------
+        BatchStep
+        """
+        if self.anchor is None:
+            return BatchStep("declined", "no anchor step")
+        x = self.anchor
+        person = self.variant(strength)
+        periodic = bool(self.problem.periodic)
+        settings = {"tol_gap_abs": BATCH_SOCP_TOL, "tol_gap_rel": BATCH_SOCP_TOL,
+                    "tol_feas": BATCH_SOCP_TOL}  # fmt: skip
+        prev = None
+        keep = self._keep
+        socps = 0
+        for it in range(1, self.max_iterations + 1):
+            stages = person.stages(per_phase(person.prepared, x))
+            try:
+                prof, keep, n = _socp_pruned(stages, periodic, settings, keep)
+            except InfeasibleError as exc:
+                return BatchStep("no SOCP step", str(exc), socps=socps + 1, iterations=it)
+            except ToppHumanError as exc:
+                return BatchStep("declined", f"SOCP failed: {exc}", socps=socps + 1,
+                                 iterations=it)  # fmt: skip
+            socps += n
+            sd_old, sd_new = np.sqrt(x), np.sqrt(np.maximum(prof.x, 0.0))
+            change = float(np.max(np.abs(sd_new - sd_old) / np.maximum(sd_new, 1e-12)))
+            x = np.maximum(prof.x, 0.0)
+            if change < tol or (
+                prev is not None and change < SUPERLINEAR * prev and change**2 / prev < tol
+            ):
+                break
+            prev = change
+        else:
+            return BatchStep("declined", f"not converged in {self.max_iterations} iterates "
+                             f"(last change {change:.3g})", socps=socps,
+                             iterations=self.max_iterations)  # fmt: skip
+        # the rows near binding for any strength so far start the next strength's iteration
+        if self._keep is not None:
+            keep = [a | b for a, b in zip(self._keep, keep, strict=True)]
+        self._keep = keep
+        done = {"socps": socps, "iterations": it}
+        if not np.all(x > 0.0):
+            return BatchStep("declined", "ṡ = 0 at some grid point", **done)
+        prof, defect = consistent(stages, prof, person.backend)
+        if defect > 1e-6:
+            return BatchStep("declined", f"inconsistent stage (defect {defect:.3g})", **done)
+        viol = float(grid_torque_violation(stages, prof, person.torque).max(initial=0.0))
+        if viol > ITERATE_TOL:
+            return BatchStep("declined", f"violation {viol:.3g} of the true limits", **done)
+        return _step_of(stages, prof, person.path.step_length, done)
+
+    def prove_none(self, strength):
+        """The proof that ``strength`` has no step, or None when the proof does not close.
+
+        The velocity-envelope relaxation of the strength's Anderson limits on the shared
+        problem (:func:`~topp_human.solver.relaxation.solve_envelope`), the full solve's
+        proof: when it has no step, neither do the true limits.
+
+        Returns
+        -------
+        InfeasibleError or None
+            The proven error the full solve raises (``proven`` True, with its verdict), or
+            None.
+        """
+        person = self.variant(strength)
+        try:
+            solve_envelope(person)
+        except InfeasibleError as exc:
+            if getattr(exc, "proven", False):
+                return envelope_proof(exc, person, "anderson2007")
+        return None
+
+
+def _socp_pruned(stages, periodic, settings, keep):
+    """The whole-step SOCP on the rows in ``keep`` (all when None), re-solved with every row
+    that its solution violates until none does; then the rows to keep next time: those within
+    :data:`PRUNE_SLACK` of binding at this solution. Returns (profile, keep, SOCPs solved)."""
+
+    every = [np.ones(G.shape[0], dtype=bool) for G in stages.G]
+    full = every if keep is None else keep
+    for attempt in range(PRUNE_ROUNDS + 1):
+        if attempt == PRUNE_ROUNDS:  # still violating: every row
+            full = every
+        sub = dataclasses.replace(
+            stages,
+            G=[G[k] for G, k in zip(stages.G, full, strict=True)],
+            h=[h[k] for h, k in zip(stages.h, full, strict=True)],
+        )
+        prof = solve_socp(sub, periodic, settings)
+        slack = [
+            (h - G @ np.asarray(y, dtype=float)) / (1.0 + np.abs(G).sum(axis=1))
+            for G, h, y in zip(stages.G, stages.h, prof.y, strict=True)
+        ]
+        violated = [(sl < -1e-9) & ~k for sl, k in zip(slack, full, strict=True)]
+        if not any(v.any() for v in violated):
+            return prof, [sl <= PRUNE_SLACK for sl in slack], attempt + 1
+        full = [k | v for k, v in zip(full, violated, strict=True)]
+    raise InfeasibleError("the whole-step SOCP violates its own rows")
+
+
+def _step_of(stages, prof, step_length, done) -> BatchStep:
+    """The :class:`BatchStep` of a stage solution: the three rows that bind longest (share of
+    the step time, a stage's rows counted on its own time) and where ṡ is lowest."""
+    sd = np.sqrt(np.asarray(prof.x, dtype=float))
+    dt = 2.0 * stages.delta / (sd[1:] + sd[:-1])
+    T = float(dt.sum())
+    totals: dict = {}
+    for i, G in enumerate(stages.G):
+        y = np.asarray(prof.y[i], dtype=float)
+        slack = (stages.h[i] - G @ y) / (1.0 + np.abs(G).sum(axis=1))
+        names = stages.names[stages.phase_index[i]]
+        m = len(names)
+        for name in dict.fromkeys(names[j % m] for j in np.flatnonzero(slack < 1e-7) if j < 2 * m):
+            totals[name] = totals.get(name, 0.0) + dt[i]
+    top = tuple((k, v / T) for k, v in sorted(totals.items(), key=lambda kv: -kv[1])[:3])
+    i = int(np.argmin(sd))
+    st = min(i, len(stages.G) - 1)
+    return BatchStep(
+        "step", speed=step_length / T, step_time=T, sdot_sq=np.asarray(prof.x, dtype=float),
+        grid=np.asarray(stages.s, dtype=float),
+        binding=top, phase=stages.phases[stages.phase_index[st]].name, s=float(stages.s[i]),
+        **done,
+    )  # fmt: skip
