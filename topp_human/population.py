@@ -446,11 +446,14 @@ class _Template:
         return None if self.batch is None else self.batch.prove_none(strength)
 
     def remember(self, result) -> None:
-        """Use a step on the shared grid as the anchor while there is none."""
-        if self.batch is not None and self.batch.anchor is None:
-            x = np.asarray(result.sdot, dtype=float) ** 2
-            if x.size == self.batch.n_points and np.all(x > 0.0):
-                self.batch.set_anchor(x)
+        """Use a full solve's step on this grid as an anchor (the first, while there is none;
+        else a further start, :meth:`~topp_human.solver.batch.StrengthBatch.add_anchor`)."""
+        if self.batch is None:
+            return
+        x = np.asarray(result.sdot, dtype=float) ** 2
+        s = np.asarray(result.s, dtype=float)
+        if x.size == self.batch.n_points and np.allclose(s, self.batch.s) and np.all(x > 0.0):
+            self.batch.add_anchor(x)
 
 
 def _template(body: dict, sex: str, age_group: str, options: dict) -> _Template:
@@ -521,7 +524,9 @@ def solve_person(task: dict) -> dict:
                 logger.info("population fast path: %s (%s); full solve", fast.status, fast.reason)
             rec["solved by"] = "full solve"
             result = solve(with_strength(tmpl.subject, strength), **options)
-            tmpl.remember(result)
+            for key, other in _TEMPLATES.items():  # its step starts later people's iterations
+                if key[:3] == (_options_key(body), task["sex"], task["age_group"]):
+                    other.remember(result)
             speed, T = float(result.average_speed), float(result.step_time)
             rec["grid error [-]"] = result.grid_error
             rec["status"] = "ok"
@@ -542,35 +547,43 @@ def solve_person(task: dict) -> dict:
 
 
 def _fast_grid_check(fast, task, tmpl, strength, tol):
-    """The fast path's step with its grid error, as the full solve estimates it: from the fast
-    path on the full solve's check grid (:func:`topp_human.solver.engine.check_grid`, 2 m + 1
-    stages per phase of m) and :func:`topp_human.solver.engine.grid_error`. Returns ``(fast,
-    error)``, or ``(None, None)`` when the check has no step or its error is above
-    ``grid_tolerance`` (the full solve then refines). With ``grid_tolerance = None``: ``(fast,
-    None)``."""
+    """The fast path's step with its grid error, refined as the full solve refines
+    (:func:`topp_human.solve`'s grid refinement, by the fast path on each grid).
+
+    The error of the step on a grid is estimated from the fast path on the full solve's check
+    grid of it (:func:`topp_human.solver.engine.check_grid`, 2 m + 1 stages per phase of m) by
+    :func:`topp_human.solver.engine.grid_error`. Above ``grid_tolerance`` with the default
+    grid, the check's step becomes the step and its own check grid the next check, while the
+    check has at most ``max_n_grid`` stages; with ``n_grid`` given, the step keeps its error
+    (as the full solve: no refinement). Returns ``(step, error)``; ``(None, None)`` where the
+    full solve is to decide (a check without a step, a check grid beyond ``max_n_grid``); with
+    ``grid_tolerance = None``: ``(fast, None)``."""
 
     options = task["options"]
     tolerance = options.get("grid_tolerance", 1e-3)
     if tolerance is None:
         return fast, None
-    n_grid = options.get("n_grid") or DEFAULT_N_GRID
+    cap = options.get("max_n_grid", MAX_N_GRID)
     path = tmpl.batch.problem.path
-    finer_grid = check_grid(path, n_grid)
-    fine = sum(finer_grid.values())
-    if fine > options.get("max_n_grid", MAX_N_GRID):
-        return None, None  # the full solve reports why there is no estimate
-    finer = _template(task["body"], task["sex"], task["age_group"],
-                      {**options, "n_grid": finer_grid})  # fmt: skip
-    check = finer.fast(strength, tol)
-    if check.status != "step":
-        logger.info("population fast path: the grid check's %s (%s)", check.status, check.reason)
-        return None, None
-    ratio = fine / tmpl.batch.n_stages
-    error = grid_error(fast.speed, check.speed, ratio=ratio)
-    if error > tolerance:
-        logger.info("population fast path: grid error %.3g > %g, full solve", error, tolerance)
-        return None, None
-    return fast, error
+    n, stages = options.get("n_grid") or DEFAULT_N_GRID, tmpl.batch.n_stages
+    while True:
+        finer_grid = check_grid(path, n)
+        fine = sum(finer_grid.values())
+        if fine > cap:
+            return None, None  # the full solve reports why there is no estimate
+        finer = _template(task["body"], task["sex"], task["age_group"],
+                          {**options, "n_grid": finer_grid})  # fmt: skip
+        check = finer.fast(strength, tol)
+        if check.status != "step":
+            logger.info("population fast path: the grid check's %s (%s)", check.status,
+                        check.reason)  # fmt: skip
+            return None, None
+        error = grid_error(fast.speed, check.speed, ratio=fine / stages)
+        if error <= tolerance or options.get("n_grid") is not None:
+            return fast, error
+        logger.info("population fast path: grid error %.3g > %g on %d stages, refined",
+                    error, tolerance, stages)  # fmt: skip
+        n, stages, fast = finer_grid, fine, check
 
 
 def run_key(body: dict, options: dict, seed: int, truncation: float, passive: bool,

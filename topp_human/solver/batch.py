@@ -52,6 +52,7 @@ logger = logging.getLogger(__name__)
 __all__ = [
     "BATCH_ITERATIONS",
     "BATCH_SOCP_TOL",
+    "MAX_ANCHORS",
     "PRUNE_ROUNDS",
     "PRUNE_SLACK",
     "BatchStep",
@@ -66,6 +67,9 @@ BATCH_ITERATIONS = 8
 PRUNE_SLACK = 0.05
 #: Rounds of putting violated rows back before the SOCP is given every row.
 PRUNE_ROUNDS = 3
+#: Largest number of anchors (the first one's and the steps of strengths solved otherwise,
+#: :meth:`StrengthBatch.add_anchor`) an iteration may start from.
+MAX_ANCHORS = 4
 #: clarabel's tolerances in the batch's SOCPs [-] (the engine's SOCP uses 1e-10).
 BATCH_SOCP_TOL = 1e-9
 
@@ -170,13 +174,35 @@ class StrengthBatch:
         prepared = problem.prepared
         #: The grid points of the shared problem, shape (N + 1,) [-].
         self.s = np.concatenate([ph.s[:-1] for ph in prepared[:-1]] + [prepared[-1].s])
-        self.anchor = None
+        self.anchors: list = []  # the first is the anchor; then other strengths' steps
         self._keep = None  # per stage: rows near binding for some strength so far
         if anchor is not None:
             self.set_anchor(anchor)
 
+    @property
+    def anchor(self):
+        """The first iterate of every strength, shape (N + 1,) [1/s²], or None."""
+        return self.anchors[0] if self.anchors else None
+
     def set_anchor(self, anchor) -> None:
         """Set the first iterate: ṡ² at the grid points, shape (N + 1,) [1/s²], all > 0."""
+        x = self._checked(anchor)
+        self.anchors[:1] = [x]
+
+    def add_anchor(self, sdot_sq) -> None:
+        """Add a step of another strength (ṡ² at the grid points, shape (N + 1,) [1/s²]) as a
+        further start: a strength whose iteration from the anchor finds no step or does not
+        converge is iterated again from these (the latest :data:`MAX_ANCHORS` - 1 kept). A
+        start decides where the iteration begins, not the fixed point it stops at."""
+        x = self._checked(sdot_sq)
+        if not self.anchors:
+            self.anchors.append(x)
+            return
+        self.anchors.append(x)
+        if len(self.anchors) > MAX_ANCHORS:
+            del self.anchors[1]
+
+    def _checked(self, anchor):
         x = np.asarray(anchor, dtype=float)
         if x.shape != (self.n_points,) or not np.all(np.isfinite(x)) or not np.all(x > 0.0):
             raise ConfigError(
@@ -184,7 +210,7 @@ class StrengthBatch:
                 f"and > 0 [1/s²], got shape {x.shape}; give the sdot**2 of a Result on the "
                 "same grid."
             )
-        self.anchor = x
+        return x
 
     def variant(self, strength) -> StepProblem:
         """The shared problem with ``strength``'s Anderson limits in place of its own (a copy;
@@ -196,7 +222,8 @@ class StrengthBatch:
         return person
 
     def solve(self, strength, tol: float = 1e-6) -> BatchStep:
-        """The step of ``strength`` by the tangent iteration from the anchor.
+        """The step of ``strength`` by the tangent iteration from the anchor (then from the
+        further anchors, :meth:`add_anchor`, while it finds no converged step).
 
         Parameters
         ----------
@@ -211,8 +238,21 @@ class StrengthBatch:
         """
         if self.anchor is None:
             return BatchStep("declined", "no anchor step")
-        x = self.anchor
         person = self.variant(strength)
+        socps = iterations = 0
+        failed = []
+        for x in self.anchors:
+            out = self._iterate(person, x, tol)
+            socps, iterations = socps + out.socps, iterations + out.iterations
+            if out.status == "step":
+                return dataclasses.replace(out, socps=socps, iterations=iterations)
+            failed.append(out)
+        status = "no SOCP step" if any(f.status == "no SOCP step" for f in failed) else "declined"
+        reason = "; ".join(f"from anchor {k}: {f.reason}" for k, f in enumerate(failed))
+        return BatchStep(status, reason, socps=socps, iterations=iterations)
+
+    def _iterate(self, person, x, tol) -> BatchStep:
+        """The tangent iteration of ``person`` from ṡ² = ``x``."""
         periodic = bool(self.problem.periodic)
         settings = {"tol_gap_abs": BATCH_SOCP_TOL, "tol_gap_rel": BATCH_SOCP_TOL,
                     "tol_feas": BATCH_SOCP_TOL}  # fmt: skip
