@@ -17,7 +17,7 @@ import pytest
 import topp_human
 from topp_human import population as P
 from topp_human.errors import ConfigError, InfeasibleError
-from topp_human.solver.batch import BatchStep, StrengthBatch
+from topp_human.solver.batch import MAX_ANCHORS, BatchStep, StrengthBatch
 from topp_human.solver.engine import build_problem
 from topp_human.solver.options import SolveOptions
 
@@ -59,7 +59,8 @@ def test_the_batch_agrees_with_the_full_solve(group):
                 assert full is None and getattr(verdict, "proven", False), i
                 proofs += 1
         # "declined": no verdict, the population solves the person in full
-    # both verdicts were exercised in each group (measured: 2-5 of 6 each)
+    # both verdicts were exercised in each group (measured: 3 steps and 1 proof of the young
+    # men, 4 and 1 of the women 55-65)
     assert steps >= 1 and steps + proofs >= 4, (steps, proofs)
 
 
@@ -101,5 +102,24 @@ def test_bad_problems_and_anchors_are_refused():
         batch.set_anchor(np.ones(30))
     with pytest.raises(ConfigError, match="anchor"):
         batch.set_anchor(np.zeros(31))
+    batch.set_anchor(np.ones(31))
+    for k in range(2, 8):  # the first anchor stays; the latest MAX_ANCHORS - 1 others
+        batch.add_anchor(k * np.ones(31))
+    assert [float(a[0]) for a in batch.anchors] == [1.0, 5.0, 6.0, 7.0][:MAX_ANCHORS]
+    with pytest.raises(ConfigError, match="anchor"):
+        batch.add_anchor(np.ones(5))
     with pytest.raises(ConfigError, match="max_iterations"):
         StrengthBatch(problem, max_iterations=0)
+
+
+def test_own_calibration_beyond_the_scale_range_is_a_clear_error():
+    """A drawn person whose own gait calibration needs a factor above Strength's range (50):
+    the error names the calibration, the row and the factor (measured: person 19 of the young
+    women, ankle dorsiflexion, 868; 10 of 240 people of the six groups, none of the 40 young
+    men)."""
+    params = P.draw("female", "18-25", 19)
+    with pytest.raises(ConfigError, match="calibration='own'.*ankle dorsiflexion") as info:
+        P.person_strength("female", "18-25", params, calibration="own")
+    assert float(str(info.value).split("factor of ")[1].split()[0]) > 50
+    # the default calibration builds the same person
+    assert P.person_strength("female", "18-25", params).calibration

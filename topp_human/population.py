@@ -362,7 +362,17 @@ def person_strength(
     if calibration == "young":
         return dataclasses.replace(strength, calibration=reference_calibration(mean))
     if calibration == "own":
-        return dataclasses.replace(strength, calibration=gait_calibration(strength))
+        factors = gait_calibration(strength)
+        try:
+            return dataclasses.replace(strength, calibration=factors)
+        except ConfigError as exc:  # a factor beyond Strength's range
+            key = max(factors, key=lambda k: factors[k])
+            raise ConfigError(
+                f"calibration='own' of this {sex} {age_group} person needs a factor of "
+                f"{factors[key]:.4g} on {key[0]} {key[1]}: the drawn row has almost no active "
+                "torque where the walking records need that direction (a person who could not "
+                f"walk normally); {exc} Use calibration='young' (the default) or 'group'."
+            ) from exc
     if calibration == "group":
         return dataclasses.replace(strength, calibration=gait_calibration(mean))
     return strength
