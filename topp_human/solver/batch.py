@@ -17,11 +17,10 @@ point the tangent rows and the true limits agree, so both iterations reach the s
 default climb passes) and its stages are consistent
 (:func:`~topp_human.solver.fixed_point.consistent`).
 
-Rows far from binding are left out of the SOCP: those whose slack, divided by ``1 + sum
-|G_row|``, exceeded :data:`PRUNE_SLACK` at the last iterate of any strength solved so far; a row
-the SOCP's solution violates is put back and the SOCP solved again (after
-:data:`PRUNE_ROUNDS` rounds with every row). The pruning changes which SOCPs are solved, never
-the step accepted: the accepted step meets every row.
+Every row is given to each SOCP. (Leaving out the rows far from binding at the last
+iterate, and putting back those the solution violated, cost 1.7 times as much per strength on
+the default 100 stages: the re-solves outweighed the smaller SOCPs; measured side by side,
+2026-12-24.)
 
 What :meth:`StrengthBatch.solve` does not decide is left to the caller, with a reason
 (:class:`BatchStep`): an SOCP without a step at some iterate is no proof that the true limits
@@ -53,8 +52,6 @@ __all__ = [
     "BATCH_ITERATIONS",
     "BATCH_SOCP_TOL",
     "MAX_ANCHORS",
-    "PRUNE_ROUNDS",
-    "PRUNE_SLACK",
     "BatchStep",
     "StrengthBatch",
 ]
@@ -62,11 +59,6 @@ __all__ = [
 #: Largest number of tangent iterates (SOCPs of the tangent rows) before :meth:`StrengthBatch.
 #: solve` gives up ("not converged").
 BATCH_ITERATIONS = 8
-#: Rows whose slack, divided by ``1 + sum |G_row|``, exceeds this at an iterate are left out
-#: of the next iterate's SOCP (and put back if its solution violates them) [-].
-PRUNE_SLACK = 0.05
-#: Rounds of putting violated rows back before the SOCP is given every row.
-PRUNE_ROUNDS = 3
 #: Largest number of anchors (the first one's and the steps of strengths solved otherwise,
 #: :meth:`StrengthBatch.add_anchor`) an iteration may start from.
 MAX_ANCHORS = 4
@@ -106,10 +98,8 @@ class BatchStep:
         The phase where ṡ is lowest.
     s : float or None
         Where ṡ is lowest [-].
-    socps : int
-        SOCPs solved (the iterates and the pruning's re-solves).
     iterations : int
-        Tangent iterates.
+        Tangent iterates (one SOCP each), over every anchor tried.
     """
 
     status: str
@@ -121,7 +111,6 @@ class BatchStep:
     binding: tuple = ()
     phase: str | None = None
     s: float | None = None
-    socps: int = 0
     iterations: int = 0
 
 
@@ -148,7 +137,7 @@ class StrengthBatch:
 
     Notes
     -----
-    Not thread-safe: the batch keeps, between strengths, the rows near binding so far.
+    Not thread-safe: :meth:`add_anchor` changes the starts of later strengths.
     """
 
     def __init__(
@@ -175,7 +164,6 @@ class StrengthBatch:
         #: The grid points of the shared problem, shape (N + 1,) [-].
         self.s = np.concatenate([ph.s[:-1] for ph in prepared[:-1]] + [prepared[-1].s])
         self.anchors: list = []  # the first is the anchor; then other strengths' steps
-        self._keep = None  # per stage: rows near binding for some strength so far
         if anchor is not None:
             self.set_anchor(anchor)
 
@@ -239,17 +227,17 @@ class StrengthBatch:
         if self.anchor is None:
             return BatchStep("declined", "no anchor step")
         person = self.variant(strength)
-        socps = iterations = 0
+        iterations = 0
         failed = []
         for x in self.anchors:
             out = self._iterate(person, x, tol)
-            socps, iterations = socps + out.socps, iterations + out.iterations
+            iterations += out.iterations
             if out.status == "step":
-                return dataclasses.replace(out, socps=socps, iterations=iterations)
+                return dataclasses.replace(out, iterations=iterations)
             failed.append(out)
         status = "no SOCP step" if any(f.status == "no SOCP step" for f in failed) else "declined"
         reason = "; ".join(f"from anchor {k}: {f.reason}" for k, f in enumerate(failed))
-        return BatchStep(status, reason, socps=socps, iterations=iterations)
+        return BatchStep(status, reason, iterations=iterations)
 
     def _iterate(self, person, x, tol) -> BatchStep:
         """The tangent iteration of ``person`` from ṡ² = ``x``."""
@@ -257,18 +245,14 @@ class StrengthBatch:
         settings = {"tol_gap_abs": BATCH_SOCP_TOL, "tol_gap_rel": BATCH_SOCP_TOL,
                     "tol_feas": BATCH_SOCP_TOL}  # fmt: skip
         prev = None
-        keep = self._keep
-        socps = 0
         for it in range(1, self.max_iterations + 1):
             stages = person.stages(per_phase(person.prepared, x))
             try:
-                prof, keep, n = _socp_pruned(stages, periodic, settings, keep)
+                prof = solve_socp(stages, periodic, settings)
             except InfeasibleError as exc:
-                return BatchStep("no SOCP step", str(exc), socps=socps + 1, iterations=it)
+                return BatchStep("no SOCP step", str(exc), iterations=it)
             except ToppHumanError as exc:
-                return BatchStep("declined", f"SOCP failed: {exc}", socps=socps + 1,
-                                 iterations=it)  # fmt: skip
-            socps += n
+                return BatchStep("declined", f"SOCP failed: {exc}", iterations=it)
             sd_old, sd_new = np.sqrt(x), np.sqrt(np.maximum(prof.x, 0.0))
             change = float(np.max(np.abs(sd_new - sd_old) / np.maximum(sd_new, 1e-12)))
             x = np.maximum(prof.x, 0.0)
@@ -279,13 +263,9 @@ class StrengthBatch:
             prev = change
         else:
             return BatchStep("declined", f"not converged in {self.max_iterations} iterates "
-                             f"(last change {change:.3g})", socps=socps,
+                             f"(last change {change:.3g})",
                              iterations=self.max_iterations)  # fmt: skip
-        # the rows near binding for any strength so far start the next strength's iteration
-        if self._keep is not None:
-            keep = [a | b for a, b in zip(self._keep, keep, strict=True)]
-        self._keep = keep
-        done = {"socps": socps, "iterations": it}
+        done = {"iterations": it}
         if not np.all(x > 0.0):
             return BatchStep("declined", "ṡ = 0 at some grid point", **done)
         prof, defect = consistent(stages, prof, person.backend)
@@ -316,33 +296,6 @@ class StrengthBatch:
             if getattr(exc, "proven", False):
                 return envelope_proof(exc, person, "anderson2007")
         return None
-
-
-def _socp_pruned(stages, periodic, settings, keep):
-    """The whole-step SOCP on the rows in ``keep`` (all when None), re-solved with every row
-    that its solution violates until none does; then the rows to keep next time: those within
-    :data:`PRUNE_SLACK` of binding at this solution. Returns (profile, keep, SOCPs solved)."""
-
-    every = [np.ones(G.shape[0], dtype=bool) for G in stages.G]
-    full = every if keep is None else keep
-    for attempt in range(PRUNE_ROUNDS + 1):
-        if attempt == PRUNE_ROUNDS:  # still violating: every row
-            full = every
-        sub = dataclasses.replace(
-            stages,
-            G=[G[k] for G, k in zip(stages.G, full, strict=True)],
-            h=[h[k] for h, k in zip(stages.h, full, strict=True)],
-        )
-        prof = solve_socp(sub, periodic, settings)
-        slack = [
-            (h - G @ np.asarray(y, dtype=float)) / (1.0 + np.abs(G).sum(axis=1))
-            for G, h, y in zip(stages.G, stages.h, prof.y, strict=True)
-        ]
-        violated = [(sl < -1e-9) & ~k for sl, k in zip(slack, full, strict=True)]
-        if not any(v.any() for v in violated):
-            return prof, [sl <= PRUNE_SLACK for sl in slack], attempt + 1
-        full = [k | v for k, v in zip(full, violated, strict=True)]
-    raise InfeasibleError("the whole-step SOCP violates its own rows")
 
 
 def _step_of(stages, prof, step_length, done) -> BatchStep:
