@@ -115,8 +115,8 @@ def test_bad_problems_and_anchors_are_refused():
 def test_own_calibration_beyond_the_scale_range_is_a_clear_error():
     """A drawn person whose own gait calibration needs a factor above Strength's range (50):
     the error names the calibration, the row and the factor (measured: person 19 of the young
-    women, ankle dorsiflexion, 868; 10 of 240 people of the six groups, none of the 40 young
-    men)."""
+    women, ankle dorsiflexion, 868; docs/tutorials/population.md quotes the count over the six
+    groups, tests/test_docs_numbers.py checks it)."""
     params = P.draw("female", "18-25", 19)
     with pytest.raises(ConfigError, match="calibration='own'.*ankle dorsiflexion") as info:
         P.person_strength("female", "18-25", params, calibration="own")

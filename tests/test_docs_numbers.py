@@ -156,6 +156,28 @@ def _population_row(sex, age):
     return table.group_summary().records[0]
 
 
+@functools.cache
+def _own_calibration_failures():
+    """(people, largest factor) of 40 drawn people per group whose own gait calibration
+    (population's ``calibration="own"``) cannot be built (a factor above Strength's range)."""
+    import re as _re
+
+    from topp_human import population as P
+    from topp_human.errors import ConfigError
+
+    failed, largest = 0, 0.0
+    for sex in ("male", "female"):
+        for age in ("18-25", "55-65", ">65"):
+            for i in range(40):
+                try:
+                    P.person_strength(sex, age, P.draw(sex, age, i), calibration="own")
+                except ConfigError as exc:
+                    failed += 1
+                    factor = float(_re.search(r"factor of ([0-9.e+]+)", str(exc)).group(1))
+                    largest = max(largest, factor)
+    return failed, largest
+
+
 def _doubling_change():
     """The relative change of the speed [%] from 100 to 200 stages (the grid check's solve)."""
     (n1, v1), (n2, v2) = _solve(n_grid=100).grid_speeds[:2]
@@ -323,6 +345,11 @@ FIGURES = [
            lambda: _min_scale(max_scale=8.0, n_grid=100), tol=0.01, slow=True),
     Figure("docs/groups.md", "| male 18-25 | 1.000 | 1.000 | proven | {1.196} |",
            lambda: _min_scale("none", max_scale=8.0, n_grid=100), tol=0.015, slow=True),
+    # the population tutorial: own calibrations beyond Strength's range
+    Figure("docs/tutorials/population.md", "still ask for a factor beyond the range of `Strength` "
+           "(50): {9} of 240 drawn people", lambda: _own_calibration_failures()[0], slow=True),
+    Figure("docs/tutorials/population.md", "groups do (up to {1221}, ankle dorsiflexion",
+           lambda: _own_calibration_failures()[1], slow=True),
     # the population tutorial's table, the male 55-65 row
     *[
         Figure("docs/tutorials/population.md", quoted, fn, slow=True)
