@@ -11,6 +11,7 @@ import topp_human
 from topp_human import cli
 from topp_human.__main__ import main
 from topp_human.config import RunConfig
+from topp_human.errors import Bottleneck, Explanation, Verdict
 
 # A run that has a step (0.55 m, small grid) and one that cannot have one (5 % strength).
 #: 120 stages: on 80 the sole patches' step at 0.55 m fails the dense re-check (exit 4)
@@ -96,12 +97,13 @@ def test_proven_and_unproven_are_told_apart(monkeypatch, capsys):
 
     def failing(proven):
         def no_step(self, **kwargs):
-            err = topp_human.InfeasibleError("no step")
-            err.phase, err.s, err.binding = "DSP", 0.2, ("torque:knee_l:min",)
-            err.proven = proven
-            err.relaxation = "velocity envelope"
-            err.lower_bound, err.upper_bound = (None, 0.5) if not proven else (None, None)
-            raise err
+            lower, upper = (None, 0.5) if not proven else (None, None)
+            verdict = Verdict(
+                "no step", bottleneck=Bottleneck("DSP", 0.2, ("torque:knee_l:min",)),
+                proven=proven, relaxation="velocity envelope", lower_bound=lower,
+                upper_bound=upper,
+            )  # fmt: skip
+            raise topp_human.InfeasibleError(verdict)
 
         return no_step
 
@@ -119,10 +121,11 @@ def test_proven_and_unproven_are_told_apart(monkeypatch, capsys):
 
 def test_infeasible_extra_attributes_are_printed(monkeypatch, capsys):
     def no_step(self, **kwargs):
-        err = topp_human.InfeasibleError("no step")
-        err.phase, err.s, err.binding = "SSP_FR", 0.8, ("torque:ankle_r:min",)
-        err.strength_scale, err.friction_required = 1.25, 0.81
-        raise err
+        verdict = Verdict(
+            "no step", bottleneck=Bottleneck("SSP_FR", 0.8, ("torque:ankle_r:min",)),
+            explanation=Explanation(strength_scale=1.25, friction_required=0.81),
+        )  # fmt: skip
+        raise topp_human.InfeasibleError(verdict)
 
     monkeypatch.setattr(RunConfig, "solve", no_step)
     assert main(["solve"]) == 3
@@ -343,8 +346,9 @@ def test_no_step_figure_marks_the_bottleneck():
     from topp_human import plots
 
     path = topp_human.step_path(step_length=0.55)
-    err = topp_human.InfeasibleError("stub")
-    err.s, err.phase, err.binding = 0.3, "SSP_FF", ("torque:ankle_r:max",)
+    err = topp_human.InfeasibleError(
+        Verdict("stub", bottleneck=Bottleneck("SSP_FF", 0.3, ("torque:ankle_r:max",)))
+    )
     fig = plots.no_step(path, err, n=3, spacing=0.0)
     lines = {ln.get_gid(): ln for ln in fig.axes[0].lines}
     leg = lines["bottleneck:leg_r"]

@@ -746,8 +746,8 @@ def exit_code(exc: BaseException) -> int:
 
 
 def _infeasible_text(exc: InfeasibleError) -> str:
-    proven = bool(getattr(exc, "proven", False))
-    relaxation = getattr(exc, "relaxation", None)
+    proven = bool(exc.proven)
+    relaxation = exc.relaxation
     if proven:
         head = "no step exists for this subject and run (proven on this grid)."
     else:
@@ -756,8 +756,7 @@ def _infeasible_text(exc: InfeasibleError) -> str:
     if proven:
         lines.append(f"  proven by: {relaxation} has no step")
     else:
-        lower = getattr(exc, "lower_bound", None)
-        upper = getattr(exc, "upper_bound", None)
+        lower, upper = exc.lower_bound, exc.upper_bound
         lines.append(
             "  not proven: best lower bound "
             + ("none (no step found)" if lower is None else f"{3.6 * float(lower):.3f} km/h")
@@ -767,32 +766,32 @@ def _infeasible_text(exc: InfeasibleError) -> str:
                 else f"; upper bound {3.6 * float(upper):.3f} km/h ({relaxation} relaxation)"
             )
         )
-    phase, s = getattr(exc, "phase", None), getattr(exc, "s", None)
+    phase, s = exc.phase, exc.s
     if phase is not None or s is not None:
         where = f"  bottleneck: phase {phase}" if phase is not None else "  bottleneck:"
         if s is not None:
             where += f", s = {float(s):.4f}"
         lines.append(where)
-    binding = getattr(exc, "binding", None)
+    binding = exc.binding
     if binding:
         lines.append("  binding constraints:")
         lines += [f"    {label(str(b))}" for b in binding]
-    scale = getattr(exc, "strength_scale", None)
+    scale = exc.strength_scale
     if scale is not None:
         lines.append(
             f"  a step exists with every joint's active strength scaled by {float(scale):.3f} "
             "(--strength-scale)"
         )
-    mu = getattr(exc, "friction_required", None)
+    mu = exc.friction_required
     if mu is not None:
         lines.append(f"  friction coefficient required: {float(mu):.3f} (--friction)")
     todo = ["a shorter --step-length"]
     if any(str(b).startswith("prosthesis:") for b in (binding or ())):
         todo.insert(0, "another --prosthesis (its law or limits bind at the bottleneck)")
     # the error says when strength or friction alone was searched and cannot help
-    if scale is not None or getattr(exc, "strength_scale_reason", None) is None:
+    if scale is not None or exc.strength_scale_reason is None:
         todo.append("a larger --strength-scale")
-    if mu is not None or getattr(exc, "friction_reason", None) is None:
+    if mu is not None or exc.friction_reason is None:
         todo.append("a higher --friction")
     todo.append("--free-ends (a single, non-repeating step)")
     lines.append("  what to do: try " + ", ".join(todo))

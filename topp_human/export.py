@@ -581,21 +581,20 @@ def infeasibility_to_json(
         "conventions": CONVENTIONS,
         "message": str(err),
     }
-    for key in (
-        "phase",
-        "s",
-        "binding",
-        "strength_scale",
-        "strength_scale_reason",
-        "friction_required",
-        "friction_reason",
-        "grid_too_coarse",
-        "proven",
-        "relaxation",
-        "lower_bound",
-        "upper_bound",
-    ):
-        doc[key] = getattr(err, key, None)
+    doc.update(
+        phase=err.phase,
+        s=err.s,
+        binding=err.binding,
+        strength_scale=err.strength_scale,
+        strength_scale_reason=err.strength_scale_reason,
+        friction_required=err.friction_required,
+        friction_reason=err.friction_reason,
+        grid_too_coarse=err.grid_too_coarse,
+        proven=err.proven,
+        relaxation=err.relaxation,
+        lower_bound=err.lower_bound,
+        upper_bound=err.upper_bound,
+    )
     doc["step_length"] = None if step_path is None else float(step_path.step_length)
     doc["phases"] = (
         None

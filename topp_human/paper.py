@@ -113,7 +113,7 @@ def comparison_rows(result, config=None) -> list:
         try:
             other = result if same else run.solve(**changes)
         except InfeasibleError as exc:
-            what = "proven" if getattr(exc, "proven", False) else "none found"
+            what = "proven" if exc.proven else "none found"
             where = f"{exc.phase}, s = {exc.s:.2f}" if exc.phase is not None else ""
             return f"no step ({what}; {where})"
         except ToppHumanError as exc:

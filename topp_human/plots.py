@@ -821,7 +821,7 @@ def no_step(path, err, n: int = 9, spacing: float = 0.5):
         the red one), the ground line ``"ground"``.
     """
     _check_strip(n, spacing)
-    s_b = getattr(err, "s", None)
+    s_b = err.s
     s = np.linspace(0.0, 1.0, int(n))
     if s_b is not None and not np.any(s == float(s_b)):
         s = np.sort(np.append(s, float(s_b)))
@@ -835,9 +835,9 @@ def no_step(path, err, n: int = 9, spacing: float = 0.5):
         red=red,
         height_in=3.6,
     )
-    binding = list(getattr(err, "binding", ()) or ())
+    binding = list(err.binding)
     where = "" if s_b is None else f" at s = {float(s_b):.4f}"
-    phase = getattr(err, "phase", None)
+    phase = err.phase
     title = f"no step: bottleneck{where}" + (f" in {phase}" if phase else "")
     if binding:
         from .glossary import label

@@ -75,7 +75,7 @@ import time
 
 import numpy as np
 
-from .errors import ConfigError, InfeasibleError, ToppHumanError
+from .errors import ConfigError, InfeasibleError, NoStep, ToppHumanError
 from .runner import (
     RESULT_COLUMNS,
     StudyTable,
@@ -511,9 +511,9 @@ class _Template:
         person = self._person(strength)
         try:
             solve_envelope(person)
-        except InfeasibleError as exc:
-            if getattr(exc, "proven", False):
-                return envelope_proof(exc, person, "anderson2007")
+        except NoStep as exc:
+            if exc.verdict.proven:
+                return InfeasibleError(envelope_proof(exc.verdict, person, "anderson2007"))
         return None
 
     def remember(self, result) -> None:
@@ -638,11 +638,10 @@ def solve_person(task: dict) -> dict:
             rec["phase"], rec["s [-]"], rec["binding"] = bottleneck(result)
         rec["speed [m/s]"], rec["speed [km/h]"], rec["step time [s]"] = speed, 3.6 * speed, T
     except InfeasibleError as exc:
-        rec["status"] = "infeasible" if getattr(exc, "proven", False) else "no step found"
-        rec["phase"] = getattr(exc, "phase", None)
-        s = getattr(exc, "s", None)
-        rec["s [-]"] = None if s is None else float(s)
-        rec["binding"] = ", ".join(getattr(exc, "binding", ()) or ()) or None
+        rec["status"] = "infeasible" if exc.proven else "no step found"
+        rec["phase"] = exc.phase
+        rec["s [-]"] = None if exc.s is None else float(exc.s)
+        rec["binding"] = ", ".join(exc.binding) or None
         rec["reason"] = str(exc)
     except Exception as exc:  # noqa: BLE001 - a failed solve is a row, never a crash
         rec["status"] = type(exc).__name__

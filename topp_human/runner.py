@@ -254,14 +254,12 @@ def solve_record(task: tuple[dict, dict, dict]):
     except ConfigError:
         raise
     except InfeasibleError as exc:
-        record["status"] = "infeasible" if getattr(exc, "proven", False) else "no step found"
-        record["phase"] = getattr(exc, "phase", None)
-        s = getattr(exc, "s", None)
-        record["s [-]"] = None if s is None else float(s)
-        binding = getattr(exc, "binding", None)
-        record["binding"] = ", ".join(binding) if binding else None
-        record["strength needed [-]"] = getattr(exc, "strength_scale", None)
-        record["friction needed [-]"] = getattr(exc, "friction_required", None)
+        record["status"] = "infeasible" if exc.proven else "no step found"
+        record["phase"] = exc.phase
+        record["s [-]"] = None if exc.s is None else float(exc.s)
+        record["binding"] = ", ".join(exc.binding) if exc.binding else None
+        record["strength needed [-]"] = exc.strength_scale
+        record["friction needed [-]"] = exc.friction_required
         record["reason"] = str(exc)
         return record, None
     except ToppHumanError as exc:

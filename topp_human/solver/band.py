@@ -35,7 +35,7 @@ import numpy as np
 from ..constraints import PoweredAnkle
 from ..constraints.prosthesis import MASS_RANGES, PROSTHESIS_SIDES
 from ..dynamics.conventions import JOINTS, joint_angles
-from ..errors import ConfigError, InfeasibleError
+from ..errors import ConfigError, InfeasibleError, NoStep
 from ..subject import Subject
 from .fixed_point import windows
 from .options import SolveOptions
@@ -168,7 +168,10 @@ def ankle_torque_band(subject=None, *, side: str = "r", **solve_options) -> Torq
     options = SolveOptions(**{"explain": False, **solve_options})
     n_grid = DEFAULT_N_GRID if options.n_grid is None else options.n_grid
     problem = build_problem(free, options, n_grid)
-    bounds = speed_bounds(problem, options.periodic)
+    try:
+        bounds = speed_bounds(problem, options.periodic)
+    except NoStep as exc:  # the edge of the public function: the caller's error
+        raise InfeasibleError(exc.verdict) from exc
     stages = problem.stages(windows(problem.prepared, bounds.lb, bounds.ub, kind="outer"))
     joint = f"ankle_{side}"
     col = JOINTS.index(joint)

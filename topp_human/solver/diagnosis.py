@@ -1,25 +1,28 @@
-"""What an infeasible solve means, in words: the bottleneck, what is proven, what would help.
+"""What an infeasible solve means: the bottleneck, what is proven, what would help, as a
+:class:`~topp_human.errors.Verdict` (the message of its error is built from it).
 
-- :func:`bottleneck_error`: the error naming the phase, the path position s and the
+- :func:`bottleneck_error`: the verdict naming the phase, the path position s and the
   constraint rows that bind (or conflict) at the stage with the lowest maximum velocity;
-- :func:`with_verdict`: that error with the sentence on what was proven (a relaxation or the
-  exact model has no step) or not (the best lower and upper bounds);
-- :func:`envelope_proof`: the error of a proof by the velocity envelope;
-- :func:`explain_infeasible`: the error with the strength factor or friction coefficient at
-  which a step becomes possible, found by the bisections of
-  :mod:`topp_human.solver.search` on a solve callable.
+- :func:`with_verdict`: that verdict stating what was proven (a relaxation or the exact model
+  has no step) or not (the best lower and upper bounds);
+- :func:`envelope_proof`: the verdict of a proof by the velocity envelope;
+- :func:`explain_infeasible`: the verdict with the strength factor or friction coefficient at
+  which a step becomes possible (its :class:`~topp_human.errors.Explanation`), found by the
+  bisections of :mod:`topp_human.solver.search` on a solve callable.
 
-Nothing here solves a step by itself: the searches are handed the solve they bisect on.
+Every function takes and returns frozen verdicts; nothing here raises a "no step" nor solves a
+step by itself: the searches are handed the solve they bisect on.
 """
 
 from __future__ import annotations
 
 import logging
 import math
+from dataclasses import replace
 
 import numpy as np
 
-from ..errors import ConfigError, InfeasibleError, ToppHumanError
+from ..errors import Bottleneck, ConfigError, Explanation, ToppHumanError, Verdict
 from ..subject import Subject
 from .options import SolveOptions
 from .passes import LPBackend, stage_mvc
@@ -56,60 +59,43 @@ def model_name(torque_limits, velocity_dependent) -> str:
     return f"torque_limits={torque_limits!r}"
 
 
-def with_verdict(err, exact=False):
-    """The error with a sentence on what was proven appended to its message.
+def with_verdict(verdict: Verdict, exact: bool = False) -> Verdict:
+    """The verdict stating what was proven (its message gets the sentence,
+    :meth:`~topp_human.errors.Verdict.proof_sentence`).
 
-    ``exact``: ``err.relaxation`` names the requested model itself (no velocity dependence),
-    not a relaxation of Anderson's limits.
+    ``exact``: ``verdict.relaxation`` names the requested model itself (no velocity
+    dependence), not a relaxation of Anderson's limits.
     """
-    if err.proven and exact:
-        what = (
-            f"Proven on this grid: {err.relaxation} has no step (a model without velocity "
-            "dependence: the solve is exact for it)."
-        )
-    elif err.proven:
-        what = (
-            f"Proven on this grid: the {err.relaxation} relaxation of Anderson's limits has no "
-            "step, so Anderson's limits have none."
-        )
-    else:
-        lower = (
-            "none (no step that meets the limits was found)"
-            if err.lower_bound is None
-            else f"{3.6 * err.lower_bound:.4g} km/h (the last verified step)"
-        )
-        upper = (
-            ""
-            if err.upper_bound is None
-            else f"; the {err.relaxation} relaxation allows up to {3.6 * err.upper_bound:.4g} km/h"
-        )
-        what = f"Not proven: a step may exist but none was found. Best lower bound: {lower}{upper}."
-    out = InfeasibleError(f"{err} {what}")
-    for name in (
-        "phase", "s", "binding", "proven", "relaxation", "lower_bound", "upper_bound",
-    ):  # fmt: skip
-        setattr(out, name, getattr(err, name))
-    return out
+    return replace(verdict, stated=True, exact=exact)
 
 
-def envelope_proof(exc, problem, torque_limits):
-    """The user's error for a proof by the velocity envelope (``exc``, proven) on ``problem``.
+def envelope_proof(verdict: Verdict, problem, torque_limits) -> Verdict:
+    """The user's verdict for a proof by the velocity envelope (``verdict``, proven) on
+    ``problem``.
 
     It names where the step is impossible: the relaxation's own phase, s and rows where its
     sets emptied, else (its periodic search found none) the bottleneck of the stages without a
-    reference. Returns a proven :class:`InfeasibleError` with its verdict.
+    reference. Returns a proven :class:`~topp_human.errors.Verdict` that states it, with the
+    relaxation's bounds and certificate.
     """
-    if exc.phase is None:  # the relaxation's periodic search: name its bottleneck
-        err = bottleneck_error(exc, problem.stages(None), 0, torque_limits, problem.backend)
-    else:  # where the relaxation's own sets emptied (phase, s and rows are in exc)
-        err = InfeasibleError(f"{exc} (torque_limits={torque_limits!r}).")
-        err.phase, err.s, err.binding = exc.phase, exc.s, exc.binding
-    err.proven, err.relaxation = True, exc.relaxation
-    return with_verdict(err)
+    if verdict.bottleneck is None:  # the relaxation's periodic search: name its bottleneck
+        out = bottleneck_error(verdict, problem.stages(None), 0, torque_limits, problem.backend)
+    else:  # where the relaxation's own sets emptied (its bottleneck, named by its cause)
+        out = Verdict(
+            cause=verdict.message,
+            context=f"torque_limits={torque_limits!r}",
+            bottleneck=verdict.bottleneck,
+        )
+    out = replace(
+        out, proven=True, relaxation=verdict.relaxation, bounds=verdict.bounds,
+        certificate=verdict.certificate,
+    )  # fmt: skip
+    return with_verdict(out)
 
 
-def bottleneck_error(exc, stages, iteration, torque_limits, backend=None):
-    """An InfeasibleError naming the phase, s and the binding constraints at the bottleneck.
+def bottleneck_error(cause, stages, iteration, torque_limits, backend=None) -> Verdict:
+    """A verdict (not proven) naming the phase, s and the binding constraints at the
+    bottleneck, after ``cause`` (a :class:`~topp_human.errors.Verdict`, or its words).
 
     The bottleneck is the stage with the lowest maximum velocity (or an empty one). For an empty
     stage, the conflicting constraints are those binding at the least-infeasible point: the
@@ -141,22 +127,12 @@ def bottleneck_error(exc, stages, iteration, torque_limits, backend=None):
     binding = [names[j % m] for j in order[:8] if j < 2 * m and slack[j] < 1e-6]
     binding = list(dict.fromkeys(binding))
     phase = stages.phases[stages.phase_index[i]].label
-    where = (
-        f"ṡ_max = {math.sqrt(max(mvc[i], 0.0)):.3f} /s"
-        if math.isfinite(mvc[i])
-        else "no admissible (s̈, ṡ²) at all"
+    sdot_max = math.sqrt(max(mvc[i], 0.0)) if math.isfinite(mvc[i]) else None
+    return Verdict(
+        cause=str(cause),
+        context=f"fixed-point iteration {iteration}, torque_limits={torque_limits!r}",
+        bottleneck=Bottleneck(phase, float(stages.s[i]), tuple(binding), kind, sdot_max),
     )
-    msg = (
-        f"{exc} (fixed-point iteration {iteration}, torque_limits={torque_limits!r}). "
-        f"The bottleneck is in {phase} at s = {stages.s[i]:.4f} ({where}), where "
-        f"{', '.join(binding) or 'no single row'} {kind}."
-    )
-    err = InfeasibleError(msg)
-    err.phase = phase
-    err.s = float(stages.s[i])
-    err.binding = tuple(binding)
-    err.proven = False
-    return err
 
 
 # ---------------------------------------------------------------------------------- explain
@@ -164,8 +140,9 @@ def binding_families(binding) -> set[str]:
     return {str(b).split(":", 1)[0] for b in binding}
 
 
-def explain_infeasible(err: InfeasibleError, subject, options, solve_options) -> InfeasibleError:
-    """The error of an infeasible solve, with the strength or friction that would allow a step.
+def explain_infeasible(verdict: Verdict, subject, options, solve_options) -> Verdict:
+    """The verdict of an infeasible solve, with the strength or friction that would allow a
+    step.
 
     The factors are found by bisection (:func:`~topp_human.solver.search.bisect`) on whether
     ``solve_options`` finds a step; :func:`topp_human.solver.required.explain_infeasible` hands
@@ -173,8 +150,8 @@ def explain_infeasible(err: InfeasibleError, subject, options, solve_options) ->
 
     Parameters
     ----------
-    err : InfeasibleError
-        The error of :func:`~topp_human.solve` (with ``phase``, ``s``, ``binding``).
+    verdict : Verdict
+        The verdict of the solve (its bottleneck's binding rows say what is searched).
     subject : Subject or None
         The subject of that solve (None: the default subject).
     options : SolveOptions
@@ -185,10 +162,11 @@ def explain_infeasible(err: InfeasibleError, subject, options, solve_options) ->
 
     Returns
     -------
-    InfeasibleError
-        A new error with the same ``phase``, ``s`` and ``binding``, and ``strength_scale``,
-        ``friction_required`` (float or None) and their ``*_reason`` set; ``str()`` of it
-        states them. :mod:`topp_human.solver.required` says which factor is searched.
+    Verdict
+        The same verdict with its :class:`~topp_human.errors.Explanation`
+        (``strength_scale``, ``friction_required``, float or None, their ``*_reason`` and the
+        sentences its message ends with). :mod:`topp_human.solver.required` says which factor
+        is searched.
     """
     if not isinstance(options, SolveOptions):
         raise ConfigError(f"explain_infeasible: options = {options!r} must be a SolveOptions.")
@@ -212,7 +190,7 @@ def explain_infeasible(err: InfeasibleError, subject, options, solve_options) ->
     def solve(who, **changes):
         return solve_options(who, base.replace(**changes))
 
-    families = binding_families(getattr(err, "binding", ()) or ())
+    families = binding_families(verdict.binding)
     want_friction = "friction" in families
     device = "prosthesis" in families
     want_strength = "torque" in families or not (want_friction or device)
@@ -313,16 +291,12 @@ def explain_infeasible(err: InfeasibleError, subject, options, solve_options) ->
             "For the factor on your own grid use topp_human.minimum_strength_scale or "
             "topp_human.minimum_friction with n_grid."
         )
-    out = InfeasibleError(f"{err} " + " ".join(parts))
-    out.phase = getattr(err, "phase", None)
-    out.s = getattr(err, "s", None)
-    out.binding = tuple(getattr(err, "binding", ()) or ())
-    out.strength_scale = k_value
-    out.strength_scale_reason = k_reason
-    out.friction_required = mu_value
-    out.friction_reason = mu_reason
-    out.grid_too_coarse = coarse
-    for name in ("proven", "relaxation", "lower_bound", "upper_bound"):
-        setattr(out, name, getattr(err, name, None))
-    out.proven = bool(out.proven)
-    return out
+    explanation = Explanation(
+        strength_scale=k_value,
+        strength_scale_reason=k_reason,
+        friction_required=mu_value,
+        friction_reason=mu_reason,
+        grid_too_coarse=coarse,
+        sentences=tuple(parts),
+    )
+    return replace(verdict, explanation=explanation)

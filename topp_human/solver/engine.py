@@ -36,7 +36,7 @@ import logging
 import time
 from types import MappingProxyType
 
-from ..errors import ConfigError, InfeasibleError, ToppHumanError, VerificationError
+from ..errors import ConfigError, InfeasibleError, NoStep, ToppHumanError, VerificationError
 from ..presets import apply_preset
 from ..result import build_result
 from ..subject import Subject
@@ -272,10 +272,11 @@ def _solve_verified(subject, options: SolveOptions):
     for attempt in range(refinements + 1):
         try:
             return _solve_once(subject, options, n)
-        except InfeasibleError as exc:
-            if not options.explain:
-                raise
-            raise explain_infeasible(exc, subject, options, solve_options) from exc
+        except (NoStep, InfeasibleError) as exc:  # the edge: the one error the caller sees
+            verdict = exc.verdict
+            if options.explain:
+                verdict = explain_infeasible(verdict, subject, options, solve_options)
+            raise InfeasibleError(verdict) from exc
         except VerificationError as exc:
             if attempt == refinements:
                 finer = (

@@ -35,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..constraints.base import SpeedWindow
-from ..errors import InfeasibleError
+from ..errors import NoStep
 from .assembly import end_accelerations
 from .passes import Profile, relaxed_h
 from .problem import StepProblem  # its earlier home: keep `fixed_point.StepProblem` working
@@ -362,7 +362,7 @@ def feasible_start(problem, candidates, rescue=False):
             tried += 1
             try:
                 st, prof, K, v = problem.solve(ref, rescue=rescue)
-            except InfeasibleError as exc:
+            except NoStep as exc:
                 logger.info("start window %s: no step (%s)", label, exc)
                 break
             state, _ = _verified(problem, st, prof, K, v)
@@ -407,7 +407,7 @@ def climb(problem, start, tol, max_iterations, callback=None):
             solves += 1
             try:
                 st, prof, K, v = problem.solve(ref, v_guess=state.v, rescue=True)
-            except InfeasibleError as exc:
+            except NoStep as exc:
                 # not expected in exact arithmetic: the previous step is admissible (the
                 # bounds are exact at it); at a pinned bottleneck the LP's tolerances can do
                 # it. Open the window further below the iterate and redo.

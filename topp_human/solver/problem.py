@@ -6,7 +6,9 @@
   :class:`StepProblem`, which every solve of that step shares;
 - :data:`ENGINES`: the registry of engines (``"toppra"``, ``"socp"``), each a function
   ``engine(problem, stages, v_guess) -> (profile, K, v)`` that raises
-  :class:`~topp_human.errors.InfeasibleError` without a step.
+  :class:`~topp_human.errors.NoStep` (one :class:`~topp_human.errors.Verdict`) without a step;
+- :class:`Decision`: what :meth:`StepProblem.certify` decides about stages without a step
+  found (a certificate, a step, or neither).
 
 Building a problem is separate from solving it: nothing here runs the velocity fixed point
 (:mod:`topp_human.solver.strategies`) nor builds a :class:`~topp_human.Result`.
@@ -16,13 +18,13 @@ from __future__ import annotations
 
 import logging
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 
 from ..constraints import ContactConditions, PathConstraint, TorqueLimits
 from ..constraints.window import WindowRows
 from ..dynamics import PlanarHumanModel
-from ..errors import ConfigError, InfeasibleError, SolverError
+from ..errors import Certificate, ConfigError, InfeasibleError, NoStep, SolverError, Verdict
 from ..path import step_path
 from ..path.step_path import path_fit_arguments
 from ..subject import Subject
@@ -35,6 +37,7 @@ logger = logging.getLogger(__name__)
 
 __all__ = [
     "DEFAULT_N_GRID",
+    "Decision",
     "ENGINES",
     "StepProblem",
     "build_problem",
@@ -109,6 +112,31 @@ def constraint_families(subject, options: SolveOptions) -> list:
     return out
 
 
+@dataclass(frozen=True)
+class Decision:
+    """What :meth:`StepProblem.certify` decided about stages on which no step was found.
+
+    Exactly one of the two is set, or neither (undecided: the SOCP failed or was
+    inconclusive).
+
+    Attributes
+    ----------
+    certificate : Certificate or None
+        The stages have no step: an empty controllable set (exact), or clarabel's certificate
+        that the whole-step SOCP is primal infeasible.
+    step : (profile, K, v) or None
+        A step, found by the whole-step SOCP (the periodic search missed it).
+    """
+
+    certificate: Certificate | None = None
+    step: tuple | None = None
+
+    @property
+    def proven(self) -> bool:
+        """Whether the stages are certified to have no step."""
+        return self.certificate is not None
+
+
 @dataclass
 class StepProblem:
     """What every solve of one step (or stride) shares: the phases' dynamics, the constraint
@@ -116,7 +144,7 @@ class StepProblem:
 
     ``solve(ref)`` assembles the stages with the reference ``ref`` (None, an x_ref list or a
     list of per-phase :class:`SpeedWindow`) and returns ``(stages, profile, K, v)``; it raises
-    :class:`InfeasibleError` when they have no step.
+    :class:`~topp_human.errors.NoStep` when they have no step.
 
     Attributes
     ----------
@@ -168,67 +196,67 @@ class StepProblem:
         return st
 
     def solve_stages(self, stages, v_guess=None, rescue=False):
-        """``(profile, K, v)`` of the stages (raises InfeasibleError without a step).
+        """``(profile, K, v)`` of the stages (raises :class:`~topp_human.errors.NoStep`
+        without a step).
 
         With ``rescue``, a TOPP-RA failure whose controllable sets are not empty (the periodic
         search's scans are heuristic) is handed to the whole-step SOCP (:meth:`certify`): its
-        step is returned if it finds one; else the error is raised with ``certified`` True
-        (clarabel proved the stages infeasible) or False.
+        step is returned if it finds one; else the failure is raised with its verdict's
+        ``certificate`` set (the stages are proven infeasible) or None (undecided).
         """
         t0 = time.perf_counter()
         try:
             return self._profile(stages, v_guess)
-        except InfeasibleError as exc:
+        except NoStep as exc:
             if not rescue:
                 raise
-            verdict = self.certify(stages, exc)
-            if isinstance(verdict, tuple):
-                return verdict
-            exc.certified = verdict
-            raise
+            decision = self.certify(stages, exc)
+            if decision.step is not None:
+                return decision.step
+            verdict = replace(exc.verdict, certificate=decision.certificate)
+            raise NoStep(verdict, exc.controllable, exc.socp) from exc
         finally:
             self.timings["passes"] = self.timings.get("passes", 0.0) + time.perf_counter() - t0
 
     def _profile(self, stages, v_guess=None):
         """``(profile, K, v)`` by this problem's engine (:data:`ENGINES`); a failure carries
-        what it computed (``controllable``: the sets of the free terminal set and the stage
-        where they empty; ``socp``: the SOCP's own verdict) for :meth:`certify`."""
+        what it computed (:attr:`NoStep.controllable <topp_human.errors.NoStep>`, the sets of
+        the free terminal set and the stage where they empty; ``socp``, the SOCP's own verdict)
+        for :meth:`certify`."""
         return ENGINES[self.engine](self, stages, v_guess)
 
-    def certify(self, stages, failure=None):
+    def certify(self, stages, failure=None) -> Decision:
         """Decide stages on which TOPP-RA found no step: exactly, or by the whole-step SOCP.
 
-        ``failure``: the error of the solve that found none; what it computed on the same
-        stages (its controllable sets, or the SOCP's verdict) is not computed again.
+        ``failure``: the :class:`~topp_human.errors.NoStep` of the solve that found none; what
+        it computed on the same stages (its controllable sets, or the SOCP's verdict) is not
+        computed again.
 
         Returns
         -------
-        True
-            No step: an empty controllable set (exact), or clarabel reports the SOCP primal
-            infeasible (a certificate).
-        (profile, K, v)
-            A step, found by the SOCP (the periodic search missed it).
-        False
-            Undecided (the SOCP failed or was inconclusive).
+        Decision
+            ``certificate`` set: no step (an empty controllable set, exact, or clarabel's
+            status ``PrimalInfeasible`` for the SOCP, a certificate); ``step`` set: the SOCP's
+            step (the periodic search missed it); neither: undecided (the SOCP failed or was
+            inconclusive).
         """
-        known = getattr(failure, "controllable", None)
+        known = None if failure is None else failure.controllable
         K, fail = known or controllable_sets(stages, (0.0, X_CAP), self.backend)
         if fail is not None:
-            return True
-        socp = getattr(failure, "socp", None)  # the SOCP's own verdict, if it was the engine
+            return Decision(certificate=Certificate("controllable set", stage=int(fail)))
+        socp = None if failure is None else failure.socp  # the SOCP's, if it was the engine
         if socp is None:
             try:
                 prof = solve_socp(stages, self.periodic)
             except InfeasibleError as exc:
-                socp = exc
+                socp = exc.verdict
             except SolverError as exc:
                 logger.info("the SOCP could not decide: %s", exc)
-                return False
+                return Decision()
             else:
                 logger.info("the periodic search found no step; the whole-step SOCP did")
-                return prof, K, float(prof.x[0])
-        text = str(socp)
-        return "PrimalInfeasible" in text and "Almost" not in text
+                return Decision(step=(prof, K, float(prof.x[0])))
+        return Decision(certificate=socp.certificate)
 
     def solve(self, ref, v_guess=None, rescue=False):
         """``(stages, profile, K, v)`` for the reference ``ref``."""
@@ -268,24 +296,26 @@ def toppra_engine(problem, stages, v_guess=None):
 
     Raises
     ------
-    InfeasibleError
+    NoStep
         Without a step; its ``controllable`` is ``(K, fail)``, the free terminal set's
         controllable sets and the stage where they empty (None: they do not).
     """
     K, fail = controllable_sets(stages, (0.0, X_CAP), problem.backend)
+    if not problem.periodic and fail is not None:
+        raise NoStep(
+            Verdict(
+                f"no admissible motion through the step: from s = {stages.s[fail]:.4f} on, "
+                "no state can reach the end of the step (empty controllable set)"
+            ),
+            controllable=(K, fail),
+        )
     try:
         if problem.periodic:
             return periodic_profile(stages, problem.backend, v_guess=v_guess, free=(K, fail))
-        if fail is not None:
-            raise InfeasibleError(
-                f"no admissible motion through the step: from s = {stages.s[fail]:.4f} on, "
-                "no state can reach the end of the step (empty controllable set)"
-            )
         prof = forward_pass(stages, K[0, 1], K, problem.backend)
         return prof, K, prof.x[0]
-    except InfeasibleError as exc:
-        exc.controllable = (K, fail)
-        raise
+    except InfeasibleError as exc:  # the passes' answer, in words: the verdict's cause
+        raise NoStep(exc.verdict, controllable=(K, fail)) from exc
 
 
 def socp_engine(problem, stages, v_guess=None):
@@ -293,13 +323,13 @@ def socp_engine(problem, stages, v_guess=None):
     (:func:`~topp_human.solver.socp.solve_socp`), an independent check of ``"toppra"``.
 
     Parameters and returns as :func:`toppra_engine` (``v_guess`` is not used); a failure
-    carries the SOCP's own verdict as its ``socp``.
+    (:class:`~topp_human.errors.NoStep`) carries the SOCP's own verdict as its ``socp`` (with
+    clarabel's certificate, if it gave one).
     """
     try:
         prof = solve_socp(stages, problem.periodic)
     except InfeasibleError as exc:
-        exc.socp = exc
-        raise
+        raise NoStep(exc.verdict, socp=exc.verdict) from exc
     K, _ = controllable_sets(stages, (0.0, X_CAP), problem.backend)
     return prof, K, prof.x[0]
 

@@ -33,7 +33,7 @@ import numpy as np
 from ..constraints.torque import constant_envelope
 from ..constraints.window import WINDOW_CAP
 from ..dynamics.conventions import JOINT_ANGLE_JACOBIAN, JOINTS, joint_angles
-from ..errors import InfeasibleError
+from ..errors import Bottleneck, Certificate, InfeasibleError, NoStep, Verdict
 from .backends import LP_BOX
 from .fixed_point import per_phase, step_time, windows
 from .options import SolveOptions
@@ -119,17 +119,21 @@ def conflict(stages, i, G, h):
     return tuple(dict.fromkeys(out))
 
 
-def _proven(message, relaxation, stages=None, index=None, bounds=None, binding=()):
-    err = InfeasibleError(message)
-    err.proven = True
-    err.relaxation = relaxation
-    err.bounds = bounds  # the last windows that were not empty (SpeedBounds), if any
-    err.binding = tuple(binding)
+def _proven(message, certificate, stages=None, index=None, bounds=None, binding=()):
+    """The failure of a proof by the velocity envelope: a proven verdict (not yet stated), with
+    where its sets emptied, the last windows that were not empty (SpeedBounds) and the
+    certificate."""
+    bottleneck = None
     if stages is not None and index is not None:
         p = stages.phase_index[min(index, len(stages.G) - 1)]
-        err.phase = stages.phases[p].label
-        err.s = float(stages.s[index])
-    return err
+        bottleneck = Bottleneck(
+            stages.phases[p].label, float(stages.s[index]), tuple(binding), kind="relaxation"
+        )
+    verdict = Verdict(
+        cause=message, bottleneck=bottleneck, proven=True, relaxation=ENVELOPE, bounds=bounds,
+        certificate=certificate,
+    )  # fmt: skip
+    return NoStep(verdict)
 
 
 #: Every interval of the bound tightening is widened by this, relatively (and absolutely in
@@ -261,10 +265,11 @@ def speed_bounds(problem, periodic=True, rounds=TIGHTEN_ROUNDS):
 
     Raises
     ------
-    InfeasibleError
-        With ``proven = True`` and ``relaxation = "velocity envelope"``, if some window
-        becomes empty: then no step meets Anderson's limits (on this grid). Its ``bounds``
-        attribute holds the last windows that were not empty (still valid bounds).
+    NoStep
+        Its verdict with ``proven = True`` and ``relaxation = "velocity envelope"``, if some
+        window becomes empty: then no step meets Anderson's limits (on this grid). Its
+        ``bounds`` hold the last windows that were not empty (still valid bounds), its
+        ``certificate`` is a ``"bound tightening"`` one.
     """
     n = sum(ph.s.size for ph in problem.prepared) - len(problem.prepared) + 1
     lb = np.zeros(n)
@@ -295,7 +300,7 @@ def speed_bounds(problem, periodic=True, rounds=TIGHTEN_ROUNDS):
                 f"no step: even the {ENVELOPE} relaxation of Anderson's limits "
                 f"{what.format(s=stages.s[fail])}, tightening round {r}; in conflict there: "
                 f"{', '.join(binding) or 'no single row'})",
-                ENVELOPE,
+                Certificate("bound tightening", stage=int(fail)),
                 stages,
                 fail,
                 SpeedBounds(lb, ub, r),
@@ -315,7 +320,7 @@ def speed_bounds(problem, periodic=True, rounds=TIGHTEN_ROUNDS):
                 "ṡ² at some grid point (its controllable and reachable sets do not meet"
                 + (", or ṡ(0) = ṡ(1) lies outside one of the end windows" if periodic else "")
                 + f", tightening round {r})",
-                ENVELOPE,
+                Certificate("bound tightening"),
                 bounds=SpeedBounds(lb, ub, r),
             )
         new_ub = np.maximum(new_ub, new_lb)  # rounding only (checked just above)
@@ -356,11 +361,12 @@ def solve_envelope(problem, bounds=None, v_guess=None):
 
     Raises
     ------
-    InfeasibleError
-        ``proven = True`` (``relaxation = "velocity envelope"``) when the relaxation has no
-        step: an empty window, or the periodic search finds none and an empty controllable
-        set or the whole-step SOCP (clarabel: primal infeasible) confirms it; ``proven =
-        False`` when the search finds none and neither confirms nor finds one.
+    NoStep
+        Its verdict ``proven = True`` (``relaxation = "velocity envelope"``) when the
+        relaxation has no step: an empty window, or the periodic search finds none and an
+        empty controllable set or the whole-step SOCP (clarabel: primal infeasible) confirms
+        it (the verdict's ``certificate``); ``proven = False`` when the search finds none and
+        neither confirms nor finds one.
     """
     if bounds is None:
         bounds = speed_bounds(problem, problem.periodic)
@@ -368,12 +374,12 @@ def solve_envelope(problem, bounds=None, v_guess=None):
     stages = problem.stages(ref)
     try:
         prof, K, v = problem.solve_stages(stages, v_guess, rescue=True)
-    except InfeasibleError as exc:
-        if getattr(exc, "certified", False):
+    except NoStep as exc:
+        if exc.verdict.certificate is not None:
             raise _proven(
                 f"no step: even the {ENVELOPE} relaxation of Anderson's limits has none ({exc}; "
                 "confirmed by the whole-step SOCP or an empty controllable set)",
-                ENVELOPE,
+                exc.verdict.certificate,
             ) from exc
         raise
     return stages, prof, K, v, bounds
@@ -483,7 +489,7 @@ def velocity_envelope(
     ------
     InfeasibleError
         ``proven = True`` when the relaxation has no step (then Anderson's limits have none on
-        this grid either).
+        this grid either); its verdict's ``bounds`` and ``certificate`` say how.
     """
     options = SolveOptions(
         pattern=pattern, step_length=step_length, friction=friction, n_grid=n_grid,
@@ -491,7 +497,10 @@ def velocity_envelope(
         path_fit=path_fit, constraints=constraints, stride=stride,
     )  # fmt: skip
     problem = build_problem(subject, options)
-    stages, prof, _, _, bounds = solve_envelope(problem)
+    try:
+        stages, prof, _, _, bounds = solve_envelope(problem)
+    except NoStep as exc:  # the edge of the public function: the caller's error
+        raise InfeasibleError(exc.verdict) from exc
     t = step_time(stages, prof.x)
 
     def frozen(a):

@@ -42,7 +42,7 @@ from __future__ import annotations
 import logging
 import math
 
-from ..errors import ConfigError, InfeasibleError
+from ..errors import ConfigError, InfeasibleError, Verdict
 from ..subject import Subject
 from . import diagnosis
 from .engine import solve, solve_options
@@ -142,11 +142,11 @@ def minimum_strength_scale(subject=None, *, max_scale: float = 4.0, rtol: float 
             else "the limiting constraints are not (only) the ones strength scales. Try "
             "another step_length or more friction."
         )
-        err = InfeasibleError(
-            f"{exc.text('every strength scale factor multiplied by', hi)} (max_scale); {hint}"
+        verdict = Verdict(
+            f"{exc.text('every strength scale factor multiplied by', hi)} (max_scale); {hint}",
+            proven=exc.proven,
         )
-        err.proven = exc.proven
-        raise err from None
+        raise InfeasibleError(verdict) from None
 
 
 def minimum_friction(subject=None, *, max_friction: float = 3.0, rtol: float = 0.01, **kw):
@@ -202,11 +202,11 @@ def minimum_friction(subject=None, *, max_friction: float = 3.0, rtol: float = 0
             else "the limiting constraints are not (only) friction. Try more strength or "
             "another step_length."
         )
-        err = InfeasibleError(
-            f"{exc.text('a friction coefficient of', max_friction)} (max_friction); {hint}"
+        verdict = Verdict(
+            f"{exc.text('a friction coefficient of', max_friction)} (max_friction); {hint}",
+            proven=exc.proven,
         )
-        err.proven = exc.proven
-        raise err from None
+        raise InfeasibleError(verdict) from None
 
 
 def explain_infeasible(err: InfeasibleError, subject, options) -> InfeasibleError:
@@ -226,8 +226,10 @@ def explain_infeasible(err: InfeasibleError, subject, options) -> InfeasibleErro
     Returns
     -------
     InfeasibleError
-        A new error with the same ``phase``, ``s`` and ``binding``, and ``strength_scale``,
-        ``friction_required`` (float or None) and their ``*_reason`` set; ``str()`` of it
-        states them. See the module docstring for which factor is searched.
+        A new error whose verdict is ``err.verdict`` with its
+        :class:`~topp_human.errors.Explanation` (``strength_scale``, ``friction_required``,
+        float or None, and their ``*_reason``); ``str()`` of it states them. See the module
+        docstring for which factor is searched.
     """
-    return diagnosis.explain_infeasible(err, subject, options, solve_options)
+    verdict = diagnosis.explain_infeasible(err.verdict, subject, options, solve_options)
+    return InfeasibleError(verdict)

@@ -102,7 +102,7 @@ def has_step(fn):
     try:
         fn()
     except InfeasibleError as exc:
-        return False if getattr(exc, "proven", False) else UNPROVEN
+        return False if exc.verdict.proven else UNPROVEN
     except VerificationError:
         return True
     except ConvergenceError as exc:

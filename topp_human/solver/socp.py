@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import InfeasibleError, SolverError
+from ..errors import Certificate, InfeasibleError, SolverError, Verdict
 from .passes import Profile
 
 __all__ = ["solve_socp"]
@@ -158,7 +158,15 @@ def solve_socp(stages, periodic: bool = True, settings: dict | None = None, *, d
         raise SolverError(f"clarabel failed on the step SOCP: {exc}") from exc
     status = str(sol.status)
     if "Infeasible" in status:
-        raise InfeasibleError(f"the step SOCP is infeasible (clarabel: {status})")
+        # clarabel's typed status: only PrimalInfeasible is a certificate (not the "Almost"
+        # statuses, nor dual infeasibility)
+        proof = sol.status == clarabel.SolverStatus.PrimalInfeasible
+        raise InfeasibleError(
+            Verdict(
+                cause=f"the step SOCP is infeasible (clarabel: {status})",
+                certificate=Certificate("clarabel", status=status) if proof else None,
+            )
+        )
     if "Solved" not in status:
         raise SolverError(f"clarabel did not solve the step SOCP: {status}")
     v = np.asarray(sol.x)

@@ -19,14 +19,14 @@ from __future__ import annotations
 import logging
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from types import MappingProxyType
 
 import numpy as np
 
 from ..constraints import TorqueLimits
 from ..constraints.base import Secant
-from ..errors import ConvergenceError, InfeasibleError
+from ..errors import ConvergenceError, NoStep, Verdict
 from .diagnosis import bottleneck_error, envelope_proof, model_name, with_verdict
 from .fixed_point import (
     RHO_START,
@@ -101,16 +101,22 @@ def exact_model(problem, torque_limits, velocity_dependent):
 
     Where the periodic search finds no step, :meth:`StepProblem.certify` decides: an empty
     controllable set or clarabel's certificate of primal infeasibility give ``proven = True``
-    with the model named; a step found by the SOCP is used.
+    with the model named (and the certificate kept in the verdict); a step found by the SOCP
+    is used.
     """
     stages = problem.stages(None)
     try:
         prof, K, _ = problem.solve_stages(stages, rescue=True)
-    except InfeasibleError as exc:
-        err = bottleneck_error(exc, stages, 0, torque_limits, problem.backend)
-        err.proven = bool(getattr(exc, "certified", False))
-        err.relaxation = model_name(torque_limits, velocity_dependent) if err.proven else None
-        raise with_verdict(err, exact=True) from exc
+    except NoStep as exc:
+        certificate = exc.verdict.certificate
+        proven = certificate is not None
+        verdict = replace(
+            bottleneck_error(exc.verdict, stages, 0, torque_limits, problem.backend),
+            proven=proven,
+            relaxation=model_name(torque_limits, velocity_dependent) if proven else None,
+            certificate=certificate,
+        )
+        raise NoStep(with_verdict(verdict, exact=True)) from exc
     return stages, prof, K, 1
 
 
@@ -137,10 +143,11 @@ def tangent_fixed_point(problem, torque_limits, tol, max_iterations):
             try:
                 prof, K, v = problem.solve_stages(stages, v_guess)
                 break
-            except InfeasibleError as exc:
+            except NoStep as exc:
                 if x_ref is None or secant:
-                    err = bottleneck_error(exc, stages, it, torque_limits, problem.backend)
-                    raise with_verdict(err) from exc
+                    verdict = bottleneck_error(exc.verdict, stages, it, torque_limits,
+                                               problem.backend)  # fmt: skip
+                    raise NoStep(with_verdict(verdict)) from exc
                 secant_fallbacks += 1
                 logger.info("iteration %d infeasible with tangent limits; secant instead", it)
                 secant = True
@@ -237,30 +244,35 @@ def restriction_fixed_point(problem, torque_limits, tol, max_iterations, callbac
             shape = prof_s.x
             start, tried = feasible_start(problem, list(static_candidates(shape))[:1])
             solves += 1 + tried
-        except InfeasibleError as exc:  # not a proof: the static limits are no relaxation
+        except NoStep as exc:  # not a proof: the static limits are no relaxation
             static_exc, shape, start = exc, None, None
             solves += 1
     if start is None:
         try:
             st_e, prof_e, _, _, bounds = solve_envelope(problem)
-        except InfeasibleError as exc:
-            if not getattr(exc, "proven", False):
+        except NoStep as exc:
+            if not exc.verdict.proven:
                 raise
-            raise envelope_proof(exc, problem, torque_limits) from exc
+            raise NoStep(envelope_proof(exc.verdict, problem, torque_limits)) from exc
         candidates = list(envelope_candidates(prof_e.x, bounds.lb, bounds.ub))
         if shape is not None:
             candidates += list(static_candidates(shape))[1:]
         start, tried = feasible_start(problem, candidates, rescue=True)
         solves += 1 + tried
         if start is None:
-            cause = static_exc or InfeasibleError(
-                "no start window had a step that meets the true limits"
+            cause = (
+                Verdict("no start window had a step that meets the true limits")
+                if static_exc is None
+                else static_exc.verdict
             )
-            err = bottleneck_error(cause, st_e, 0, torque_limits, problem.backend)
-            err.proven, err.relaxation = False, "velocity envelope"
-            err.lower_bound = None
-            err.upper_bound = length / step_time(st_e, prof_e.x)
-            raise with_verdict(err) from static_exc
+            verdict = replace(
+                bottleneck_error(cause, st_e, 0, torque_limits, problem.backend),
+                proven=False,
+                relaxation="velocity envelope",
+                lower_bound=None,
+                upper_bound=length / step_time(st_e, prof_e.x),
+            )
+            raise NoStep(with_verdict(verdict)) from static_exc
     state, history, converged, climbed, stalled = climb(
         problem, start, tol, max_iterations, callback
     )
@@ -335,8 +347,10 @@ def solve_step(subject, options: SolveOptions, n_grid, warm=None) -> StepSolutio
 
     Raises
     ------
-    InfeasibleError
-        No step (its verdict: :mod:`topp_human.solver.diagnosis`).
+    NoStep
+        No step, with its :class:`~topp_human.errors.Verdict`
+        (:mod:`topp_human.solver.diagnosis`); :func:`~topp_human.solve` raises it as an
+        :class:`~topp_human.InfeasibleError`.
     ConvergenceError
         The velocity fixed point did not converge.
     """
@@ -349,8 +363,8 @@ def solve_step(subject, options: SolveOptions, n_grid, warm=None) -> StepSolutio
     if torque_limits == "constant" and problem.torque is not None:
         try:
             bounds = speed_bounds(problem, periodic)
-        except InfeasibleError as exc:  # Anderson has no step; the box needs bounds only
-            bounds = exc.bounds  # speed_bounds raises only its proofs, which carry them
+        except NoStep as exc:  # Anderson has no step; the box needs bounds only
+            bounds = exc.verdict.bounds  # speed_bounds raises only its proofs, which carry them
         box = constant_box(problem, bounds)
         old = problem.torque
         problem.torque = TorqueLimits(subject.strength, "constant", toe=old.toe, box=box,
