@@ -1,8 +1,28 @@
-"""Exception tree of topp_human.
+"""Exception tree of topp_human, and the verdict of a solve without a step.
 
 Every error raised on purpose by the library derives from :class:`ToppHumanError`, so that a
 caller can catch the library's own failures without catching programming errors. Messages
 name the offending field, the bad value, the valid range or options, and what to do.
+
+A solve without a step raises :class:`InfeasibleError`, which carries a frozen
+:class:`Verdict` (``err.verdict``): the :class:`Bottleneck` (phase, s, binding rows), whether
+it is proven and by which relaxation, the best bounds, the velocity envelope's windows, the
+:class:`Certificate` that decided it, and the :class:`Explanation` (the strength or friction
+that would allow a step). The message is built from the verdict
+(:attr:`Verdict.message`), and the error's attributes (``err.phase``, ``err.proven``, ...)
+read it. Inside the solver the same verdict travels in :class:`NoStep` (internal), which the
+public functions turn into the caller's :class:`InfeasibleError` once, at their edge; the
+stage solvers (:func:`~topp_human.solver.passes.periodic_profile`,
+:func:`~topp_human.solver.socp.solve_socp`) raise an :class:`InfeasibleError` whose verdict is
+their cause alone (the SOCP's with clarabel's certificate when it has one).
+
+Example::
+
+    try:
+        topp_human.solve(subject)
+    except topp_human.InfeasibleError as err:
+        v = err.verdict
+        print(v.bottleneck.phase, v.bottleneck.s, v.binding, v.proven, v.certificate)
 """
 
 from __future__ import annotations

@@ -220,6 +220,9 @@ def solve(
         is proven that none exists (on this grid; ``err.relaxation`` names what has no step);
         if not, the message says "a step may exist but none was found" and gives the best
         lower bound (``err.lower_bound``) and the relaxation's speed (``err.upper_bound``).
+        These attributes read ``err.verdict``, a frozen :class:`~topp_human.errors.Verdict`
+        (with the bottleneck, the certificate and the explanation), from which the message is
+        built.
     ConvergenceError
         The velocity fixed point did not converge (the message gives the speed of its last
         verified step, a lower bound).
