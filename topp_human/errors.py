@@ -405,6 +405,9 @@ class NoStep(ToppHumanError):
         self.controllable = controllable
         self.socp = socp
 
+    def __reduce__(self):
+        return type(self), (self.verdict, self.controllable, self.socp)
+
 
 class ConvergenceError(ToppHumanError):
     """An iteration (velocity fixed point, bisection) did not converge."""
