@@ -22,6 +22,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from ..constraints import remedies_of
 from ..errors import Bottleneck, ConfigError, Explanation, ToppHumanError, Verdict
 from ..subject import Subject
 from .options import SolveOptions
@@ -190,10 +191,11 @@ def explain_infeasible(verdict: Verdict, subject, options, solve_options) -> Ver
     def solve(who, **changes):
         return solve_options(who, base.replace(**changes))
 
-    families = binding_families(verdict.binding)
-    want_friction = "friction" in families
-    device = "prosthesis" in families
-    want_strength = "torque" in families or not (want_friction or device)
+    # what relaxes the binding rows, as their families declare it (PathConstraint.remedies)
+    knobs = remedies_of(verdict.binding)
+    want_friction = "friction" in knobs
+    device = "device" in knobs
+    want_strength = "strength" in knobs or not (want_friction or device)
     if options.toe in ("locked", "free"):
         toe_note = f" (toe={options.toe!r}: the toe limits are not scaled)"
     else:
