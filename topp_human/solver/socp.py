@@ -157,17 +157,20 @@ def solve_socp(stages, periodic: bool = True, settings: dict | None = None, *, d
     except Exception as exc:  # clarabel raises plain exceptions on bad data
         raise SolverError(f"clarabel failed on the step SOCP: {exc}") from exc
     status = str(sol.status)
-    if "Infeasible" in status:
+    kinds = clarabel.SolverStatus
+    infeasible = (kinds.PrimalInfeasible, kinds.DualInfeasible, kinds.AlmostPrimalInfeasible,
+                  kinds.AlmostDualInfeasible)  # fmt: skip
+    if sol.status in infeasible:
         # clarabel's typed status: only PrimalInfeasible is a certificate (not the "Almost"
         # statuses, nor dual infeasibility)
-        proof = sol.status == clarabel.SolverStatus.PrimalInfeasible
+        proof = sol.status == kinds.PrimalInfeasible
         raise InfeasibleError(
             Verdict(
                 cause=f"the step SOCP is infeasible (clarabel: {status})",
                 certificate=Certificate("clarabel", status=status) if proof else None,
             )
         )
-    if "Solved" not in status:
+    if sol.status not in (kinds.Solved, kinds.AlmostSolved):
         raise SolverError(f"clarabel did not solve the step SOCP: {status}")
     v = np.asarray(sol.x)
     x = np.maximum(v[ib], 0.0)
