@@ -39,6 +39,7 @@ __all__ = [
     "Bottleneck",
     "Certificate",
     "Explanation",
+    "NoStep",
     "ConvergenceError",
     "SolverError",
     "VerificationError",
@@ -379,7 +380,8 @@ class InfeasibleError(ToppHumanError):
 
 
 class NoStep(ToppHumanError):
-    """A solve inside the solver found no step (internal: never raised out of a public function).
+    """A solve inside the solver found no step (internal: never raised out of a public
+    function; an engine of :data:`~topp_human.solver.problem.ENGINES` raises it).
 
     The engines, the fixed points and the relaxations raise it with exactly one
     :class:`Verdict`; the public functions (:func:`~topp_human.solve`,
