@@ -39,7 +39,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..constraints import TorqueLimits
-from ..errors import ConfigError, InfeasibleError, ToppHumanError
+from ..errors import ConfigError, InfeasibleError, NoStep, ToppHumanError
 from .diagnosis import envelope_proof
 from .fixed_point import ITERATE_TOL, SUPERLINEAR, consistent, grid_torque_violation, per_phase
 from .problem import StepProblem
@@ -292,9 +292,9 @@ class StrengthBatch:
         person = self.variant(strength)
         try:
             solve_envelope(person)
-        except InfeasibleError as exc:
-            if getattr(exc, "proven", False):
-                return envelope_proof(exc, person, "anderson2007")
+        except NoStep as exc:
+            if exc.verdict.proven:
+                return InfeasibleError(envelope_proof(exc.verdict, person, "anderson2007"))
         return None
 
 
