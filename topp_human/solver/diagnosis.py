@@ -137,10 +137,6 @@ def bottleneck_error(cause, stages, iteration, torque_limits, backend=None) -> V
 
 
 # ---------------------------------------------------------------------------------- explain
-def binding_families(binding) -> set[str]:
-    return {str(b).split(":", 1)[0] for b in binding}
-
-
 def explain_infeasible(verdict: Verdict, subject, options, solve_options) -> Verdict:
     """The verdict of an infeasible solve, with the strength or friction that would allow a
     step.
