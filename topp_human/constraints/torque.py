@@ -458,6 +458,37 @@ class TorqueLimits(PathConstraint):
         factor = np.where(moving, dtheta / (2.0 * np.where(moving, sdot, 1.0)), 0.0)
         return lo, hi, dlo * factor, dhi * factor, x_ref, None
 
+    def _tangent_joints(self, joints, theta, dtheta, x_ref):
+        """:meth:`_tangent` of several velocity-dependent Anderson joints at once.
+
+        ``theta``, ``dtheta``: shape (N, J), column j for ``joints[j]`` (hip, knee, ankle of
+        either side; no toe, and only when :attr:`depends_on_velocity`). Returns the tuple of
+        :meth:`_tangent` for each joint, the same values bit for bit (the strength functions
+        on all columns at once: :meth:`~topp_human.subject.strength.Strength.limits_of`).
+        """
+        n = theta.shape[0]
+        secant = self.linearisation == "secant" or isinstance(x_ref, Secant)
+        x_ref = np.broadcast_to(reference_points(x_ref, n), (n,))
+        sdot = np.sqrt(x_ref)
+        bases = [joint.rsplit("_", 1)[0] for joint in joints]
+        lo, hi = self.strength.limits_of(bases, theta, dtheta * sdot[:, None])
+        moving = x_ref > 0.0
+        if secant:
+            lo0, hi0 = self.strength.limits_of(bases, theta, np.zeros(theta.shape))
+            inv = np.where(moving, 1.0 / np.where(moving, x_ref, 1.0), 0.0)[:, None]
+            slo, shi = (lo - lo0) * inv, (hi - hi0) * inv
+        else:
+            side = np.where(dtheta >= 0.0, 1.0, -1.0)
+            dlo, dhi = self.strength.limit_derivatives_of(
+                bases, theta, dtheta * sdot[:, None], side=side
+            )
+            den = (2.0 * np.where(moving, sdot, 1.0))[:, None]
+            factor = np.where(moving[:, None], dtheta / den, 0.0)
+            slo, shi = dlo * factor, dhi * factor
+        return [
+            (lo[:, c], hi[:, c], slo[:, c], shi[:, c], x_ref, None) for c in range(len(joints))
+        ]
+
     def _window(self, joint, theta, dtheta, window: SpeedWindow):
         """Inner (restriction) or outer (relaxation) bounds over the window, see the Notes."""
         base = joint.rsplit("_", 1)[0]
@@ -581,10 +612,20 @@ class TorqueLimits(PathConstraint):
         d = np.zeros((n, m))
         names, scale = [], []
         peak = self.strength.torque_unit * 0.1  # ~ 0.1 m g h, a typical peak torque [N·m]
+        window = isinstance(x_ref, SpeedWindow)
+        # the velocity-dependent Anderson joints' tangents or secants all in one evaluation
+        together = []
+        if not window and self.depends_on_velocity:
+            together = [j for j in actuated if not j.startswith("toe_")]
+        cols = [JOINTS.index(j) for j in together]
+        batch = dict(zip(together, self._tangent_joints(
+            together, angles[:, cols], dangles[:, cols], x_ref))) if together else {}  # fmt: skip
         for r, joint in enumerate(actuated):
             k = dyn.spec.actuated.index(joint)  # column of its torque in w
             j = JOINTS.index(joint)
-            if isinstance(x_ref, SpeedWindow):
+            if joint in batch:
+                bounds = batch[joint]
+            elif window:
                 bounds = self._window(joint, angles[:, j], dangles[:, j], x_ref)
             else:
                 bounds = self._tangent(joint, angles[:, j], dangles[:, j], x_ref)

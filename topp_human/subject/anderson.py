@@ -154,6 +154,7 @@ __all__ = [
     "SEXES",
     "STATISTICS",
     "AndersonParameters",
+    "StackedParameters",
     "anderson_group",
     "anderson_table",
     "check_group",
@@ -466,6 +467,87 @@ class AndersonParameters:
             fmax = np.where(ecc, np.maximum(fmax, np.nanmax(stack, axis=0)), fmax)
             fmin = np.where(ecc, np.minimum(fmin, np.nanmin(stack, axis=0)), fmin)
         return fmin, fmax
+
+
+@dataclass(frozen=True, eq=False)
+class StackedParameters:
+    """Several rows of Table 3 side by side, evaluated on arrays in one call per factor.
+
+    Each attribute is an array of shape (J,), one entry per row; the methods take arrays whose
+    last axis has length J (row j of the stack applies to ``[..., j]``) and evaluate the same
+    clamped Eq. (13)-(14) factors as the methods of :class:`AndersonParameters` of the same
+    name, with the same floating-point operations in the same order, so they return the same
+    values bit for bit (``tests/test_strength_arrays.py`` checks them against the row methods).
+    Build it with :meth:`of`.
+
+    Attributes
+    ----------
+    C1, C2, C3, C4, C5, C6, B1, k1, B2, k2 : ndarray, shape (J,)
+        The rows' parameters (units as in :class:`AndersonParameters`).
+    hold : ndarray, shape (J,)
+        The rows' :attr:`AndersonParameters.eccentric_hold` [rad/s] (``inf``: none).
+    """
+
+    C1: np.ndarray
+    C2: np.ndarray
+    C3: np.ndarray
+    C4: np.ndarray
+    C5: np.ndarray
+    C6: np.ndarray
+    B1: np.ndarray
+    k1: np.ndarray
+    B2: np.ndarray
+    k2: np.ndarray
+    hold: np.ndarray
+
+    @classmethod
+    def of(cls, rows) -> StackedParameters:
+        """The stack of ``rows`` (a sequence of :class:`AndersonParameters`), in their order."""
+        values = {name: np.array([getattr(r, name) for r in rows], dtype=float)
+                  for name in _PARAMETER_NAMES}  # fmt: skip
+        values["hold"] = np.array([r.eccentric_hold for r in rows], dtype=float)
+        return cls(**values)
+
+    def passive(self, theta):
+        """:meth:`AndersonParameters.passive` per row; ``theta`` shape (..., J) [rad] -> [N·m]."""
+        th = np.asarray(theta, dtype=float)
+        return self.B1 * np.exp(self.k1 * th) + self.B2 * np.exp(self.k2 * th)
+
+    def angle_factor(self, theta):
+        """:meth:`AndersonParameters.angle_factor` per row; shape (..., J) [rad] -> [-]."""
+        x = self.C2 * (np.asarray(theta, dtype=float) - self.C3)
+        return np.where(np.abs(x) < 0.5 * np.pi, np.cos(x), 0.0)
+
+    def _concentric(self, u, derivative=True):
+        """Clamped ``f(u)`` and (with ``derivative``, else None) ``f'(u)`` per row, u >= 0."""
+        a = 2.0 * self.C4 * self.C5
+        num = a + (self.C5 - 3.0 * self.C4) * u
+        den = a + (2.0 * self.C5 - 4.0 * self.C4) * u
+        active = num > 0.0
+        safe_den = np.where(active, den, 1.0)
+        f = np.where(active, num / safe_den, 0.0)
+        if not derivative:
+            return f, None
+        df = np.where(active, a * (self.C4 - self.C5) / safe_den**2, 0.0)
+        return f, df
+
+    def velocity_factor(self, omega):
+        """:meth:`AndersonParameters.velocity_factor` per row; shape (..., J) [rad/s] -> [-]."""
+        w = np.asarray(omega, dtype=float)
+        lengthening = w < 0.0
+        u = np.where(lengthening, np.minimum(-w, self.hold), w)
+        f, _ = self._concentric(u, derivative=False)
+        return np.where(lengthening, f * (1.0 + self.C6 * u), f)
+
+    def velocity_factor_derivative(self, omega, side=1.0):
+        """:meth:`AndersonParameters.velocity_factor_derivative` per row; shape (..., J)
+        [rad/s] -> [s/rad] (``side`` broadcastable, the one-sided choice at ``omega == 0``)."""
+        w = np.asarray(omega, dtype=float)
+        u = np.abs(w)
+        f, df = self._concentric(u)
+        eccentric = (w < 0.0) | ((w == 0.0) & (np.asarray(side, dtype=float) < 0.0))
+        slope = np.where(u < self.hold, -df * (1.0 + self.C6 * u) - self.C6 * f, 0.0)
+        return np.where(eccentric, slope, df)
 
 
 @cache

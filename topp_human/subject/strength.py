@@ -33,6 +33,7 @@ from .anderson import (
     SEXES,
     STATISTICS,
     AndersonParameters,
+    StackedParameters,
     anderson_group,
     anderson_table,
     check_group,
@@ -57,6 +58,7 @@ __all__ = [
     "TOE_JOINT",
     "TOE_ACTION_KEYS",
     "AndersonParameters",
+    "StackedParameters",
     "Strength",
     "ToeLimits",
     "anderson_group",
@@ -578,6 +580,86 @@ class Strength:
             * ext.angle_factor(th)
             * ext.velocity_factor_derivative(-thd, side=-sd)
         )
+        return np.broadcast_to(d_min, shape).copy(), np.broadcast_to(d_max, shape).copy()
+
+    def stacked(self, joints) -> tuple[StackedParameters, StackedParameters, np.ndarray, np.ndarray]:
+        """The flexor and extensor rows of several joints stacked, with their peak torques.
+
+        Parameters
+        ----------
+        joints : sequence of {"hip", "knee", "ankle"}, length J
+            Repeats allowed (the right and left hip, ...).
+
+        Returns
+        -------
+        flex, ext : StackedParameters
+            The flexion / dorsiflexion and the extension / plantarflexion rows, in the order
+            of ``joints``.
+        k_flex, k_ext : ndarray, shape (J,)
+            Their :meth:`peak_isometric` torques [N·m] (scale and calibration included).
+        """
+        joints = tuple(_check_joint(j, JOINTS) for j in joints)
+        flex = StackedParameters.of([self.parameters[(j, FLEXION_ACTION[j])] for j in joints])
+        ext = StackedParameters.of([self.parameters[(j, EXTENSION_ACTION[j])] for j in joints])
+        k_flex = np.array([self.peak_isometric(j, FLEXION_ACTION[j]) for j in joints])
+        k_ext = np.array([self.peak_isometric(j, EXTENSION_ACTION[j]) for j in joints])
+        return flex, ext, k_flex, k_ext
+
+    def limits_of(self, joints, theta, thetadot):
+        """:meth:`limits` of several joints at once (hip, knee, ankle; no toe).
+
+        Parameters
+        ----------
+        joints : sequence of {"hip", "knee", "ankle"}, length J
+        theta : array_like, shape (..., J)
+            Anatomical joint angles [rad], column j for ``joints[j]``.
+        thetadot : array_like, broadcastable with ``theta``
+            Anatomical joint velocities [rad/s].
+
+        Returns
+        -------
+        tau_min, tau_max : ndarray, broadcast shape
+            The values of :meth:`limits` joint by joint, bit for bit [N·m].
+        """
+        th = _as_float_array("theta", theta)
+        thd = _as_float_array("thetadot", thetadot)
+        shape = np.broadcast_shapes(th.shape, thd.shape)
+        flex, ext, k_flex, k_ext = self.stacked(joints)
+        passive = flex.passive(th)
+        a_flex = k_flex * flex.angle_factor(th) * flex.velocity_factor(thd)
+        a_ext = k_ext * ext.angle_factor(th) * ext.velocity_factor(-thd)
+        tau_min = np.broadcast_to(passive - a_ext, shape).copy()
+        tau_max = np.broadcast_to(passive + a_flex, shape).copy()
+        return tau_min, tau_max
+
+    def limit_derivatives_of(self, joints, theta, thetadot, side=1.0):
+        """:meth:`limit_derivatives` of several joints at once (hip, knee, ankle; no toe).
+
+        Parameters
+        ----------
+        joints : sequence of {"hip", "knee", "ankle"}, length J
+        theta : array_like, shape (..., J)
+            Anatomical joint angles [rad], column j for ``joints[j]``.
+        thetadot, side : array_like, broadcastable with ``theta``
+            Joint velocities [rad/s] and the one-sided choice at 0, as in
+            :meth:`limit_derivatives`.
+
+        Returns
+        -------
+        dtau_min, dtau_max : ndarray, broadcast shape
+            The values of :meth:`limit_derivatives` joint by joint, bit for bit [N·m·s/rad].
+        """
+        th = _as_float_array("theta", theta)
+        thd = _as_float_array("thetadot", thetadot)
+        sd = _as_float_array("side", side)
+        if np.any(sd == 0.0):
+            raise ConfigError(
+                "side must be +1 or -1 (the sign of the one-sided derivative), not 0."
+            )
+        shape = np.broadcast_shapes(th.shape, thd.shape, sd.shape)
+        flex, ext, k_flex, k_ext = self.stacked(joints)
+        d_max = k_flex * flex.angle_factor(th) * flex.velocity_factor_derivative(thd, side=sd)
+        d_min = k_ext * ext.angle_factor(th) * ext.velocity_factor_derivative(-thd, side=-sd)
         return np.broadcast_to(d_min, shape).copy(), np.broadcast_to(d_max, shape).copy()
 
     def limit_range(self, joint: str, theta, thetadot_lo, thetadot_hi):
