@@ -94,7 +94,7 @@ def test_stacked_rows_equal_the_row_methods(group, eccentric, points):
     omega = np.empty_like(theta)
     theta[: rand.shape[0]] = rand[:, :1]
     omega[: rand.shape[0]] = rand[:, 1:]
-    for j, (r, e) in enumerate(zip(rows, edges)):  # each row's own edges in its column
+    for j, (r, e) in enumerate(zip(rows, edges, strict=True)):  # each row's own edges in its column
         theta[rand.shape[0] :, j] = np.resize(_lobe_edges(r), m)
         omega[rand.shape[0] :, j] = np.resize(e, m)
     for side in (1.0, -1.0):
@@ -109,7 +109,7 @@ def test_stacked_rows_equal_the_row_methods(group, eccentric, points):
         want = np.stack([getattr(r, name)(arg[:, j]) for j, r in enumerate(rows)], axis=1)
         assert np.array_equal(got, want), name
     f = stack.velocity_factor(omega)
-    hand = np.array([[_eq14(r, w) for r, w in zip(rows, line)] for line in omega])
+    hand = np.array([[_eq14(r, w) for r, w in zip(rows, line, strict=True)] for line in omega])
     np.testing.assert_allclose(f, hand, rtol=1e-12, atol=1e-15)
     assert np.all(f >= 0.0)
 
@@ -130,8 +130,8 @@ def test_limits_of_equal_limits_joint_by_joint(group, eccentric, sc, cal, factor
     """Strength.limits_of / limit_derivatives_of of (hip, knee, ankle, hip, knee, ankle) equal
     limits / limit_derivatives joint by joint, bit for bit, with random scale factors (0: no
     active capacity), calibration factors and a uniform strength factor."""
-    s = _strength(*group, eccentric, scale=dict(zip(ACTION_KEYS, sc)),
-                  calibration=dict(zip(ACTION_KEYS, cal)), factor=factor)  # fmt: skip
+    s = _strength(*group, eccentric, scale=dict(zip(ACTION_KEYS, sc, strict=True)),
+                  calibration=dict(zip(ACTION_KEYS, cal, strict=True)), factor=factor)  # fmt: skip
     joints = BASES + BASES
     p = np.array(points)
     theta = p[:, 0:1] + np.linspace(-0.3, 0.3, 6)  # (P, 6), a different angle per column

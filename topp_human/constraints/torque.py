@@ -485,9 +485,7 @@ class TorqueLimits(PathConstraint):
             den = (2.0 * np.where(moving, sdot, 1.0))[:, None]
             factor = np.where(moving[:, None], dtheta / den, 0.0)
             slo, shi = dlo * factor, dhi * factor
-        return [
-            (lo[:, c], hi[:, c], slo[:, c], shi[:, c], x_ref, None) for c in range(len(joints))
-        ]
+        return [(lo[:, c], hi[:, c], slo[:, c], shi[:, c], x_ref, None) for c in range(len(joints))]
 
     def _window(self, joint, theta, dtheta, window: SpeedWindow):
         """Inner (restriction) or outer (relaxation) bounds over the window, see the Notes."""
@@ -618,8 +616,10 @@ class TorqueLimits(PathConstraint):
         if not window and self.depends_on_velocity:
             together = [j for j in actuated if not j.startswith("toe_")]
         cols = [JOINTS.index(j) for j in together]
-        batch = dict(zip(together, self._tangent_joints(
-            together, angles[:, cols], dangles[:, cols], x_ref))) if together else {}  # fmt: skip
+        batch = {}
+        if together:
+            bounds = self._tangent_joints(together, angles[:, cols], dangles[:, cols], x_ref)
+            batch = dict(zip(together, bounds, strict=True))
         for r, joint in enumerate(actuated):
             k = dyn.spec.actuated.index(joint)  # column of its torque in w
             j = JOINTS.index(joint)

@@ -582,7 +582,7 @@ class Strength:
         )
         return np.broadcast_to(d_min, shape).copy(), np.broadcast_to(d_max, shape).copy()
 
-    def stacked(self, joints) -> tuple[StackedParameters, StackedParameters, np.ndarray, np.ndarray]:
+    def stacked(self, joints) -> tuple[StackedParameters, StackedParameters, np.ndarray, ...]:
         """The flexor and extensor rows of several joints stacked, with their peak torques.
 
         Parameters
