@@ -22,7 +22,7 @@ from hypothesis import strategies as st
 
 import topp_human as th
 from topp_human.constraints import TorqueLimits
-from topp_human.constraints.base import Secant
+from topp_human.constraints.base import Secant, SpeedWindow
 from topp_human.dynamics import PlanarHumanModel
 from topp_human.dynamics.conventions import JOINT_ANGLE_JACOBIAN, JOINTS, joint_angles
 from topp_human.dynamics.phases import phase_dynamics
@@ -193,3 +193,40 @@ def test_torque_rows_equal_the_joint_by_joint_rows(phase, eccentric, reference):
         assert np.array_equal(rows.Cx[:, 2 * r + 1], slo)
         assert np.array_equal(rows.d[:, 2 * r + 1], -lo + slo * xr)
     assert rows.d.shape[1] == 2 * len(dyn.spec.actuated)
+
+
+@pytest.mark.parametrize("eccentric", ECCENTRIC_MODELS)
+@pytest.mark.parametrize("checked", [False, True])
+@pytest.mark.parametrize("anchored", ["lo", "inside", "some zero"])
+def test_inner_window_rows_equal_the_joint_by_joint_rows(phase, eccentric, checked, anchored):
+    """TorqueLimits.rows over an inner window (the Anderson joints' points stacked into one
+    ``_inner_lines`` call) equals the rows assembled from ``_window`` joint by joint, bit for
+    bit: anchors at the window's start, inside it, and zero at some points (the exact
+    constant bounds there); narrow and infinite windows."""
+    subject, dyn = phase
+    s = subject.strength
+    strength = Strength(s.mass, s.height, s.sex, s.age_group, s.parameters, s.std,
+                        scale=s.scale, toe=s.toe, calibration=s.calibration,
+                        eccentric=eccentric)  # fmt: skip
+    torque = TorqueLimits(strength)
+    n = dyn.s.size
+    rng = np.random.default_rng(7)
+    lo = rng.uniform(0.0, 6.0, n)
+    hi = lo + rng.uniform(0.0, 8.0, n)
+    hi[::7] = np.inf
+    lo[::4] = 0.0
+    if anchored == "some zero":
+        lo[np.arange(n) % 3 == 0] = 0.0
+    anchor = {"lo": lo, "inside": lo + 0.3 * np.where(np.isfinite(hi), hi - lo, 1.0),
+              "some zero": lo}[anchored]  # fmt: skip
+    window = SpeedWindow(lo, hi, "inner", anchor=anchor, checked=checked)
+    rows = torque.rows(dyn, window)
+    ang = joint_angles(dyn.q)
+    dang = dyn.dq @ np.asarray(JOINT_ANGLE_JACOBIAN).T
+    for r, joint in enumerate(dyn.spec.actuated):
+        j = JOINTS.index(joint)
+        lo_, hi_, slo, shi, xr, _ = torque._window(joint, ang[:, j], dang[:, j], window)
+        assert np.array_equal(rows.Cx[:, 2 * r], -shi), joint
+        assert np.array_equal(rows.d[:, 2 * r], hi_ - shi * xr), joint
+        assert np.array_equal(rows.Cx[:, 2 * r + 1], slo), joint
+        assert np.array_equal(rows.d[:, 2 * r + 1], -lo_ + slo * xr), joint

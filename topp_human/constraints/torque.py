@@ -487,6 +487,98 @@ class TorqueLimits(PathConstraint):
             slo, shi = dlo * factor, dhi * factor
         return [(lo[:, c], hi[:, c], slo[:, c], shi[:, c], x_ref, None) for c in range(len(joints))]
 
+    def _inner_joints(self, joints, theta, dtheta, window: SpeedWindow):
+        """:meth:`_window` of several velocity-dependent Anderson joints over an inner window.
+
+        ``theta``, ``dtheta``: shape (N, J), column j for ``joints[j]`` (no toe). The points of
+        all joints are stacked joint after joint into one :func:`_inner_lines` call whose
+        limits are evaluated on stacked parameter rows (each stacked point with its joint's
+        row); every point's line is computed on its own, so the result is :meth:`_window`'s,
+        joint by joint, bit for bit. Returns the tuple of :meth:`_window` for each joint.
+        """
+        n, n_j = theta.shape
+        bases = [joint.rsplit("_", 1)[0] for joint in joints]
+        flat = np.zeros(n)
+        a, b = np.sqrt(window.lo), np.sqrt(window.hi)
+        x0 = window.anchor
+        a0 = np.sqrt(x0)
+        lines = x0 > 0.0
+        if np.all(lines):
+            lo_c = hi_c = np.zeros((n, n_j))
+        else:
+            still = dtheta == 0.0
+            v1 = dtheta * a[:, None]
+            v2 = dtheta * np.where(still, 0.0, b[:, None])
+            t_lo, t_hi = np.minimum(v1, v2), np.maximum(v1, v2)
+            ranges = [
+                self.strength.limit_range(base, theta[:, c], t_lo[:, c], t_hi[:, c])
+                for c, base in enumerate(bases)
+            ]
+            lo_c = np.stack([r[1] for r in ranges], axis=1)
+            hi_c = np.stack([r[2] for r in ranges], axis=1)
+        if not np.any(lines):
+            return [(lo_c[:, c], hi_c[:, c], flat, flat, flat, None) for c in range(n_j)]
+        w0 = dtheta * a0[:, None]
+        lo0, hi0 = self.strength.limits_of(bases, theta, w0)
+        side = np.where(dtheta >= 0.0, 1.0, -1.0)
+        dlo, dhi = self.strength.limit_derivatives_of(bases, theta, w0, side=side)
+        den = (2.0 * np.where(lines, a0, 1.0))[:, None]
+        factor = np.where(lines[:, None], dtheta / den, 0.0)
+        flex, ext, k_flex, k_ext = self.strength.stacked(bases)
+        rows_flex = [self.strength.parameters[(j, FLEXION_ACTION[j])] for j in bases]
+        rows_ext = [self.strength.parameters[(j, EXTENSION_ACTION[j])] for j in bases]
+        speed = np.abs(dtheta)
+        moving = speed > 0.0
+        safe = np.where(moving, speed, 1.0)
+        kinks = np.stack(
+            [
+                np.where(moving, np.array([r.omega_max for r in rows]) / safe, np.inf)
+                for rows in (rows_flex, rows_ext)
+            ],
+            axis=2,
+        )  # (N, J, 2): ṡ where a velocity factor reaches its clamp (inf: never)
+
+        def stack(v):  # (N, J, ...) -> (J N, ...), joint after joint
+            return np.swapaxes(v, 0, 1).reshape(n_j * n, *v.shape[2:])
+
+        passive = stack(flex.passive(theta))
+        kf = stack(k_flex * flex.angle_factor(theta))
+        ke = stack(k_ext * ext.angle_factor(theta))
+        dth = stack(dtheta)
+        owner = np.repeat(np.arange(n_j), n)  # the joint of each stacked point
+        all_flex, all_ext = flex.take(owner), ext.take(owner)
+
+        def limits_at(sd, rows, which=None):
+            sel = slice(None) if rows is None else rows
+            fl = all_flex if rows is None else flex.take(owner[rows])
+            ex = all_ext if rows is None else ext.take(owner[rows])
+            w = dth[sel, None] * sd
+            p = passive[sel, None]
+            lo = None if which == 1 else p - ke[sel, None] * ex.velocity_factor(-w)
+            hi = None if which == 0 else p + kf[sel, None] * fl.velocity_factor(w)
+            return lo, hi
+
+        tile = np.tile
+        (v_hi, s_hi), (v_lo, s_lo) = _inner_lines(
+            limits_at,
+            tile(a, n_j),
+            tile(a0, n_j),
+            tile(np.minimum(b, 1e6), n_j),
+            (stack(lo0), stack(hi0)),
+            (stack(dlo * factor), stack(dhi * factor)),
+            stack(kinks),
+            window.checked,
+        )
+        out = []
+        for c in range(n_j):
+            part = slice(c * n, (c + 1) * n)
+            hi = np.where(lines, v_hi[part], hi_c[:, c])
+            lo = np.where(lines, v_lo[part], lo_c[:, c])
+            shi = np.where(lines, s_hi[part], 0.0)
+            slo = np.where(lines, s_lo[part], 0.0)
+            out.append((lo, hi, slo, shi, x0, None))
+        return out
+
     def _window(self, joint, theta, dtheta, window: SpeedWindow):
         """Inner (restriction) or outer (relaxation) bounds over the window, see the Notes."""
         base = joint.rsplit("_", 1)[0]
@@ -613,12 +705,14 @@ class TorqueLimits(PathConstraint):
         window = isinstance(x_ref, SpeedWindow)
         # the velocity-dependent Anderson joints' tangents or secants all in one evaluation
         together = []
-        if not window and self.depends_on_velocity:
+        inner = window and x_ref.kind == "inner"
+        if (inner or not window) and self.depends_on_velocity:
             together = [j for j in actuated if not j.startswith("toe_")]
         cols = [JOINTS.index(j) for j in together]
         batch = {}
         if together:
-            bounds = self._tangent_joints(together, angles[:, cols], dangles[:, cols], x_ref)
+            build = self._inner_joints if inner else self._tangent_joints
+            bounds = build(together, angles[:, cols], dangles[:, cols], x_ref)
             batch = dict(zip(together, bounds, strict=True))
         for r, joint in enumerate(actuated):
             k = dyn.spec.actuated.index(joint)  # column of its torque in w

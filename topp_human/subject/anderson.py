@@ -508,6 +508,13 @@ class StackedParameters:
         values["hold"] = np.array([r.eccentric_hold for r in rows], dtype=float)
         return cls(**values)
 
+    def take(self, index) -> StackedParameters:
+        """The rows ``index`` (an index array, shape (R,)) as a stack of shape (R, 1), for
+        inputs of shape (R, M) whose row r uses row ``index[r]`` of this stack."""
+        return StackedParameters(
+            **{name: getattr(self, name)[index][:, None] for name in (*_PARAMETER_NAMES, "hold")}
+        )
+
     def passive(self, theta):
         """:meth:`AndersonParameters.passive` per row; ``theta`` shape (..., J) [rad] -> [N·m]."""
         th = np.asarray(theta, dtype=float)
