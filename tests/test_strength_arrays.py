@@ -23,6 +23,7 @@ from hypothesis import strategies as st
 import topp_human as th
 from topp_human.constraints import TorqueLimits
 from topp_human.constraints.base import Secant, SpeedWindow
+from topp_human.constraints.torque import _largest_excess
 from topp_human.dynamics import PlanarHumanModel
 from topp_human.dynamics.conventions import JOINT_ANGLE_JACOBIAN, JOINTS, joint_angles
 from topp_human.dynamics.phases import phase_dynamics
@@ -230,3 +231,32 @@ def test_inner_window_rows_equal_the_joint_by_joint_rows(phase, eccentric, check
         assert np.array_equal(rows.d[:, 2 * r], hi_ - shi * xr), joint
         assert np.array_equal(rows.Cx[:, 2 * r + 1], slo), joint
         assert np.array_equal(rows.d[:, 2 * r + 1], -lo_ + slo * xr), joint
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.booleans(), min_size=1, max_size=15), st.integers(0, 2**31 - 1))
+def test_largest_excess_on_a_subset_equals_the_full_evaluation(mask, seed):
+    """``_largest_excess(..., only=mask)`` gives, at the masked points, the values of the full
+    evaluation bit for bit (each point is refined on its own), and 0 elsewhere; on a limit
+    with several bumps per window, so the refinement around the candidates matters."""
+    rng = np.random.default_rng(seed)
+    n = len(mask)
+    freq = rng.uniform(0.5, 6.0, n)
+    amp = rng.uniform(0.1, 3.0, n)
+
+    def limits_at(sd, rows, which=None):
+        sel = slice(None) if rows is None else rows
+        tau = amp[sel, None] * np.sin(freq[sel, None] * sd) + sd**2
+        return -tau, tau
+
+    s_lo = rng.uniform(0.0, 2.0, n)
+    s_hi = s_lo + rng.uniform(0.0, 3.0, n)
+    xa = s_lo**2
+    value = rng.normal(size=n)
+    slope = rng.normal(size=n)
+    args = (limits_at, 1, 1.0, s_lo, s_hi, xa, value, slope, 32)
+    full = _largest_excess(*args)
+    only = np.array(mask)
+    part = _largest_excess(*args, only=only)
+    assert np.array_equal(part[only], full[only])
+    assert np.all(part[~only] == 0.0)

@@ -138,11 +138,26 @@ def _extreme_secant(limits_at, which, s_a, tau_a, sign, side, coarse, left):
     return best
 
 
-def _largest_excess(limits_at, which, sign, s_lo, s_hi, xa, value, slope, m, candidates=3):
+def _largest_excess(
+    limits_at, which, sign, s_lo, s_hi, xa, value, slope, m, candidates=3, only=None
+):
     """Largest ``line - sign * tau`` over [s_lo, s_hi] for the lines ``value + slope (x - a)``:
     on m samples of ṡ, then refined twice around each of the ``candidates`` largest samples
     (a line nearly tangent to the limit exceeds it, if at all, on a narrow bump next to the
-    samples closest to it), m samples each time."""
+    samples closest to it), m samples each time. With ``only`` (a mask, shape (N,)) only at
+    those points (each point's excess is computed on its own, so the same values there), 0
+    elsewhere."""
+    if only is not None:
+        sel = np.flatnonzero(only)
+        out = np.zeros(s_lo.shape)
+        if sel.size:
+
+            def limits_sel(sd, rows, which_=None):
+                return limits_at(sd, sel if rows is None else sel[rows], which_)
+
+            out[sel] = _largest_excess(limits_sel, which, sign, s_lo[sel], s_hi[sel], xa[sel],
+                                       value[sel], slope[sel], m, candidates)  # fmt: skip
+        return out
     sd0 = _sample(s_lo, s_hi, m, True, True)
     rows = np.arange(sd0.shape[0])
 
@@ -243,7 +258,9 @@ def _inner_lines(limits_at, s_lo, s_a, s_hi, values, tangents, kinks=None, check
             rows = np.arange(flat.shape[0])
             c_val = flat[rows, best]
             c_slope = chord_slope.reshape(at_a.shape[0], -1)[rows, best]
-            excess = _largest_excess(limits_at, which, sign, s_lo, s_hi, xa, c_val, c_slope, 8 * m)
+            excess = _largest_excess(
+                limits_at, which, sign, s_lo, s_hi, xa, c_val, c_slope, 8 * m, only=bad
+            )
             c_val = c_val - np.maximum(np.where(np.isfinite(excess), excess, 0.0), 0.0)
             use = bad & np.isfinite(c_val)
             value = np.where(use, c_val, value)
@@ -253,7 +270,9 @@ def _inner_lines(limits_at, s_lo, s_a, s_hi, values, tangents, kinks=None, check
             # a start's window (the climb anchors at its window's start): the secants' samples
             # can miss a second basin; check the line over the whole window and lower it by
             # any excess found (exactness at the anchor is not needed there)
-            excess = _largest_excess(limits_at, which, sign, s_lo, s_hi, xa, value, slope, 8 * m)
+            excess = _largest_excess(
+                limits_at, which, sign, s_lo, s_hi, xa, value, slope, 8 * m, only=inside
+            )
             value = value - np.where(inside & np.isfinite(excess), np.maximum(excess, 0.0), 0.0)
         out.append((sign * value, sign * slope))
     return out[0], out[1]
