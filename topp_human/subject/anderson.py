@@ -506,6 +506,8 @@ class StackedParameters:
         values = {name: np.array([getattr(r, name) for r in rows], dtype=float)
                   for name in _PARAMETER_NAMES}  # fmt: skip
         values["hold"] = np.array([r.eccentric_hold for r in rows], dtype=float)
+        for arr in values.values():
+            arr.setflags(write=False)
         return cls(**values)
 
     def take(self, index) -> StackedParameters:

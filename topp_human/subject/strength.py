@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 from types import MappingProxyType
 
 import numpy as np
@@ -598,12 +599,24 @@ class Strength:
         k_flex, k_ext : ndarray, shape (J,)
             Their :meth:`peak_isometric` torques [N·m] (scale and calibration included).
         """
+        joints = tuple(joints)
+        cached = self._stacks.get(joints)
+        if cached is not None:
+            return cached
         joints = tuple(_check_joint(j, JOINTS) for j in joints)
         flex = StackedParameters.of([self.parameters[(j, FLEXION_ACTION[j])] for j in joints])
         ext = StackedParameters.of([self.parameters[(j, EXTENSION_ACTION[j])] for j in joints])
         k_flex = np.array([self.peak_isometric(j, FLEXION_ACTION[j]) for j in joints])
         k_ext = np.array([self.peak_isometric(j, EXTENSION_ACTION[j]) for j in joints])
+        for arr in (k_flex, k_ext):
+            arr.setflags(write=False)
+        self._stacks[joints] = (flex, ext, k_flex, k_ext)
         return flex, ext, k_flex, k_ext
+
+    @cached_property
+    def _stacks(self) -> dict:
+        """:meth:`stacked`'s results by joints (the instance is frozen: computed once each)."""
+        return {}
 
     def limits_of(self, joints, theta, thetadot):
         """:meth:`limits` of several joints at once (hip, knee, ankle; no toe).
