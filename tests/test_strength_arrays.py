@@ -260,3 +260,23 @@ def test_largest_excess_on_a_subset_equals_the_full_evaluation(mask, seed):
     part = _largest_excess(*args, only=only)
     assert np.array_equal(part[only], full[only])
     assert np.all(part[~only] == 0.0)
+
+
+def test_stacked_rows_are_not_shared_between_strengths():
+    """The stacked rows are kept per Strength: a copy with other factors (with_scale, scaled)
+    evaluates its own peaks; the kept arrays are read-only."""
+    s = Strength.for_group("female", ">65", mass=60.0, height=1.6)
+    theta = np.array([[0.3, 0.6, 0.1]])
+    thetadot = np.array([[1.0, -2.0, 0.5]])
+    first = s.limits_of(BASES, theta, thetadot)
+    for other in (s.with_scale(knee_flexion=0.5), s.scaled(1.7)):
+        got = other.limits_of(BASES, theta, thetadot)
+        for j, joint in enumerate(BASES):
+            want = other.limits(joint, theta[:, j], thetadot[:, j])
+            assert np.array_equal(got[0][:, j], want[0]) and np.array_equal(got[1][:, j], want[1])
+        assert not np.array_equal(got[1], first[1])
+    flex, _, k_flex, _ = s.stacked(BASES)
+    with pytest.raises(ValueError):
+        k_flex[0] = 0.0  # read-only: the kept stack cannot be changed by a caller
+    with pytest.raises(ValueError):
+        flex.C1[0] = 0.0
