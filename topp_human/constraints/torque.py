@@ -138,11 +138,26 @@ def _extreme_secant(limits_at, which, s_a, tau_a, sign, side, coarse, left):
     return best
 
 
-def _largest_excess(limits_at, which, sign, s_lo, s_hi, xa, value, slope, m, candidates=3):
+def _largest_excess(
+    limits_at, which, sign, s_lo, s_hi, xa, value, slope, m, candidates=3, only=None
+):
     """Largest ``line - sign * tau`` over [s_lo, s_hi] for the lines ``value + slope (x - a)``:
     on m samples of ṡ, then refined twice around each of the ``candidates`` largest samples
     (a line nearly tangent to the limit exceeds it, if at all, on a narrow bump next to the
-    samples closest to it), m samples each time."""
+    samples closest to it), m samples each time. With ``only`` (a mask, shape (N,)) only at
+    those points (each point's excess is computed on its own, so the same values there), 0
+    elsewhere."""
+    if only is not None:
+        sel = np.flatnonzero(only)
+        out = np.zeros(s_lo.shape)
+        if sel.size:
+
+            def limits_sel(sd, rows, which_=None):
+                return limits_at(sd, sel if rows is None else sel[rows], which_)
+
+            out[sel] = _largest_excess(limits_sel, which, sign, s_lo[sel], s_hi[sel], xa[sel],
+                                       value[sel], slope[sel], m, candidates)  # fmt: skip
+        return out
     sd0 = _sample(s_lo, s_hi, m, True, True)
     rows = np.arange(sd0.shape[0])
 
@@ -243,7 +258,9 @@ def _inner_lines(limits_at, s_lo, s_a, s_hi, values, tangents, kinks=None, check
             rows = np.arange(flat.shape[0])
             c_val = flat[rows, best]
             c_slope = chord_slope.reshape(at_a.shape[0], -1)[rows, best]
-            excess = _largest_excess(limits_at, which, sign, s_lo, s_hi, xa, c_val, c_slope, 8 * m)
+            excess = _largest_excess(
+                limits_at, which, sign, s_lo, s_hi, xa, c_val, c_slope, 8 * m, only=bad
+            )
             c_val = c_val - np.maximum(np.where(np.isfinite(excess), excess, 0.0), 0.0)
             use = bad & np.isfinite(c_val)
             value = np.where(use, c_val, value)
@@ -253,7 +270,9 @@ def _inner_lines(limits_at, s_lo, s_a, s_hi, values, tangents, kinks=None, check
             # a start's window (the climb anchors at its window's start): the secants' samples
             # can miss a second basin; check the line over the whole window and lower it by
             # any excess found (exactness at the anchor is not needed there)
-            excess = _largest_excess(limits_at, which, sign, s_lo, s_hi, xa, value, slope, 8 * m)
+            excess = _largest_excess(
+                limits_at, which, sign, s_lo, s_hi, xa, value, slope, 8 * m, only=inside
+            )
             value = value - np.where(inside & np.isfinite(excess), np.maximum(excess, 0.0), 0.0)
         out.append((sign * value, sign * slope))
     return out[0], out[1]
@@ -458,6 +477,127 @@ class TorqueLimits(PathConstraint):
         factor = np.where(moving, dtheta / (2.0 * np.where(moving, sdot, 1.0)), 0.0)
         return lo, hi, dlo * factor, dhi * factor, x_ref, None
 
+    def _tangent_joints(self, joints, theta, dtheta, x_ref):
+        """:meth:`_tangent` of several velocity-dependent Anderson joints at once.
+
+        ``theta``, ``dtheta``: shape (N, J), column j for ``joints[j]`` (hip, knee, ankle of
+        either side; no toe, and only when :attr:`depends_on_velocity`). Returns the tuple of
+        :meth:`_tangent` for each joint, the same values bit for bit (the strength functions
+        on all columns at once: :meth:`~topp_human.subject.strength.Strength.limits_of`).
+        """
+        n = theta.shape[0]
+        secant = self.linearisation == "secant" or isinstance(x_ref, Secant)
+        x_ref = np.broadcast_to(reference_points(x_ref, n), (n,))
+        sdot = np.sqrt(x_ref)
+        bases = [joint.rsplit("_", 1)[0] for joint in joints]
+        lo, hi = self.strength.limits_of(bases, theta, dtheta * sdot[:, None])
+        moving = x_ref > 0.0
+        if secant:
+            lo0, hi0 = self.strength.limits_of(bases, theta, np.zeros(theta.shape))
+            inv = np.where(moving, 1.0 / np.where(moving, x_ref, 1.0), 0.0)[:, None]
+            slo, shi = (lo - lo0) * inv, (hi - hi0) * inv
+        else:
+            side = np.where(dtheta >= 0.0, 1.0, -1.0)
+            dlo, dhi = self.strength.limit_derivatives_of(
+                bases, theta, dtheta * sdot[:, None], side=side
+            )
+            den = (2.0 * np.where(moving, sdot, 1.0))[:, None]
+            factor = np.where(moving[:, None], dtheta / den, 0.0)
+            slo, shi = dlo * factor, dhi * factor
+        return [(lo[:, c], hi[:, c], slo[:, c], shi[:, c], x_ref, None) for c in range(len(joints))]
+
+    def _inner_joints(self, joints, theta, dtheta, window: SpeedWindow):
+        """:meth:`_window` of several velocity-dependent Anderson joints over an inner window.
+
+        ``theta``, ``dtheta``: shape (N, J), column j for ``joints[j]`` (no toe). The points of
+        all joints are stacked joint after joint into one :func:`_inner_lines` call whose
+        limits are evaluated on stacked parameter rows (each stacked point with its joint's
+        row); every point's line is computed on its own, so the result is :meth:`_window`'s,
+        joint by joint, bit for bit. Returns the tuple of :meth:`_window` for each joint.
+        """
+        n, n_j = theta.shape
+        bases = [joint.rsplit("_", 1)[0] for joint in joints]
+        flat = np.zeros(n)
+        a, b = np.sqrt(window.lo), np.sqrt(window.hi)
+        x0 = window.anchor
+        a0 = np.sqrt(x0)
+        lines = x0 > 0.0
+        if np.all(lines):
+            lo_c = hi_c = np.zeros((n, n_j))
+        else:
+            still = dtheta == 0.0
+            v1 = dtheta * a[:, None]
+            v2 = dtheta * np.where(still, 0.0, b[:, None])
+            t_lo, t_hi = np.minimum(v1, v2), np.maximum(v1, v2)
+            ranges = [
+                self.strength.limit_range(base, theta[:, c], t_lo[:, c], t_hi[:, c])
+                for c, base in enumerate(bases)
+            ]
+            lo_c = np.stack([r[1] for r in ranges], axis=1)
+            hi_c = np.stack([r[2] for r in ranges], axis=1)
+        if not np.any(lines):
+            return [(lo_c[:, c], hi_c[:, c], flat, flat, flat, None) for c in range(n_j)]
+        w0 = dtheta * a0[:, None]
+        lo0, hi0 = self.strength.limits_of(bases, theta, w0)
+        side = np.where(dtheta >= 0.0, 1.0, -1.0)
+        dlo, dhi = self.strength.limit_derivatives_of(bases, theta, w0, side=side)
+        den = (2.0 * np.where(lines, a0, 1.0))[:, None]
+        factor = np.where(lines[:, None], dtheta / den, 0.0)
+        flex, ext, k_flex, k_ext = self.strength.stacked(bases)
+        rows_flex = [self.strength.parameters[(j, FLEXION_ACTION[j])] for j in bases]
+        rows_ext = [self.strength.parameters[(j, EXTENSION_ACTION[j])] for j in bases]
+        speed = np.abs(dtheta)
+        moving = speed > 0.0
+        safe = np.where(moving, speed, 1.0)
+        kinks = np.stack(
+            [
+                np.where(moving, np.array([r.omega_max for r in rows]) / safe, np.inf)
+                for rows in (rows_flex, rows_ext)
+            ],
+            axis=2,
+        )  # (N, J, 2): ṡ where a velocity factor reaches its clamp (inf: never)
+
+        def stack(v):  # (N, J, ...) -> (J N, ...), joint after joint
+            return np.swapaxes(v, 0, 1).reshape(n_j * n, *v.shape[2:])
+
+        passive = stack(flex.passive(theta))
+        kf = stack(k_flex * flex.angle_factor(theta))
+        ke = stack(k_ext * ext.angle_factor(theta))
+        dth = stack(dtheta)
+        owner = np.repeat(np.arange(n_j), n)  # the joint of each stacked point
+        all_flex, all_ext = flex.take(owner), ext.take(owner)
+
+        def limits_at(sd, rows, which=None):
+            sel = slice(None) if rows is None else rows
+            fl = all_flex if rows is None else flex.take(owner[rows])
+            ex = all_ext if rows is None else ext.take(owner[rows])
+            w = dth[sel, None] * sd
+            p = passive[sel, None]
+            lo = None if which == 1 else p - ke[sel, None] * ex.velocity_factor(-w)
+            hi = None if which == 0 else p + kf[sel, None] * fl.velocity_factor(w)
+            return lo, hi
+
+        tile = np.tile
+        (v_hi, s_hi), (v_lo, s_lo) = _inner_lines(
+            limits_at,
+            tile(a, n_j),
+            tile(a0, n_j),
+            tile(np.minimum(b, 1e6), n_j),
+            (stack(lo0), stack(hi0)),
+            (stack(dlo * factor), stack(dhi * factor)),
+            stack(kinks),
+            window.checked,
+        )
+        out = []
+        for c in range(n_j):
+            part = slice(c * n, (c + 1) * n)
+            hi = np.where(lines, v_hi[part], hi_c[:, c])
+            lo = np.where(lines, v_lo[part], lo_c[:, c])
+            shi = np.where(lines, s_hi[part], 0.0)
+            slo = np.where(lines, s_lo[part], 0.0)
+            out.append((lo, hi, slo, shi, x0, None))
+        return out
+
     def _window(self, joint, theta, dtheta, window: SpeedWindow):
         """Inner (restriction) or outer (relaxation) bounds over the window, see the Notes."""
         base = joint.rsplit("_", 1)[0]
@@ -581,10 +721,24 @@ class TorqueLimits(PathConstraint):
         d = np.zeros((n, m))
         names, scale = [], []
         peak = self.strength.torque_unit * 0.1  # ~ 0.1 m g h, a typical peak torque [N·m]
+        window = isinstance(x_ref, SpeedWindow)
+        # the velocity-dependent Anderson joints' tangents or secants all in one evaluation
+        together = []
+        inner = window and x_ref.kind == "inner"
+        if (inner or not window) and self.depends_on_velocity:
+            together = [j for j in actuated if not j.startswith("toe_")]
+        cols = [JOINTS.index(j) for j in together]
+        batch = {}
+        if together:
+            build = self._inner_joints if inner else self._tangent_joints
+            bounds = build(together, angles[:, cols], dangles[:, cols], x_ref)
+            batch = dict(zip(together, bounds, strict=True))
         for r, joint in enumerate(actuated):
             k = dyn.spec.actuated.index(joint)  # column of its torque in w
             j = JOINTS.index(joint)
-            if isinstance(x_ref, SpeedWindow):
+            if joint in batch:
+                bounds = batch[joint]
+            elif window:
                 bounds = self._window(joint, angles[:, j], dangles[:, j], x_ref)
             else:
                 bounds = self._tangent(joint, angles[:, j], dangles[:, j], x_ref)
