@@ -13,6 +13,9 @@ Quick start::
     print(path.summary())
 """
 
+import copyreg
+from types import MappingProxyType
+
 from . import errors
 from .constraints import PassiveAnkle, PoweredAnkle
 from .errors import (
@@ -38,6 +41,22 @@ from .solver.required import minimum_friction, minimum_strength_scale
 from .subject import FootGeometry, Subject
 
 __version__ = "0.1.0"
+
+
+def _read_only(contents: dict) -> MappingProxyType:
+    """A read-only view of ``contents`` (what an unpickled read-only mapping is rebuilt by)."""
+    return MappingProxyType(contents)
+
+
+def _reduce_mapping_proxy(proxy):
+    """A read-only mapping pickles as its contents and comes back read-only."""
+    return _read_only, (dict(proxy),)
+
+
+# The frozen objects (Subject, Strength, Result, RunConfig, ...) keep their tables as
+# read-only MappingProxyType views, which pickle cannot serialise by itself; registering their
+# reduction lets them cross process boundaries (Dask workers, multiprocessing, caches).
+copyreg.pickle(MappingProxyType, _reduce_mapping_proxy)
 
 __all__ = [
     "ConfigError",
