@@ -36,7 +36,7 @@ import logging
 import time
 from types import MappingProxyType
 
-from ..errors import ConfigError, InfeasibleError, ToppHumanError, VerificationError
+from ..errors import ConfigError, InfeasibleError, NoStep, ToppHumanError, VerificationError
 from ..presets import apply_preset
 from ..result import build_result
 from ..subject import Subject
@@ -220,6 +220,9 @@ def solve(
         is proven that none exists (on this grid; ``err.relaxation`` names what has no step);
         if not, the message says "a step may exist but none was found" and gives the best
         lower bound (``err.lower_bound``) and the relaxation's speed (``err.upper_bound``).
+        These attributes read ``err.verdict``, a frozen :class:`~topp_human.errors.Verdict`
+        (with the bottleneck, the certificate and the explanation), from which the message is
+        built.
     ConvergenceError
         The velocity fixed point did not converge (the message gives the speed of its last
         verified step, a lower bound).
@@ -272,10 +275,11 @@ def _solve_verified(subject, options: SolveOptions):
     for attempt in range(refinements + 1):
         try:
             return _solve_once(subject, options, n)
-        except InfeasibleError as exc:
-            if not options.explain:
-                raise
-            raise explain_infeasible(exc, subject, options, solve_options) from exc
+        except (NoStep, InfeasibleError) as exc:  # the edge: the one error the caller sees
+            verdict = exc.verdict
+            if options.explain:
+                verdict = explain_infeasible(verdict, subject, options, solve_options)
+            raise InfeasibleError(verdict) from exc
         except VerificationError as exc:
             if attempt == refinements:
                 finer = (

@@ -22,7 +22,7 @@ import numpy as np
 from ..constraints.window import WINDOW_CAP
 from ..errors import InfeasibleError, SolverError
 from .backends import LPSolver, LPStatus, available_backends
-from .projection import POLY_TOL
+from .projection import POLY_TOL, free_mask
 
 logger = logging.getLogger(__name__)
 
@@ -260,6 +260,60 @@ def _half_difference(stages, i, u, x) -> float:
     return 0.5 * (lo + hi)
 
 
+def _with_free(stages, i, u, x, d):
+    """``[u, x, z_start, z_end, d]`` of a projected stage with one free component per end:
+    each z the admitted value closest to 0 at the stage's (u, x, d), or the middle of an
+    interval empty by rounding (an end at a vertex of its polygon); None when a z is not
+    settled (a side without a row, or an interval empty by more than rounding: the caller's
+    LP decides)."""
+    rows = _free_rows(stages, i)
+    if rows is None:
+        return None
+    zs = []
+    for up, dn in rows:  # (g, h, a_u, a_x, a_d) of the rows bounding z above, below
+        hi = min((h - au * u - ax * x - ad * d) / g for g, h, au, ax, ad in up)
+        lo = max((h - au * u - ax * x - ad * d) / g for g, h, au, ax, ad in dn)
+        if lo <= hi:
+            zs.append(min(max(0.0, lo), hi))
+        elif lo - hi <= POLY_TOL * (1.0 + abs(lo) + abs(hi)):
+            zs.append(0.5 * (lo + hi))
+        else:
+            return None
+    return np.array([u, x, zs[0], zs[1], d])
+
+
+def _free_rows(stages, i):
+    """The rows of stage i that carry its free components (one per end), per end the rows
+    with g > 0 and those with g < 0 as tuples ``(g, h, G_u, G_x, G_d)`` (h relaxed); None
+    when an end's component is not bounded on both sides by its rows. Computed for every
+    stage of i's shape at once on first use, kept on ``stages``."""
+    cache = stages.__dict__.setdefault("_free_rows_cache", {})
+    if i in cache:
+        return cache[i]
+    shape = stages.G[i].shape
+    idx = [j for j in range(len(stages.G)) if stages.G[j].shape == shape]
+    G = np.stack([stages.G[j] for j in idx])  # (S, 2m + 1, 5)
+    h = np.stack([relaxed_h(stages, j) for j in idx])
+    m = (shape[0] - 1) // 2
+    ends = []
+    for col, rows in ((2, slice(0, m)), (3, slice(m, 2 * m))):
+        g = G[:, rows, col]
+        free = free_mask(G[:, rows, 0], G[:, rows, 1], g)
+        sel = np.stack([g, h[:, rows], G[:, rows, 0], G[:, rows, 1], G[:, rows, 4]], axis=2)
+        ends.append((sel.tolist(), (free & (g > 0.0)).tolist(), (free & (g < 0.0)).tolist()))
+    for n, j in enumerate(idx):
+        out = []
+        for sel, up, dn in ends:
+            rows_up = [r for r, keep in zip(sel[n], up[n], strict=True) if keep]
+            rows_dn = [r for r, keep in zip(sel[n], dn[n], strict=True) if keep]
+            if not (rows_up and rows_dn):
+                out = None
+                break
+            out.append((rows_up, rows_dn))
+        cache[j] = out
+    return cache[i]
+
+
 def _band(delta, k_next):
     """The relaxed band ``w_lo <= x + 2Δu <= w_hi`` of :func:`_rhs_to` (the same numbers)."""
     hi, lo = float(k_next[1]), -float(k_next[0])
@@ -344,11 +398,15 @@ def _forward_step(stages, i, x, k_next, backend, smallest=False):
             if lo <= hi:
                 u = lo if smallest else hi
                 span = poly.d_range(u, x)
-                if span is None:
+                if span is None and not poly.k:
                     d = _half_difference(stages, i, u, x)
-                else:
+                elif span is not None:
                     d = min(max(0.0, span[0]), span[1]) if span[0] <= span[1] else 0.5 * sum(span)
-                return u, np.array([u, x, d])
+                if not poly.k:
+                    return u, np.array([u, x, d])
+                y = None if span is None else _with_free(stages, i, u, x, d)
+                if y is not None:
+                    return u, y
     cache = _stage_cache(stages, i)
     hh = _rhs_to(cache, k_next) - cache.x_col * x
     GG = cache.G_fixed_x  # variables [u, z..., d]
@@ -395,8 +453,25 @@ def forward_pass(stages, x0, K, backend, smallest=False):
     u = np.zeros(n)
     ys = []
     x[0] = x0
+    memo = stages.__dict__.setdefault("_forward_steps", {})
+    name = getattr(backend, "name", None)  # (a back end without a name: no memo)
+
+    def _step(i, xi):
+        # a forward step depends on (stage, x, K_{i+1}, direction, back end) alone, and the
+        # periodic search's passes from nearby starts meet on the same clamped states after a
+        # few stages: each distinct step is solved once per stages (the same answer)
+        if name is None:
+            return _forward_step(stages, i, xi, K[i + 1], backend, smallest)
+        key = (i, float(xi), float(K[i + 1, 0]), float(K[i + 1, 1]), smallest, name)
+        if key not in memo:
+            res = _forward_step(stages, i, xi, K[i + 1], backend, smallest)
+            if res is not None:
+                res[1].setflags(write=False)
+            memo[key] = res
+        return memo[key]
+
     for i in range(n):
-        res = _forward_step(stages, i, x[i], K[i + 1], backend, smallest)
+        res = _step(i, x[i])
         if res is None:
             # rounding at a tight controllable bound: retry from marginally lower states (at
             # the upper bound of K_i) or higher ones (at its lower bound, where the
@@ -405,7 +480,7 @@ def forward_pass(stages, x0, K, backend, smallest=False):
             sign = 1.0 if x[i] - lo < hi - x[i] else -1.0
             for shrink in (1e-9, 1e-7, 1e-5):
                 xi = min(max(x[i] * (1.0 + sign * shrink), lo), hi)
-                res = _forward_step(stages, i, xi, K[i + 1], backend, smallest)
+                res = _step(i, xi)
                 if res is not None:
                     x[i] = xi
                     break
@@ -635,10 +710,11 @@ def continuous_accelerations(stages, profile, backend) -> Profile:
     (u, x): the TOPP-RA passes and the SOCP return whichever vertex or interior point their
     solver finds, so s̈ could jump at grid points where the motion does not need it, and the
     grid-point torques would depend on the engine. Here, stage by stage, the interval of d
-    admitted at the profile's (u, x) is found (two LPs) and d is set to the value closest to
-    ``u_i - s̈_end(i-1)`` (0 for the first stage), so s̈ jumps only where no continuous choice
-    exists (a switch); then the free force components are taken at that d. (u, x), and so the
-    step time, are unchanged. Stages without d (rows in (u, x) only) are kept as they are.
+    admitted at the profile's (u, x) is found (two LPs, or the stage's polygons where it has
+    them) and d is set to the value closest to ``u_i - s̈_end(i-1)`` (0 for the first stage),
+    so s̈ jumps only where no continuous choice exists (a switch); then the free force
+    components are taken at that d. (u, x), and so the step time, are unchanged. Stages
+    without d (rows in (u, x) only) are kept as they are.
 
     Returns
     -------
@@ -646,6 +722,7 @@ def continuous_accelerations(stages, profile, backend) -> Profile:
     """
     ys = []
     end_prev = None
+    polys = _polygons(stages, backend)
     for i, y in enumerate(profile.y):
         y = np.asarray(y, dtype=float)
         if y.size <= 2:
@@ -657,7 +734,14 @@ def continuous_accelerations(stages, profile, backend) -> Profile:
         rows = G[:, 2:]  # [z_start, z_end, d] at the fixed (u, x)
         rhs = h - G[:, 0] * u - G[:, 1] * x
         span = _interval_1d(rows[:, 0], rhs) if rows.shape[1] == 1 else None
-        if span is not None:  # d alone (single support): its interval directly
+        if span is None and polys is not None and polys[i] is not None and polys[i].k:
+            # one free component per end: d's interval from the stage's end polygons (the
+            # components eliminated), as its two LPs would give it; a vertex's interval empty
+            # by rounding is its point
+            span = polys[i].d_range(u, x)
+            if span is not None and span[0] > span[1]:
+                span = (0.5 * (span[0] + span[1]),) * 2
+        if span is not None:  # d alone (single support), or from the polygons
             lo, hi = np.array([span[0]]), np.array([span[1]])
         else:
             c = np.zeros(rows.shape[1])
