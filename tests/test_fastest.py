@@ -14,9 +14,9 @@ smooth, single-peaked function of the step length (about 3.13 km/h at 0.60-0.62 
 both sides; the legs cannot span 0.78 m) and whose steps pass the dense re-check on 60 stages at
 these step lengths (the default feet's sole patches need about 120 at 0.55-0.6 m, which would
 make the sweep several times slower; the search does not depend on the contact model). The
-dynamically consistent fit has several local minima; it is continued along step length so
-that its speed has no dips (``tests/test_path_continuation.py``), but each of its step lengths
-needs several fits, too slow for a brute-force sweep here.
+dynamically consistent fit has several local minima, and its speed jumps by about 4 % between
+neighbouring step lengths (``docs/validation.md``), so no grid search can pin its maximum to
+better than that.
 """
 
 import numpy as np

@@ -18,13 +18,15 @@ import numpy as np
 import pytest
 
 import topp_human as th
-from topp_human.path.fit import POLISH_GAIN, fit_path
+from topp_human.path.fit import POLISH_GAIN, FitOptions, fit_path
 from topp_human.path.step_path import CONTINUATION_STEP, continuation_lengths, lattice_beyond
 
 SUBJECT = th.Subject.default()
 #: The documented dip (docs/validation.md before the fix): 0.6829 m between 0.679 and 0.6893 m.
 LENGTHS = (0.679, 0.6829, 0.6893)
-OPTIONS = {"n_grid": 60, "grid_tolerance": None}
+OPTIONS = {"n_grid": 60, "grid_tolerance": None, "path_fit": "continued"}
+#: The continued fit (opt-in: ``path_fit="continued"``), as ``solve`` builds it.
+CONTINUED = FitOptions(continuation=True)
 #: Largest dip of the speed below both neighbours [-]: 0.3 %, six times below the dips the
 #: fit's stalls made (1.3-1.8 %), and above the scatter of 60-stage speeds of converged fits
 #: around the optimum (below 0.2 % between points 5 mm apart at 0.66-0.70 m, 2026-12-24).
@@ -54,7 +56,7 @@ def test_continuation_lattice_runs_from_the_patterns_own_step_length():
 
 @pytest.fixture(scope="module")
 def paths():
-    return {d: th.step_path(SUBJECT, step_length=d) for d in LENGTHS}
+    return {d: th.step_path(SUBJECT, step_length=d, fit_options=CONTINUED) for d in LENGTHS}
 
 
 @pytest.fixture(scope="module")

@@ -10,9 +10,11 @@ family is the one :func:`topp_human.step_path` builds (``docs/step-path.md``, "S
   x_i and the postures' corrections are refitted, so that the contacts still hold exactly;
 * the pattern's own step length on the subject (:attr:`StepPath.pattern_step_length`, 0.706 m
   for the default subject) is the one the angles give unchanged; at other step lengths the
-  fit continues from it along a lattice of step lengths, so the paths follow one branch of
-  the fit's minima (:func:`topp_human.path.step_path.continuation_lengths`,
-  ``docs/step-path.md``, "Step length");
+  default fit starts from the shipped fit and can stop in another of the fit's local minima
+  (dips of 1-2 % in speed); ``path_fit="continued"`` continues the fit along a lattice of
+  step lengths instead, so the paths follow one branch of minima
+  (:func:`topp_human.path.step_path.continuation_lengths`, ``docs/step-path.md``, "Step
+  length"), at several fits per step length;
 * a step the legs cannot span raises :class:`~topp_human.errors.PathError`: before fitting when
   the unfitted path's closed leg cannot reach its contact (an estimated valid range,
   :func:`topp_human.path.validation.valid_range`, about [0.14, 0.77] m for the default

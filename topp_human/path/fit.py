@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import logging
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -142,6 +142,16 @@ class FitOptions:
     moment_weight : float
         Weight of the single-support hip, knee and ankle moments' departure from Winter's
         (1991) [kg/(N·m)].
+    continuation : bool
+        Continue the fit along step length (``solve(..., path_fit="continued")``): at a step
+        length other than the shipped fit's, the fit is polished
+        (:func:`polish_fit`) and also started from the fitted paths of its neighbours on a
+        lattice of step lengths from the pattern's own
+        (:func:`~topp_human.path.step_path.continuation_lengths`), and the lowest cost is
+        kept, so that the paths follow one branch of the fit's minima and the speed has no
+        dips over step length. It costs several fits per step length (about 20-80 s on
+        2 cores, against 2-3 s), so it is off by default. Not part of the warm-start key
+        (``repr``): the same shipped fit starts both.
     """
 
     samples: int = 31
@@ -166,6 +176,7 @@ class FitOptions:
     support_weight: float = 30.0
     support_margin: float = 0.01
     moment_weight: float = 0.15
+    continuation: bool = field(default=False, repr=False)
 
 
 @dataclass(frozen=True)

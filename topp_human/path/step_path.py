@@ -255,11 +255,12 @@ class StepPath:
             from ..dynamics.model import PlanarHumanModel
 
             body = PlanarHumanModel.from_subject(subject)
-        if start is not None and _is_shipped_fit(subject, self.model, fit_options):
-            # the shipped fit itself (default body, its own step length): converged as it is
-            self.fit = fit_path(self.model, fit_options, start=start, body=body, polish=False)
-        else:
+        if fit_options.continuation and not (
+            start is not None and _is_shipped_fit(subject, self.model, fit_options)
+        ):
             self.fit = self._continued_fit(start, body, warm)
+        else:  # one fit from the shipped start (the shipped fit itself: converged as it is)
+            self.fit = fit_path(self.model, fit_options, start=start, body=body, polish=False)
         self._set_parameters(self.fit.parameters)
         if validate:
             problems = check_path(self)
@@ -516,7 +517,7 @@ class StepPath:
 
 
 #: The path fits (``solve(..., path_fit=...)``, :func:`path_fit_arguments`).
-PATH_FITS = ("dynamic", "kinematic")
+PATH_FITS = ("dynamic", "kinematic", "continued")
 
 
 def path_fit_arguments(path_fit: str) -> dict:
@@ -526,9 +527,14 @@ def path_fit_arguments(path_fit: str) -> dict:
     trial's force plate, :func:`resolved_fit`). ``"kinematic"``: the joint angles only,
     as the path was fitted before (``FitOptions(dynamics=False, trunk_order=0,
     continuity=1)``, the hip following the thigh's angle from the pattern's trunk).
+    ``"continued"``: the dynamic fit continued along step length
+    (``FitOptions(continuation=True)``): smooth in the step length, several fits per step
+    length.
     """
     if path_fit == "dynamic":
         return {}
+    if path_fit == "continued":
+        return {"fit_options": FitOptions(continuation=True)}
     if path_fit == "kinematic":
         return {
             "fit_options": FitOptions(dynamics=False, trunk_order=0, continuity=1),

@@ -155,12 +155,14 @@ def solve(
         The contact model of the step path (see :func:`~topp_human.step_path`): the rear foot
         rolls over its toe tip in double support, as the gait data show, or the paper's flat
         rear toe link with its toe joint fixed (``docs/reproduction.md``).
-    path_fit : {"dynamic", "kinematic"}, default "dynamic"
+    path_fit : {"dynamic", "kinematic", "continued"}, default "dynamic"
         How the step path is fitted to the pattern (:data:`~topp_human.path.PATH_FITS`):
         ``"dynamic"``, dynamically consistent with the trial's force plate (the default for the
         rolling toe and the built-in pattern; the kinematic fit otherwise), or ``"kinematic"``,
         the joint angles only (the previous path, C1 joins, the pattern's trunk, the thigh's
-        angle): ``docs/dynamic-consistency.md`` has both side by side.
+        angle): ``docs/dynamic-consistency.md`` has both side by side; ``"continued"``, the
+        dynamic fit continued along step length (no dips in speed between nearby step lengths,
+        several fits per step length away from the pattern's own: ``docs/step-path.md``).
     explain : bool, default True
         On infeasibility, search (by bisection, a few extra coarse solves) the smallest
         uniform strength factor and/or friction coefficient that would allow a step, and put

@@ -123,7 +123,9 @@ OPTIONS = MappingProxyType({
         "how the path is fitted to the pattern", PATH_FITS, "dynamic", recorded=True,
         flag=True, metavar="FIT",
         help="how the step path is fitted: dynamic (default: to the trial's force plate as well "
-        "as its angles) or kinematic (the angles only, the previous path)",
+        "as its angles), kinematic (the angles only, the previous path) or continued (the "
+        "dynamic fit continued along step length: no dips in speed over step length, several "
+        "fits per step length)",
     ),
     "stride": Field("bool", "-", "solve two steps (the step and its mirror)", default=None),
     "grid_tolerance": number(
