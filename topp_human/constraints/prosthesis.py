@@ -33,24 +33,18 @@ import numpy as np
 from ..dynamics.conventions import JOINT_ANGLE_JACOBIAN, JOINTS, joint_angles
 from ..errors import ConfigError
 from ..schema import Field, number
+from ..subject.prosthesis import MASS_RANGES, PROSTHESIS_SIDES, Prosthesis
 from .base import PathConstraint, bound_rows, check_number
 
 __all__ = [
     "COMMON_SCHEMA",
     "LAW_BAND",
-    "MASS_RANGES",
+    "MASS_RANGES",  # at home in ..subject.prosthesis, with PROSTHESIS_SIDES
     "PROSTHESIS_SIDES",
     "ProstheticAnkle",
     "bound_rows",  # at home in .base; kept here for earlier imports
     "check_number",
 ]
-
-#: The sides a prosthesis can be on: right or left (the step's stance leg is the right one).
-PROSTHESIS_SIDES = ("r", "l")
-
-#: Accepted ranges of the prosthetic segment masses [kg]: (shank, foot). An intact 70 kg body
-#: has a 3.3 kg shank and a 1.0 kg foot (Table 1); transtibial prostheses weigh 1-2.5 kg.
-MASS_RANGES = {"shank_mass": (0.05, 20.0), "foot_mass": (0.05, 10.0)}
 
 #: The parameters every prosthetic device's table has (its ``type`` aside): the side and the
 #: segment masses [kg] (:data:`MASS_RANGES`). Each kind's schema
@@ -81,7 +75,7 @@ def _check_mass(owner: str, name: str, value):
 
 
 @dataclass(frozen=True)
-class ProstheticAnkle(PathConstraint):
+class ProstheticAnkle(PathConstraint, Prosthesis):
     """Base of the prosthetic ankles: the side, the segment masses, the torque scale.
 
     Subclasses add their law and implement :meth:`rows` and :meth:`joint_limits`.

@@ -5,7 +5,8 @@ from __future__ import annotations
 import logging
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
+from types import MappingProxyType
 
 import numpy as np
 
@@ -19,6 +20,7 @@ from .anthropometry import (
     standing_com_height,
 )
 from .calibration import CALIBRATIONS, calibrated
+from .prosthesis import PROSTHESIS_SIDES, Prosthesis
 from .strength import AGE_GROUPS, SEXES, Strength, ToeLimits
 
 __all__ = ["Subject"]
@@ -345,17 +347,15 @@ class Subject:
 
 def _check_prostheses(prosthesis) -> tuple:
     """The prostheses as a tuple, each a ProstheticAnkle, at most one per side."""
-    from ..constraints.prosthesis import PROSTHESIS_SIDES, ProstheticAnkle
-
     if prosthesis is None:
         return ()
-    items = (prosthesis,) if isinstance(prosthesis, ProstheticAnkle) else prosthesis
+    items = (prosthesis,) if isinstance(prosthesis, Prosthesis) else prosthesis
     try:
         items = tuple(items)
     except TypeError:
         items = (items,)
     for item in items:
-        if not isinstance(item, ProstheticAnkle):
+        if not isinstance(item, Prosthesis):
             raise ConfigError(
                 f"Subject prosthesis = {item!r} is not a prosthetic ankle; give a PassiveAnkle or "
                 "a PoweredAnkle (topp_human.constraints), e.g. prosthesis=PassiveAnkle('r'), or a "
@@ -376,9 +376,6 @@ def _prosthetic_segments(segments, prostheses):
     """The segments with each prosthesis' shank and foot masses (inertia scaled with the mass,
     centres of mass kept; the foot mass shared between foot and toe links as the intact
     foot's)."""
-    from dataclasses import replace
-    from types import MappingProxyType
-
     if not prostheses:
         return segments
     out = dict(segments)
