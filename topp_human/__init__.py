@@ -39,8 +39,7 @@ from .solver.options import SolveOptions
 from .solver.relaxation import velocity_envelope
 from .solver.required import minimum_friction, minimum_strength_scale
 from .subject import FootGeometry, Subject
-
-__version__ = "0.1.0"
+from .version import __version__ as __version__
 
 
 def _read_only(contents: dict) -> MappingProxyType:

@@ -40,12 +40,15 @@ from __future__ import annotations
 import argparse
 import logging
 import math
+import os
 import sys
 import textwrap
 import traceback
 from pathlib import Path
 
-from . import export, plots
+import numpy as np
+
+from . import export, plots, studies
 from .config import SCHEMA, config_from_dict, did_you_mean, load_config, tomllib
 from .constraints import family_kinds
 from .constraints.prosthesis import PROSTHESIS_SIDES
@@ -73,6 +76,7 @@ from .sensitivities import sensitivity
 from .solver.engine import constraint_families
 from .solver.options import SolveOptions
 from .subject.strength import AGE_GROUPS, SEXES
+from .version import __version__
 
 __all__ = [
     "main",
@@ -438,8 +442,6 @@ def _add_output_options(p, *, plots=True, formats=EXPORT_FORMATS, report=False) 
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``topp-human`` (subcommands ``solve``, ``path``, ``study``)."""
-    from . import __version__
-
     fmt = argparse.RawDescriptionHelpFormatter
     parser = argparse.ArgumentParser(
         prog="topp-human",
@@ -910,8 +912,6 @@ def _recorded_walk_line(cfg, path) -> str:
 def _paper_comparison(cfg, result) -> str:
     """The main job's table: this step beside the paper's reported results
     (:func:`topp_human.paper.comparison_rows`)."""
-    import textwrap
-
     rows = comparison_rows(result, cfg)
     width = max(len(r[0]) for r in rows)
     mid = min(60, max(len(r[1]) for r in rows))  # longer cells wrap onto continuation lines
@@ -956,9 +956,6 @@ def _write_no_step(exc, cfg, args) -> list[Path]:
 
 def _write_path(path, out, formats) -> list[Path]:
     """The prescribed path as ``path.csv`` / ``path.json`` in ``out`` (``formats``)."""
-
-    import numpy as np
-
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     s = np.linspace(0.0, 1.0, 201)
@@ -1130,11 +1127,6 @@ def _cmd_fastest(args) -> int:
 
 
 def _cmd_study(args) -> int:
-    try:
-        from . import studies
-    except ImportError as exc:
-        print(f"topp-human: error: the studies module is not available ({exc})", file=sys.stderr)
-        return EXIT_UNEXPECTED
     registry = getattr(studies, "STUDIES", {})
     if args.name not in registry and args.name != "population":
         hint = did_you_mean(args.name, [*registry, "population"])
@@ -1172,8 +1164,6 @@ def _cmd_study(args) -> int:
 
 def _silence_stdout() -> None:
     """Point stdout at /dev/null so that the interpreter's final flush does not fail again."""
-    import os
-
     try:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())

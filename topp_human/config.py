@@ -110,6 +110,7 @@ Examples
 
 from __future__ import annotations
 
+import difflib
 import logging
 import math
 import os
@@ -120,13 +121,19 @@ from types import MappingProxyType
 
 from .constraints import family_kinds
 from .errors import ConfigError, ToppHumanError
-from .presets import PRESETS
+from .path import step_path
+from .path.step_path import path_fit_arguments
+from .pattern.io import BUILTIN_PATTERNS
+from .presets import PRESETS, preset_choices
 from .schema import Field, number
+from .solver.backends import available_backends
+from .solver.engine import solve
 from .solver.options import OPTIONS
 from .solver.problem import default_constraints
+from .subject import FootGeometry, Subject
 from .subject.anthropometry import BODIES
 from .subject.calibration import CALIBRATIONS
-from .subject.strength import AGE_GROUPS, ECCENTRIC_MODELS, SEXES
+from .subject.strength import AGE_GROUPS, ECCENTRIC_MODELS, SEXES, ToeLimits
 
 try:  # Python >= 3.11
     import tomllib
@@ -400,8 +407,6 @@ def constraints_from_mapping(where: str, data, mass: float, origin=None):
 def did_you_mean(word, candidates) -> str:
     """`` (did you mean 'x'?)`` for the closest of ``candidates`` to a mistyped ``word`` (or
     ``""`` when none is close: :func:`difflib.get_close_matches`, cutoff 0.6)."""
-    import difflib
-
     if not isinstance(word, str):
         return ""
     close = difflib.get_close_matches(word, [str(c) for c in candidates], n=1, cutoff=0.6)
@@ -485,8 +490,6 @@ def _validate(where, prefix, schema, data, origins):
 
 
 def _resolve_pattern(where, value, base_dir, origin):
-    from .pattern.io import BUILTIN_PATTERNS
-
     if value.strip().lower() in BUILTIN_PATTERNS:
         return value.strip().lower()
     path = Path(os.path.expanduser(value))
@@ -549,15 +552,10 @@ class RunConfig:
         -------
         Result
         """
-        from .solver.engine import solve
-
         return solve(self.subject, **{**self.solve_options, **overrides})
 
     def step_path(self):
         """The prescribed step path of this configuration (:func:`topp_human.step_path`)."""
-        from .path import step_path
-        from .path.step_path import path_fit_arguments
-
         return step_path(
             self.subject.intact(),  # the path depends on the segment lengths only
             self.solve_options.get("pattern"),
@@ -610,9 +608,6 @@ def config_from_dict(
         On an unknown key, a wrong type or an out-of-range value (the message names the dotted
         key, the value, the valid values and what to do).
     """
-    from .subject import FootGeometry, Subject
-    from .subject.strength import ToeLimits
-
     where = str(source) if source is not None else "configuration"
     raw = _merge(data or {}, overrides or {})
     origins = dict(origins or {})
@@ -628,8 +623,6 @@ def config_from_dict(
     sub = dict(clean.get("subject", {}))
     run = dict(clean.get("run", {}))
     if "preset" in run:  # the preset's choices where the file does not set them
-        from .presets import preset_choices
-
         choices = preset_choices(run["preset"])
         for key, value in choices["subject"].items():
             sub.setdefault(key, value)
@@ -641,8 +634,6 @@ def config_from_dict(
             where, run["pattern"], base_dir, origins.get("run.pattern")
         )
     if "solver" in run and run["solver"] != "auto":
-        from .solver.backends import available_backends
-
         names = available_backends()
         if run["solver"] not in names:
             _fail(

@@ -20,6 +20,7 @@ free text before ``endheader``.
 
 from __future__ import annotations
 
+import csv
 import dataclasses
 import importlib.metadata
 import json
@@ -33,6 +34,7 @@ import numpy as np
 
 from .dynamics.conventions import JOINTS
 from .errors import ConfigError
+from .version import __version__
 
 logger = logging.getLogger(__name__)
 
@@ -261,8 +263,6 @@ def csv_header(table: str) -> list[str]:
     -------
     list of str
     """
-    from . import __version__
-
     lines = [f"# topp_human {__version__} table {table} (CSV format {CSV_FORMAT_VERSION}; "
              "lines starting with # are comments)",
              f"# units: {CONVENTIONS['units']}"]  # fmt: skip
@@ -274,8 +274,6 @@ def write_table(path: Path, columns: list[str], data: list, table: str | None = 
     """A CSV file of ``columns`` (headers with units) and ``data`` (one sequence per column),
     opened by ``#`` lines of the table's units and sign conventions (``table``: its key in
     :data:`CONVENTIONS`, default the file name's stem)."""
-    import csv
-
     n = len(data[0]) if data else 0
     with path.open("w", newline="", encoding="utf-8") as fh:
         for line in csv_header(table or path.stem):
@@ -335,8 +333,6 @@ def read_csv(path: str | os.PathLike) -> dict[str, np.ndarray | list]:
         Column header (with its unit) -> float array, or list of strings for text columns
         (the ``#`` header lines are skipped).
     """
-    import csv
-
     with Path(path).open(newline="", encoding="utf-8") as fh:
         rows = list(csv.reader(line for line in fh if not line.startswith("#")))
     header, body = rows[0], rows[1:]
@@ -364,8 +360,6 @@ def package_versions() -> dict[str, str | None]:
         Keys ``topp_human``, ``numpy``, ``scipy``, ``toppra``, ``qpsolvers``, ``clarabel`` and
         ``python``.
     """
-    from . import __version__
-
     out: dict[str, str | None] = {}
     for dist in _PACKAGES:
         key = dist.replace("-", "_")
@@ -708,8 +702,6 @@ def to_mot(
     table = np.column_stack(data)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    from . import __version__
-
     what = (
         "a stride: the step (right leg in stance) followed by its mirror (left in stance)"
         if mirrored or result.steps == 2

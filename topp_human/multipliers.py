@@ -72,6 +72,9 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 
 import numpy as np
+from scipy import sparse
+from scipy.optimize import linprog
+from scipy.sparse import hstack, vstack
 
 from .constraints import ContactConditions
 from .errors import ConfigError, SolverError
@@ -419,8 +422,6 @@ class _Face:
     """
 
     def __init__(self, stages, profile, lam, periodic):
-        from scipy import sparse
-
         n, ne, zoff, nvar = _layout(stages)
         x = np.asarray(profile.x, dtype=float)
         sd = np.sqrt(np.maximum(x, 1e-300))
@@ -475,9 +476,6 @@ class _Face:
     def _residual(self) -> float:
         """Smallest ``max |M v + grad|`` over the face's sign conditions (an LP): the face is
         taken with twice this residual allowed (at least :data:`FACE_TOL`)."""
-        from scipy.optimize import linprog
-        from scipy.sparse import hstack, vstack
-
         m = self.M.shape[0]
         ones = np.ones((m, 1))
         A = vstack([hstack([self.M, -ones]), hstack([-self.M, -ones])]).tocsr()
@@ -493,9 +491,6 @@ class _Face:
     def extremes(self, coef):
         """(min, max) of ``coef · lambda`` (coef per multiplier column, scaled rows) over the
         face (the multipliers in the units of :func:`~topp_human.solver.socp.solve_socp`)."""
-        from scipy.optimize import linprog
-        from scipy.sparse import vstack
-
         if not np.any(coef):
             return 0.0, 0.0
         A = vstack([self.M, -self.M]).tocsr()

@@ -8,7 +8,10 @@ that check which of its qualitative findings hold.
 
 from __future__ import annotations
 
+from dataclasses import replace
 from types import MappingProxyType
+
+import numpy as np
 
 from .errors import InfeasibleError, ToppHumanError
 from .glossary import label
@@ -52,8 +55,6 @@ def step_findings(result) -> dict:
         ``ranked second`` over all rows and its share, ``most restrictive phase`` (where the
         slowest ṡ is) and ``slowest sdot [1/s]`` with its ``s``.
     """
-    import numpy as np
-
     shares = result.step_saturation()
     muscle = [
         (k, v) for k, v in shares.items()
@@ -93,7 +94,6 @@ def comparison_rows(result, config=None) -> list:
     list of (str, str, str)
         (quantity, topp_human's value, the paper's value), as text with units.
     """
-    from dataclasses import replace
 
     def speed_of(calibration=None, **changes) -> str:
         """The speed with another strength calibration or solve options (the main result's

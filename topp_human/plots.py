@@ -840,9 +840,7 @@ def no_step(path, err, n: int = 9, spacing: float = 0.5):
     phase = err.phase
     title = f"no step: bottleneck{where}" + (f" in {phase}" if phase else "")
     if binding:
-        from .glossary import label
-
-        title += "\nbinding: " + "\n".join(label(str(b)) for b in binding[:3])
+        title += "\nbinding: " + "\n".join(key_label(str(b)) for b in binding[:3])
         if len(binding) > 3:
             title += f"\nand {len(binding) - 3} more"
     ax.set_title(title, fontsize=9)

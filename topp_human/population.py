@@ -68,11 +68,14 @@ solve of the group's mean passed it).
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import hashlib
 import json
 import logging
 import math
+import os
+import pathlib
 import time
 
 import numpy as np
@@ -405,8 +408,6 @@ def with_strength(subject, strength):
     -------
     Subject
     """
-    import copy
-
     out = copy.copy(subject)
     object.__setattr__(out, "strength", strength)
     object.__setattr__(out, "toe_limits", strength.toe)
@@ -641,8 +642,6 @@ def _write_parquet(path, records: list) -> None:
     mid-run would leave nothing readable; rewriting the file after every solve and renaming it
     into place keeps a complete file at every moment (cost: a few ms per solve).
     """
-    import os
-
     import pyarrow as pa
     import pyarrow.parquet as pq
 
@@ -677,7 +676,6 @@ def dask_client(scheduler, n_workers):
                 f"scheduler = {scheduler!r}: no Dask scheduler answers there ({exc}); start "
                 "one with `dask scheduler` and workers with `dask worker ADDRESS`."
             ) from exc
-    import os
 
     n = n_workers or os.cpu_count() or 1
     # no dashboard; the scheduler's HTTP server (health routes), which it starts even without
@@ -701,8 +699,6 @@ def run(
     -------
     StudyTable
     """
-    import pathlib
-
     groups = _groups(sex, age_group)
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
         raise ConfigError(f"population: n = {n!r} must be a positive integer (people per group).")

@@ -43,6 +43,8 @@ import math
 from collections.abc import Callable, Sequence
 from dataclasses import replace as _dc_replace
 
+import numpy as np
+
 from .constraints import PassiveAnkle, PoweredAnkle
 from .errors import ConfigError
 from .path import step_path
@@ -454,8 +456,6 @@ def _placement(placement: str) -> tuple[str, bool]:
 
 def _run_prosthesis_variant(task) -> dict:
     """A prosthesis variant's record, with the ankle's torque and power along the solution."""
-    import numpy as np
-
     labels = task[0]
     record, result = solve_record(task)
     record.update(dict.fromkeys(PROSTHESIS_MEASURES))

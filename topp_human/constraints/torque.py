@@ -10,7 +10,7 @@ import numpy as np
 from ..dynamics.conventions import JOINT_ANGLE_JACOBIAN, JOINTS
 from ..dynamics.conventions import joint_angles as _joint_angles
 from ..errors import ConfigError
-from ..subject.strength import EXTENSION_ACTION, FLEXION_ACTION, isometric_constant_limits
+from ..subject.strength import ACTIONS, EXTENSION_ACTION, FLEXION_ACTION, isometric_constant_limits
 from .base import PathConstraint, Rows, Secant, SpeedWindow, reference_points
 
 __all__ = ["TorqueLimits", "TORQUE_MODELS", "TOE_MODELS", "INNER_SAMPLES", "constant_envelope"]
@@ -285,8 +285,6 @@ def _concentric_convex(strength, joint) -> bool:
     unclamped range ``u < omega_max``, which is positive there if ``c >= 0`` or
     ``omega_max <= a / (3 |c|)``, i.e. ``9 C4 <= 5 C5``.
     """
-    from ..subject.strength import ACTIONS
-
     return all(
         9.0 * strength.parameters[(joint, act)].C4 <= 5.0 * strength.parameters[(joint, act)].C5
         for act in ACTIONS[joint]

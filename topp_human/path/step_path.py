@@ -22,19 +22,24 @@ from __future__ import annotations
 import logging
 import math
 from collections import OrderedDict
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from ..dynamics.conventions import COORDINATES, JOINT_ANGLE_JACOBIAN, JOINT_ANGLE_OFFSET, JOINTS
+from ..dynamics.model import PlanarHumanModel
 from ..errors import ConfigError, PathError
+from ..pattern import GaitPattern, load_pattern
 from ..pattern.reference import TRIAL_PATTERN, force_plate
+from ..subject import Subject
 from . import jet as J
 from .construction import HIP_REFERENCES, PathModel
+from .fidelity import fidelity_of
 from .fit import POLISH_GAIN, FitOptions, fit_path, shipped_step_length, warm_start
 from .legs import LegGeometry
 from .phases import CONTACT_MODELS, PHASES, contact_table
 from .timing import initial_timing, inverse_timing, timing_jet
+from .validation import check_path, reachable, valid_range
 
 logger = logging.getLogger(__name__)
 
@@ -114,8 +119,6 @@ def landmark_positions(subject, q: np.ndarray) -> dict:
     -------
     dict of str to ndarray, shape (N, 2)
     """
-    from ..dynamics.model import PlanarHumanModel
-
     return PlanarHumanModel.from_subject(subject).landmarks(np.atleast_2d(q))
 
 
@@ -245,15 +248,12 @@ class StepPath:
             continuity=fit_options.continuity, trunk_order=fit_options.trunk_order,
             heel_off=_heel_off(fit_options, self.geometry),
         )  # fmt: skip
-        from .validation import check_path, reachable
 
         if validate and not reachable(self.model):
             raise _no_path(self, ["the legs cannot span this step"])
         start = warm_start(self.model, fit_options) if warm else None
         body = None
         if fit_options.dynamics:
-            from ..dynamics.model import PlanarHumanModel
-
             body = PlanarHumanModel.from_subject(subject)
         if fit_options.continuation and not (
             start is not None and _is_shipped_fit(subject, self.model, fit_options)
@@ -380,8 +380,6 @@ class StepPath:
         -------
         Fidelity
         """
-        from .fidelity import fidelity_of
-
         return fidelity_of(self)
 
     def phase_of(self, s) -> np.ndarray:
@@ -569,8 +567,6 @@ def resolved_fit(
     -------
     (FitOptions, str)
     """
-    from dataclasses import replace
-
     applies = rear_toe != "flat" and pattern_name == TRIAL_PATTERN
     if fit_options is None:
         opts = FitOptions() if applies else path_fit_arguments("kinematic")["fit_options"]
@@ -597,8 +593,6 @@ def _heel_off(opts: FitOptions, geometry) -> float | None:
 
 
 def _no_path(path: StepPath, problems: list[str]) -> PathError:
-    from .validation import valid_range
-
     lo, hi = valid_range(path.subject, path.pattern, path.rear_toe)
     return PathError(
         f"No valid step path for step_length = {path.step_length:.4f} m: "
@@ -637,8 +631,6 @@ def lattice_beyond(own: float, step_length: float) -> float | None:
 def _is_shipped_fit(subject, model, fit_options) -> bool:
     """Is this the shipped, converged fit itself: the default body (of this foot) at the
     shipped fit's step length (:func:`~topp_human.path.fit.shipped_step_length`)?"""
-    from ..subject import Subject
-
     if shipped_step_length(model, fit_options) != model.step_length:
         return False
     return subject.segments == Subject(foot=subject.foot_geometry).segments
@@ -704,9 +696,6 @@ def step_path(
     :mod:`topp_human.path.fit` for the problem solved and ``docs/step-path.md`` for the
     resulting fidelity. Paths are cached; the same arguments return the same object.
     """
-    from ..pattern import GaitPattern, load_pattern
-    from ..subject import Subject
-
     if subject is None:
         subject = Subject.default()
     elif not isinstance(subject, Subject):

@@ -16,7 +16,11 @@ import math
 import numpy as np
 
 from . import jet as J
+from .construction import PathModel
 from .fit import initial_parameters
+from .legs import LegGeometry
+from .phases import CONTACT_MODELS
+from .timing import initial_timing
 
 __all__ = ["check_path", "reachable", "valid_range", "ANGLE_TOLERANCE", "LENGTH_TOLERANCE"]
 
@@ -76,11 +80,6 @@ def reachable(model) -> bool:
 
 def valid_range(subject, pattern, rear_toe: str) -> tuple[float, float]:
     """Approximate interval of step lengths [m] for which :func:`reachable` holds."""
-    from .construction import PathModel
-    from .legs import LegGeometry
-    from .phases import CONTACT_MODELS
-    from .timing import initial_timing
-
     g = LegGeometry.of(subject)
     *_, length, _ = initial_timing(pattern, g)
 

@@ -64,7 +64,10 @@ import logging
 import warnings
 from dataclasses import dataclass
 
+import daqp
 import numpy as np
+from scipy.optimize import linprog
+from scipy.sparse import csc_matrix
 
 from ..errors import ConfigError, SolverError, ToppHumanError
 from .lp2d import solve_lp2d
@@ -231,8 +234,6 @@ class DAQPBackend(Backend):
         :class:`LPResult` (the passes' fast path, :meth:`LPSolver.solve_point`): the same
         call as :meth:`solve`, with the arrays that do not change between calls (the zero
         Hessian, the box's bounds, the rows' missing lower bounds) built once per shape."""
-        import daqp
-
         m, n = G.shape
         fixed = self._fixed.get((m, n))
         if fixed is None:
@@ -252,7 +253,6 @@ class DAQPBackend(Backend):
         return exitflag, y
 
     def solve(self, c, G, h):  # noqa: D102 (see Backend.solve)
-        import daqp
 
         m, n = G.shape
         bupper = np.empty(n + m)
@@ -292,7 +292,6 @@ class HiGHSBackend(Backend):
     accuracy = 1e-12
 
     def solve(self, c, G, h):  # noqa: D102 (see Backend.solve)
-        from scipy.optimize import linprog
 
         messages = []
         # HiGHS' default (dual simplex after presolve) first; on a numerical failure (no
@@ -365,8 +364,6 @@ class QPSolversBackend(Backend):
         n = c.size
         P, Gm = np.zeros((n, n)), np.array(G, dtype=float)
         if self.sparse:
-            from scipy.sparse import csc_matrix
-
             P, Gm = csc_matrix(P), csc_matrix(Gm)
         problem = qpsolvers.Problem(
             P, np.array(c, dtype=float), Gm, np.array(h, dtype=float),

@@ -31,6 +31,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.optimize import linprog
 
 from ..constraints import PoweredAnkle
 from ..constraints.prosthesis import MASS_RANGES, PROSTHESIS_SIDES
@@ -108,8 +109,6 @@ class TorqueBand:
 
     def spring_fit(self) -> SpringFit:
         """The spring ``tau = -k (theta - theta_0)``, k >= 0, closest to the band (an LP)."""
-        from scipy.optimize import linprog
-
         n = self.s.size
         # variables (k, b, t), tau = -k theta + b; rows: -k theta + b - t <= hi, k theta - b - t
         # <= -lo

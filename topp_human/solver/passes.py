@@ -22,7 +22,7 @@ import numpy as np
 from ..constraints.window import WINDOW_CAP
 from ..errors import InfeasibleError, SolverError
 from .backends import LPSolver, LPStatus, available_backends
-from .projection import POLY_TOL, free_mask
+from .projection import POLY_TOL, free_mask, stage_polygons
 
 logger = logging.getLogger(__name__)
 
@@ -237,8 +237,6 @@ def _polygons(stages, backend):
         return None
     polys = stages.__dict__.get("_stage_polygons")
     if polys is None:
-        from .projection import stage_polygons
-
         n = len(stages.G)
         polys = stage_polygons(stages.G, [relaxed_h(stages, i) for i in range(n)], stages.delta)
         stages.__dict__["_stage_polygons"] = polys

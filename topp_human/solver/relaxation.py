@@ -29,6 +29,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.optimize import linprog
 
 from ..constraints.torque import constant_envelope
 from ..constraints.window import WINDOW_CAP
@@ -96,8 +97,6 @@ def conflict(stages, i, G, h):
     Only physical rows are named: not the speed windows of the tightening, nor the rows that
     tie the stage to the rest of the step (those are implied by the other stages).
     """
-    from scipy.optimize import linprog
-
     names = stages.names[stages.phase_index[i]]
     m = len(names)
     r = 1.0 + np.abs(G).sum(axis=1)
@@ -151,8 +150,6 @@ def interval(c, G, h, backend):
     y_lo = backend.solve(c, G, h)
     y_hi = backend.solve(-c, G, h)
     if (y_lo is None) != (y_hi is None):
-        from scipy.optimize import linprog
-
         box = [(-LP_BOX, LP_BOX)] * G.shape[1]
         res = [linprog(sg * c, A_ub=G, b_ub=h, bounds=box, method="highs") for sg in (1, -1)]
         if any(r.status == 2 for r in res):

@@ -26,7 +26,9 @@ oracle for the TOPP-RA engine's periodic search.
 
 from __future__ import annotations
 
+import clarabel
 import numpy as np
+from scipy import sparse
 
 from ..errors import Certificate, InfeasibleError, SolverError, Verdict
 from .passes import Profile
@@ -60,9 +62,6 @@ def solve_socp(stages, periodic: bool = True, settings: dict | None = None, *, d
         the rows (the envelope theorem; clarabel's duals are those of the scaled rows, divided
         here by the row scales).
     """
-    import clarabel
-    from scipy import sparse
-
     n = len(stages.G)
     iu = np.arange(n)
     ib = n + np.arange(n + 1)

@@ -57,10 +57,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 from functools import cache
+from importlib import resources
 
 import numpy as np
 
 from ..errors import ConfigError
+from ..pattern.fourier import FourierSeries
+from ..pattern.io import winter1991_table
 from .strength import (
     ACTION_KEYS,
     EXTENSION_ACTION,
@@ -138,9 +141,6 @@ def normal_gait_kinetics() -> GaitKinetics:
     anatomical convention (flexor / dorsiflexor positive). Velocities are the fits' derivatives
     over the file's cycle duration (1.1396 s).
     """
-    from ..pattern.fourier import FourierSeries
-    from ..pattern.io import winter1991_table
-
     meta, column = winter1991_table()
     percent = column("%gait cycle")
     keep = percent < 100.0  # the 100 % row repeats the 0 % one
@@ -171,8 +171,6 @@ def trial_kinetics() -> GaitKinetics:
     at phase phi and the swing leg at phi + 0.5 (the right leg's cycle), double support left
     out; the toe only where it is actuated (the stance toe in SSP_FR).
     """
-    from importlib import resources
-
     text = (resources.files("topp_human") / "data" / TRIAL_KINETICS_FILE).read_text("utf-8")
     lines = [ln for ln in text.splitlines() if ln and not ln.startswith("#")]
     head = lines[0].split(",")
