@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import ast
 import pathlib
+import sys
 
 import pytest
 
@@ -158,6 +159,7 @@ def test_no_private_name_is_imported_across_modules():
         ("topp_human.population", "topp_human.studies"),
         ("topp_human.solver.batch", "topp_human.solver.engine"),
         ("topp_human.solver.batch", "topp_human.population"),
+        ("topp_human.subject", "topp_human.constraints"),
     ],
 )
 def test_a_floor_does_not_climb(low, high):
@@ -177,3 +179,96 @@ def test_the_registries_name_the_options_choices():
     """Every engine and fixed point that SolveOptions accepts has its entry, and no other."""
     assert set(problem.ENGINES) == set(options.ENGINES)
     assert set(strategies.FIXED_POINTS) == set(options.FIXED_POINTS)
+
+
+#: Packages whose import is kept inside the functions that use them: optional extras
+#: (``plot``, ``studies`` in pyproject.toml) and core dependencies that would make
+#: ``import topp_human`` noticeably slower (measured with ``python -X importtime``: toppra
+#: ~0.9 s, scipy.stats ~0.4 s, qpsolvers ~40 ms, osqp ~25 ms, against ~1-2 s for the package).
+#: A name is a top-level package, or a dotted module for a package whose other parts are
+#: imported at module top (scipy).
+LAZY = {
+    "matplotlib", "dask", "distributed", "pyarrow", "pandas", "tqdm",  # optional extras
+    "toppra", "qpsolvers", "osqp", "scipy.stats",  # core, but slow to import
+}  # fmt: skip
+
+#: Imports left inside a function on purpose, ``(module, imported module)``, each with its
+#: reason. Nothing else of the package, and no standard-library module, may be imported in a
+#: function: the ties of a file stay in its header, where the import graph's readers see them.
+ALLOWED = {
+    # path.fit is being reworked on its own branch; these are no cycle (path.consistency
+    # imports only dynamics, pattern and errors) and move to the top with that work.
+    ("topp_human.path.fit", "topp_human.path.consistency"),
+    ("topp_human.path.fit", "json"),
+    ("topp_human.path.fit", "importlib"),
+    ("topp_human.path.fit", "scipy.optimize"),
+}
+
+
+def function_imports(module: str, source: str, is_package: bool = False) -> list[str]:
+    """The modules imported inside the functions of ``source`` (absolute names; a relative
+    ``from . import x`` resolved against ``module``)."""
+    out = []
+    for fn in ast.walk(ast.parse(source)):
+        if not isinstance(fn, ast.FunctionDef | ast.AsyncFunctionDef):
+            continue
+        for node in ast.walk(fn):
+            if isinstance(node, ast.Import):
+                out.extend(a.name for a in node.names)
+            elif isinstance(node, ast.ImportFrom):
+                out.append(_target(module, node, is_package))
+    return out
+
+
+def _lazy(name: str) -> bool:
+    return any(name == lazy or name.startswith(lazy + ".") for lazy in LAZY)
+
+
+def _allowed(module: str, name: str) -> bool:
+    return any(module == m and (name == a or name.startswith(a + ".")) for m, a in ALLOWED)
+
+
+def test_the_function_import_finder_finds_them():
+    """The checker itself: imports at any depth in a function, none at module level."""
+    source = (
+        "import os\nfrom . import a\n"
+        "def f():\n    import json\n    if 1:\n        from .b import c\n"
+        "class K:\n    def m(self):\n        from ..d import e\n"
+    )
+    assert function_imports("p.q.r", source) == ["json", "p.q.b", "p.d"]
+
+
+def test_imports_sit_at_module_top():
+    """Inside a function only the heavy optional packages of :data:`LAZY` are imported (and
+    the commented :data:`ALLOWED`): no module of the package, no standard library, and no
+    core dependency that costs nothing to import (numpy, scipy.optimize, daqp, clarabel)."""
+    misplaced = []
+    for name, path in _modules().items():
+        source = path.read_text(encoding="utf-8")
+        for target in function_imports(name, source, path.name == "__init__.py"):
+            if _lazy(target) or _allowed(name, target):
+                continue
+            misplaced.append(f"{name} imports {target} inside a function")
+    assert misplaced == []
+
+
+def test_the_allowed_function_imports_are_still_there():
+    """An entry of :data:`ALLOWED` that no longer applies is removed, not kept as a loophole."""
+    found = {
+        (name, target)
+        for name, path in _modules().items()
+        for target in function_imports(name, path.read_text(encoding="utf-8"))
+    }
+    stale = [
+        (module, allowed)
+        for module, allowed in ALLOWED
+        if not any(m == module and (t == allowed or t.startswith(allowed + ".")) for m, t in found)
+    ]
+    assert stale == []
+
+
+def test_the_lazy_packages_are_not_stdlib_or_ours():
+    """:data:`LAZY` names third-party packages only (so it cannot excuse a stdlib import)."""
+    for name in LAZY:
+        assert name.split(".")[0] not in sys.stdlib_module_names
+        assert not name.startswith(PACKAGE)

@@ -126,8 +126,8 @@ from .path.step_path import path_fit_arguments
 from .pattern.io import BUILTIN_PATTERNS
 from .presets import PRESETS, preset_choices
 from .schema import Field, number
+from .solver import engine
 from .solver.backends import available_backends
-from .solver.engine import solve
 from .solver.options import OPTIONS
 from .solver.problem import default_constraints
 from .subject import FootGeometry, Subject
@@ -552,7 +552,7 @@ class RunConfig:
         -------
         Result
         """
-        return solve(self.subject, **{**self.solve_options, **overrides})
+        return engine.solve(self.subject, **{**self.solve_options, **overrides})  # at call time
 
     def step_path(self):
         """The prescribed step path of this configuration (:func:`topp_human.step_path`)."""
