@@ -248,7 +248,6 @@ class StepPath:
             continuity=fit_options.continuity, trunk_order=fit_options.trunk_order,
             heel_off=_heel_off(fit_options, self.geometry),
         )  # fmt: skip
-
         if validate and not reachable(self.model):
             raise _no_path(self, ["the legs cannot span this step"])
         start = warm_start(self.model, fit_options) if warm else None

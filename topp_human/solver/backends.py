@@ -253,7 +253,6 @@ class DAQPBackend(Backend):
         return exitflag, y
 
     def solve(self, c, G, h):  # noqa: D102 (see Backend.solve)
-
         m, n = G.shape
         bupper = np.empty(n + m)
         bupper[:n] = LP_BOX
