@@ -195,14 +195,7 @@ LAZY = {
 #: Imports left inside a function on purpose, ``(module, imported module)``, each with its
 #: reason. Nothing else of the package, and no standard-library module, may be imported in a
 #: function: the ties of a file stay in its header, where the import graph's readers see them.
-ALLOWED = {
-    # path.fit is being reworked on its own branch; these are no cycle (path.consistency
-    # imports only dynamics, pattern and errors) and move to the top with that work.
-    ("topp_human.path.fit", "topp_human.path.consistency"),
-    ("topp_human.path.fit", "json"),
-    ("topp_human.path.fit", "importlib"),
-    ("topp_human.path.fit", "scipy.optimize"),
-}
+ALLOWED: set = set()  # (module, imported module) pairs allowed inside a function, each commented
 
 
 def function_imports(module: str, source: str, is_package: bool = False) -> list[str]:

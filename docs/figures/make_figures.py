@@ -1,8 +1,8 @@
 """Regenerate the figures of docs/reproduction.md: ``python docs/figures/make_figures.py``.
 
-The paper's Figs. 2, 6 and 7-14 and the ground reactions for the default subject at the pattern's own step length (Anderson's
-limits with the gait calibration, the default), and the step of the paper's literal contact
-model (flat rear toe) beside them.
+The paper's Figs. 2, 6 and 7-14 and the ground reactions for the default subject at the
+pattern's own step length (Anderson's limits with the gait calibration, the default), and the
+step of the paper's literal contact model (flat rear toe) beside them.
 """
 
 from pathlib import Path

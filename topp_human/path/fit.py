@@ -30,13 +30,17 @@ the formulas evaluate together).
 
 from __future__ import annotations
 
+import json
 import logging
 import time
 from dataclasses import dataclass, field, replace
+from importlib import resources
 
 import numpy as np
+from scipy.optimize import least_squares
 
 from . import jet as J
+from .consistency import DynamicResiduals
 from .timing import initial_timing, timing_jet
 
 logger = logging.getLogger(__name__)
@@ -244,9 +248,6 @@ def warm_start(model, options: FitOptions | None = None) -> np.ndarray | None:
 
 def _warm_entry(model, options: FitOptions | None) -> dict | None:
     """The shipped table's entry for this model and options, or None."""
-    import json
-    from importlib import resources
-
     options = options or FitOptions()
     try:
         table = json.loads(
@@ -315,8 +316,6 @@ class _Objective:
             self.trunk_ref = [J.compose(model.pattern.channels["trunk"], J.variable(phi))
                               for phi in self.samples]  # fmt: skip
         if options.dynamics:
-            from .consistency import DynamicResiduals
-
             self.dynamics = DynamicResiduals(model, body, self.samples, options)
 
     def __call__(self, params: np.ndarray) -> np.ndarray:
@@ -387,8 +386,6 @@ def fit_path(
     -------
     FitResult
     """
-    from scipy.optimize import least_squares
-
     options = options or FitOptions()
     t0 = time.perf_counter()
     evaluations = 0
@@ -441,8 +438,6 @@ def polish_fit(model, options: FitOptions, fit: FitResult, body=None) -> FitResu
     if it lowers the cost by more than :data:`POLISH_GAIN` (relative), else ``fit`` is
     returned unchanged (a converged fit only drifts along the valley's floor).
     """
-    from scipy.optimize import least_squares
-
     t0 = time.perf_counter()
     objective = _Objective(model, options, body)
 
