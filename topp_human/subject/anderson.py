@@ -301,7 +301,7 @@ class AndersonParameters:
         Returns
         -------
         ndarray, shape (...)
-            Factor in [0, 1] [-].
+            Factor, between 0 and 1 [-].
         """
         x = self.C2 * (np.asarray(theta, dtype=float) - self.C3)
         return np.where(np.abs(x) < 0.5 * np.pi, np.cos(x), 0.0)
