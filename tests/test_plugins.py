@@ -178,3 +178,78 @@ def test_families_declare_what_relaxes_their_rows():
         class Confused(PathConstraint):  # noqa: F841 - defining it is the test
             family = "confused"
             remedies = {"torque": "friction"}
+
+
+class StrongKneeCap(KneeCap):
+    """A knee cap made of a strength: ``|tau_knee| <= cap * s`` with ``s`` the strength's knee
+    extension factor, with the
+    :class:`~topp_human.constraints.StrengthFamily` capability and no relation to TorqueLimits.
+    Its constant box widens the cap by 1 N·m per rad/s of the largest knee speed it is given,
+    and records what the solver asked."""
+
+    def __init__(self, strength, cap, joint="knee_r", *, velocity=False, calls=None):
+        self.strength, self.unit, self.velocity = strength, float(cap), velocity
+        self.calls = [] if calls is None else calls
+        super().__init__(cap * strength.scale[("knee", "extension")], joint)
+
+    @property
+    def depends_on_velocity(self):
+        return self.velocity  # the rows ignore x_ref: a velocity-dependent family in name
+
+    def with_strength(self, strength):
+        return StrongKneeCap(strength, self.unit, self.joint, velocity=self.velocity,
+                             calls=self.calls)  # fmt: skip
+
+    def constant_box(self, angles, speed):
+        self.calls.append(("constant_box", dict(speed), {j: a.copy() for j, a in angles.items()}))
+        wide = self.cap + 1.0 * speed[self.joint]
+        return {self.joint: (-wide, wide)}
+
+    def with_box(self, box):
+        self.calls.append(("with_box", dict(box)))
+        return KneeCap(box[self.joint][1], self.joint)
+
+
+def test_any_family_may_carry_the_strength():
+    """The solver finds the strength family by its members, not by its class: a toy family
+    (no TorqueLimits in the problem) is the one a constant-box solve asks for its box and
+    swaps for the box, and the one a StrengthBatch swaps per strength. Oracles: the speed the
+    solver gives the box bounds the knee speed of the step it then finds (no step is faster
+    than the speed bounds; at the grid points exactly), the angles it gives span the step's,
+    and the step meets the box but not the toy's own cap (the box replaced it); a family
+    without the members is no strength family."""
+    from topp_human.constraints import ContactConditions, StrengthFamily, TorqueLimits
+    from topp_human.solver.batch import StrengthBatch
+    from topp_human.solver.problem import build_problem
+
+    strength = th.Subject().strength
+    toy = StrongKneeCap(strength, 40.0)  # binding: the step wants about 70 N·m at the knee
+    assert isinstance(toy, StrengthFamily) and not isinstance(toy, TorqueLimits)
+    assert not isinstance(KneeCap(1.0), StrengthFamily)
+    opts = dict(FAST, torque_limits="constant", grid_tolerance=None)
+    r = th.solve(constraints=[ContactConditions(0.67), toy], **opts)
+    (_, speed, angles), (_, box) = toy.calls  # one box asked for, then one swap
+    assert dict(r.settings["constant_box"]) == box
+    knee_speed = np.abs(np.asarray(r.joint_velocities["knee_r"], dtype=float))
+    assert np.nanmax(knee_speed) <= speed["knee_r"] * (1.0 + 1e-9)
+    step = np.asarray(r.joint_angles["knee_r"], dtype=float)
+    assert angles["knee_r"].min() <= np.nanmin(step) + 1e-9
+    assert angles["knee_r"].max() >= np.nanmax(step) - 1e-9
+    peak = float(np.nanmax(np.abs(r.torques["knee_r"])))
+    assert toy.cap < peak <= box["knee_r"][1] * (1.0 + 1e-8)  # solved with the box, not the cap
+
+    moving = StrongKneeCap(strength, 150.0, velocity=True)
+    problem = build_problem(
+        None, SolveOptions(constraints=[ContactConditions(0.67), moving], n_grid=40)
+    )
+    assert problem.strength_family is problem.constraints[1]
+    weaker = th.Subject(strength_scale={("knee", "extension"): 0.5}).strength
+    person = StrengthBatch(problem).variant(weaker)
+    assert person.strength_family.strength is weaker
+    assert person.strength_family.cap == pytest.approx(0.5 * problem.strength_family.cap)
+    assert person.constraints[0] is problem.constraints[0]  # the other families are shared
+    assert problem.strength_family.strength is strength  # the shared problem is unchanged
+    plain = build_problem(None, SolveOptions(constraints=[KneeCap(150.0)], n_grid=40))
+    assert plain.strength_family is None
+    with pytest.raises(th.ConfigError, match="strength family"):
+        StrengthBatch(plain)

@@ -42,6 +42,12 @@ of a :class:`~topp_human.Result`, its saturation shares and the explanation of a
   :meth:`~PathConstraint.joint_limits` (the torque range it allows a joint, for
   ``Result.torque_limits``) and :attr:`~PathConstraint.remedies` (the knob that relaxes its
   rows, which the explanation of an infeasible step searches).
+* optionally the :class:`StrengthFamily` capability, for the family made of the subject's
+  strength: :attr:`~StrengthFamily.strength`, :meth:`~StrengthFamily.with_strength` (the same
+  family for another strength: a :class:`~topp_human.solver.batch.StrengthBatch` swaps it per
+  person), :meth:`~StrengthFamily.constant_box` and :meth:`~StrengthFamily.with_box` (its
+  constant box over a step, the ``torque_limits="constant"`` relaxation). The solver finds
+  the family by these members, not by its class.
 
 A family becomes a key of the TOML configuration and of the command line by
 :func:`register_family`: its name, the schema of its parameters (one
@@ -57,6 +63,7 @@ import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 
@@ -77,6 +84,7 @@ __all__ = [
     "Rows",
     "Secant",
     "SpeedWindow",
+    "StrengthFamily",
     "empty_rows",
     "reference_points",
     "stack_rows",
@@ -363,6 +371,47 @@ class PathConstraint:
         rows = self.rows(dyn, x)  # exact at x (the tangent point)
         lhs = np.einsum("nmj,nj->nm", rows.Cw, w) + rows.Cx * x[:, None]
         return np.maximum(lhs - rows.d, 0.0), rows
+
+
+@runtime_checkable
+class StrengthFamily(Protocol):
+    """The capability of a family made of the subject's strength (found by its members).
+
+    The solver looks the family up as the first of a problem's families that has all four
+    members (:attr:`~topp_human.solver.problem.StepProblem.strength_family`; the default one
+    is :class:`~topp_human.constraints.TorqueLimits`); any :class:`PathConstraint` may give
+    them.
+
+    Attributes
+    ----------
+    strength : Strength
+        The :class:`~topp_human.subject.strength.Strength` its limits are made of.
+    """
+
+    strength: object
+
+    def with_strength(self, strength) -> PathConstraint:
+        """The same family (every other parameter kept) for another ``strength``."""
+
+    def constant_box(self, angles: Mapping, speed: Mapping) -> dict:
+        """The constant limits that contain the family's over these joint angles and speeds.
+
+        Parameters
+        ----------
+        angles : dict of str to ndarray
+            Joint (``"hip_r"``, ..., ``"toe_l"``) to the angles the step visits [rad].
+        speed : dict of str to float
+            Joint to the largest ``|theta_dot|`` a step can reach there [rad/s].
+
+        Returns
+        -------
+        dict of str to (float, float)
+            Joint to ``(tau_min, tau_max)`` [N·m].
+        """
+
+    def with_box(self, box: Mapping) -> PathConstraint:
+        """The family that bounds each joint by ``box`` (as :meth:`constant_box` returns it)
+        instead: the relaxation of ``torque_limits="constant"``."""
 
 
 def check_number(owner: str, name: str, value, lo: float, hi: float, unit: str, what: str,

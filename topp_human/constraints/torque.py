@@ -422,6 +422,15 @@ class TorqueLimits(PathConstraint):
         return TorqueLimits(strength, self.model, velocity_dependent=self.velocity_dependent,
                             toe=self.toe, box=box, exclude=self.exclude)  # fmt: skip
 
+    def constant_box(self, angles, speed) -> dict:
+        """:func:`constant_envelope` of its strength (the
+        :class:`~topp_human.constraints.StrengthFamily` capability)."""
+        return constant_envelope(self.strength, angles, speed)
+
+    def with_box(self, box) -> TorqueLimits:
+        """The ``"constant"`` model with ``box`` (toe model and excluded joints kept)."""
+        return TorqueLimits(self.strength, "constant", toe=self.toe, box=box, exclude=self.exclude)
+
     @property
     def depends_on_velocity(self) -> bool:
         """Whether the limits change with the joint velocity (the solver then iterates)."""

@@ -38,7 +38,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..constraints import TorqueLimits
 from ..errors import ConfigError, InfeasibleError, NoStep, ToppHumanError
 from .diagnosis import envelope_proof
 from .fixed_point import ITERATE_TOL, SUPERLINEAR, consistent, grid_torque_violation, per_phase
@@ -143,12 +142,13 @@ class StrengthBatch:
     def __init__(
         self, problem: StepProblem, anchor=None, *, max_iterations: int = BATCH_ITERATIONS
     ):
-        torque = problem.torque
-        if not isinstance(torque, TorqueLimits) or not torque.depends_on_velocity:
+        family = problem.strength_family
+        if family is None or not family.depends_on_velocity:
             raise ConfigError(
-                "StrengthBatch needs a step problem with Anderson's velocity-dependent torque "
-                f"limits (torque_limits='anderson2007', velocity_dependent=True), got {torque!r}; "
-                "solve other problems with topp_human.solve."
+                "StrengthBatch needs a step problem whose strength family (StrengthFamily) "
+                "depends on the velocity, as Anderson's torque limits do (torque_limits="
+                f"'anderson2007', velocity_dependent=True), got {family!r}; solve other "
+                "problems with topp_human.solve."
             )
         if (
             isinstance(max_iterations, bool)
@@ -206,7 +206,7 @@ class StrengthBatch:
         person = dataclasses.replace(
             self.problem, constraints=list(self.problem.constraints), timings={}
         )
-        person.torque = self.problem.torque.with_strength(strength)
+        person.strength_family = self.problem.strength_family.with_strength(strength)
         return person
 
     def solve(self, strength, tol: float = 1e-6) -> BatchStep:
@@ -271,7 +271,7 @@ class StrengthBatch:
         prof, defect = consistent(stages, prof, person.backend)
         if defect > 1e-6:
             return BatchStep("declined", f"inconsistent stage (defect {defect:.3g})", **done)
-        viol = float(grid_torque_violation(stages, prof, person.torque).max(initial=0.0))
+        viol = float(grid_torque_violation(stages, prof, person.strength_family).max(initial=0.0))
         if viol > ITERATE_TOL:
             return BatchStep("declined", f"violation {viol:.3g} of the true limits", **done)
         return _step_of(stages, prof, person.path.step_length, done)

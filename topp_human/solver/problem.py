@@ -21,7 +21,7 @@ import time
 from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 
-from ..constraints import ContactConditions, PathConstraint, TorqueLimits
+from ..constraints import ContactConditions, PathConstraint, StrengthFamily, TorqueLimits
 from ..constraints.window import WindowRows
 from ..dynamics import PlanarHumanModel
 from ..errors import Certificate, ConfigError, InfeasibleError, NoStep, SolverError, Verdict
@@ -170,14 +170,15 @@ class StepProblem:
     steps: int = 1
 
     @property
-    def torque(self):
-        """The torque-limit family (:class:`~topp_human.constraints.TorqueLimits`), or None."""
-        return next((c for c in self.constraints if isinstance(c, TorqueLimits)), None)
+    def strength_family(self):
+        """The first family with the :class:`~topp_human.constraints.StrengthFamily`
+        capability (by default :class:`~topp_human.constraints.TorqueLimits`), or None."""
+        return next((c for c in self.constraints if isinstance(c, StrengthFamily)), None)
 
-    @torque.setter
-    def torque(self, new):
-        """Replace the torque-limit family (e.g. by the constant box of its speed bounds)."""
-        old = self.torque
+    @strength_family.setter
+    def strength_family(self, new):
+        """Replace the strength family (e.g. by the constant box of its speed bounds)."""
+        old = self.strength_family
         self.constraints = [new if c is old else c for c in self.constraints]
         if old is None:
             self.constraints.insert(0, new)

@@ -31,7 +31,6 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import linprog
 
-from ..constraints.torque import constant_envelope
 from ..constraints.window import WINDOW_CAP
 from ..dynamics.conventions import JOINT_ANGLE_JACOBIAN, JOINTS, joint_angles
 from ..errors import Bottleneck, Certificate, InfeasibleError, NoStep, Verdict
@@ -422,7 +421,7 @@ def constant_box(problem, bounds) -> dict:
         for joint in angles:
             angles[joint].append(th_dense[:, JOINTS.index(joint)])
     angles = {joint: np.concatenate(a) for joint, a in angles.items()}
-    return constant_envelope(problem.torque.strength, angles, speed)
+    return problem.strength_family.constant_box(angles, speed)
 
 
 @dataclass(frozen=True)

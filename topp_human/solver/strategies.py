@@ -24,7 +24,6 @@ from types import MappingProxyType
 
 import numpy as np
 
-from ..constraints import TorqueLimits
 from ..constraints.base import Secant
 from ..errors import ConvergenceError, NoStep, Verdict
 from .diagnosis import bottleneck_error, envelope_proof, model_name, with_verdict
@@ -360,15 +359,14 @@ def solve_step(subject, options: SolveOptions, n_grid, warm=None) -> StepSolutio
     torque_limits, periodic = options.torque_limits, options.periodic
     info = {"fixed_point": None, "secant_fallbacks": 0, "iterate_speeds": ()}
     extra = {}
-    if torque_limits == "constant" and problem.torque is not None:
+    family = problem.strength_family
+    if torque_limits == "constant" and family is not None:
         try:
             bounds = speed_bounds(problem, periodic)
         except NoStep as exc:  # Anderson has no step; the box needs bounds only
             bounds = exc.verdict.bounds  # speed_bounds raises only its proofs, which carry them
         box = constant_box(problem, bounds)
-        old = problem.torque
-        problem.torque = TorqueLimits(subject.strength, "constant", toe=old.toe, box=box,
-                                      exclude=old.exclude)  # fmt: skip
+        problem.strength_family = family.with_box(box)
         extra["constant_box"] = MappingProxyType(dict(box))
     velocity_dependent = options.velocity_dependent
     if not problem.depends_on_velocity:
