@@ -146,7 +146,7 @@ class StrengthBatch:
         if family is None or not family.depends_on_velocity:
             raise ConfigError(
                 "StrengthBatch needs a step problem whose strength family (StrengthFamily) "
-                "depends on the velocity, as Anderson's torque limits do (torque_limits="
+                "is velocity-dependent, as Anderson's torque limits are (torque_limits="
                 f"'anderson2007', velocity_dependent=True), got {family!r}; solve other "
                 "problems with topp_human.solve."
             )

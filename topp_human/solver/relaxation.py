@@ -388,7 +388,9 @@ def constant_box(problem, bounds) -> dict:
     joint angles the step visits (the grid points and the path sampled at 2001 points) and
     over every joint velocity ``|theta_dot| <= Omega``, with ``Omega`` the largest
     ``|theta'(s_i)| sqrt(ub_i)`` over the grid points (``ub`` from :func:`speed_bounds`: no step
-    moves faster). See :func:`~topp_human.constraints.torque.constant_envelope`.
+    moves faster), as the problem's strength family bounds it
+    (:meth:`~topp_human.constraints.StrengthFamily.constant_box`; for Anderson's limits
+    :func:`~topp_human.constraints.torque.constant_envelope`).
 
     Parameters
     ----------
