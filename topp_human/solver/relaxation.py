@@ -31,7 +31,6 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import linprog
 
-from ..constraints.torque import constant_envelope
 from ..constraints.window import WINDOW_CAP
 from ..dynamics.conventions import JOINT_ANGLE_JACOBIAN, JOINTS, joint_angles
 from ..errors import Bottleneck, Certificate, InfeasibleError, NoStep, Verdict
@@ -389,7 +388,9 @@ def constant_box(problem, bounds) -> dict:
     joint angles the step visits (the grid points and the path sampled at 2001 points) and
     over every joint velocity ``|theta_dot| <= Omega``, with ``Omega`` the largest
     ``|theta'(s_i)| sqrt(ub_i)`` over the grid points (``ub`` from :func:`speed_bounds`: no step
-    moves faster). See :func:`~topp_human.constraints.torque.constant_envelope`.
+    moves faster), as the problem's strength family bounds it
+    (:meth:`~topp_human.constraints.StrengthFamily.constant_box`; for Anderson's limits
+    :func:`~topp_human.constraints.torque.constant_envelope`).
 
     Parameters
     ----------
@@ -422,7 +423,7 @@ def constant_box(problem, bounds) -> dict:
         for joint in angles:
             angles[joint].append(th_dense[:, JOINTS.index(joint)])
     angles = {joint: np.concatenate(a) for joint, a in angles.items()}
-    return constant_envelope(problem.torque.strength, angles, speed)
+    return problem.strength_family.constant_box(angles, speed)
 
 
 @dataclass(frozen=True)
