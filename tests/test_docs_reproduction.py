@@ -1,0 +1,590 @@
+"""The tables and figures of ``docs/reproduction.md`` (and a few other pages) against a fresh run.
+
+The page is the claim, the benchmark that prints its tables the oracle: ``benchmarks/
+reproduction.py`` and ``benchmarks/presets.py`` are run once each (module-scoped fixtures), their
+Markdown output is parsed, and every number of the page's table is compared with the fresh one
+at the page's printed precision (equal when both print the same digits, else within half a unit
+of each one's last digit). Nothing here types in a number of the page: the tables are parsed
+from it, and the prose figures are quoted with the number in braces, as in
+``tests/test_docs_numbers.py``, and recomputed.
+
+``default_run`` runs ``benchmarks/reproduction.py`` with only the default step's (and its
+isometric variant's) speed cells solved: the per-phase tables (Figs. 8-14) need the default step
+alone. ``full_run`` runs the whole benchmark (24 solves) for the speed table; ``presets_run``
+runs ``benchmarks/presets.py``. Measured on this shared 2-core machine (2026-12-24): the
+default run about 5 s, the full run 23 s, the presets run 17 s, the prosthesis solves about
+40 s; the last three are marked ``slow``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import functools
+import importlib.util
+import io
+import json
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import topp_human as th
+from topp_human.paper import PAPER
+
+ROOT = Path(__file__).resolve().parents[1]
+REPRO = "docs/reproduction.md"
+NUMBER = re.compile(r"[-+]?\d+(?:\.\d+)?(?:e[-+]?\d+)?")
+
+
+# ------------------------------------------------------------------------------------------------
+# helpers: pages, Markdown tables, numbers at their printed precision
+
+
+@functools.cache
+def _raw(name: str) -> str:
+    return (ROOT / name).read_text(encoding="utf-8")
+
+
+@functools.cache
+def _page(name: str) -> str:
+    """The page with Markdown emphasis removed and whitespace collapsed."""
+    return " ".join(_raw(name).replace("**", "").replace("*", "").split())
+
+
+def _tables(text: str) -> list[list[list[str]]]:
+    """Every Markdown table of ``text``: rows of stripped cells, header first, rule left out."""
+    tables, rows = [], []
+    for line in [*text.splitlines(), ""]:
+        line = line.strip()
+        if line.startswith("|") and line.endswith("|"):
+            cells = [c.strip().replace("**", "") for c in line[1:-1].split("|")]
+            if not all(set(c) <= set("-: ") for c in cells):
+                rows.append(cells)
+        elif rows:
+            tables.append(rows)
+            rows = []
+    return tables
+
+
+def _table(text: str, *head: str) -> list[list[str]]:
+    """The one table of ``text`` whose header begins with the cells ``head``."""
+    found = [t for t in _tables(text) if tuple(t[0][: len(head)]) == head]
+    assert len(found) == 1, f"{len(found)} tables with the header {head}"
+    return found[0]
+
+
+def _decimals(number: str) -> int:
+    mantissa = number.lower().partition("e")[0]
+    return len(mantissa.partition(".")[2])
+
+
+def _agree(page: str, fresh: str) -> bool:
+    """Two printed numbers agree at the page's precision."""
+    dp, df = _decimals(page), _decimals(fresh)
+    if dp == df and "e" not in (page + fresh).lower():
+        return float(page) == float(fresh)
+    return abs(float(page) - float(fresh)) <= 0.5 * 10.0**-dp + 0.5 * 10.0**-df + 1e-12
+
+
+def _numbers(cell: str) -> list[str]:
+    return NUMBER.findall(cell)
+
+
+def _compare_cells(where: str, page: str, fresh: str) -> int:
+    """Compare the numbers of two cells (and a dash with a dash); return how many."""
+    if page == "-" or fresh == "-":
+        assert page == fresh, f"{where}: the page has {page!r}, a fresh run {fresh!r}"
+        return 0
+    p, f = _numbers(page), _numbers(fresh)
+    assert len(p) == len(f), f"{where}: the page has {page!r}, a fresh run {fresh!r}"
+    for a, b in zip(p, f, strict=True):
+        assert _agree(a, b), f"{where}: the page has {page!r}, a fresh run {fresh!r}"
+    return len(p)
+
+
+def _load(name: str):
+    spec = importlib.util.spec_from_file_location(
+        f"bench_{name}", ROOT / "benchmarks" / f"{name}.py"
+    )
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _stdout(main, argv=()) -> str:
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        assert main(list(argv)) == 0
+    return buf.getvalue()
+
+
+def _section(out: str, title: str) -> str:
+    """The benchmark output under its ``## title`` heading (up to the next heading)."""
+    part = out.split(f"## {title}", 1)[1]
+    return part.split("\n## ", 1)[0]
+
+
+# ------------------------------------------------------------------------------------------------
+# fixtures: the benchmarks, run once
+
+ISO = {"torque_limits": "isometric"}
+
+
+@dataclass(frozen=True)
+class Run:
+    out: str  # the benchmark's stdout
+    bench: object  # the benchmark module (its helpers)
+    default: object  # the default step's Result
+    isometric: object  # the default subject with isometric limits
+
+
+@pytest.fixture(scope="module")
+def default_run() -> Run:
+    """``benchmarks/reproduction.py`` with only the default subject's own speed cells solved
+    (the rolling rear toe, gait calibration; Anderson's and the isometric limits): the tables of
+    Figs. 8-14 are the default step's."""
+    bench = _load("reproduction")
+    solved = {}
+    real = bench.speed_cell
+    gait = th.Subject()
+
+    def speed_cell(subject, n, **kw):
+        if subject == gait and kw in ({}, ISO):
+            text, res = real(subject, n, **kw)
+            solved["isometric" if kw else "default"] = res
+            return text, res
+        return "not solved here", None
+
+    bench.speed_cell = speed_cell
+    out = _stdout(bench.main)
+    return Run(out, bench, solved["default"], solved["isometric"])
+
+
+@pytest.fixture(scope="module")
+def full_run() -> str:
+    return _stdout(_load("reproduction").main)
+
+
+@pytest.fixture(scope="module")
+def presets_run() -> str:
+    return _stdout(_load("presets").main)
+
+
+# ------------------------------------------------------------------------------------------------
+# docs/reproduction.md: the tables of Figs. 8-14 (the default step)
+
+
+def _rows_by_first_word(table):
+    return {row[0].split()[0]: row for row in table[1:]}
+
+
+def test_joint_table_is_the_benchmarks(default_run):
+    """Figs. 8-11: share of each part of the step at >= 90 % of the limit, and the largest
+    share with where it is, for every joint."""
+    page = _table(_raw(REPRO), "joint", "DSP first half")
+    fresh = _table(_section(default_run.out, "Joints"), "joint", "DSP first half")
+    assert page[0][1:] == fresh[0][1:]
+    p, f = _rows_by_first_word(page), _rows_by_first_word(fresh)
+    assert list(p) == list(f)
+    for joint, row in p.items():
+        for k, (a, b) in enumerate(zip(row[1:], f[joint][1:], strict=True)):
+            _compare_cells(f"{REPRO}, {joint}, {page[0][k + 1]}", a, b)
+
+
+def test_zmp_table_is_the_benchmarks(default_run):
+    """Fig. 12: the ZMP's margin in its support, per phase."""
+    page = _table(_raw(REPRO), "phase", "min margin [cm]")
+    fresh = _table(_section(default_run.out, "ZMP margin"), "phase", "min margin [cm]")
+    assert [r[0] for r in page] == [r[0] for r in fresh]
+    for a, b in zip(page[1:], fresh[1:], strict=True):
+        for k in range(1, len(a)):
+            _compare_cells(f"{REPRO}, ZMP, {a[0]}, {page[0][k]}", a[k], b[k])
+
+
+def test_friction_table_is_the_benchmarks(default_run):
+    """Fig. 13: the friction in use, per foot (the page's right and left are r and l)."""
+    page = _table(_raw(REPRO), "foot", "DSP first half")
+    fresh = _table(_section(default_run.out, "Friction in use"), "foot", "DSP first half")
+    assert page[0][1:] == fresh[0][1:]
+    assert [r[0].split()[0] for r in page[1:]] == ["right", "left"]
+    assert [r[0] for r in fresh[1:]] == ["r", "l"]
+    for a, b in zip(page[1:], fresh[1:], strict=True):
+        for k in range(1, len(a)):
+            _compare_cells(f"{REPRO}, friction, {a[0]}, {page[0][k]}", a[k], b[k])
+
+
+#: The page's phrases of docs/reproduction.md's saturation table and their keys (glossary.md).
+PHRASES = {
+    "front heel ZMP": "zmp:heel_r",
+    "rear toe pad ZMP": "zmp:toepad_l",
+    "rear-toe friction (+)": "friction:toe_l:+",
+    "rear toe extension": "torque:toe_l:max",
+    "rear toe-tip ZMP": "zmp:tip_l",
+    "front heel patch's fore-edge ZMP": "zmp:fore_r",
+    "stance ankle dorsiflexion": "torque:ankle_r:max",
+    "stance toe-joint ZMP": "zmp:toe_r",
+    "rear hip flexion": "torque:hip_l:max",
+    "heel ZMP": "zmp:heel_r",
+    "stance toe-tip ZMP": "zmp:tip_r",
+}
+
+
+def _named_shares(cell: str) -> list[tuple[str, str]]:
+    return [
+        (m.group(1).strip(), m.group(2)) for m in re.finditer(r"([^,]+?) (\d+(?:\.\d+)?) ?%", cell)
+    ]
+
+
+def test_saturation_table_is_the_benchmarks(default_run):
+    """Fig. 14: per phase, the six longest-binding rows and their shares, in order."""
+    page = _table(_raw(REPRO), "phase", "constraints binding (share of the phase's duration)")
+    fresh = _table(_section(default_run.out, "Saturation per phase"), "phase")
+    assert [r[0] for r in page][1:] == [r[0] for r in fresh][1:]
+    for a, b in zip(page[1:], fresh[1:], strict=True):
+        named, keyed = _named_shares(a[1]), _named_shares(b[1])
+        assert [PHRASES[n] for n, _ in named] == [k for k, _ in keyed], (a, b)
+        for (_, x), (_, y) in zip(named, keyed, strict=True):
+            assert _agree(x, y), f"{REPRO}, saturation, {a[0]}: {a[1]!r} against {b[1]!r}"
+
+
+def test_saturation_over_the_step_is_the_benchmarks(default_run):
+    """The line under Fig. 14's table: the eight longest-binding rows over the step."""
+    text = _page(REPRO)
+    line = text.split("Over the step: ", 1)[1].split(". Holds in part", 1)[0]
+    fresh = _section(default_run.out, "Saturation per phase").split("over the step: ", 1)[1]
+    fresh = fresh.splitlines()[0]
+    page_items = re.findall(r"(\d+\.\d) %", line)
+    fresh_items = _named_shares(fresh)
+    assert len(page_items) == len(fresh_items) == 8
+    for x, (_, y) in zip(page_items, fresh_items, strict=True):
+        assert _agree(x, y), f"{REPRO}: over the step {line!r} against {fresh!r}"
+    # the two keys the line names are the first two rows
+    assert re.findall(r"`([^`]+)`", line) == [k for k, _ in fresh_items[:2]]
+
+
+# ------------------------------------------------------------------------------------------------
+# docs/reproduction.md: the side-by-side table and the prose (the default step)
+
+
+def _fresh_cell(run, section, row, column):
+    """A cell of one of the benchmark's tables, by its row's first word and column number."""
+    return _rows_by_first_word(_tables(_section(run.out, section))[0])[row][column]
+
+
+def _share(run, key):
+    return 100 * run.default.step_saturation()[key]
+
+
+def _phase_share(run, phase, key):
+    return 100 * run.default.saturation[phase][key]
+
+
+def _slowest(run):
+    r = run.default
+    i = int(np.argmin(r.sdot))
+    return float(r.sdot[i]), float(r.s[i])
+
+
+def _touches(run):
+    r = run.default
+    return r.s[np.abs(r.sdot_max - r.sdot) <= 1e-6 * np.maximum(r.sdot_max, 1)]
+
+
+def _largest_use(run, joint):
+    return 100 * float(np.nanmax(run.bench.use(run.default, joint)))
+
+
+def _grid_change(run):
+    (_, v1), (_, v2) = run.default.grid_speeds[:2]
+    return 100 * (v2 / v1 - 1)
+
+
+def _calibration(row=("ankle", "plantarflexion"), calibration="gait"):
+    return th.Subject(strength_calibration=calibration).strength.calibration[row]
+
+
+def _kmh(res):
+    return 3.6 * res.average_speed
+
+
+@dataclass(frozen=True)
+class Quote:
+    """A page's text with one number in braces, and how a run gives it."""
+
+    page: str
+    quoted: str
+    compute: object  # run -> number, or str (a printed cell)
+
+    @property
+    def text(self) -> str:
+        return " ".join(self.quoted.replace("{", "").replace("}", "").split())
+
+    @property
+    def number(self) -> str:
+        return re.search(r"\{([^}]*)\}", self.quoted).group(1)
+
+
+def _check(quote: Quote, run) -> None:
+    assert quote.text in _page(quote.page), f"{quote.page} no longer says {quote.text!r}"
+    value = quote.compute(run)
+    if isinstance(value, str):
+        fresh = _numbers(value)
+        assert len(fresh) == 1, value
+        fresh = fresh[0]
+    else:
+        digits = _decimals(quote.number)
+        fresh = f"{float(value):.{digits}f}" if "e" not in quote.number else f"{value:.0e}"
+    assert _agree(quote.number, fresh), (
+        f"{quote.page} says {quote.text!r}; a fresh run gives {value!r}"
+    )
+
+
+R = REPRO
+PAPER_ANDERSON = PAPER["speed, Anderson limits [km/h]"]
+PAPER_ISO = PAPER["speed, isometric limits [km/h]"]
+CAL_TOE = ("toe", "flexion")
+DEFAULT_QUOTES = [
+    # the side-by-side table
+    Quote(R, "| step length | {0.706} m | 0.70 m |", lambda r: r.default.path.step_length),
+    Quote(R, "| speed, Anderson limits | {6.609} km/h (4 fixed-point", lambda r: _kmh(r.default)),
+    Quote(R, "6.609 km/h ({4} fixed-point iterations) | 2.22 km/h |",
+          lambda r: r.default.iterations),
+    Quote(R, '(`torque_limits="isometric"`) | {8.170} km/h | 5.47 km/h |',
+          lambda r: _kmh(r.isometric)),
+    Quote(R, "| s_c1 / s_c2 | {0.242} / 0.504 | 0.21 / 0.58 |", lambda r: r.default.phases[0][2]),
+    Quote(R, "| s_c1 / s_c2 | 0.242 / {0.504} | 0.21 / 0.58 |", lambda r: r.default.phases[1][2]),
+    Quote(R, "| phase durations | DSP {0.085} s, SSP_FF",
+          lambda r: r.default.phase_durations["DSP"]),
+    Quote(R, "| phase durations | DSP 0.085 s, SSP_FF {0.113} s",
+          lambda r: r.default.phase_durations["SSP_FF"]),
+    Quote(R, "SSP_FF 0.113 s, SSP_FR {0.186} s (step 0.385 s)",
+          lambda r: r.default.phase_durations["SSP_FR"]),
+    Quote(R, "SSP_FR 0.186 s (step {0.385} s) | - |", lambda r: r.default.step_time),
+    Quote(R, "(`ankle_r`, {22} % of the step at its dorsiflexion limit)",
+          lambda r: _share(r, "torque:ankle_r:max")),
+    Quote(R, "| stance toe-joint ZMP {55} %, stance toe-tip ZMP 48 %, stance ankle 22 % |",
+          lambda r: _share(r, "zmp:toe_r")),
+    Quote(R, "| stance toe-joint ZMP 55 %, stance toe-tip ZMP {48} %, stance ankle 22 % |",
+          lambda r: _share(r, "zmp:tip_r")),
+    Quote(R, "| stance toe-joint ZMP 55 %, stance toe-tip ZMP 48 %, stance ankle {22} % |",
+          lambda r: _share(r, "torque:ankle_r:max")),
+    Quote(R, "| SSP_FF (slowest ṡ = {2.255} /s at s = 0.373) | SSP_FR |", lambda r: _slowest(r)[0]),
+    Quote(R, "| SSP_FF (slowest ṡ = 2.255 /s at s = {0.373}) | SSP_FR |", lambda r: _slowest(r)[1]),
+    Quote(R, "| DSP (ṡ(0) = {2.846} /s; the profile", lambda r: r.default.sdot[0]),
+    Quote(R, "touches the maximum velocity curve at s = {0.242}, the end of DSP) | DSP |",
+          lambda r: _touches(r)[0]),
+    # the findings under the head table
+    Quote(R, "dorsiflexion limit for 22 % of the step ({73} % of SSP_FF)",
+          lambda r: _phase_share(r, "SSP_FF", "torque:ankle_r:max")),
+    Quote(R, "no longer bind (at most {1} % of their limit)", lambda r: _largest_use(r, "toe_r")),
+    # Fig. 7
+    Quote(R, "The time-optimal ṡ(s) starts at ṡ(0) = {2.846} /s", lambda r: r.default.sdot[0]),
+    Quote(R, "touches the maximum velocity curve at s = {0.242} (end of DSP), switches",
+          lambda r: _touches(r)[0]),
+    Quote(R, "switches at s = {0.070} and 0.242, and is slowest",
+          lambda r: r.default.switch_points[0]),
+    Quote(R, "switches at s = 0.070 and {0.242}, and is slowest",
+          lambda r: r.default.switch_points[1]),
+    Quote(R, "slowest in SSP_FF ({2.255} /s at s = 0.373)", lambda r: _slowest(r)[0]),
+    Quote(R, "slowest in SSP_FF (2.255 /s at s = {0.373})", lambda r: _slowest(r)[1]),
+    Quote(R, "s_c1 = {0.242} against the paper's 0.21", lambda r: r.default.phases[0][2]),
+    Quote(R, "s_c2 = {0.504} against 0.58", lambda r: r.default.phases[1][2]),
+    # Figs. 8-11, the bullets (the joint table's cells)
+    Quote(R, "dorsiflexion limit for {80} % of SSP_FF (paper",
+          lambda r: _fresh_cell(r, "Joints", "ankle_r", 3)),
+    Quote(R, "and for {2} % of SSP_FR, where the ZMP conditions bind instead",
+          lambda r: _fresh_cell(r, "Joints", "ankle_r", 4)),
+    Quote(R, "ours is at its limit for {46} % of DSP's first half",
+          lambda r: _fresh_cell(r, "Joints", "ankle_l", 1)),
+    Quote(R, "(the stance knee for {9} % of DSP's second half)",
+          lambda r: _fresh_cell(r, "Joints", "knee_r", 2)),
+    Quote(R, "reaches its limit at the end of DSP (s = {0.242}) and for 7 % of SSP_FF",
+          lambda r: _fresh_cell(r, "Joints", "hip_l", 5).split("(")[1]),
+    Quote(R, "at the end of DSP (s = 0.242) and for {7} % of SSP_FF",
+          lambda r: _fresh_cell(r, "Joints", "hip_l", 3)),
+    Quote(R, "extension limit for {70} % of DSP (`torque:toe_l:max`, Fig. 14)",
+          lambda r: _phase_share(r, "DSP", "torque:toe_l:max")),
+    Quote(R, "no longer binds in SSP_FR (at most {1} % of its limit)",
+          lambda r: _largest_use(r, "toe_r")),
+    # Figs. 12 and 13, the prose
+    Quote(R, "(`zmp:toe_r` and `zmp:tip_r` bind for {100} % of SSP_FR",
+          lambda r: min(_phase_share(r, "SSP_FR", k) for k in ("zmp:toe_r", "zmp:tip_r"))),
+    Quote(R, "and the front foot for {34} % of its first half",
+          lambda r: _fresh_cell(r, "Friction in use", "r", 1)),
+    Quote(R, "calibrated on the trial's push-off (x{2.881})", lambda r: _calibration(CAL_TOE)),
+    # how far the numbers can be trusted
+    Quote(R, "The default step's grid error is estimated at {0.038} %",
+          lambda r: 100 * r.default.grid_error),
+    Quote(R, "the check grid of {203} stages gives a speed 0.029 % higher",
+          lambda r: r.default.grid_speeds[1][0]),
+    Quote(R, "the check grid of 203 stages gives a speed {0.029} % higher", _grid_change),
+    # the calibration's factors
+    Quote(R, "need a factor of {2.652} on the plantarflexors", lambda r: _calibration()),
+    Quote(R, "and {2.881} on the toe flexors (the trial's", lambda r: _calibration(CAL_TOE)),
+    Quote(R, "uses Winter 1991 alone (x{1.628} on the plantarflexors",
+          lambda r: _calibration(calibration="winter1991")),
+    Quote(R, "a factor of {1.63} for the default subject",
+          lambda r: _calibration(calibration="winter1991")),
+    # the recorded walk
+    Quote(R, "The recorded walk ({5.15} km/h) is now feasible",
+          lambda r: _kmh(th.replay(r.default.path, subject=r.default.subject, n=101))),
+    # constant against variable limits
+    Quote(R, "as in the paper: {8.17} against 6.61 km/h", lambda r: _kmh(r.isometric)),
+    Quote(R, "as in the paper: 8.17 against {6.61} km/h", lambda r: _kmh(r.default)),
+    Quote(R, "(paper 5.47 against 2.22), a ratio of {1.24}",
+          lambda r: r.isometric.average_speed / r.default.average_speed),
+    Quote(R, "a ratio of 1.24 (paper {2.46}; the previous",
+          lambda r: PAPER_ISO / PAPER_ANDERSON),
+    Quote(R, "The other limit models rise too: isometric {8.170} km/h",
+          lambda r: _kmh(r.isometric)),
+    Quote(R, "and larger on this one ({8.170} km/h)", lambda r: _kmh(r.isometric)),
+    Quote(R, "trial gives {6.609} km/h, 2.98 times", lambda r: _kmh(r.default)),
+    Quote(R, "trial gives 6.609 km/h, {2.98} times the paper's 2.22 km/h",
+          lambda r: _kmh(r.default) / PAPER_ANDERSON),
+    Quote(R, "6.609 km/h with both, the new default, 1.81 times the previous default and {2.98}",
+          lambda r: _kmh(r.default) / PAPER_ANDERSON),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("quote", DEFAULT_QUOTES, ids=lambda q: q.text[:50])
+def test_default_step_figure_is_the_tools(quote, default_run):
+    _check(quote, default_run)
+
+
+def test_paper_column_is_the_papers():
+    """The speed table's paper column is ``topp_human.paper.PAPER`` (the paper's own numbers)."""
+    page = _table(_raw(REPRO), "limits", "rolling rear toe (default), gait calibration (default)")
+    paper = {r[0]: r[-1] for r in page[1:]}
+    assert (
+        paper["Anderson (angle and velocity)"] == f"{PAPER['speed, Anderson limits [km/h]']} km/h"
+    )
+    iso = "isometric (constant peak active isometric torques)"
+    assert paper[iso] == f"{PAPER['speed, isometric limits [km/h]']} km/h"
+
+
+# ------------------------------------------------------------------------------------------------
+# docs/reproduction.md: the speed table of every model and the presets table (slow)
+
+
+@pytest.mark.slow
+def test_speed_table_is_the_benchmarks(full_run):
+    """Every cell of the head table (speed, fixed-point iterations, refined grids, the proofs of
+    no step with their phase and s) and the line under it."""
+    head = ("limits", "rolling rear toe (default), gait calibration (default)")
+    page, fresh = _table(_raw(REPRO), *head), _table(full_run, *head)
+    assert page[0] == fresh[0]
+    assert [r[0] for r in page] == [r[0] for r in fresh]
+    n = 0
+    for a, b in zip(page[1:], fresh[1:], strict=True):
+        for k in range(1, len(a)):
+            where = f"{REPRO}, {a[0]}, {page[0][k]}"
+            # the words too: "no step, proven: SSP_FR", "it.", "stages"
+            assert NUMBER.sub("#", a[k]) == NUMBER.sub("#", b[k]), (where, a[k], b[k])
+            n += _compare_cells(where, a[k], b[k])
+    assert n >= 50
+    line = next(x for x in full_run.splitlines() if x.startswith("step length"))
+    quoted = next(x for x in _raw(REPRO).splitlines() if x.startswith("step length"))
+    assert NUMBER.sub("#", quoted) == NUMBER.sub("#", line)
+    for a, b in zip(_numbers(quoted), _numbers(line), strict=True):
+        assert _agree(a, b), (quoted, line)
+
+
+def _speed_cells(full_run) -> dict:
+    head = ("limits", "rolling rear toe (default), gait calibration (default)")
+    table = _table(full_run, *head)
+    return {(row[0].split()[0], col): float(_numbers(row[k])[0]) if _numbers(row[k]) else None
+            for row in table[1:] for k, col in enumerate(table[0]) if k}  # fmt: skip
+
+
+PREVIOUS = "point contacts, winter1991 calibration (the previous default)"
+DEFAULT_COL = "rolling rear toe (default), gait calibration (default)"
+FLAT_COL = "flat rear toe (paper), gait calibration"
+FULL_QUOTES = [
+    Quote(R, "The last column is the previous default exactly ({3.661} km/h",
+          lambda c: c[("Anderson", PREVIOUS)]),
+    Quote(R, "the new default, {1.81} times the previous default",
+          lambda c: c[("Anderson", DEFAULT_COL)] / c[("Anderson", PREVIOUS)]),
+    Quote(R, "(paper 2.46; the previous default {1.44})",
+          lambda c: c[("isometric", PREVIOUS)] / c[("Anderson", PREVIOUS)]),
+    Quote(R, "(`rear_toe=\"flat\"`) has a step ({4.150} km/h with Anderson's limits)",
+          lambda c: c[("Anderson", FLAT_COL)]),
+    Quote(R, "the constant envelope (a relaxation) {8.672} km/h",
+          lambda c: c[("constant", DEFAULT_COL)]),
+    Quote(R, "the previous default: {3.661} km/h)", lambda c: c[("Anderson", PREVIOUS)]),
+    Quote(R, "on the previous default ({5.286} against 5.47 km/h)",
+          lambda c: c[("isometric", PREVIOUS)]),
+]  # fmt: skip
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("quote", FULL_QUOTES, ids=lambda q: q.text[:50])
+def test_speed_table_figure_is_the_tools(quote, full_run):
+    _check(quote, _speed_cells(full_run))
+
+
+@pytest.mark.slow
+def test_presets_table_is_the_benchmarks(presets_run):
+    """The default model beside ``preset="paper"``: speeds, grid errors, the smallest strength
+    factor of the proven no-step (and the paper's column)."""
+    head = ("limits", "default model")
+    page, fresh = _table(_raw(REPRO), *head), _table(presets_run, *head)
+    assert page[0] == fresh[0]
+    assert [r[0] for r in page] == [r[0] for r in fresh]
+    for a, b in zip(page[1:], fresh[1:], strict=True):
+        for k in range(1, len(a)):
+            assert NUMBER.sub("#", a[k]) == NUMBER.sub("#", b[k]), (a[k], b[k])
+            _compare_cells(f"{REPRO}, presets, {a[0]}, {page[0][k]}", a[k], b[k])
+
+
+@pytest.mark.slow
+def test_preset_prose_is_the_presets_table(presets_run):
+    """The prose under the presets table: "a strength 1.18 times theirs gives one" and "its
+    isometric speed is 3.45 km/h"."""
+    rows = {r[0].split()[0]: r for r in _table(presets_run, "limits", "default model")[1:]}
+    k = _numbers(rows["Anderson"][2])[0]
+    iso = _numbers(rows["isometric"][2])[0]
+    text = _page(REPRO)
+    m = re.search(r"\(a strength (\d\.\d\d) times theirs gives one\)", text)
+    assert m and _agree(m.group(1), k), (m and m.group(1), k)
+    m = re.search(r"its isometric speed is (\d\.\d\d) km/h, not 5.47", text)
+    assert m and _agree(m.group(1), iso), (m and m.group(1), iso)
+
+
+def test_eccentric_plateau_changes_nothing_here(default_run):
+    """The page: the two eccentric forms give the same speed to 1e-4 km/h (6.609 km/h)."""
+    assert "the two give the same speed to 1e-4 km/h (6.609 km/h, `th.solve`)" in _page(REPRO)
+    anderson = th.solve(th.Subject(eccentric="anderson"), explain=False)
+    assert abs(_kmh(anderson) - _kmh(default_run.default)) <= 1e-4
+    assert _agree("6.609", f"{_kmh(anderson):.3f}")
+
+
+# ------------------------------------------------------------------------------------------------
+# docs/replay.md and the README: numbers of data and of a stored (generated) prediction
+
+
+def test_replay_force_plate_mean():
+    """docs/replay.md: "Over a step its vertical mean is 9.40 N/kg, 4 % below g"."""
+    from topp_human.pattern.reference import force_plate
+
+    quoted = "Over a step its vertical mean is {} N/kg, {} % below g"
+    m = re.search(quoted.format(r"(\d+\.\d\d)", r"(\d+)"), _page("docs/replay.md"))
+    assert m, "docs/replay.md no longer quotes the force plate's vertical mean"
+    plate = force_plate()
+    # the stride's frames (28-96, phi < 1): the whole body's mean over the stride (= over a
+    # step, by the symmetry) is twice the right foot's
+    mean = 2 * float(plate.force[plate.phi < 1, 1].mean())
+    assert _agree(m.group(1), f"{mean:.2f}"), mean
+    assert _agree(m.group(2), f"{100 * (1 - mean / 9.81):.0f}")
+
+
+def test_readme_fastest_range_is_the_stored_predictions():
+    """README: "every group has one, 5.97-6.89 km/h", from docs/validation-predicted.json (the
+    stored run of benchmarks/validation.py that docs/validation.md prints)."""
+    stored = json.loads((ROOT / "docs/validation-predicted.json").read_text(encoding="utf-8"))
+    speeds = [3.6 * p["speed [m/s]"] for p in stored["predictions"]]
+    assert len(speeds) == 6 and all(p["own status"] == "ok" for p in stored["predictions"])
+    m = re.search(r"every group has one, (\d\.\d\d)-(\d\.\d\d) km/h", _page("README.md"))
+    assert m, "README.md no longer quotes the range of the fastest steps"
+    assert _agree(m.group(1), f"{min(speeds):.2f}") and _agree(m.group(2), f"{max(speeds):.2f}")
