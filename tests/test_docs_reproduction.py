@@ -588,3 +588,147 @@ def test_readme_fastest_range_is_the_stored_predictions():
     m = re.search(r"every group has one, (\d\.\d\d)-(\d\.\d\d) km/h", _page("README.md"))
     assert m, "README.md no longer quotes the range of the fastest steps"
     assert _agree(m.group(1), f"{min(speeds):.2f}") and _agree(m.group(2), f"{max(speeds):.2f}")
+
+
+# ------------------------------------------------------------------------------------------------
+# docs/tutorials/prosthesis.md: the device's torques and powers, the 0.6 box, the swing side's
+# power limits, and the passive spring's band. The page's devices: PoweredAnkle(side, 294.1,
+# 38.5, power=...) [N·m, W], the intact ankle's peak isometric torques (checked below).
+
+PR = "docs/tutorials/prosthesis.md"
+
+
+def _intact_box():
+    from topp_human.subject.strength import isometric_constant_limits
+
+    lo, hi = isometric_constant_limits(th.Subject().strength)["ankle"]
+    return -float(lo), float(hi)
+
+
+@functools.cache
+def _device(side="r", power=None, stride=None, box=1.0):
+    from topp_human.constraints import PoweredAnkle
+
+    device = PoweredAnkle(side, box * 294.1, box * 38.5, power=power)
+    return th.solve(th.Subject(prosthesis=device), stride=stride, explain=False)
+
+
+def _device_measure(side, stride, what):
+    """The study's columns (``studies.prosthesis``): the ankle's torque min, power max."""
+    res = _device(side=side, stride=stride)
+    tau = np.asarray(res.torques[f"ankle_{side}"])
+    power = tau * np.asarray(res.joint_velocities[f"ankle_{side}"])
+    return {"torque min": float(np.nanmin(tau)), "power max": float(np.nanmax(power))}[what]
+
+
+def _stride_ankle():
+    res = _device()
+    return np.asarray(res.s), np.asarray(res.torques["ankle_r"]), res
+
+
+def _swing_peak():
+    """The prosthetic ankle's largest |torque| in step 2's swing (after DSP_2)."""
+    s, tau, res = _stride_ankle()
+    end = next(b for name, _, b in res.phases if name == "DSP_2")
+    return float(np.abs(tau[s > end]).max())
+
+
+PROSTHESIS_QUOTES = [
+    Quote(PR, "PoweredAnkle(\"r\", {294.1}, 38.5", lambda _: _intact_box()[0]),
+    Quote(PR, "PoweredAnkle(\"r\", 294.1, {38.5}", lambda _: _intact_box()[1]),
+    Quote(PR, "its dorsiflexion limit ({38.5} N·m) in the flat-foot", lambda _: _intact_box()[1]),
+    Quote(PR, "A box of 0.6 times the intact ankle's ({176.5} N·m)",
+          lambda _: 0.6 * _intact_box()[0]),
+    Quote(PR, "to about {108} N·m at the opposite heel strike",
+          lambda _: -np.interp(1.0, *_stride_ankle()[:2])),
+    Quote(PR, "(up to {114.5} N·m at s = 1.05, then", lambda _: -_stride_ankle()[1].min()),
+    Quote(PR, "(up to 114.5 N·m at s = {1.05}, then",
+          lambda _: _stride_ankle()[0][np.argmin(_stride_ankle()[1])]),
+    Quote(PR, "gives at most {18} N·m in swing", lambda _: _swing_peak()),
+    Quote(PR, "the device's box (which does not change with the ankle's angle and velocity) for "
+          "{46} %", lambda _: 100 * _device(stride=False).saturation["SSP_FF"][
+              "prosthesis:ankle_r:max"]),
+    Quote(PR, "limit for {73} % of SSP_FF and the device's box",
+          lambda _: 100 * th.solve(explain=False).saturation["SSP_FF"]["torque:ankle_r:max"]),
+    Quote(PR, "columns: {105.7} of the box's 294.1 N·m",
+          lambda _: -_device_measure("r", False, "torque min")),
+    Quote(PR, "of plantarflexion and {467} W generated",
+          lambda _: _device_measure("r", False, "power max")),
+    Quote(PR, "still walks at {6.62} km/h. Powered, swing",
+          lambda _: _kmh(_device(stride=False, box=0.6))),
+    Quote(PR, "pushes off in double support ({113.7} N·m, 798 W",
+          lambda _: -_device_measure("l", False, "torque min")),
+    Quote(PR, "pushes off in double support (113.7 N·m, {798} W",
+          lambda _: _device_measure("l", False, "power max")),
+    Quote(PR, "({6.612} km/h without a limit or with the 0.6 box, 6.599",
+          lambda _: _kmh(_device(side="l", stride=False, box=0.6))),
+    Quote(PR, "with the 0.6 box, {6.599}, 6.594 and 6.569 km/h",
+          lambda _: _kmh(_device(side="l", stride=False, power=280.0))),
+    Quote(PR, "with the 0.6 box, 6.599, {6.594} and 6.569 km/h",
+          lambda _: _kmh(_device(side="l", stride=False, power=210.0))),
+    Quote(PR, "between the two (6.637 km/h, {114.5} N·m and 778 W needed",
+          lambda _: -_device_measure("r", None, "torque min")),
+    Quote(PR, "between the two (6.637 km/h, 114.5 N·m and {778} W needed",
+          lambda _: _device_measure("r", None, "power max")),
+    Quote(PR, "stance; {6.62} km/h with the 0.6 box)", lambda _: _kmh(_device(box=0.6))),
+]  # fmt: skip
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("quote", PROSTHESIS_QUOTES, ids=lambda q: q.text[:50])
+def test_prosthesis_figure_is_the_tools(quote):
+    _check(quote, None)
+
+
+@functools.cache
+def _band(side="r", stride=False):
+    from topp_human.solver.band import ankle_torque_band
+
+    return ankle_torque_band(side=side, stride=stride)
+
+
+def _default_spring():
+    """The default passive ankle (4.5 N·m/rad/kg, neutral 0) against the stance band: its
+    torque, the band and how far it leaves it at each grid point [N·m]."""
+    band, mass = _band(), th.Subject().mass
+    tau = -4.5 * mass * band.theta
+    excess = np.maximum(tau - band.hi, band.lo - tau)
+    return band, tau, excess
+
+
+def _fit(side, stride, what):
+    fit, mass = _band(side, stride).spring_fit(), th.Subject().mass
+    return {"k": fit.stiffness / mass, "neutral": np.degrees(fit.neutral), "gap": fit.gap,
+            "s": fit.worst_s, "ratio": fit.stiffness / mass / 4.5}[what]  # fmt: skip
+
+
+BAND_QUOTES = [
+    Quote(PR, "but leaves it at {28} of the 101 grid points",
+          lambda _: int((_default_spring()[2] > 1e-9).sum())),
+    Quote(PR, "but leaves it at 28 of the {101} grid points", lambda _: _band().s.size),
+    Quote(PR, "furthest at the opposite heel strike (s = {1.00})",
+          lambda _: _band().s[np.argmax(_default_spring()[2])]),
+    Quote(PR, "where it gives {44.6} N·m against at least 81.8 N·m needed",
+          lambda _: -_default_spring()[1][np.argmax(_default_spring()[2])]),
+    Quote(PR, "where it gives 44.6 N·m against at least {81.8} N·m needed",
+          lambda _: -_band().hi[np.argmax(_default_spring()[2])]),
+    Quote(PR, "needed ({37.2} N·m short)", lambda _: _default_spring()[2].max()),
+    Quote(PR, "the closest spring ({7.31} N·m/rad/kg, 1.6 times", lambda _: _fit("r", False, "k")),
+    Quote(PR, "N·m/rad/kg, {1.6} times as stiff", lambda _: _fit("r", False, "ratio")),
+    Quote(PR, "as stiff, neutral {0.90}°)", lambda _: _fit("r", False, "neutral")),
+    Quote(PR, "still leaves the band by {17.4} N·m", lambda _: _fit("r", False, "gap")),
+    Quote(PR, "leaves the band by 17.4 N·m, also at s = {1.00}", lambda _: _fit("r", False, "s")),
+    Quote(PR, "nearly no spring ({0.17} N·m/rad/kg, neutral 4.19°)",
+          lambda _: _fit("l", False, "k")),
+    Quote(PR, "(0.17 N·m/rad/kg, neutral {4.19}°)", lambda _: _fit("l", False, "neutral")),
+    Quote(PR, "and misses the band by {1.4} N·m (at s = 0.50)", lambda _: _fit("l", False, "gap")),
+    Quote(PR, "misses the band by 1.4 N·m (at s = {0.50})", lambda _: _fit("l", False, "s")),
+    Quote(PR, "(its closest spring, {0.84} N·m/rad/kg, misses", lambda _: _fit("r", True, "k")),
+    Quote(PR, "misses by {39.3} N·m at s = 1.00)", lambda _: _fit("r", True, "gap")),
+    Quote(PR, "misses by 39.3 N·m at s = {1.00})", lambda _: _fit("r", True, "s")),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("quote", BAND_QUOTES, ids=lambda q: q.text[:50])
+def test_prosthesis_band_figure_is_the_tools(quote):
+    _check(quote, None)
