@@ -732,3 +732,47 @@ BAND_QUOTES = [
 @pytest.mark.parametrize("quote", BAND_QUOTES, ids=lambda q: q.text[:50])
 def test_prosthesis_band_figure_is_the_tools(quote):
     _check(quote, None)
+
+
+def _push_off():
+    """Winter 1991's ankle at the sample where it needs the largest factor on Anderson's mean
+    plantarflexor capacity (the gait calibration's maximum), recomputed here from the record
+    and the subject's uncalibrated strength: (phi, moment, active part, angle [deg], velocity,
+    capacity [N·m/kg], factor)."""
+    from topp_human.subject.calibration import normal_gait_kinetics
+
+    strength = th.Subject(strength_calibration="none").strength
+    mass, data = strength.mass, normal_gait_kinetics()
+    theta, omega = data.angle["ankle"], data.velocity["ankle"]
+    moment = -data.moment["ankle"]  # plantarflexor positive [N·m/kg]
+    passive = strength.passive_torque("ankle", theta) / mass  # dorsiflexion positive
+    needed = moment + passive  # active plantarflexion torque needed [N·m/kg]
+    capacity = strength.active_torque("ankle", "plantarflexion", theta, -omega) / mass
+    factor = np.where(needed > 0, needed / np.where(capacity > 0, capacity, np.inf), 0.0)
+    i = int(np.argmax(factor))
+    return (100 * data.phi[i], moment[i], needed[i], np.degrees(theta[i]), omega[i],
+            capacity[i], factor[i])  # fmt: skip
+
+
+CALIBRATION_QUOTES = [
+    Quote(R, "the ankle carries {1.46} N·m/kg at 51 % of the gait cycle",
+          lambda _: _push_off()[1]),
+    Quote(R, "the ankle carries 1.46 N·m/kg at {51} % of the gait cycle",
+          lambda _: _push_off()[0]),
+    Quote(R, "({1.44} N·m/kg of it active, beyond the passive torque)", lambda _: _push_off()[2]),
+    Quote(R, "at that angle ({5.7}°) and velocity", lambda _: _push_off()[3]),
+    Quote(R, "and velocity ({-2.0} rad/s), is 0.88 N·m/kg", lambda _: _push_off()[4]),
+    Quote(R, "and velocity (-2.0 rad/s), is {0.88} N·m/kg", lambda _: _push_off()[5]),
+    Quote(R, "is 0.88 N·m/kg, a factor of {1.63} for the default subject",
+          lambda _: _push_off()[6]),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("quote", CALIBRATION_QUOTES, ids=lambda q: q.text[:50])
+def test_calibration_figure_is_the_tools(quote):
+    _check(quote, None)
+
+
+def test_push_off_factor_is_the_calibrations():
+    """The factor recomputed above is the Winter 1991 calibration's (to 1e-9)."""
+    assert abs(_push_off()[6] - _calibration(calibration="winter1991")) <= 1e-9
