@@ -776,3 +776,100 @@ def test_calibration_figure_is_the_tools(quote):
 def test_push_off_factor_is_the_calibrations():
     """The factor recomputed above is the Winter 1991 calibration's (to 1e-9)."""
     assert abs(_push_off()[6] - _calibration(calibration="winter1991")) <= 1e-9
+
+
+# ------------------------------------------------------------------------------------------------
+# docs/reproduction.md: the previous default's saturation, the settings the page states as the
+# defaults, and the groups it quotes (slow: solves beyond the default step)
+
+
+@functools.cache
+def _previous():
+    """The previous default: point contacts, Winter 1991's calibration (the table's last
+    column)."""
+    point = th.FootGeometry(heel_depth=0.0, ball_depth=0.0)
+    return th.solve(th.Subject(strength_calibration="winter1991", foot=point), explain=False)
+
+
+def _previous_rank(key):
+    return list(_previous().step_saturation()).index(key) + 1
+
+
+def _previous_share(key):
+    return 100 * _previous().step_saturation()[key]
+
+
+PREVIOUS_QUOTES = [
+    Quote(R, "the stance toe flexors, ranked {3}rd before, no longer bind",
+          lambda _: _previous_rank("torque:toe_r:min")),
+    Quote(R, "The stance toe flexors, ranked {3}rd on the previous default",
+          lambda _: _previous_rank("torque:toe_r:min")),
+    Quote(R, "ranked 3rd on the previous default ({21} % of the step",
+          lambda _: _previous_share("torque:toe_r:min")),
+    Quote(R, "after the stance ankle's dorsiflexion, {48} %, and",
+          lambda _: _previous_share("torque:ankle_r:max")),
+    Quote(R, "and the stance toe-tip ZMP, {25} %), no longer",
+          lambda _: _previous_share("zmp:tip_r")),
+]  # fmt: skip
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("quote", PREVIOUS_QUOTES, ids=lambda q: q.text[:50])
+def test_previous_default_figure_is_the_tools(quote):
+    assert [_previous_rank(k) for k in ("torque:ankle_r:max", "zmp:tip_r")] == [1, 2]
+    _check(quote, None)
+
+
+def _point_gait():
+    point = th.FootGeometry(heel_depth=0.0, ball_depth=0.0)
+    return th.solve(th.Subject(foot=point), explain=False)
+
+
+SETTINGS_QUOTES = [
+    Quote(R, "at the pattern's own step length, D_s = {0.706} m (the paper: 0.70 m)",
+          lambda r: r.default.path.step_length),
+    Quote(R, "(`FootGeometry(heel_depth={0.048}, ball_depth=0.0062)` foot lengths",
+          lambda r: th.FootGeometry().heel_depth),
+    Quote(R, "(`FootGeometry(heel_depth=0.048, ball_depth={0.0062})` foot lengths",
+          lambda r: th.FootGeometry().ball_depth),
+    Quote(R, "friction (μ = {0.67}) and the ZMP conditions",
+          lambda r: r.default.settings["friction"]),
+    Quote(R, "3.661 km/h with point contacts and Winter 1991's calibration; {5.917} with the new",
+          lambda r: _kmh(_point_gait())),
+    Quote(R, "{6.609} km/h with both, the new default", lambda r: _kmh(r.default)),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("quote", SETTINGS_QUOTES, ids=lambda q: q.text[:50])
+def test_default_setting_is_the_tools(quote, default_run):
+    _check(quote, default_run)
+
+
+#: docs/groups.md's body sizes (benchmarks/groups_table.py), the groups at 100 stages.
+SIZES = {"male": (70.0, 1.70), "female": (60.0, 1.65)}
+
+
+@functools.cache
+def _group_speeds():
+    out = {}
+    for sex in ("male", "female"):
+        mass, height = SIZES[sex]
+        for age in ("18-25", "55-65", ">65"):
+            subject = th.Subject(sex=sex, age_group=age, mass=mass, height=height)
+            res = th.solve(subject, n_grid=100, explain=False, grid_tolerance=None)
+            out[(sex, age)] = _kmh(res)
+    return out
+
+
+@pytest.mark.slow
+def test_beyond_the_default_groups_range():
+    """ "every group now has an Anderson step, from 5.848 km/h (women over 65, 60 kg, 1.65 m) to
+    6.779 km/h (young women)": the slowest and fastest of the six groups."""
+    text = _page(R)
+    m = re.search(r"every group now has an Anderson step, from (\d\.\d{3}) km/h \(women over 65, "
+                  r"60 kg, 1.65 m\) to (\d\.\d{3}) km/h \(young women\)", text)  # fmt: skip
+    assert m, f"{R} no longer quotes the groups' range"
+    speeds = _group_speeds()
+    slow, fast = min(speeds, key=speeds.get), max(speeds, key=speeds.get)
+    assert (slow, fast) == (("female", ">65"), ("female", "18-25")), speeds
+    assert _agree(m.group(1), f"{speeds[slow]:.3f}") and _agree(m.group(2), f"{speeds[fast]:.3f}")
