@@ -11,9 +11,9 @@ from it, and the prose figures are quoted with the number in braces, as in
 ``default_run`` runs ``benchmarks/reproduction.py`` with only the default step's (and its
 isometric variant's) speed cells solved: the per-phase tables (Figs. 8-14) need the default step
 alone. ``full_run`` runs the whole benchmark (24 solves) for the speed table; ``presets_run``
-runs ``benchmarks/presets.py``. Measured on this shared 2-core machine (2026-12-24): the
-default run about 5 s, the full run 23 s, the presets run 17 s, the prosthesis solves about
-40 s; the last three are marked ``slow``.
+runs ``benchmarks/presets.py``; the prosthesis, previous-default and group figures solve their
+own configurations. Measured on this shared 2-core machine (2026-12-24, load about 2.5): the
+whole module 45 s (``-m "not slow"``: 7 s); the full run's fixture 14 s, the presets' 9 s.
 """
 
 from __future__ import annotations
@@ -873,3 +873,24 @@ def test_beyond_the_default_groups_range():
     slow, fast = min(speeds, key=speeds.get), max(speeds, key=speeds.get)
     assert (slow, fast) == (("female", ">65"), ("female", "18-25")), speeds
     assert _agree(m.group(1), f"{speeds[slow]:.3f}") and _agree(m.group(2), f"{speeds[fast]:.3f}")
+
+
+@functools.cache
+def _group_min_scale(sex, age):
+    mass, height = SIZES[sex]
+    subject = th.Subject(sex=sex, age_group=age, mass=mass, height=height)
+    return th.minimum_strength_scale(subject, max_scale=8.0, n_grid=100)
+
+
+GROUP_QUOTES = [
+    Quote(R, "the smallest uniform strength factor with a step is {0.535} (young men) to 0.937",
+          lambda _: _group_min_scale("male", "18-25")),
+    Quote(R, "with a step is 0.535 (young men) to {0.937} (women over 65)",
+          lambda _: _group_min_scale("female", ">65")),
+]  # fmt: skip
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("quote", GROUP_QUOTES, ids=lambda q: q.text[:50])
+def test_group_strength_factor_is_the_tools(quote):
+    _check(quote, None)
