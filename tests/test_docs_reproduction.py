@@ -12,8 +12,8 @@ from it, and the prose figures are quoted with the number in braces, as in
 isometric variant's) speed cells solved: the per-phase tables (Figs. 8-14) need the default step
 alone. ``full_run`` runs the whole benchmark (24 solves) for the speed table; ``presets_run``
 runs ``benchmarks/presets.py``; the prosthesis, previous-default and group figures solve their
-own configurations. Measured on this shared 2-core machine (2026-12-24, load about 2.5): the
-whole module 45 s (``-m "not slow"``: 7 s); the full run's fixture 14 s, the presets' 9 s.
+own configurations. Measured on this shared 2-core machine (2026-12-24, load 1-2.5): the whole
+module 43 s (``-m "not slow"``: 7 s); the full run's fixture 14 s, the presets' 9 s.
 """
 
 from __future__ import annotations
@@ -376,6 +376,11 @@ DEFAULT_QUOTES = [
     Quote(R, "touches the maximum velocity curve at s = {0.242}, the end of DSP) | DSP |",
           lambda r: _touches(r)[0]),
     # the findings under the head table
+    Quote(R, "not SSP_FR as in the paper; s_c1 / s_c2 = {0.242} / 0.504",
+          lambda r: r.default.phases[0][2]),
+    Quote(R, "not SSP_FR as in the paper; s_c1 / s_c2 = 0.242 / {0.504}",
+          lambda r: r.default.phases[1][2]),
+    Quote(R, "(the paper 0.21 / 0.58); the step takes {0.385} s", lambda r: r.default.step_time),
     Quote(R, "dorsiflexion limit for 22 % of the step ({73} % of SSP_FF)",
           lambda r: _phase_share(r, "SSP_FF", "torque:ankle_r:max")),
     Quote(R, "no longer bind (at most {1} % of their limit)", lambda r: _largest_use(r, "toe_r")),
@@ -501,6 +506,16 @@ def _speed_cells(full_run) -> dict:
 PREVIOUS = "point contacts, winter1991 calibration (the previous default)"
 DEFAULT_COL = "rolling rear toe (default), gait calibration (default)"
 FLAT_COL = "flat rear toe (paper), gait calibration"
+
+
+def _no_step_s(cells_out):
+    """The s of the proven no-step with Anderson's means (rolling rear toe)."""
+    row = _rows_by_first_word(_table(cells_out, "limits", DEFAULT_COL))["Anderson"]
+    cell = row[2]
+    assert cell.startswith("no step, proven: SSP_FR"), cell
+    return cell.rpartition("s = ")[2]
+
+
 FULL_QUOTES = [
     Quote(R, "The last column is the previous default exactly ({3.661} km/h",
           lambda c: c[("Anderson", PREVIOUS)]),
@@ -522,6 +537,14 @@ FULL_QUOTES = [
 @pytest.mark.parametrize("quote", FULL_QUOTES, ids=lambda q: q.text[:50])
 def test_speed_table_figure_is_the_tools(quote, full_run):
     _check(quote, _speed_cells(full_run))
+
+
+@pytest.mark.slow
+def test_no_step_prose_is_the_speed_tables(full_run):
+    """ "the velocity-envelope relaxation ... already has no admissible motion at s = 0.990, the
+    end of SSP_FR" (Anderson's means, the default contact)."""
+    quote = Quote(R, "no admissible motion at s = {0.990}, the end of SSP_FR", _no_step_s)
+    _check(quote, full_run)
 
 
 @pytest.mark.slow
@@ -702,7 +725,32 @@ def _fit(side, stride, what):
             "s": fit.worst_s, "ratio": fit.stiffness / mass / 4.5}[what]  # fmt: skip
 
 
+def _from_06(edge):
+    """A band edge's plantarflexion torque [N·m] from s = 0.6 on (the page's "from s = 0.6
+    on"): (its first value, its largest)."""
+    band = _band()
+    values = -getattr(band, edge)[band.s >= 0.6]
+    return float(values[0]), float(values.max())
+
+
+def _fr_angle(what):
+    """The stance ankle's angle [deg] over SSP_FR: at its start, its largest, at s = 1."""
+    band = _band()
+    start = next(a for name, a, _ in band.phases if name == "SSP_FR")
+    fr = band.s >= start
+    theta = np.degrees(band.theta)
+    return {"start": float(np.interp(start, band.s, theta)), "max": float(theta[fr].max()),
+            "end": float(theta[-1])}[what]  # fmt: skip
+
+
 BAND_QUOTES = [
+    Quote(PR, "(least plantarflexion) goes from {21} to 85 N·m", lambda _: _from_06("hi")[0]),
+    Quote(PR, "(least plantarflexion) goes from 21 to {85} N·m", lambda _: _from_06("hi")[1]),
+    Quote(PR, "and its lower edge from {133} to 175 N·m", lambda _: _from_06("lo")[0]),
+    Quote(PR, "and its lower edge from 133 to {175} N·m", lambda _: _from_06("lo")[1]),
+    Quote(PR, "while the ankle dorsiflexes from {5.8}° to 13.8°", lambda _: _fr_angle("start")),
+    Quote(PR, "while the ankle dorsiflexes from 5.8° to {13.8}°", lambda _: _fr_angle("max")),
+    Quote(PR, "while it plantarflexes back to {8.1}°", lambda _: _fr_angle("end")),
     Quote(PR, "but leaves it at {28} of the 101 grid points",
           lambda _: int((_default_spring()[2] > 1e-9).sum())),
     Quote(PR, "but leaves it at 28 of the {101} grid points", lambda _: _band().s.size),
