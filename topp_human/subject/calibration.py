@@ -9,8 +9,9 @@ body mass with the angles over the cycle. Compared with Anderson's mean limits a
 and velocities, every hip and knee direction, and the ankle dorsiflexors, keep a wide margin
 (their largest demand is 10-65 % of the capacity, every group), but the ankle plantarflexors at
 push-off (46-56 % of the cycle, the ankle plantarflexing at 0.4-3.6 rad/s) need 1.6 to 2.1 times
-Anderson's capacity: 1.64 for the default subject at 52 % of the cycle, where the data have
-1.39 N·m/kg at 4.7 deg and -2.3 rad/s and Anderson's young male has 0.85 N·m/kg (the model's
+Anderson's capacity: 1.628 for the default subject at 51 % of the cycle, where the data have
+1.46 N·m/kg (1.44 of it active) at 5.7 deg and -2.0 rad/s and Anderson's young male has
+0.88 N·m/kg (``docs/reproduction.md``, checked by ``tests/test_docs_reproduction.py``; the model's
 force-velocity factor, measured on a dynamometer, does not see the series elasticity that lets
 the plantarflexors push off near-isometrically in walking).
 
