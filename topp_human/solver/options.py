@@ -250,8 +250,9 @@ class SolveOptions:
         if not isinstance(self.path_fit, str) or self.path_fit not in PATH_FITS:
             raise ConfigError(
                 f"path_fit = {self.path_fit!r} is not one of {PATH_FITS}: 'dynamic' (the path "
-                "fitted to the trial's force plate as well as its angles, the default) or "
-                "'kinematic' (the angles only, the previous path)."
+                "fitted to the trial's force plate as well as its angles, the default), "
+                "'kinematic' (the angles only, the previous path) or 'continued' (the dynamic fit "
+                "continued along step length: no dips in speed, several fits per step length)."
             )
         if not isinstance(self.engine, str) or self.engine not in ENGINES:
             raise ConfigError(
