@@ -191,6 +191,16 @@ def _as_float_array(name: str, value) -> np.ndarray:
     return arr
 
 
+def _derivative_arguments(theta, thetadot, side):
+    """The checked arrays of a one-sided derivative's arguments and their broadcast shape."""
+    th = _as_float_array("theta", theta)
+    thd = _as_float_array("thetadot", thetadot)
+    sd = _as_float_array("side", side)
+    if np.any(sd == 0.0):
+        raise ConfigError("side must be +1 or -1 (the sign of the one-sided derivative), not 0.")
+    return th, thd, sd, np.broadcast_shapes(th.shape, thd.shape, sd.shape)
+
+
 @dataclass(frozen=True)
 class Strength:
     """Joint strength of one subject: Anderson et al. (2007) limits for hip, knee, ankle, and toe.
@@ -556,14 +566,7 @@ class Strength:
             lobe, beyond ``omega_max``, exactly at those boundaries) and for the toe.
         """
         _check_joint(joint, LIMIT_JOINTS)
-        th = _as_float_array("theta", theta)
-        thd = _as_float_array("thetadot", thetadot)
-        sd = _as_float_array("side", side)
-        if np.any(sd == 0.0):
-            raise ConfigError(
-                "side must be +1 or -1 (the sign of the one-sided derivative), not 0."
-            )
-        shape = np.broadcast_shapes(th.shape, thd.shape, sd.shape)
+        th, thd, sd, shape = _derivative_arguments(theta, thetadot, side)
         if joint == TOE_JOINT:
             return np.zeros(shape), np.zeros(shape)
         flex = self.parameters[(joint, FLEXION_ACTION[joint])]
@@ -662,14 +665,7 @@ class Strength:
         dtau_min, dtau_max : ndarray, broadcast shape
             The values of :meth:`limit_derivatives` joint by joint, bit for bit [N·m·s/rad].
         """
-        th = _as_float_array("theta", theta)
-        thd = _as_float_array("thetadot", thetadot)
-        sd = _as_float_array("side", side)
-        if np.any(sd == 0.0):
-            raise ConfigError(
-                "side must be +1 or -1 (the sign of the one-sided derivative), not 0."
-            )
-        shape = np.broadcast_shapes(th.shape, thd.shape, sd.shape)
+        th, thd, sd, shape = _derivative_arguments(theta, thetadot, side)
         flex, ext, k_flex, k_ext = self.stacked(joints)
         d_max = k_flex * flex.angle_factor(th) * flex.velocity_factor_derivative(thd, side=sd)
         d_min = k_ext * ext.angle_factor(th) * ext.velocity_factor_derivative(-thd, side=-sd)
