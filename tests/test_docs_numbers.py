@@ -33,7 +33,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 @functools.cache
-def _page(name: str) -> str:
+def page_text(name: str) -> str:
     text = (ROOT / name).read_text(encoding="utf-8")
     text = text.replace("**", "").replace("*", "")
     return " ".join(text.split())
@@ -387,7 +387,7 @@ def _param(f):
 
 @pytest.mark.parametrize("fig", [_param(f) for f in FIGURES])
 def test_quoted_number_is_the_tools(fig):
-    assert fig.text in _page(fig.page), f"{fig.page} no longer says {fig.text!r}"
+    assert fig.text in page_text(fig.page), f"{fig.page} no longer says {fig.text!r}"
     value = float(fig.compute())
     quoted = float(fig.number)
     assert abs(value - quoted) <= fig.tolerance(), (
@@ -397,7 +397,7 @@ def test_quoted_number_is_the_tools(fig):
 
 @pytest.mark.parametrize("case", [_param(c) for c in NO_STEPS])
 def test_quoted_no_step_is_the_tools(case):
-    assert " ".join(case.quoted.split()) in _page(case.page)
+    assert " ".join(case.quoted.split()) in page_text(case.page)
     cfg = dict(case.config)
     res = _solve(**cfg)
     assert isinstance(res, th.InfeasibleError), f"{case.page}: a step exists for {cfg}"
@@ -540,7 +540,7 @@ def test_grid_page_summary_is_its_tables():
 
 
 def test_grid_page_default_doubling_and_coarse_failure():
-    text = _page("docs/grid-convergence.md")
+    text = page_text("docs/grid-convergence.md")
     v1, v2 = (
         _grid_solve("default solve (Anderson)", 100),
         _grid_solve("default solve (Anderson)", 200),
@@ -607,7 +607,7 @@ def test_grid_page_bottleneck_rows_are_fresh(case, label, n):
 
 def test_grid_page_bottleneck_estimates_are_fresh():
     """The section's "What the estimate does now": the male's refinement, both grid errors."""
-    text = _page("docs/grid-convergence.md")
+    text = page_text("docs/grid-convergence.md")
     assert "100 → 203 (49 / 53 / 101) → 409 (99 / 107 / 203)" in text
     assert "the result on 203 stages has the estimate 1.06e-4" in text
     assert "The drawn man's result stays on 100 stages, with the estimate 1.49e-4" in text
@@ -719,7 +719,7 @@ def _grid_csv_speed(case, n):
 def test_reproduction_and_status_quote_the_grid_page():
     """docs/reproduction.md and docs/status.md quote the grid study: the 100- and 200-stage
     figures against fresh solves, the 400 and 1600 against the study's CSV (generated)."""
-    text = _page("docs/reproduction.md")
+    text = page_text("docs/reproduction.md")
     quoted = "the default step on 100, 200, 400 and 1600 stages walks at {} km/h"
     speeds = (6.60882, 6.61070, 6.61138, 6.61146)
     numbers = ", ".join(f"{v:.5f}" for v in speeds[:3]) + f" and {speeds[3]:.5f}"
@@ -734,7 +734,9 @@ def test_reproduction_and_status_quote_the_grid_page():
     assert "the isometric limits change by +0.030 % from 100 to 200 stages" in text
     assert abs(change - 0.030) <= 0.0005 + 1e-9
     default_change = 100 * (_grid_solve(case, 200) / _grid_solve(case, 100) - 1)
-    assert "(doubling them changes the default step's speed by +0.028 %)" in _page("docs/status.md")
+    assert "(doubling them changes the default step's speed by +0.028 %)" in page_text(
+        "docs/status.md"
+    )
     assert abs(default_change - 0.028) <= 0.0005 + 1e-9
     # "coarser grids (25 and 50 stages) fail their re-check": the grid page's rows (the 50-stage
     # ones are re-solved by test_grid_page_row_is_a_fresh_solve)
@@ -871,7 +873,7 @@ def test_theory_number_is_the_tools(fig):
 
 def test_theory_climb_and_tangent_agree():
     """The climb and the tangent iteration converge to the same step (measured: 1e-14 apart)."""
-    assert "5.81845 km/h both, equal to 1e-9 relatively" in _page(TH)
+    assert "5.81845 km/h both, equal to 1e-9 relatively" in page_text(TH)
     assert _tangent_gap_055() <= 1e-9
     # the envelope is a relaxation: its fastest step is not slower than the fixed point
     assert _envelope_speed_055() >= kmh(**AT_055)
@@ -983,7 +985,7 @@ def test_prosthesis_number_is_the_tools(fig):
 def test_prosthesis_no_step_at_2_w_per_kg():
     """The page: "with 2 W/kg (140 W) no step (proven; the device's power row binds at s = 0.990 in
     SSP_FR", in stance; and the stride "no step with 2 W/kg, proven as in stance"."""
-    text = _page(PR)
+    text = page_text(PR)
     assert "no step (proven; the device's power row binds at s = 0.990 in SSP_FR" in text
     for stride in (False, None):
         err = _powered(power=140.0, stride=stride)

@@ -29,6 +29,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from test_docs_numbers import Figure as Quote
+from test_docs_numbers import page_text
 
 import topp_human as th
 from topp_human.paper import PAPER
@@ -45,12 +47,6 @@ NUMBER = re.compile(r"[-+]?\d+(?:\.\d+)?(?:e[-+]?\d+)?")
 @functools.cache
 def _raw(name: str) -> str:
     return (ROOT / name).read_text(encoding="utf-8")
-
-
-@functools.cache
-def _page(name: str) -> str:
-    """The page with Markdown emphasis removed and whitespace collapsed."""
-    return " ".join(_raw(name).replace("**", "").replace("*", "").split())
 
 
 def _tables(text: str) -> list[list[list[str]]]:
@@ -251,7 +247,7 @@ def test_saturation_table_is_the_benchmarks(default_run):
 
 def test_saturation_over_the_step_is_the_benchmarks(default_run):
     """The line under Fig. 14's table: the eight longest-binding rows over the step."""
-    text = _page(REPRO)
+    text = page_text(REPRO)
     line = text.split("Over the step: ", 1)[1].split(". Holds in part", 1)[0]
     fresh = _section(default_run.out, "Saturation per phase").split("over the step: ", 1)[1]
     fresh = fresh.splitlines()[0]
@@ -309,25 +305,8 @@ def _kmh(res):
     return 3.6 * res.average_speed
 
 
-@dataclass(frozen=True)
-class Quote:
-    """A page's text with one number in braces, and how a run gives it."""
-
-    page: str
-    quoted: str
-    compute: object  # run -> number, or str (a printed cell)
-
-    @property
-    def text(self) -> str:
-        return " ".join(self.quoted.replace("{", "").replace("}", "").split())
-
-    @property
-    def number(self) -> str:
-        return re.search(r"\{([^}]*)\}", self.quoted).group(1)
-
-
 def _check(quote: Quote, run) -> None:
-    assert quote.text in _page(quote.page), f"{quote.page} no longer says {quote.text!r}"
+    assert quote.text in page_text(quote.page), f"{quote.page} no longer says {quote.text!r}"
     value = quote.compute(run)
     if isinstance(value, str):
         fresh = _numbers(value)
@@ -568,7 +547,7 @@ def test_preset_prose_is_the_presets_table(presets_run):
     rows = {r[0].split()[0]: r for r in _table(presets_run, "limits", "default model")[1:]}
     k = _numbers(rows["Anderson"][2])[0]
     iso = _numbers(rows["isometric"][2])[0]
-    text = _page(REPRO)
+    text = page_text(REPRO)
     m = re.search(r"\(a strength (\d\.\d\d) times theirs gives one\)", text)
     assert m and _agree(m.group(1), k), (m and m.group(1), k)
     m = re.search(r"its isometric speed is (\d\.\d\d) km/h, not 5.47", text)
@@ -577,7 +556,7 @@ def test_preset_prose_is_the_presets_table(presets_run):
 
 def test_eccentric_plateau_changes_nothing_here(default_run):
     """The page: the two eccentric forms give the same speed to 1e-4 km/h (6.609 km/h)."""
-    assert "the two give the same speed to 1e-4 km/h (6.609 km/h, `th.solve`)" in _page(REPRO)
+    assert "the two give the same speed to 1e-4 km/h (6.609 km/h, `th.solve`)" in page_text(REPRO)
     anderson = th.solve(th.Subject(eccentric="anderson"), explain=False)
     assert abs(_kmh(anderson) - _kmh(default_run.default)) <= 1e-4
     assert _agree("6.609", f"{_kmh(anderson):.3f}")
@@ -592,7 +571,7 @@ def test_replay_force_plate_mean():
     from topp_human.pattern.reference import force_plate
 
     quoted = "Over a step its vertical mean is {} N/kg, {} % below g"
-    m = re.search(quoted.format(r"(\d+\.\d\d)", r"(\d+)"), _page("docs/replay.md"))
+    m = re.search(quoted.format(r"(\d+\.\d\d)", r"(\d+)"), page_text("docs/replay.md"))
     assert m, "docs/replay.md no longer quotes the force plate's vertical mean"
     plate = force_plate()
     # the stride's frames (28-96, phi < 1): the whole body's mean over the stride (= over a
@@ -608,7 +587,7 @@ def test_readme_fastest_range_is_the_stored_predictions():
     stored = json.loads((ROOT / "docs/validation-predicted.json").read_text(encoding="utf-8"))
     speeds = [3.6 * p["speed [m/s]"] for p in stored["predictions"]]
     assert len(speeds) == 6 and all(p["own status"] == "ok" for p in stored["predictions"])
-    m = re.search(r"every group has one, (\d\.\d\d)-(\d\.\d\d) km/h", _page("README.md"))
+    m = re.search(r"every group has one, (\d\.\d\d)-(\d\.\d\d) km/h", page_text("README.md"))
     assert m, "README.md no longer quotes the range of the fastest steps"
     assert _agree(m.group(1), f"{min(speeds):.2f}") and _agree(m.group(2), f"{max(speeds):.2f}")
 
@@ -913,7 +892,7 @@ def _group_speeds():
 def test_beyond_the_default_groups_range():
     """ "every group now has an Anderson step, from 5.848 km/h (women over 65, 60 kg, 1.65 m) to
     6.779 km/h (young women)": the slowest and fastest of the six groups."""
-    text = _page(R)
+    text = page_text(R)
     m = re.search(r"every group now has an Anderson step, from (\d\.\d{3}) km/h \(women over 65, "
                   r"60 kg, 1.65 m\) to (\d\.\d{3}) km/h \(young women\)", text)  # fmt: skip
     assert m, f"{R} no longer quotes the groups' range"

@@ -13,8 +13,9 @@ from topp_human.solver.engine import solve
 from topp_human.solver.passes import LPBackend, controllable_sets, forward_pass, periodic_profile
 
 
-def _stages(rows_u, rows_x, rhs, n, extra=None):
-    """Stages of a single-phase problem with constant rows ``a u + b x <= h`` at every point."""
+def constant_row_stages(rows_u, rows_x, rhs, n, extra=None):
+    """Stages of a single-phase problem with constant rows ``a u + b x <= h`` at every point
+    (also used by test_verdict.py)."""
     s = np.linspace(0.0, 1.0, n + 1)
     delta = np.diff(s)
     G, h = [], []
@@ -43,7 +44,7 @@ def _time(x, delta):
 def test_point_mass_on_a_line_bang_bang():
     """m L s'' = F, |F| <= F_max, rest to rest: T = 2 sqrt(m L / F_max) (accelerate, brake)."""
     m, L, fmax = 2.0, 3.0, 5.0
-    st = _stages(np.array([m * L, -m * L]), np.zeros(2), np.array([fmax, fmax]), 200)
+    st = constant_row_stages(np.array([m * L, -m * L]), np.zeros(2), np.array([fmax, fmax]), 200)
     be = LPBackend()
     K, fail = controllable_sets(st, (0.0, 0.0), be)
     assert fail is None
@@ -63,7 +64,7 @@ def test_circle_with_centripetal_limit():
     Rest to rest: accelerate to the speed limit, cruise, brake. Periodic: cruise at the limit.
     """
     m, L, R, ft, fn = 1.0, 2.0, 0.5, 4.0, 3.0
-    st = _stages(
+    st = constant_row_stages(
         np.array([m * L, -m * L, 0.0]),
         np.array([0.0, 0.0, m * L**2 / R]),
         np.array([ft, ft, fn]),
@@ -285,7 +286,7 @@ def test_anderson_slower_than_isometric(anderson_result):
 
 def test_no_periodic_step_when_the_path_forces_acceleration():
     """1 <= s'' <= 2 everywhere: from any ṡ(0)^2 = v the step ends at >= v + 2 > v."""
-    st = _stages(
+    st = constant_row_stages(
         np.array([-1.0, 1.0, 0.0]), np.array([0.0, 0.0, 1.0]), np.array([-1.0, 2.0, 10.0]), 50
     )
     with pytest.raises(th.InfeasibleError, match="no periodic step"):
@@ -297,7 +298,7 @@ def test_periodic_search_below_the_greedy_bound():
 
     The periodic optimum is the fixed point of the free-running profile x' = 2 (1 - x): x = 1.
     """
-    st = _stages(
+    st = constant_row_stages(
         np.array([-1.0, 1.0, 0.0]), np.array([0.0, 1.0, 1.0]), np.array([1.0, 1.0, 4.0]), 200
     )
     prof, _, v = periodic_profile(st, LPBackend())

@@ -17,6 +17,7 @@ import pickle
 
 import numpy as np
 import pytest
+from test_engine import constant_row_stages
 
 import topp_human as th
 from topp_human.errors import (
@@ -27,7 +28,6 @@ from topp_human.errors import (
     NoStep,
     Verdict,
 )
-from topp_human.solver.assembly import Stages
 from topp_human.solver.options import SolveOptions
 from topp_human.solver.passes import LPBackend
 from topp_human.solver.problem import Decision, StepProblem, build_problem
@@ -166,19 +166,6 @@ def test_a_bad_kind_is_refused():
         Certificate("hunch")
 
 
-def _stages(rows_u, rows_x, rhs, n):
-    """Single-phase stages with constant rows ``a u + b x <= h`` (as test_engine's)."""
-    s = np.linspace(0.0, 1.0, n + 1)
-    delta = np.diff(s)
-    G, h = [], []
-    for d in delta:
-        start = np.column_stack([rows_u, rows_x])
-        end = np.column_stack([rows_u + 2 * d * rows_x, rows_x])
-        G.append(np.vstack([start, end, [[0.0, -1.0]]]))
-        h.append(np.concatenate([rhs, rhs, [0.0]]))
-    return Stages(s, delta, np.zeros(n, int), G, h, np.zeros(n, int), [], [()])
-
-
 def _problem(engine):
     """A StepProblem holding only what solving given stages needs (back end, engine)."""
     return StepProblem(None, None, [], [], [], None, LPBackend(), engine, True)
@@ -189,7 +176,7 @@ def test_certify_decides_by_clarabels_typed_status(engine):
     """1 <= s̈ <= 2 and ṡ² <= 10: every motion ends faster than it starts, so no periodic
     step exists, but the controllable sets are not empty: the proof is clarabel's
     (status PrimalInfeasible), whichever engine failed first."""
-    stages = _stages(
+    stages = constant_row_stages(
         np.array([-1.0, 1.0, 0.0]), np.array([0.0, 0.0, 1.0]), np.array([-1.0, 2.0, 10.0]), 20
     )
     problem = _problem(engine)
@@ -207,7 +194,7 @@ def test_certify_decides_by_clarabels_typed_status(engine):
 def test_certify_returns_the_socps_step():
     """-1 <= s̈ <= 1 and ṡ² <= 4 has periodic steps (ṡ² = 4 throughout is one, the fastest):
     certify finds it by the SOCP, as a Decision with a step and no certificate."""
-    stages = _stages(
+    stages = constant_row_stages(
         np.array([-1.0, 1.0, 0.0]), np.array([0.0, 0.0, 1.0]), np.array([1.0, 1.0, 4.0]), 20
     )
     decision = _problem("toppra").certify(stages)
