@@ -158,6 +158,8 @@ FIGURES = [
     # ablation.md: the friction study's None row against its mu = 0.67 row
     Figure(AB, "costs 0.04 % (6.606 km/h), no limit gains {0.02} %",
            lambda: 100 * (kmh(**ABL, friction=None) / kmh(**ABL, friction=0.67) - 1)),
+    Figure(AB, "the check grid of {203} stages changes the baseline's speed",
+           lambda: default().grid_speeds[1][0]),
     # benchmarks.md: the model its third step's run was on
     Figure(BM, "(the loaded sole patch, {6.609} km/h)", lambda: kmh()),
 ]  # fmt: skip
@@ -176,7 +178,9 @@ CLAIMS: list[tuple[str, str]] = [
     # test_default_subject
     (README, "young male, 70 kg, 1.70 m, Winter 2009 pattern"),
     # test_path_arrays_have_the_quoted_shape
+    (README, 'print(path.phases) # (("DSP", 0.0, s_c1), ("SSP_FF", ...), ...)'),
     (README, "q, dq, ddq = path.evaluate(s) # (201, 11) each"),
+    (README, "points = path.landmarks(s) # heel_r, toe_r, tip_r, ... (201, 2) [m]"),
     # test_engines_agree_as_quoted
     (README, "print(abs(check.step_time - result.step_time) / result.step_time) # below 1e-8"),
     # test_default_foot_geometry
@@ -195,6 +199,18 @@ CLAIMS: list[tuple[str, str]] = [
     (WM, "and to 3e-4 for friction"),
     # test_ablation_means_have_no_step
     (AB, "Anderson's means have no step (proven; the conflict is in SSP_FR at s = 0.990"),
+    # test_pattern_fit_order
+    (README, "(order-8 Fourier fits)"),
+    (OP, "fitted with an order-8 Fourier series"),
+    # test_pattern_forward_speed_range
+    (OP, "speed of the body [m/s], in (0, 5)"),
+    # test_exit_codes (the runs: tests/test_cli.py::test_no_step_exit_codes)
+    (README, "and still exits 0; `topp-human solve` exits 3 then"),
+    (README, "topp-human # the default step beside the paper (exit 0)"),
+    (README, "Exit codes: 0 success, 2 bad input or configuration, 3 no step exists"),
+    (README, "4 solver/convergence failure, 1 unexpected error"),
+    (CLI, "is an error (exit code 2)"),
+    (CLI, "`solve` exits with 3"),
     # checked in tests/test_docs_reproduction.py (test_readme_fastest_range_is_the_stored_
     # predictions and test_replay_force_plate_mean): a stored prediction, the data
     (README, "every group has one, 5.97-6.89 km/h"),
@@ -215,9 +231,19 @@ def test_default_subject():
 
 
 def test_path_arrays_have_the_quoted_shape():
+    """The README's path example: the phases, the arrays on its 201 points."""
+    _claimed(README, 'print(path.phases) # (("DSP", 0.0, s_c1), ("SSP_FF", ...), ...)')
     _claimed(README, "q, dq, ddq = path.evaluate(s) # (201, 11) each")
-    q, dq, ddq = default().path.evaluate(np.linspace(0.0, 1.0, 201))
+    _claimed(README, "points = path.landmarks(s) # heel_r, toe_r, tip_r, ... (201, 2) [m]")
+    path = default().path
+    (first, start, s_c1), (second, s_start, _), _ = path.phases
+    assert (first, start, second, s_start) == ("DSP", 0.0, "SSP_FF", s_c1)
+    s = np.linspace(0.0, 1.0, 201)
+    q, dq, ddq = path.evaluate(s)
     assert q.shape == dq.shape == ddq.shape == (201, 11)
+    points = path.landmarks(s)
+    assert {"heel_r", "toe_r", "tip_r"} <= set(points)
+    assert all(v.shape == (201, 2) for v in points.values())
 
 
 def test_engines_agree_as_quoted():
@@ -237,7 +263,7 @@ def test_default_foot_geometry():
 
 
 def test_strength_study_default_factor():
-    """"+20 %": the strength study's default factor, which the README's call and the CLI use."""
+    """ "+20 %": the strength study's default factor, which the README's call and the CLI use."""
     for page, text in CLAIMS:
         if "+20 %" in text:
             _claimed(page, text)
@@ -262,6 +288,37 @@ def test_pattern_closure_tolerances():
     assert pattern.CLOSURE_TOL_SPEED == 0.1
 
 
+def test_pattern_fit_order():
+    _claimed(README, "(order-8 Fourier fits)")
+    _claimed(OP, "fitted with an order-8 Fourier series")
+    assert inspect.signature(th.load_pattern).parameters["order"].default == 8
+    assert {getattr(th.load_pattern(), c).order for c in ("hip", "knee", "ankle", "trunk")} == {8}
+
+
+def test_pattern_forward_speed_range():
+    from topp_human.pattern import pattern
+
+    _claimed(OP, "speed of the body [m/s], in (0, 5)")
+    assert pattern.FORWARD_SPEED_RANGE == (0.0, 5.0)
+
+
+def test_exit_codes():
+    """The exit codes the README and docs/cli.md give: the command line's constants and the
+    error classes they map (the runs that exit 0 and 3: tests/test_cli.py)."""
+    from topp_human import cli
+    from topp_human.errors import ConfigError, ConvergenceError, PatternError
+
+    for page, text in CLAIMS:
+        if "exit" in text.lower() and page in (README, CLI):
+            _claimed(page, text)
+    assert (cli.EXIT_OK, cli.EXIT_UNEXPECTED, cli.EXIT_INPUT, cli.EXIT_INFEASIBLE,
+            cli.EXIT_SOLVER) == (0, 1, 2, 3, 4)  # fmt: skip
+    assert cli.exit_code(ConfigError("bad")) == cli.exit_code(PatternError("bad")) == 2
+    assert cli.exit_code(ConvergenceError("no")) == 4
+    assert cli.exit_code(RuntimeError("bug")) == 1
+    assert cli.exit_code(th.InfeasibleError.__new__(th.InfeasibleError)) == 3  # by class
+
+
 #: The strength capacities of which-muscle.md's oracle paragraph (the hip flexors and the ankle
 #: dorsiflexors, the differentiable ones that bind); friction separately.
 FD_STRENGTH = ("hip_flexion", "ankle_dorsiflexion")
@@ -272,8 +329,11 @@ def test_finite_differences_agree_as_quoted():
     """which-muscle.md: at h = 1e-3 the central differences agree with the multipliers to 1e-6
     relatively for the differentiable strength capacities (measured 3.4e-7) and to 3e-4 for
     friction (measured 2.6e-4)."""
-    _claimed(WM, "On the default subject at h = 1e-3 it agrees with the multipliers to 1e-6 "
-                 "relatively for the strength capacities where the speed is differentiable")
+    _claimed(
+        WM,
+        "On the default subject at h = 1e-3 it agrees with the multipliers to 1e-6 "
+        "relatively for the strength capacities where the speed is differentiable",
+    )
     _claimed(WM, "and to 3e-4 for friction")  # fmt: skip
     sens = _sens()
     for name in FD_STRENGTH:
