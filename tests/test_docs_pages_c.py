@@ -16,9 +16,10 @@ Two kinds of entries, both checked here:
   a tolerance of the code, a no-step proof), plus every Figure's text.
 
 The solves go through ``test_docs_numbers.kmh``/``default`` (cached, one per configuration,
-shared with that module when both run). Measured on this shared 2-core machine (2026-12-24,
-load 2-4): the whole module 75 s, ``-m "not slow"`` 25 s; the slow entries are the finite
-differences of which-muscle.md (two solves each) and the ablation's no-step proof.
+shared with that module when both run). Measured alone on this shared 2-core machine
+(2026-12-24, load average 14): the whole module 37 s, ``-m "not slow"`` 22 s; the slow entries
+are the finite differences of which-muscle.md (two solves each) and the ablation's no-step
+proof.
 """
 
 from __future__ import annotations
