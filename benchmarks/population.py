@@ -6,12 +6,12 @@ Run from the repository root (a few minutes on 2 cores)::
 
 1. In this process, for N people of the young men (default body, default grid, the pattern's
    own step length, the study's default calibration ``"young"``): each person solved by
-   :func:`topp_human.population.solve_person` (the shared step problem and the fast path, the
-   full solve where it does not apply) and, in the same run, by :func:`topp_human.solve` of
-   the same person (the same strength, calibration included:
-   :func:`topp_human.population.person_strength` with the same ``calibration``). Reported:
-   the median cost per person of both, over all people and over those the fast path solved,
-   the largest speed difference between the two and their agreement on step or no step.
+   :func:`topp_human.studies.monte_carlo.solve_person` (the shared step problem and the fast
+   path, the full solve where it does not apply) and, in the same run, by
+   :func:`topp_human.solve` of the same person (the same strength, calibration included:
+   :func:`topp_human.studies.monte_carlo.person_strength` with the same ``calibration``).
+   Reported: the median cost per person of both, over all people and over those the fast path
+   solved, the largest speed difference between the two and their agreement on step or no step.
    (Until 2026-12-24 the full solve's strength was built with the default calibration while
    the fast path's was ``"own"``: two different people, hence the 27-of-40 agreement and the
    12 % speed differences of that re-run.)
@@ -32,8 +32,8 @@ CALIBRATION = "young"
 
 def main(n: int = 40) -> None:
     import topp_human
-    from topp_human import population as P
     from topp_human import studies
+    from topp_human.studies import monte_carlo as P
 
     group = ("male", "18-25")
     body = {"mass": 70.0, "height": 1.7}

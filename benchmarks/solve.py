@@ -217,7 +217,10 @@ import json, statistics, sys, time
 sys.path.insert(0, sys.argv[1])
 sys.path.insert(0, sys.argv[1] + "/benchmarks")
 import topp_human as th
-from topp_human import population as P
+try:
+    from topp_human.studies import monte_carlo as P
+except ImportError:  # a BASE from before the studies package
+    from topp_human import population as P
 import solve as bench
 path = th.step_path()
 def person(i):

@@ -155,11 +155,17 @@ def test_no_private_name_is_imported_across_modules():
         ("topp_human.solver.search", "topp_human.solver.engine"),
         ("topp_human.multipliers", "topp_human.solver.engine"),
         ("topp_human.replay", "topp_human.result"),
-        ("topp_human.runner", "topp_human.studies"),
-        ("topp_human.population", "topp_human.studies"),
         ("topp_human.solver.batch", "topp_human.solver.engine"),
-        ("topp_human.solver.batch", "topp_human.population"),
         ("topp_human.subject", "topp_human.constraints"),
+        # the study layer: the runner is the floor of both studies, which stand side by side
+        ("topp_human.studies.runner", "topp_human.studies.variants"),
+        ("topp_human.studies.runner", "topp_human.studies.monte_carlo"),
+        ("topp_human.studies.variants", "topp_human.studies.monte_carlo"),
+        ("topp_human.studies.monte_carlo", "topp_human.studies.variants"),
+        ("topp_human.solver.batch", "topp_human.studies.monte_carlo"),
+        ("topp_human.studies.runner", "topp_human.cli"),
+        ("topp_human.studies.variants", "topp_human.cli"),
+        ("topp_human.studies.monte_carlo", "topp_human.cli"),
     ],
 )
 def test_a_floor_does_not_climb(low, high):
@@ -173,6 +179,31 @@ def test_a_floor_does_not_climb(low, high):
                 seen.add(w)
                 todo.append(w)
     assert high not in seen
+
+
+def test_the_floor_walk_sees_the_study_modules():
+    """The study rules above are not vacuous: the modules exist, and the walk that checks them
+    reaches what they do import (the runner from both studies, the solver from the runner)."""
+    edges, _ = import_graph()
+    for name in ("runner", "variants", "monte_carlo"):
+        assert f"topp_human.studies.{name}" in edges
+    assert "topp_human.studies.runner" in edges["topp_human.studies.variants"]
+    assert "topp_human.studies.runner" in edges["topp_human.studies.monte_carlo"]
+    assert "topp_human.solver.engine" in edges["topp_human.studies.runner"]
+    # a study reaching a sibling through the package's __init__ would hide from the walk (it
+    # skips a package's edges to its own modules): the modules import each other directly
+    for name in ("runner", "variants", "monte_carlo"):
+        assert "topp_human.studies" not in edges[f"topp_human.studies.{name}"]
+
+
+def test_nothing_imports_the_deprecated_study_modules():
+    """``topp_human.population`` and ``topp_human.runner`` are kept for users only (they warn):
+    no module of the package imports them."""
+    edges, _ = import_graph()
+    deprecated = {"topp_human.population", "topp_human.runner"}
+    assert deprecated <= set(edges)
+    users = sorted(m for m, out in edges.items() if out & deprecated)
+    assert users == []
 
 
 def test_the_registries_name_the_options_choices():

@@ -15,11 +15,11 @@ import numpy as np
 import pytest
 
 import topp_human
-from topp_human import population as P
 from topp_human.errors import ConfigError, InfeasibleError
 from topp_human.solver.batch import MAX_ANCHORS, BatchStep, StrengthBatch
 from topp_human.solver.engine import build_problem
 from topp_human.solver.options import SolveOptions
+from topp_human.studies import monte_carlo as P
 
 #: A coarse grid (the dense re-check passes on it for these people; see test_population.py),
 #: no refinement, so that both solves stay on the same grid.

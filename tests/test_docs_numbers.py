@@ -162,8 +162,8 @@ def _own_calibration_failures():
     (population's ``calibration="own"``) cannot be built (a factor above Strength's range)."""
     import re as _re
 
-    from topp_human import population as P
     from topp_human.errors import ConfigError
+    from topp_human.studies import monte_carlo as P
 
     failed, largest = 0, 0.0
     for sex in ("male", "female"):

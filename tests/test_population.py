@@ -16,8 +16,8 @@ import time
 import numpy as np
 import pytest
 
-from topp_human import population as P
 from topp_human import studies
+from topp_human.studies import monte_carlo as P
 from topp_human.subject.strength import anderson_group
 
 #: Small, quick runs: a coarse grid at the pattern's own step length (with the default feet'

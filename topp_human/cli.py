@@ -69,12 +69,12 @@ from .glossary import label
 from .paper import comparison_rows
 from .pattern.io import BUILTIN_PATTERNS
 from .plots import FIGURE_FORMATS, X_AXES
-from .population import PopulationTable, dask_client, run
 from .replay import replay
 from .schema import NO_DEFAULT
 from .sensitivities import sensitivity
 from .solver.engine import constraint_families
 from .solver.options import SolveOptions
+from .studies.monte_carlo import PopulationTable, dask_client, run
 from .subject.strength import AGE_GROUPS, SEXES
 from .version import __version__
 

@@ -1,4 +1,5 @@
-"""Populations of subjects: strength parameters drawn from Anderson et al. (2007), Table 3.
+"""The population study: a Monte Carlo study of people whose strength parameters are drawn
+from Anderson et al. (2007), Table 3 (:func:`population`, run on Dask by :func:`run`).
 
 Table 3 gives, per sex and age group, the mean and the standard deviation (SD) of every
 parameter of every joint direction (package data ``anderson2007_table3_mean.csv`` and
@@ -80,7 +81,21 @@ import time
 
 import numpy as np
 
-from .errors import ConfigError, InfeasibleError, ToppHumanError
+from ..errors import ConfigError, InfeasibleError, ToppHumanError
+from ..solver.batch import BatchStep, StrengthBatch
+from ..solver.engine import DEFAULT_N_GRID, build_problem, check_grid, grid_error, solve
+from ..solver.options import MAX_N_GRID, SolveOptions
+from ..subject import Subject
+from ..subject.calibration import gait_calibration, normal_gait_kinetics, reference_calibration
+from ..subject.strength import (
+    ACTION_KEYS,
+    AGE_GROUPS,
+    EXTENSION_ACTION,
+    FLEXION_ACTION,
+    SEXES,
+    Strength,
+    anderson_group,
+)
 from .runner import (
     RESULT_COLUMNS,
     StudyTable,
@@ -89,20 +104,6 @@ from .runner import (
     check_options,
     progress_bar,
     subject_spec,
-)
-from .solver.batch import BatchStep, StrengthBatch
-from .solver.engine import DEFAULT_N_GRID, build_problem, check_grid, grid_error, solve
-from .solver.options import MAX_N_GRID, SolveOptions
-from .subject import Subject
-from .subject.calibration import gait_calibration, normal_gait_kinetics, reference_calibration
-from .subject.strength import (
-    ACTION_KEYS,
-    AGE_GROUPS,
-    EXTENSION_ACTION,
-    FLEXION_ACTION,
-    SEXES,
-    Strength,
-    anderson_group,
 )
 
 logger = logging.getLogger(__name__)
@@ -113,9 +114,12 @@ __all__ = [
     "CALIBRATIONS",
     "PASSIVE_PARAMETERS",
     "TRUNCATION",
+    "dask_client",
     "draw",
     "parameter_columns",
     "person_strength",
+    "population",
+    "run",
     "solve_person",
     "with_strength",
 ]
@@ -475,7 +479,7 @@ def _template(body: dict, sex: str, age_group: str, options: dict) -> _Template:
 
 
 def _binding_text(binding) -> str:
-    """``"name 51%, ..."`` of (name, share) pairs, as :func:`topp_human.runner.bottleneck`."""
+    """``"name 51%, ..."`` of (name, share) pairs, as ``runner.bottleneck`` writes it."""
     return ", ".join(f"{k} {100 * v:.0f}%" for k, v in binding)
 
 
@@ -805,3 +809,65 @@ def run(
         **solve_options,
     }  # fmt: skip
     return PopulationTable("population", columns, records, settings)
+
+
+def population(
+    sex="male",
+    age_group="18-25",
+    n: int = 100,
+    seed: int = 0,
+    out=None,
+    scheduler=None,
+    **solve_options,
+) -> StudyTable:
+    """Speeds of a population: n people per group, strength drawn from Anderson's Table 3.
+
+    Each person's active strength parameters (C1-C6 of the six joint directions) are drawn from
+    truncated normal distributions with Table 3's mean and SD (independently: the source gives
+    no correlations), at the subject's body size; see :mod:`topp_human.studies.monte_carlo` for
+    the distribution, the gait calibration and the fast path. Runs on Dask (``dask.distributed``).
+
+    Parameters
+    ----------
+    sex : str or sequence of str, default "male"
+        ``"male"``, ``"female"`` or both (every combination with ``age_group`` is a group).
+    age_group : str or sequence of str, default "18-25"
+        ``"18-25"``, ``"55-65"``, ``">65"`` or several.
+    n : int, default 100
+        People per group.
+    seed : int, default 0
+        Person i of a group is the same for every n with the same seed.
+    out : str or path-like, optional
+        A Parquet file (e.g. ``"runs.parquet"``): every finished solve is written to it as it
+        completes (the file rewritten atomically, so it is complete at every moment), and a
+        re-run with the same arguments solves only the people it does not hold yet.
+    scheduler : str or dask.distributed.Client, optional
+        None: a ``LocalCluster`` with one single-threaded worker process per core of this
+        machine (``n_workers`` to choose); an address (``"tcp://host:8786"``) or a client of an
+        existing Dask cluster, to go past one machine (every worker needs topp_human).
+    **solve_options
+        Passed to :func:`topp_human.solve` (``explain`` is always False: no strength search per
+        person), and the population's own keywords: ``subject`` (body size, foot and toe
+        limits; default :meth:`Subject.default`), ``n_workers``, ``progress`` (a bar of the
+        solves done; None: when stderr is a terminal), ``truncation`` (SDs, default 2),
+        ``passive`` (also draw the passive parameters, default False), ``calibration``
+        (``"young"``, ``"own"``, ``"group"`` or ``"none"``), ``fast`` (the fast path, default True).
+
+    Returns
+    -------
+    StudyTable
+        One record per person, in group and person order. Columns: ``sex``, ``age group``,
+        ``person`` (its index), ``run`` (the hash of the arguments that resumes it), the drawn
+        parameters (``"<joint>_<action> <param> [<unit>]"``), the result columns of the other
+        studies (``status``: ``"ok"``, ``"infeasible"`` (proven), ``"no step found"`` (not
+        proven) or the error's class name, with its message in ``reason``; ``change [%]`` is
+        not filled), ``solve time [s]`` and ``solved by`` (``"fast path"`` or ``"full
+        solve"``). A solve that fails is a row, never an exception.
+
+    Examples
+    --------
+    >>> from topp_human import studies
+    >>> table = studies.population("male", "18-25", n=20, out="runs.parquet")  # doctest: +SKIP
+    >>> table.to_dataframe().groupby("status")["speed [m/s]"].describe()       # doctest: +SKIP
+    """
+    return run(sex, age_group, n, seed, out, scheduler, **solve_options)

@@ -1,5 +1,5 @@
-"""The study runner: the public floor under :mod:`topp_human.studies` and
-:mod:`topp_human.population`.
+"""The study runner: the public floor under the studies of :mod:`topp_human.studies`
+(:mod:`~topp_human.studies.variants` and :mod:`~topp_human.studies.monte_carlo`).
 
 - :class:`StudyTable`: the outcome of a study, one record per variant (its text, CSV, DataFrame
   and pickle forms), with the :data:`RESULT_COLUMNS` every study shares;
@@ -27,9 +27,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import ConfigError, InfeasibleError, ToppHumanError
-from .solver.engine import solve
-from .subject import Subject
+from ..errors import ConfigError, InfeasibleError, ToppHumanError
+from ..solver.engine import solve
+from ..subject import Subject
 
 logger = logging.getLogger(__name__)
 

@@ -1,10 +1,11 @@
-"""Studies: many solves that differ in one thing, as one table.
+"""Variant studies: solves that differ from a reference in one thing, as one table.
 
-Every study has the signature ``f(subject=None, *, n_jobs=None, progress=None, **solve_options)``
-(plus its own keyword arguments, such as ``factor`` or ``values``) and returns a
-:class:`StudyTable`. ``solve_options`` are passed to :func:`topp_human.solve` for every variant,
-so the defaults of a study are the defaults of ``solve``; a variant only changes what the study
-is about.
+Every study here has the signature
+``f(subject=None, *, n_jobs=None, progress=None, **solve_options)`` (plus its own keyword
+arguments, such as ``factor`` or ``values``) and returns a :class:`~topp_human.studies.StudyTable`
+whose ``change [%]`` is relative to the reference variant. Each builds its tasks
+``(labels, subject_spec(subject), solve_options)`` and runs them with
+:func:`topp_human.studies.runner.run`; :data:`STUDIES` names them for the command line.
 
 * :func:`ablation` -- each constraint family off, velocity dependence off, isometric limits, toe
   joint locked or free;
@@ -12,28 +13,10 @@ is about.
 * :func:`friction` -- the friction coefficient;
 * :func:`step_length` -- the step length;
 * :func:`groups` -- the six Anderson et al. (2007) groups (sex x age group) at the subject's size;
-* :func:`population` -- people with strength parameters drawn from Table 3's means and SDs, on
-  Dask (its own signature; not in :data:`STUDIES`).
 * :func:`prosthesis` -- a transtibial prosthesis: the passive ankle's stiffness, the powered
   ankle's torque and power, on the stance side, the swing side and over a stride.
 
-A variant without a step is a row like any other: speed ``None``, ``status`` ``"infeasible"``
-(proven: :attr:`~topp_human.InfeasibleError.proven`) or ``"no step found"`` (not proven), and
-the bottleneck's ``phase``, ``s`` and ``binding`` constraints from the
-:class:`~topp_human.InfeasibleError` (other failures of the solve, such as a step path that
-cannot be built, give ``status`` = the error's class name). Nothing is dropped.
-
-Variants run (:func:`topp_human.runner.run`) in parallel processes
-(:class:`concurrent.futures.ProcessPoolExecutor`; ``n_jobs`` processes, ``None`` =
-``os.cpu_count()``, ``1`` = in this process), with a tqdm progress bar when ``progress`` is
-true, or when it is ``None`` and stderr is a terminal (no bar, and no error, when tqdm is not
-installed). The registry :data:`STUDIES` maps each study's name to its function.
-
-Examples
---------
->>> from topp_human import studies
->>> table = studies.strength(step_length=0.55, n_grid=60, n_jobs=1)  # doctest: +SKIP
->>> print(table.to_text())                                           # doctest: +SKIP
+The population study, people drawn from distributions, is :mod:`topp_human.studies.monte_carlo`.
 """
 
 from __future__ import annotations
@@ -45,12 +28,11 @@ from dataclasses import replace as _dc_replace
 
 import numpy as np
 
-from .constraints import PassiveAnkle, PoweredAnkle
-from .errors import ConfigError
-from .path import step_path
-from .population import run as population_run
+from ..constraints import PassiveAnkle, PoweredAnkle
+from ..errors import ConfigError
+from ..path import step_path
+from ..subject.strength import ACTIONS, AGE_GROUPS, SEXES, isometric_constant_limits
 from .runner import (
-    RESULT_COLUMNS,
     StudyTable,
     as_subject,
     check_options,
@@ -60,24 +42,19 @@ from .runner import (
     subject_spec,
     table,
 )
-from .subject.strength import ACTIONS, AGE_GROUPS, SEXES, isometric_constant_limits
 
 logger = logging.getLogger(__name__)
 
 __all__ = [
-    "RESULT_COLUMNS",
+    "ABLATIONS",
     "STUDIES",
-    "StudyTable",
     "ablation",
     "friction",
     "groups",
-    "population",
     "prosthesis",
     "step_length",
     "strength",
 ]
-
-# The table and the running of variants: topp_human.runner.
 
 # --------------------------------------------------------------------------------------------
 # The studies
@@ -361,68 +338,6 @@ def groups(subject=None, *, n_jobs=None, progress=None, **solve_options) -> Stud
     records = run("groups", tasks, n_jobs, progress)
     relative(records, ref)
     return table("groups", ("sex", "age group"), records, subject, solve_options)
-
-
-def population(
-    sex="male",
-    age_group="18-25",
-    n: int = 100,
-    seed: int = 0,
-    out=None,
-    scheduler=None,
-    **solve_options,
-) -> StudyTable:
-    """Speeds of a population: n people per group, strength drawn from Anderson's Table 3.
-
-    Each person's active strength parameters (C1-C6 of the six joint directions) are drawn from
-    truncated normal distributions with Table 3's mean and SD (independently: the source gives
-    no correlations), at the subject's body size; see :mod:`topp_human.population` for the
-    distribution, the gait calibration and the fast path. Runs on Dask (``dask.distributed``).
-
-    Parameters
-    ----------
-    sex : str or sequence of str, default "male"
-        ``"male"``, ``"female"`` or both (every combination with ``age_group`` is a group).
-    age_group : str or sequence of str, default "18-25"
-        ``"18-25"``, ``"55-65"``, ``">65"`` or several.
-    n : int, default 100
-        People per group.
-    seed : int, default 0
-        Person i of a group is the same for every n with the same seed.
-    out : str or path-like, optional
-        A Parquet file (e.g. ``"runs.parquet"``): every finished solve is written to it as it
-        completes (the file rewritten atomically, so it is complete at every moment), and a
-        re-run with the same arguments solves only the people it does not hold yet.
-    scheduler : str or dask.distributed.Client, optional
-        None: a ``LocalCluster`` with one single-threaded worker process per core of this
-        machine (``n_workers`` to choose); an address (``"tcp://host:8786"``) or a client of an
-        existing Dask cluster, to go past one machine (every worker needs topp_human).
-    **solve_options
-        Passed to :func:`topp_human.solve` (``explain`` is always False: no strength search per
-        person), and the population's own keywords: ``subject`` (body size, foot and toe
-        limits; default :meth:`Subject.default`), ``n_workers``, ``progress`` (a bar of the
-        solves done; None: when stderr is a terminal), ``truncation`` (SDs, default 2),
-        ``passive`` (also draw the passive parameters, default False), ``calibration``
-        (``"young"``, ``"own"``, ``"group"`` or ``"none"``), ``fast`` (the fast path, default True).
-
-    Returns
-    -------
-    StudyTable
-        One record per person, in group and person order. Columns: ``sex``, ``age group``,
-        ``person`` (its index), ``run`` (the hash of the arguments that resumes it), the drawn
-        parameters (``"<joint>_<action> <param> [<unit>]"``), the result columns of the other
-        studies (``status``: ``"ok"``, ``"infeasible"`` (proven), ``"no step found"`` (not
-        proven) or the error's class name, with its message in ``reason``; ``change [%]`` is
-        not filled), ``solve time [s]`` and ``solved by`` (``"fast path"`` or ``"full
-        solve"``). A solve that fails is a row, never an exception.
-
-    Examples
-    --------
-    >>> from topp_human import studies
-    >>> table = studies.population("male", "18-25", n=20, out="runs.parquet")  # doctest: +SKIP
-    >>> table.to_dataframe().groupby("status")["speed [m/s]"].describe()       # doctest: +SKIP
-    """
-    return population_run(sex, age_group, n, seed, out, scheduler, **solve_options)
 
 
 # --------------------------------------------------------------------------------------------

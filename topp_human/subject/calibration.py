@@ -214,7 +214,7 @@ def gait_calibration(strength, sources=SOURCES) -> dict:
     strength : Strength
         The subject's strength; its own scale factors and calibration are ignored: the factor
         is relative to its Anderson parameters (Table 3's means for ``Strength.for_group``,
-        or the parameters drawn for one person by :mod:`topp_human.population`) and its toe
+        or the parameters drawn for one person by :mod:`topp_human.studies.monte_carlo`) and its toe
         limits.
     sources : tuple of str, default ("winter1991", "trial")
         Records of normal walking (:data:`SOURCES`).
