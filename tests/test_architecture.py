@@ -181,31 +181,6 @@ def test_a_floor_does_not_climb(low, high):
     assert high not in seen
 
 
-def test_the_floor_walk_sees_the_study_modules():
-    """The study rules above are not vacuous: the modules exist, and the walk that checks them
-    reaches what they do import (the runner from both studies, the solver from the runner)."""
-    edges, _ = import_graph()
-    for name in ("runner", "variants", "monte_carlo"):
-        assert f"topp_human.studies.{name}" in edges
-    assert "topp_human.studies.runner" in edges["topp_human.studies.variants"]
-    assert "topp_human.studies.runner" in edges["topp_human.studies.monte_carlo"]
-    assert "topp_human.solver.engine" in edges["topp_human.studies.runner"]
-    # a study reaching a sibling through the package's __init__ would hide from the walk (it
-    # skips a package's edges to its own modules): the modules import each other directly
-    for name in ("runner", "variants", "monte_carlo"):
-        assert "topp_human.studies" not in edges[f"topp_human.studies.{name}"]
-
-
-def test_nothing_imports_the_deprecated_study_modules():
-    """``topp_human.population`` and ``topp_human.runner`` are kept for users only (they warn):
-    no module of the package imports them."""
-    edges, _ = import_graph()
-    deprecated = {"topp_human.population", "topp_human.runner"}
-    assert deprecated <= set(edges)
-    users = sorted(m for m, out in edges.items() if out & deprecated)
-    assert users == []
-
-
 def test_the_registries_name_the_options_choices():
     """Every engine and fixed point that SolveOptions accepts has its entry, and no other."""
     assert set(problem.ENGINES) == set(options.ENGINES)
@@ -296,3 +271,28 @@ def test_the_lazy_packages_are_not_stdlib_or_ours():
     for name in LAZY:
         assert name.split(".")[0] not in sys.stdlib_module_names
         assert not name.startswith(PACKAGE)
+
+
+def test_the_floor_walk_sees_the_study_modules():
+    """The study rules above are not vacuous: the modules exist, and the walk that checks them
+    reaches what they do import (the runner from both studies, the solver from the runner)."""
+    edges, _ = import_graph()
+    for name in ("runner", "variants", "monte_carlo"):
+        assert f"topp_human.studies.{name}" in edges
+    assert "topp_human.studies.runner" in edges["topp_human.studies.variants"]
+    assert "topp_human.studies.runner" in edges["topp_human.studies.monte_carlo"]
+    assert "topp_human.solver.engine" in edges["topp_human.studies.runner"]
+    # a study reaching a sibling through the package's __init__ would hide from the walk (it
+    # skips a package's edges to its own modules): the modules import each other directly
+    for name in ("runner", "variants", "monte_carlo"):
+        assert "topp_human.studies" not in edges[f"topp_human.studies.{name}"]
+
+
+def test_nothing_imports_the_deprecated_study_modules():
+    """``topp_human.population`` and ``topp_human.runner`` are kept for users only (they warn):
+    no module of the package imports them."""
+    edges, _ = import_graph()
+    deprecated = {"topp_human.population", "topp_human.runner"}
+    assert deprecated <= set(edges)
+    users = sorted(m for m, out in edges.items() if out & deprecated)
+    assert users == []
