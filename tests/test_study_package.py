@@ -9,6 +9,7 @@ paths (the bytes a table pickled before the move holds).
 
 from __future__ import annotations
 
+import csv
 import importlib
 import pickle
 import pkgutil
@@ -18,7 +19,9 @@ import types
 
 import pytest
 
+import topp_human as th
 from topp_human import studies
+from topp_human.cli import main
 from topp_human.studies import monte_carlo, runner, variants
 
 #: ``from topp_human.studies import X`` before the package: the study layer's names of the former
@@ -133,3 +136,57 @@ def test_the_package_itself_imports_no_deprecated_module():
         timeout=120,
     )
     assert done.returncode == 0, done.stderr
+
+
+# --------------------------------------------------------------------------------------------
+# The recipe of docs/architecture.md, "A study": a new study built on the runner alone
+# --------------------------------------------------------------------------------------------
+
+#: Body masses of the recipe's study [kg]; the last is the reference of ``change [%]``.
+MASSES = (60.0, 70.0)
+#: The grid of its solves: with n_grid given there is no refinement, and 60 stages pass the
+#: dense re-check on the default subject at the pattern's own step length (test_population).
+RECIPE_OPTIONS = {"n_grid": 60}
+
+
+def mass_study(subject=None, *, masses=MASSES, n_jobs=None, progress=None, **solve_options):
+    """Speed against body mass, written as the recipe says (runner functions only)."""
+    subject = runner.as_subject(subject)
+    runner.check_options("mass", solve_options)
+    tasks = [
+        ({"mass [kg]": m}, runner.subject_spec(subject.replace(mass=m)), dict(solve_options))
+        for m in masses
+    ]
+    records = runner.run("mass", tasks, n_jobs, progress)
+    runner.relative(records, len(masses) - 1)
+    return runner.table("mass", ("mass [kg]",), records, subject, solve_options)
+
+
+@pytest.fixture(scope="module")
+def direct_speeds():
+    """The oracle: topp_human.solve of each variant's subject, called directly."""
+    return [th.solve(th.Subject(mass=m), **RECIPE_OPTIONS).average_speed for m in MASSES]
+
+
+def test_the_recipe_study_gives_the_direct_solves(direct_speeds):
+    table = mass_study(**RECIPE_OPTIONS, n_jobs=1, progress=False)
+    assert table.columns == ("mass [kg]", *studies.RESULT_COLUMNS)
+    assert [r["status"] for r in table.records] == ["ok", "ok"]
+    # the same solve of the same subject (rebuilt from its spec): equal to rounding
+    speeds = [r["speed [m/s]"] for r in table.records]
+    assert speeds == pytest.approx(direct_speeds, rel=1e-9)
+    change = 100.0 * (direct_speeds[0] / direct_speeds[1] - 1.0)
+    assert table.records[0]["change [%]"] == pytest.approx(change, rel=1e-6, abs=1e-9)
+    assert table.records[1]["change [%]"] == 0.0
+
+
+def test_the_recipe_study_runs_from_the_command_line(direct_speeds, tmp_path, monkeypatch):
+    """Registered in STUDIES, it is ``topp-human study mass``, with its CSV."""
+    monkeypatch.setitem(studies.STUDIES, "mass", mass_study)
+    argv = ["study", "mass", "--n-grid", "60", "--jobs", "1", "--no-progress"]
+    assert main([*argv, "--out", str(tmp_path)]) == 0
+    with (tmp_path / "study_mass.csv").open(encoding="utf-8") as fh:
+        rows = list(csv.DictReader(fh))
+    assert [float(r["mass [kg]"]) for r in rows] == list(MASSES)
+    speeds = [float(r["speed [m/s]"]) for r in rows]
+    assert speeds == pytest.approx(direct_speeds, rel=1e-9)

@@ -212,6 +212,24 @@ def solve_parameters() -> tuple[str, ...]:
 
 
 def check_options(study: str, solve_options: dict, reserved: Sequence[str] = ()) -> None:
+    """Check a study's common solve options before any solve.
+
+    Parameters
+    ----------
+    study : str
+        The study's name, for the messages.
+    solve_options : dict
+        Keyword arguments for :func:`topp_human.solve` (every name must be one of its
+        parameters but ``subject``).
+    reserved : sequence of str, optional
+        Options the study varies itself, which cannot be common ones (``"friction"`` in the
+        friction study).
+
+    Raises
+    ------
+    ConfigError
+        On an unknown option (the valid ones listed) or a reserved one.
+    """
     valid = solve_parameters()
     unknown = sorted(set(solve_options) - set(valid))
     if unknown:
@@ -345,11 +363,36 @@ def relative(records: list[dict], reference: int | None) -> None:
 
 
 def table(name, own_columns, records, subject, solve_options) -> StudyTable:
+    """The study's :class:`StudyTable`: its own columns, then :data:`RESULT_COLUMNS`.
+
+    Parameters
+    ----------
+    name : str
+    own_columns : sequence of str
+        The labels of the study's tasks, with their units (``"mass [kg]"``).
+    records : list of dict
+        One per task (:func:`run`), in order.
+    subject : Subject
+        The study's subject, recorded in ``settings["subject"]`` (:func:`subject_spec`).
+    solve_options : dict
+        The common solve options, recorded in ``settings``.
+
+    Returns
+    -------
+    StudyTable
+    """
     settings = {"subject": subject_spec(subject), **solve_options}
     return StudyTable(name, tuple(own_columns) + RESULT_COLUMNS, records, settings)
 
 
 def as_subject(subject):
+    """The study's subject: ``subject``, or :meth:`Subject.default` for None.
+
+    Raises
+    ------
+    ConfigError
+        If ``subject`` is neither a :class:`~topp_human.Subject` nor None.
+    """
     if subject is None:
         return Subject.default()
     if not isinstance(subject, Subject):
