@@ -16,7 +16,7 @@ import sys
 import pytest
 
 import topp_human
-from topp_human.solver import options, problem, strategies
+from topp_human.solver import engines, options, problem, strategies
 
 PACKAGE = "topp_human"
 ROOT = pathlib.Path(topp_human.__file__).resolve().parent
@@ -150,6 +150,8 @@ def test_no_private_name_is_imported_across_modules():
     ("low", "high"),
     [
         ("topp_human.solver.problem", "topp_human.solver.engine"),
+        ("topp_human.solver.engines", "topp_human.solver.problem"),
+        ("topp_human.solver.options", "topp_human.solver.problem"),
         ("topp_human.solver.strategies", "topp_human.result"),
         ("topp_human.solver.diagnosis", "topp_human.solver.engine"),
         ("topp_human.solver.search", "topp_human.solver.engine"),
@@ -176,8 +178,11 @@ def test_a_floor_does_not_climb(low, high):
 
 
 def test_the_registries_name_the_options_choices():
-    """Every engine and fixed point that SolveOptions accepts has its entry, and no other."""
+    """Every engine and fixed point that SolveOptions accepts has its entry, and no other:
+    the engines are one registry (solver.engines), which the problem and the options read."""
     assert set(problem.ENGINES) == set(options.ENGINES)
+    assert problem.ENGINES is engines.ENGINES and options.ENGINES is engines.ENGINE_NAMES
+    assert options.OPTIONS["engine"].choices is engines.ENGINE_NAMES
     assert set(strategies.FIXED_POINTS) == set(options.FIXED_POINTS)
 
 

@@ -22,6 +22,7 @@ from ..errors import ConfigError
 from ..path.step_path import PATH_FITS, PHASES, REAR_TOE_MODELS
 from ..pattern.io import BUILTIN_PATTERNS
 from ..schema import Field, number
+from .engines import ENGINE_NAMES
 
 __all__ = [
     "SolveOptions",
@@ -33,8 +34,10 @@ __all__ = [
     "OPTIONS",
 ]
 
-#: Names of the engines.
-ENGINES = ("toppra", "socp")
+#: Names of the engines: the registry's (:data:`topp_human.solver.engines.ENGINE_NAMES`, a
+#: live sequence of str: ``"toppra"``, ``"socp"`` and any added by
+#: :func:`~topp_human.solver.engines.register_engine`).
+ENGINES = ENGINE_NAMES
 #: Names of the velocity fixed points.
 FIXED_POINTS = ("restriction", "tangent")
 
@@ -94,9 +97,9 @@ OPTIONS = MappingProxyType({
         help="number of stages over the step (default 100, refined automatically while the "
         "self-check fails)",
     ),
-    "engine": _choice(
-        "solver engine", ENGINES, "toppra", recorded=True, flag=True, metavar="ENGINE",
-        help="toppra (default) or socp",
+    "engine": Field(  # its choices are the registry's names, read at each use
+        "str", "-", "solver engine", choices=ENGINES, default="toppra", recorded=True,
+        flag=True, metavar="ENGINE",
     ),
     "solver": Field(
         "str", "-", "stage LP back end", default=None, recorded=True, flag=True, metavar="NAME",
@@ -256,8 +259,10 @@ class SolveOptions:
             )
         if not isinstance(self.engine, str) or self.engine not in ENGINES:
             raise ConfigError(
-                f"engine = {self.engine!r} is not one of {ENGINES}: 'toppra' (TOPP-RA passes) or "
-                "'socp' (the whole step as one second-order cone program)."
+                f"engine = {self.engine!r} is not one of the registered engines {ENGINES}: "
+                "'toppra' (TOPP-RA passes, the default), 'socp' (the whole step as one "
+                "second-order cone program) or one added by "
+                "topp_human.solver.engines.register_engine."
             )
         if not isinstance(self.fixed_point, str) or self.fixed_point not in FIXED_POINTS:
             raise ConfigError(

@@ -4,8 +4,9 @@
   solve (the subject's strength, the contact conditions, its prostheses, any the caller adds);
 - :func:`build_problem`: the step path, the grid and the phases' dynamics, evaluated once, as a
   :class:`StepProblem`, which every solve of that step shares;
-- :data:`ENGINES`: the registry of engines (``"toppra"``, ``"socp"``), each a function
-  ``engine(problem, stages, v_guess) -> (profile, K, v)`` that raises
+- :data:`ENGINES`: the registry of engines (``"toppra"``, ``"socp"`` and any added by
+  :func:`~topp_human.solver.engines.register_engine`; :mod:`topp_human.solver.engines`), each
+  a function ``engine(problem, stages, v_guess) -> (profile, K, v)`` that raises
   :class:`~topp_human.errors.NoStep` (one :class:`~topp_human.errors.Verdict`) without a step;
 - :class:`Decision`: what :meth:`StepProblem.certify` decides about stages without a step
   found (a certificate, a step, or neither).
@@ -19,18 +20,18 @@ from __future__ import annotations
 import logging
 import time
 from dataclasses import dataclass, field, replace
-from types import MappingProxyType
 
 from ..constraints import ContactConditions, PathConstraint, StrengthFamily, TorqueLimits
 from ..constraints.window import WindowRows
 from ..dynamics import PlanarHumanModel
-from ..errors import Certificate, ConfigError, InfeasibleError, NoStep, SolverError, Verdict
+from ..errors import Certificate, ConfigError, InfeasibleError, NoStep, SolverError
 from ..path import step_path
 from ..path.step_path import path_fit_arguments
 from ..subject import Subject
 from .assembly import build_stages, make_grid, prepare_phases
+from .engines import ENGINES, get_engine
 from .options import SolveOptions
-from .passes import X_CAP, LPBackend, controllable_sets, forward_pass, periodic_profile
+from .passes import X_CAP, LPBackend, controllable_sets
 from .socp import solve_socp
 
 logger = logging.getLogger(__name__)
@@ -224,7 +225,7 @@ class StepProblem:
         what it computed (:attr:`NoStep.controllable <topp_human.errors.NoStep>`, the sets of
         the free terminal set and the stage where they empty; ``socp``, the SOCP's own verdict)
         for :meth:`certify`."""
-        return ENGINES[self.engine](self, stages, v_guess)
+        return get_engine(self.engine)(self, stages, v_guess)
 
     def certify(self, stages, failure=None) -> Decision:
         """Decide stages on which TOPP-RA found no step: exactly, or by the whole-step SOCP.
@@ -276,68 +277,6 @@ class StepProblem:
             for c in self.constraints
             if c.depends_on_velocity and (c.inner_is_restriction or not climb)
         ]
-
-
-def toppra_engine(problem, stages, v_guess=None):
-    """The ``"toppra"`` engine: TOPP-RA passes, with the periodic search of
-    :func:`~topp_human.solver.passes.periodic_profile` when ``problem.periodic``.
-
-    Parameters
-    ----------
-    problem : StepProblem
-    stages : Stages
-        The assembled stage problems (:func:`~topp_human.solver.assembly.build_stages`).
-    v_guess : float, optional
-        A guess of the periodic ṡ(0)² [1/s²] (the previous iterate's).
-
-    Returns
-    -------
-    (profile, K, v)
-        The profile, the controllable sets, shape (N + 1, 2) [1/s²], and ṡ(0)² [1/s²].
-
-    Raises
-    ------
-    NoStep
-        Without a step; its ``controllable`` is ``(K, fail)``, the free terminal set's
-        controllable sets and the stage where they empty (None: they do not).
-    """
-    K, fail = controllable_sets(stages, (0.0, X_CAP), problem.backend)
-    if not problem.periodic and fail is not None:
-        raise NoStep(
-            Verdict(
-                f"no admissible motion through the step: from s = {stages.s[fail]:.4f} on, "
-                "no state can reach the end of the step (empty controllable set)"
-            ),
-            controllable=(K, fail),
-        )
-    try:
-        if problem.periodic:
-            return periodic_profile(stages, problem.backend, v_guess=v_guess, free=(K, fail))
-        prof = forward_pass(stages, K[0, 1], K, problem.backend)
-        return prof, K, prof.x[0]
-    except InfeasibleError as exc:  # the passes' answer, in words: the verdict's cause
-        raise NoStep(exc.verdict, controllable=(K, fail)) from exc
-
-
-def socp_engine(problem, stages, v_guess=None):
-    """The ``"socp"`` engine: the whole step as one second-order cone program
-    (:func:`~topp_human.solver.socp.solve_socp`), an independent check of ``"toppra"``.
-
-    Parameters and returns as :func:`toppra_engine` (``v_guess`` is not used); a failure
-    (:class:`~topp_human.errors.NoStep`) carries the SOCP's own verdict as its ``socp`` (with
-    clarabel's certificate, if it gave one).
-    """
-    try:
-        prof = solve_socp(stages, problem.periodic)
-    except InfeasibleError as exc:
-        raise NoStep(exc.verdict, socp=exc.verdict) from exc
-    K, _ = controllable_sets(stages, (0.0, X_CAP), problem.backend)
-    return prof, K, prof.x[0]
-
-
-#: The engines by name (:attr:`SolveOptions.engine`): ``engine(problem, stages, v_guess) ->
-#: (profile, K, v)``. Its keys are :data:`~topp_human.solver.options.ENGINES` (a test checks).
-ENGINES = MappingProxyType({"toppra": toppra_engine, "socp": socp_engine})
 
 
 def build_problem(subject, options: SolveOptions, n_grid=None):
