@@ -177,6 +177,22 @@ def test_a_floor_does_not_climb(low, high):
     assert high not in seen
 
 
+def test_the_dynamics_never_reach_the_path():
+    """The dynamics sit below the path (docs/architecture.md, the domain floor): a phase's
+    :class:`~topp_human.dynamics.phases.PhaseSpec` is the dynamics', the path's phase table
+    builds it, and no module of ``dynamics`` reaches a module of ``path``."""
+    edges, _ = import_graph()
+    start = [m for m in edges if m == "topp_human.dynamics" or m.startswith("topp_human.dynamics.")]
+    assert len(start) >= 4  # the package and its modules were read
+    seen, todo = set(start), list(start)
+    while todo:
+        for w in edges.get(todo.pop(), ()):
+            if w not in seen:
+                seen.add(w)
+                todo.append(w)
+    assert [m for m in seen if m == "topp_human.path" or m.startswith("topp_human.path.")] == []
+
+
 def test_the_registries_name_the_options_choices():
     """Every engine and fixed point that SolveOptions accepts has its entry, and no other:
     the engines are one registry (solver.engines), which the problem and the options read."""

@@ -5,7 +5,8 @@ import pytest
 
 import topp_human as th
 from topp_human.dynamics import PlanarHumanModel
-from topp_human.dynamics.phases import PHASE_SPECS, phase_dynamics
+from topp_human.dynamics.phases import phase_dynamics
+from topp_human.path.phases import PHASE_SPECS
 from topp_human.subject import LINKS
 
 G = 9.81

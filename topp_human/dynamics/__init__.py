@@ -24,7 +24,7 @@ from .conventions import (
     link_angle_index,
 )
 from .model import STANDARD_GRAVITY, FootPoints, LinkParams, PlanarHumanModel
-from .phases import PHASE_SPECS, PhaseDynamics, PhaseSpec, phase_dynamics
+from .phases import PhaseDynamics, PhaseSpec, phase_dynamics
 
 __all__ = [
     "COORDINATES",
@@ -37,7 +37,6 @@ __all__ = [
     "N_Q",
     "PARENT",
     "PATCH_LANDMARKS",
-    "PHASE_SPECS",
     "PhaseDynamics",
     "PhaseSpec",
     "phase_dynamics",

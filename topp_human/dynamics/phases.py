@@ -8,8 +8,9 @@ where ``tau`` are the phase's actuated joint torques (B: 7, 6 and 7 columns for 
 SSP_FR, as in the paper), ``lam`` the torques of the joints the phase locks (the front toe in
 DSP, both toes in SSP_FF, the swing toe in SSP_FR; their motion is prescribed by the path, so
 their torque is whatever it must be and has no limit), and ``F`` the contact force components.
-Which joints are actuated or locked and which contact force components act comes from the
-phase table (:mod:`topp_human.path.phases`, :attr:`~topp_human.path.phases.Phase.spec`). With
+Which joints are actuated or locked and which contact force components act is a
+:class:`PhaseSpec`, defined here and given by the path (``path.phase_spec(phase)``, built from
+its phase table, :mod:`topp_human.path.phases`; this module imports nothing of the path). With
 the default contact model DSP has the front heel B (x, z) and the rear toe tip (x, z), a pinned
 point about which the rear toe link rolls; with the paper's ``"flat"`` model the rear toe link
 stays a body with its own contacts: the rear toe joint C (x, z) and the rear toe tip (z), whose
@@ -28,17 +29,37 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ConfigError
-from ..path.phases import PhaseSpec, contact_table
 from .conventions import JOINT_ANGLE_JACOBIAN, JOINTS
 
-__all__ = ["PHASE_SPECS", "PhaseSpec", "PhaseDynamics", "lock_joints", "phase_dynamics"]
+__all__ = ["PhaseSpec", "PhaseDynamics", "lock_joints", "phase_dynamics"]
 
 
-#: The phases' actuators, locks and contacts in the default contact model (``"rolling"``, with
-#: the sole patches of a foot with a contact depth); each path gives its own with
-#: :meth:`~topp_human.path.StepPath.phase_spec` (the phase table, :mod:`topp_human.path.phases`,
-#: is their one definition).
-PHASE_SPECS = {p.name: p.spec for p in contact_table("rolling", heel=True, ball=True)}
+@dataclass(frozen=True)
+class PhaseSpec:
+    """Which joints are actuated or locked and which contact forces act in a phase.
+
+    Attributes
+    ----------
+    actuated : tuple of str
+        Joints whose torques are unknowns bounded by the strength model.
+    locked : tuple of str
+        Joints whose motion is prescribed with no torque limit (free torques).
+    contacts : tuple of (str, str)
+        Contact force components as (landmark, axis) with axis ``"x"`` or ``"z"``.
+    """
+
+    actuated: tuple[str, ...]
+    locked: tuple[str, ...]
+    contacts: tuple[tuple[str, str], ...]
+
+    @property
+    def unknowns(self) -> tuple[str, ...]:
+        """Names of the stacked unknown vector ``w = [tau, lam, F]``."""
+        return (
+            tuple(f"tau_{j}" for j in self.actuated)
+            + tuple(f"lock_{j}" for j in self.locked)
+            + tuple(f"F{axis}_{p}" for p, axis in self.contacts)
+        )
 
 
 @dataclass(frozen=True)
@@ -136,8 +157,9 @@ def phase_dynamics(model, path, phase: str, s, locked=()) -> PhaseDynamics:
     -------
     PhaseDynamics
     """
-    if phase not in PHASE_SPECS:
-        raise ConfigError(f"phase = {phase!r} is not one of {tuple(PHASE_SPECS)}.")
+    names = tuple(name for name, _, _ in path.phases)  # the path's own phase table
+    if phase not in names:
+        raise ConfigError(f"phase = {phase!r} is not one of {names}.")
     spec = lock_joints(path.phase_spec(phase), locked)
     s = np.atleast_1d(np.asarray(s, dtype=float))
     q, dq, ddq = path.evaluate(s, phase=phase)

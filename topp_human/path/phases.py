@@ -5,9 +5,10 @@ stance leg. Each phase is one :class:`Phase` entry: its name (the paper's DSP, S
 the gait event that ends it, and the :mod:`~topp_human.path.legs` mode of each leg. Everything
 else is derived from the entry: the contacts and free variables of the path
 (:mod:`topp_human.path.construction`), the boundary conditions between phases, and the
-:class:`PhaseSpec` of the equations of motion (actuated and locked joints, contact force
-components) that :mod:`topp_human.dynamics.phases` uses. Adding a phase or a contact model is
-one more entry or one more table in :data:`CONTACT_MODELS`.
+:class:`~topp_human.dynamics.phases.PhaseSpec` of the equations of motion (actuated and locked
+joints, contact force components; a class of :mod:`topp_human.dynamics.phases`, re-exported
+here) that the dynamics evaluate. Adding a phase or a contact model is one more entry or one
+more table in :data:`CONTACT_MODELS`.
 
 Contact models (``step_path(..., rear_toe=...)``):
 
@@ -35,9 +36,18 @@ from __future__ import annotations
 from dataclasses import dataclass
 from types import MappingProxyType
 
+from ..dynamics.phases import PhaseSpec  # the dynamics' vocabulary, re-exported
 from .legs import FootFlat, HeelPivot, LegMode, Swing, TipPivot, ToePivot
 
-__all__ = ["PhaseSpec", "Phase", "CONTACT_MODELS", "PHASES", "EVENTS", "contact_table"]
+__all__ = [
+    "PhaseSpec",
+    "Phase",
+    "CONTACT_MODELS",
+    "PHASES",
+    "PHASE_SPECS",
+    "EVENTS",
+    "contact_table",
+]
 
 #: Names of the phases of a step, in order (the paper's).
 PHASES = ("DSP", "SSP_FF", "SSP_FR")
@@ -46,34 +56,6 @@ PHASES = ("DSP", "SSP_FF", "SSP_FR")
 #: (:class:`~topp_human.pattern.GaitPattern`): left toe-off, right heel-off, and left heel strike
 #: (0.5, the end of the step).
 EVENTS = ("left_toe_off", "right_heel_off", "left_heel_strike")
-
-
-@dataclass(frozen=True)
-class PhaseSpec:
-    """Which joints are actuated or locked and which contact forces act in a phase.
-
-    Attributes
-    ----------
-    actuated : tuple of str
-        Joints whose torques are unknowns bounded by the strength model.
-    locked : tuple of str
-        Joints whose motion is prescribed with no torque limit (free torques).
-    contacts : tuple of (str, str)
-        Contact force components as (landmark, axis) with axis ``"x"`` or ``"z"``.
-    """
-
-    actuated: tuple[str, ...]
-    locked: tuple[str, ...]
-    contacts: tuple[tuple[str, str], ...]
-
-    @property
-    def unknowns(self) -> tuple[str, ...]:
-        """Names of the stacked unknown vector ``w = [tau, lam, F]``."""
-        return (
-            tuple(f"tau_{j}" for j in self.actuated)
-            + tuple(f"lock_{j}" for j in self.locked)
-            + tuple(f"F{axis}_{p}" for p, axis in self.contacts)
-        )
 
 
 @dataclass(frozen=True)
@@ -167,6 +149,12 @@ def contact_table(rear_toe: str, heel: bool = False, ball: bool = False) -> tupl
     if not (heel or ball):
         return CONTACT_MODELS[rear_toe]
     return _TABLES[(rear_toe, bool(heel), bool(ball))]
+
+
+#: The phases' actuators, locks and contacts in the default contact model (``"rolling"``, with
+#: the sole patches of a foot with a contact depth); each path gives its own with
+#: :meth:`~topp_human.path.StepPath.phase_spec` (the phase table is their one definition).
+PHASE_SPECS = {p.name: p.spec for p in contact_table("rolling", heel=True, ball=True)}
 
 
 def table_name(table) -> str:

@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..path.phases import PhaseSpec
+from ..dynamics.phases import PhaseSpec
 from ..path.step_path import mirror
 
 __all__ = ["MirroredStep", "mirror_spec", "step_sources", "STRIDE_SUFFIX"]
