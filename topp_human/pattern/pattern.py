@@ -791,6 +791,51 @@ def build_pattern(
     given = {"hip": hip, "knee": knee, "ankle": ankle, "trunk": trunk, "foot": foot}
     given["hip_height"] = hip_height
     given["forward_speed"] = forward_speed
+    data = _sampled_channels(given, percent, labels, rows, where)
+    _check_angles(data, labels, rows, where)
+    _check_height_and_speed(data, labels, rows, where)
+    if right_heel_off is None:
+        _check_toe_off(right_toe_off, where)
+    else:
+        _check_events(right_toe_off, right_heel_off, where)
+    keep = _one_cycle(percent, data, labels, rows, where, name)
+    phi = percent[keep] / 100.0
+    _check_enough_samples(phi, order, where)
+    series, fit_rms = _fit_channels(phi, {k: arr[keep] for k, arr in data.items()}, order)
+    foot_is_relative = foot_is_relative and "foot" in data  # one from the joints is not
+    flat, reference, series["foot"] = _foot_flat(
+        series["foot"], right_toe_off, right_heel_off, foot_is_relative, labels, where, name
+    )
+    if right_heel_off is None:  # then flat is not None: _foot_flat raised otherwise
+        try:
+            right_heel_off = detect_heel_off(
+                series["foot"], flat.start, right_toe_off, heel_off_threshold
+            )
+        except PatternError as exc:
+            raise PatternError(f"{where}{exc}") from exc
+    return GaitPattern(
+        hip=series["hip"],
+        knee=series["knee"],
+        ankle=series["ankle"],
+        trunk=series["trunk"],
+        foot=series["foot"],
+        hip_height=series.get("hip_height"),
+        forward_speed=series.get("forward_speed"),
+        right_toe_off=right_toe_off,
+        right_heel_off=right_heel_off,
+        name=name,
+        source=source,
+        cycle_duration=cycle_duration,
+        speed=speed,
+        heel_off_threshold=heel_off_threshold,
+        foot_flat_reference=reference,
+        foot_flat_interval=None if flat is None else (flat.start, flat.end),
+        fit_rms=fit_rms,
+    )
+
+
+def _sampled_channels(given, percent, labels, rows, where) -> dict[str, np.ndarray]:
+    """The channels given (None: absent) as float arrays, one finite value per sample."""
     data = {k: np.asarray(v, dtype=float) for k, v in given.items() if v is not None}
     for key, arr in data.items():
         if arr.shape != percent.shape:
@@ -803,6 +848,11 @@ def build_pattern(
             raise PatternError(
                 f"{where}column {labels[key]!r}, {rows[int(bad[0])]}: value is not finite."
             )
+    return data
+
+
+def _check_angles(data, labels, rows, where) -> None:
+    """The joint angles in :data:`ANGLE_RANGES` and the trunk in :data:`TRUNK_RANGE` [rad]."""
     for key, (lo, hi) in ANGLE_RANGES.items():
         if key not in data:
             continue
@@ -828,6 +878,11 @@ def build_pattern(
                 "(90 deg = upright, > 90 deg leaning back); if you have a tilt from vertical, "
                 "add 90 deg."
             )
+
+
+def _check_height_and_speed(data, labels, rows, where) -> None:
+    """The hip height in :data:`HIP_HEIGHT_RANGE` [m] and the forward speed in
+    :data:`FORWARD_SPEED_RANGE` [m/s], both ends excluded (with a hint at km/h)."""
     if "hip_height" in data:
         lo, hi = HIP_HEIGHT_RANGE
         bad = np.flatnonzero((data["hip_height"] <= lo) | (data["hip_height"] >= hi))
@@ -857,12 +912,12 @@ def build_pattern(
                 "for walking (both ends excluded). Give it in m/s, positive in the walking "
                 f"direction.{hint}"
             )
-    if right_heel_off is None:
-        _check_toe_off(right_toe_off, where)
-    else:
-        _check_events(right_toe_off, right_heel_off, where)
 
-    # Cycle closure: the 0 % and 100 % samples describe the same instant.
+
+def _one_cycle(percent, data, labels, rows, where, name) -> np.ndarray:
+    """The samples of one cycle, shape (N,) of bool: a 100 % sample, when there is a 0 % one,
+    describes the same instant; it is checked to close the cycle (:data:`CLOSURE_TOL_ANGLE`,
+    :data:`CLOSURE_TOL_HEIGHT`, :data:`CLOSURE_TOL_SPEED`) and dropped."""
     keep = np.ones(percent.size, dtype=bool)
     if percent[-1] == 100.0 and percent[0] == 0.0:
         for key, arr in data.items():
@@ -886,7 +941,11 @@ def build_pattern(
         logger.info(
             "pattern %r: no 100 %% sample, so the closure of the cycle is not checked.", name
         )
-    phi = percent[keep] / 100.0
+    return keep
+
+
+def _check_enough_samples(phi, order, where) -> None:
+    """An order-``order`` Fourier fit needs 2 order + 1 samples in one cycle (``phi``)."""
     n_needed = 2 * order + 1
     if phi.size < n_needed:
         raise PatternError(
@@ -895,25 +954,38 @@ def build_pattern(
             "every 2 %) or lower the order."
         )
 
+
+def _fit_channels(phi, samples, order) -> tuple[dict[str, FourierSeries], dict[str, float]]:
+    """The Fourier fit of each channel sampled at the cycle fractions ``phi``, and its RMS
+    residual [rad, m or m/s]; an absent trunk is upright, an absent foot angle is derived from
+    the joint angles, ``hip - knee + ankle + (trunk - pi/2)`` (not yet made relative)."""
     series: dict[str, FourierSeries] = {}
     fit_rms: dict[str, float] = {}
-    for key, arr in data.items():
-        series[key] = FourierSeries.fit(phi, arr[keep], order)
-        fit_rms[key] = float(np.sqrt(np.mean((series[key](phi) - arr[keep]) ** 2)))
+    for key, arr in samples.items():
+        series[key] = FourierSeries.fit(phi, arr, order)
+        fit_rms[key] = float(np.sqrt(np.mean((series[key](phi) - arr) ** 2)))
     if "trunk" not in series:
         series["trunk"] = FourierSeries.constant(UPRIGHT, order)
         fit_rms["trunk"] = 0.0
     if "foot" not in series:
         derived = series["hip"] - series["knee"] + series["ankle"] + (series["trunk"] - UPRIGHT)
-        samples = data["hip"] - data["knee"] + data["ankle"]
-        samples = samples + (data["trunk"] - UPRIGHT if "trunk" in data else 0.0)
+        derived_samples = samples["hip"] - samples["knee"] + samples["ankle"]
+        if "trunk" in samples:
+            derived_samples = derived_samples + (samples["trunk"] - UPRIGHT)
         series["foot"] = derived
-        fit_rms["foot"] = float(np.sqrt(np.mean((derived(phi) - samples[keep]) ** 2)))
-        foot_is_relative = False
+        fit_rms["foot"] = float(np.sqrt(np.mean((derived(phi) - derived_samples) ** 2)))
+    return series, fit_rms
 
+
+def _foot_flat(foot, right_toe_off, right_heel_off, foot_is_relative, labels, where, name):
+    """``(flat, reference, foot)``: the flat-foot interval of stance (:class:`FootFlat`, or
+    None when a foot-to-ground angle and the heel-off are given and none is found), the foot
+    angle's mean over it [rad] and the foot-to-ground angle (FourierSeries [rad]): ``foot``
+    minus the reference, unless ``foot`` is already foot-to-ground (then it is checked to
+    average 0 within :data:`FOOT_FLAT_ZERO_TOL`, and the reference is 0)."""
     flat: FootFlat | None
     try:
-        flat = find_foot_flat(series["foot"], right_toe_off)
+        flat = find_foot_flat(foot, right_toe_off)
     except PatternError as exc:
         if right_heel_off is None or not foot_is_relative:
             raise PatternError(f"{where}{exc}") from exc
@@ -922,7 +994,7 @@ def build_pattern(
     reference = 0.0
     if flat is not None and not foot_is_relative:
         reference = flat.reference
-        series["foot"] = series["foot"] - reference
+        foot = foot - reference
         logger.debug(
             "pattern %r: foot flat on [%.4f, %.4f], reference %.3f deg",
             name,
@@ -938,29 +1010,4 @@ def build_pattern(
             f"{np.degrees(FOOT_FLAT_ZERO_TOL):.0f} deg. Give the angle of the sole to the "
             "ground (0 = flat, + = toes up), not the absolute foot segment angle."
         )
-    if right_heel_off is None:  # then flat is not None: find_foot_flat raised otherwise
-        try:
-            right_heel_off = detect_heel_off(
-                series["foot"], flat.start, right_toe_off, heel_off_threshold
-            )
-        except PatternError as exc:
-            raise PatternError(f"{where}{exc}") from exc
-    return GaitPattern(
-        hip=series["hip"],
-        knee=series["knee"],
-        ankle=series["ankle"],
-        trunk=series["trunk"],
-        foot=series["foot"],
-        hip_height=series.get("hip_height"),
-        forward_speed=series.get("forward_speed"),
-        right_toe_off=right_toe_off,
-        right_heel_off=right_heel_off,
-        name=name,
-        source=source,
-        cycle_duration=cycle_duration,
-        speed=speed,
-        heel_off_threshold=heel_off_threshold,
-        foot_flat_reference=reference,
-        foot_flat_interval=None if flat is None else (flat.start, flat.end),
-        fit_rms=fit_rms,
-    )
+    return flat, reference, foot
