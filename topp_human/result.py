@@ -315,134 +315,42 @@ def build_result(
     """Assemble a :class:`Result` from a converged profile (and verify it)."""
     t_start = time.perf_counter()
     timings = {} if timings is None else timings
-    s = stages.s
-    x = np.maximum(profile.x, 0.0)
-    sdot = np.sqrt(x)
-    if np.any(sdot <= 0.0):
-        raise InfeasibleError("the optimal profile stops (ṡ = 0) somewhere on the step")
-    u_start, u_end = end_accelerations(profile)
-    u = np.concatenate([u_start, u_end[-1:]])  # s̈ just after each grid point (the last: before)
-    dt = 2.0 * stages.delta / (sdot[1:] + sdot[:-1])
-    t = np.concatenate([[0.0], np.cumsum(dt)])
-    step_times = tuple(float(np.interp(k + 1.0, s, t) - np.interp(k, s, t)) for k in range(steps))
-    step_time = float(t[-1]) / steps
-
+    law = _time_law(stages, profile, steps)
     ws = _stage_w(stages, profile)
-    n = s.size
-    q = np.zeros((n, 11))
-    dq = np.zeros((n, 11))
-    for i, (p, j, _) in enumerate(ws):
-        q[i] = stages.phases[p].dyn.q[j]
-        dq[i] = stages.phases[p].dyn.dq[j]
-    ang = _joint_angles(q)
-    dang = dq @ np.asarray(JOINT_ANGLE_JACOBIAN).T * sdot[:, None]
-    torques = {name: np.full(n, np.nan) for name in JOINTS}
-    forces = {name: np.zeros((n, 2)) for name in CONTACT_POINTS}
-    for i, (p, _, w) in enumerate(ws):
-        spec = stages.phases[p].dyn.spec
-        for k, joint in enumerate(spec.actuated):
-            torques[joint][i] = w[k]
-        off = len(spec.actuated) + len(spec.locked)
-        for k, (point, axis) in enumerate(spec.contacts):
-            forces[point][i, 0 if axis == "x" else 1] += w[off + k]
-    limits = {}
-    for k, joint in enumerate(JOINTS):
-        lo, hi = np.full(n, -np.inf), np.full(n, np.inf)
-        for c in constraints:
-            bound = c.joint_limits(joint, ang[:, k], dang[:, k])
-            if bound is not None:
-                lo, hi = np.maximum(lo, bound[0]), np.minimum(hi, bound[1])
-        limits[joint] = np.stack([lo, hi], axis=1)
+    q, ang, dang = _joint_motion(stages, ws, law.sdot)
+    torques, forces = _torques_and_forces(stages, ws)
+    limits = _torque_limits(constraints, ang, dang)
     lm = model.landmarks(q)
     fz = sum(f[:, 1] for f in forces.values())
     zmp = sum(lm[p][:, 0] * forces[p][:, 1] for p in CONTACT_POINTS) / fz
-    links = {}
-    for link in LINKS:
-        seg = subject.segments[link]
-        links[link] = MappingProxyType(
-            {
-                "mass": seg.mass,
-                "inertia": seg.inertia,
-                "com": _freeze(model.link_com(link, q)),
-                "angle": _freeze(q[:, 2 + LINKS.index(link)]),
-            }
-        )
-
-    # maximum velocity curve and binding rows at the grid points
-    backend = LPBackend()
+    backend = LPBackend()  # the maximum velocity curve's and the binding rows' stage LPs
     mvc = np.array([stage_mvc(stages, i, backend) or 0.0 for i in range(len(stages.G))])
     sdot_max = np.sqrt(np.concatenate([mvc, mvc[-1:]]))
-
-    # binding rows at each grid point: the start rows of the stage after it and the end rows of
-    # the stage before it (each with that stage's own solution)
-    def binding_rows(st, y, part):
-        G, h = stages.G[st], stages.h[st]
-        names = stages.names[stages.phase_index[st]]
-        m = len(names)
-        slack = (h - G @ y) / (1.0 + np.abs(G).sum(axis=1))
-        rows = range(m) if part == "start" else range(m, 2 * m)
-        return [names[j % m] for j in rows if slack[j] < 1e-7]
-
-    n_st = len(stages.G)
-    active = []
-    foreign = []  # rows of the previous phase's last stage at a phase boundary
-    for i in range(n):
-        names_i = []
-        if i < n_st:
-            names_i += binding_rows(i, np.asarray(profile.y[i], dtype=float), "start")
-        if i > 0:
-            y = np.array(profile.y[i - 1], dtype=float)
-            ends = binding_rows(i - 1, y, "end")
-            names_i += ends
-            if i < n_st and stages.phase_index[i - 1] != stages.phase_index[i]:
-                foreign.append(set(ends) - set(names_i[: len(names_i) - len(ends)]))
-            else:
-                foreign.append(set())
-        else:
-            foreign.append(set())
-        if not names_i and i < n_st:
-            # on the boundary of the controllable set: u is set by the sets ahead (a braking
-            # arc); report the rows that bind at that boundary (the backward-pass LP)
-            y_k = _controllable_boundary(stages, i, controllable, backend)
-            if y_k is not None and abs(y_k[1] - profile.x[i]) <= 1e-6 * (1.0 + profile.x[i]):
-                names_i += binding_rows(i, y_k, "start") + binding_rows(i, y_k, "end")
-        active.append(tuple(dict.fromkeys(names_i)))
-    saturation = {}
-    for p, ph in enumerate(stages.phases):
-        idx = np.flatnonzero(stages.phase_index == p)
-        total = float(np.sum(dt[idx]))
-        shares = {}
-        for i in idx:
-            for name in active[i]:
-                if name in foreign[i]:  # binds at the end of the previous phase, not in this one
-                    continue
-                shares[name] = shares.get(name, 0.0) + dt[i] / total
-        saturation[ph.label] = MappingProxyType(dict(sorted(shares.items(), key=lambda kv: -kv[1])))
-    switch = _switch_points(stages, profile)
+    active, foreign = _active_rows(stages, profile, controllable, backend)
     res = Result(
-        average_speed=path.step_length / step_time,
-        step_time=step_time,
+        average_speed=path.step_length / law.step_time,
+        step_time=law.step_time,
         steps=int(steps),
-        step_times=step_times,
+        step_times=law.step_times,
         iterations=iterations,
         solve_time=solve_time,
-        s=_freeze(s),
-        sdot=_freeze(sdot),
-        sddot=_freeze(u),
-        t=_freeze(t),
+        s=_freeze(stages.s),
+        sdot=_freeze(law.sdot),
+        sddot=_freeze(law.sddot),
+        t=_freeze(law.t),
         phases=tuple((ph.label, float(ph.s[0]), float(ph.s[-1])) for ph in stages.phases),
         sdot_max=_freeze(sdot_max),
-        switch_points=switch,
+        switch_points=_switch_points(stages, profile),
         torques=MappingProxyType({k: _freeze(v) for k, v in torques.items()}),
         torque_limits=MappingProxyType({k: _freeze(v) for k, v in limits.items()}),
         joint_angles=MappingProxyType({k: _freeze(ang[:, i]) for i, k in enumerate(JOINTS)}),
         joint_velocities=MappingProxyType({k: _freeze(dang[:, i]) for i, k in enumerate(JOINTS)}),
         contact_forces=MappingProxyType({k: _freeze(v) for k, v in forces.items()}),
-        links=MappingProxyType(links),
+        links=MappingProxyType(_links(subject, model, q)),
         landmarks=MappingProxyType({k: _freeze(v) for k, v in lm.items()}),
         zmp=_freeze(zmp),
         active=tuple(active),
-        saturation=MappingProxyType(saturation),
+        saturation=MappingProxyType(_saturation(stages, law.dt, active, foreign)),
         settings=MappingProxyType(dict(settings)),
         timings=MappingProxyType(timings),
         subject=subject,
@@ -456,6 +364,165 @@ def build_result(
     )
     report = res.verify()
     timings["result"] = time.perf_counter() - t_start
+    _check_report(report)
+    return res
+
+
+@dataclass(frozen=True)
+class _TimeLaw:
+    """The profile as a time law on the grid: ṡ [1/s], s̈ just after each point [1/s²], the
+    stage durations dt, shape (N - 1,), and the times t [s], the duration of each step and
+    their mean (``step_time``) [s]."""
+
+    sdot: np.ndarray
+    sddot: np.ndarray
+    dt: np.ndarray
+    t: np.ndarray
+    step_times: tuple
+    step_time: float
+
+
+def _time_law(stages, profile, steps) -> _TimeLaw:
+    """The time law of ``profile``: each stage at its mean acceleration, 2 Δs / (ṡ_i + ṡ_i+1);
+    raises InfeasibleError where the profile stops (ṡ = 0)."""
+    s = stages.s
+    x = np.maximum(profile.x, 0.0)
+    sdot = np.sqrt(x)
+    if np.any(sdot <= 0.0):
+        raise InfeasibleError("the optimal profile stops (ṡ = 0) somewhere on the step")
+    u_start, u_end = end_accelerations(profile)
+    u = np.concatenate([u_start, u_end[-1:]])  # s̈ just after each grid point (the last: before)
+    dt = 2.0 * stages.delta / (sdot[1:] + sdot[:-1])
+    t = np.concatenate([[0.0], np.cumsum(dt)])
+    step_times = tuple(float(np.interp(k + 1.0, s, t) - np.interp(k, s, t)) for k in range(steps))
+    return _TimeLaw(sdot, u, dt, t, step_times, float(t[-1]) / steps)
+
+
+def _joint_motion(stages, ws, sdot):
+    """``(q, angles, velocities)`` at the grid points: the coordinates, shape (N, 11) [m, rad],
+    and the joint angles [rad] and velocities [rad/s], shape (N, 9) in :data:`JOINTS` order."""
+    n = len(ws)
+    q = np.zeros((n, 11))
+    dq = np.zeros((n, 11))
+    for i, (p, j, _) in enumerate(ws):
+        q[i] = stages.phases[p].dyn.q[j]
+        dq[i] = stages.phases[p].dyn.dq[j]
+    ang = _joint_angles(q)
+    dang = dq @ np.asarray(JOINT_ANGLE_JACOBIAN).T * sdot[:, None]
+    return q, ang, dang
+
+
+def _torques_and_forces(stages, ws):
+    """The joint torques [N·m] (NaN where a joint is not actuated) and the ground forces on the
+    body at each contact point, (Fx, Fz) [N] (zero when off), from the unknowns ``ws``."""
+    n = len(ws)
+    torques = {name: np.full(n, np.nan) for name in JOINTS}
+    forces = {name: np.zeros((n, 2)) for name in CONTACT_POINTS}
+    for i, (p, _, w) in enumerate(ws):
+        spec = stages.phases[p].dyn.spec
+        for k, joint in enumerate(spec.actuated):
+            torques[joint][i] = w[k]
+        off = len(spec.actuated) + len(spec.locked)
+        for k, (point, axis) in enumerate(spec.contacts):
+            forces[point][i, 0 if axis == "x" else 1] += w[off + k]
+    return torques, forces
+
+
+def _torque_limits(constraints, ang, dang) -> dict:
+    """Each joint's [min, max] torque [N·m], shape (N, 2): the intersection of what every
+    family allows it at the motion's angles and velocities ([-inf, inf] if none bounds it)."""
+    n = ang.shape[0]
+    limits = {}
+    for k, joint in enumerate(JOINTS):
+        lo, hi = np.full(n, -np.inf), np.full(n, np.inf)
+        for c in constraints:
+            bound = c.joint_limits(joint, ang[:, k], dang[:, k])
+            if bound is not None:
+                lo, hi = np.maximum(lo, bound[0]), np.minimum(hi, bound[1])
+        limits[joint] = np.stack([lo, hi], axis=1)
+    return limits
+
+
+def _links(subject, model, q) -> dict:
+    """Per link: its mass [kg], inertia [kg·m²], centre of mass (N, 2) [m] and angle (N,)
+    [rad] along the motion."""
+    links = {}
+    for link in LINKS:
+        seg = subject.segments[link]
+        links[link] = MappingProxyType(
+            {
+                "mass": seg.mass,
+                "inertia": seg.inertia,
+                "com": _freeze(model.link_com(link, q)),
+                "angle": _freeze(q[:, 2 + LINKS.index(link)]),
+            }
+        )
+    return links
+
+
+def _binding_rows(stages, st, y, part):
+    """The labels of stage ``st``'s rows that bind at ``y`` (relative slack below 1e-7): its
+    start rows (``part="start"``) or its end rows (``"end"``)."""
+    G, h = stages.G[st], stages.h[st]
+    names = stages.names[stages.phase_index[st]]
+    m = len(names)
+    slack = (h - G @ y) / (1.0 + np.abs(G).sum(axis=1))
+    rows = range(m) if part == "start" else range(m, 2 * m)
+    return [names[j % m] for j in rows if slack[j] < 1e-7]
+
+
+def _active_rows(stages, profile, controllable, backend):
+    """``(active, foreign)`` at each grid point: the binding rows (the start rows of the stage
+    after it and the end rows of the stage before it, each with that stage's own solution; on
+    a braking arc, the rows that bind at the controllable set's boundary) and, at a phase
+    boundary, those of the previous phase's last stage only."""
+    n_st = len(stages.G)
+    active = []
+    foreign = []  # rows of the previous phase's last stage at a phase boundary
+    for i in range(n_st + 1):
+        names_i = []
+        if i < n_st:
+            names_i += _binding_rows(stages, i, np.asarray(profile.y[i], dtype=float), "start")
+        if i > 0:
+            y = np.array(profile.y[i - 1], dtype=float)
+            ends = _binding_rows(stages, i - 1, y, "end")
+            names_i += ends
+            if i < n_st and stages.phase_index[i - 1] != stages.phase_index[i]:
+                foreign.append(set(ends) - set(names_i[: len(names_i) - len(ends)]))
+            else:
+                foreign.append(set())
+        else:
+            foreign.append(set())
+        if not names_i and i < n_st:
+            # on the boundary of the controllable set: u is set by the sets ahead (a braking
+            # arc); report the rows that bind at that boundary (the backward-pass LP)
+            y_k = _controllable_boundary(stages, i, controllable, backend)
+            if y_k is not None and abs(y_k[1] - profile.x[i]) <= 1e-6 * (1.0 + profile.x[i]):
+                names_i += _binding_rows(stages, i, y_k, "start")
+                names_i += _binding_rows(stages, i, y_k, "end")
+        active.append(tuple(dict.fromkeys(names_i)))
+    return active, foreign
+
+
+def _saturation(stages, dt, active, foreign) -> dict:
+    """Per phase (by label), the share of its duration each row binds, largest first."""
+    saturation = {}
+    for p, ph in enumerate(stages.phases):
+        idx = np.flatnonzero(stages.phase_index == p)
+        total = float(np.sum(dt[idx]))
+        shares = {}
+        for i in idx:
+            for name in active[i]:
+                if name in foreign[i]:  # binds at the end of the previous phase, not in this one
+                    continue
+                shares[name] = shares.get(name, 0.0) + dt[i] / total
+        saturation[ph.label] = MappingProxyType(dict(sorted(shares.items(), key=lambda kv: -kv[1])))
+    return saturation
+
+
+def _check_report(report) -> None:
+    """Raise VerificationError when a re-check exceeds :data:`VERIFY_GRID_TOL` (at the grid
+    points) or :data:`VERIFY_DENSE_TOL` (between them)."""
     bad = {
         k: v
         for k, v in report.items()
@@ -466,7 +533,6 @@ def build_result(
             f"the solution fails its own re-check: {bad} (tolerances: grid {VERIFY_GRID_TOL}, "
             f"between grid points {VERIFY_DENSE_TOL})"
         )
-    return res
 
 
 def _controllable_boundary(stages, i, K, backend):
