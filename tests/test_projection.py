@@ -283,3 +283,65 @@ def test_section_of_two_squares():
     S = section_hull(Q, Q, 1e-12)
     assert S is not None
     np.testing.assert_allclose(sorted(map(tuple, S)), sorted(map(tuple, Q)), atol=1e-9)
+
+
+def _point_family(rng, E, r, tight):
+    """Row sets of E points in (s̈, ṡ²) that change little from point to point, as a phase's
+    points do: four rows around ``(0, 1)`` and six more in random directions within 4 of it
+    (``(0, 1)`` strictly inside), the other rows farther than the four allow (redundant), all
+    turned and moved a little per point; at the points ``tight`` one of the redundant rows is
+    moved in to cut the polygon there alone."""
+    ang0 = rng.uniform(0.0, 2.0 * np.pi, r)
+    ang0[:4] = [0.0, 0.5 * np.pi, np.pi, 1.5 * np.pi]
+    b0 = np.concatenate([rng.uniform(0.3, 3.0, 10), rng.uniform(10.0, 14.0, r - 10)])
+    t = np.linspace(0.0, 1.0, E)[:, None]
+    ang = ang0 + 0.2 * np.sin(3.0 * t + ang0)
+    a, c = np.cos(ang), np.sin(ang)
+    b = c + b0 * (1.0 + 0.3 * np.cos(5.0 * t + b0))
+    # (the four rows keep the polygon within 3.9 of (0, 1) along each axis, the redundant
+    # ones at least 7 from it, beyond the corners of those four turned by 0.2)
+    b[tight, r - 1] = c[tight, r - 1] + 0.05  # this row now bounds the polygon near (0, 1)
+    return a, c, b
+
+
+@settings(max_examples=15, deadline=None)
+@given(
+    seed=st.integers(0, 2**31 - 1),
+    E=st.integers(24, 60),
+    r=st.integers(20, 40),
+    angle=st.floats(0.0, 2.0 * np.pi),
+)
+def test_polygons_of_many_points_from_a_subset_equal_the_lp(seed, E, r, angle):
+    """Many polygons of many rows (the subset of the rows that bound a sample, then every
+    polygon checked on all its rows, and computed again where it fails): each polygon's
+    support function equals HiGHS on all the point's rows, in random directions, at the
+    sampled points, at the others and at those where a row left out of the subset cuts."""
+    from topp_human.solver import projection
+
+    rng = np.random.default_rng(seed)
+    tight = np.array([j for j in range(1, E - 1) if j % projection.SUBSET_STEP][:3])
+    a, c, b = _point_family(rng, E, r, tight)
+    calls = []
+    full = projection._point_polygons
+
+    def spy(*args):
+        calls.append(args[0].shape)
+        return full(*args)
+
+    projection._point_polygons = spy
+    try:
+        V, ok = point_polygons(a, c, b)
+    finally:
+        projection._point_polygons = full
+    # the sample, the subset for all points, and all rows again at the points that cut
+    assert len(calls) == 3, calls
+    assert calls[1][0] == E and calls[1][1] < r
+    assert calls[2][0] >= tight.size
+    assert ok.all()  # bounded, with area
+    for e in range(E):
+        for turn in (0.0, 2.1, 4.2):
+            d = np.array([np.cos(angle + turn), np.sin(angle + turn)])
+            res = _lp(-d, np.stack([a[e], c[e]], axis=1), b[e])
+            assert res is not None
+            got = float(np.max(V[e] @ d))
+            assert abs(got + res[0]) <= TOL * (1.0 + abs(res[0])), (e, turn)

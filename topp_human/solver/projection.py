@@ -77,6 +77,20 @@ FAR = 0.5
 #: Points closer than this (relative to 1 + their size) are one vertex [-].
 MERGE_TOL = 1e-12
 
+#: :func:`point_polygons` computes from a subset of the rows with at least this many
+#: polygons [-] ...
+SUBSET_MIN = 24
+#: ... of at least this many rows [-]:
+SUBSET_ROWS = 16
+#: the rows that bound a sample of the polygons, every SUBSET_STEP-th [-], ...
+SUBSET_STEP = 6
+#: ... unless they are more than this share of the rows [-];
+SUBSET_SHARE = 0.6
+#: a vertex of a subset's polygon may lie this far outside another row, relative to the
+#: row's size at the vertex (``|(a, c)| (1 + |v|) + |b|``) [-]: a row through the vertex,
+#: to rounding.
+SUBSET_TOL = 1e-13
+
 FREE_TOL = 1e-12
 """A free force component's coefficient in a row at most this share of the row's
 ``|a| + |c| + |g|`` counts as 0 (:func:`free_mask`): the elimination of the equations of
@@ -203,6 +217,15 @@ def _slice(px, py, level, slack=0.0):
 def point_polygons(a, c, b, tol: float = POLY_TOL):
     """The polygons ``{(s, x): a_j s + c_j x <= b_j}`` of many point row sets at once.
 
+    The rows that bound the polygons are few (a polygon of a phase's point has about five
+    vertices, of about 40 rows in single support on the toe) and much the same from point to
+    point, so with many polygons of many rows (:data:`SUBSET_MIN`) the polygons are first
+    computed from a subset: every row that is an edge (or touches the polygon) at a sample
+    of the points, every :data:`SUBSET_STEP`-th. A polygon of the subset contains the true
+    one; it is the true one when each of its vertices meets every other row, to
+    :data:`SUBSET_TOL` of the row's size (a row through a vertex to rounding). Every polygon
+    that fails this, or is flagged, is computed again from all its rows.
+
     Each row's line is cut by the other rows (and the box ``|s|, |x| <= LP_BOX``) to the
     segment that meets them all, a 1-D LP per line (O(r²) per polygon, not the O(r³) of
     testing every pair's meeting point); the segments' ends are the polygon's vertices. Sorted
@@ -228,6 +251,40 @@ def point_polygons(a, c, b, tol: float = POLY_TOL):
     a = np.asarray(a, dtype=float)
     c = np.asarray(c, dtype=float)
     b = np.asarray(b, dtype=float)
+    E, r = a.shape
+    if E < SUBSET_MIN or r < SUBSET_ROWS:
+        return _point_polygons(a, c, b, tol)[:2]
+    sample = np.unique(np.append(np.arange(0, E, SUBSET_STEP), E - 1))
+    edges = _point_polygons(a[sample], c[sample], b[sample], tol)[2]
+    rows = np.flatnonzero(edges.any(axis=0))
+    if rows.size > SUBSET_SHARE * r:
+        return _point_polygons(a, c, b, tol)[:2]
+    out, ok, _ = _point_polygons(a[:, rows], c[:, rows], b[:, rows], tol)
+    # a zero row that fails (no polygon at all), as the full computation flags it
+    norms = np.hypot(a, c)
+    zero = norms <= 1e-12 * np.maximum(norms.max(axis=1, keepdims=True), 1e-300)
+    ok &= ~np.any(zero & (b < -tol), axis=1)
+    # each vertex on every row: a polygon of the subset with a vertex outside one is not the
+    # true polygon
+    excess = a[:, None, :] * out[:, :, :1] + c[:, None, :] * out[:, :, 1:] - b[:, None, :]
+    size = (
+        norms[:, None, :] * (1.0 + np.abs(out).max(axis=2, keepdims=True)) + np.abs(b)[:, None, :]
+    )
+    again = np.flatnonzero(~ok | np.any(excess > SUBSET_TOL * size, axis=(1, 2)))
+    if again.size:
+        out2, ok2, _ = _point_polygons(a[again], c[again], b[again], tol)
+        V = max(out.shape[1], out2.shape[1])
+        out = np.concatenate([out, np.repeat(out[:, -1:], V - out.shape[1], axis=1)], axis=1)
+        out[again] = np.concatenate(
+            [out2, np.repeat(out2[:, -1:], V - out2.shape[1], axis=1)], axis=1
+        )
+        ok[again] = ok2
+    return out, ok
+
+
+def _point_polygons(a, c, b, tol):
+    """:func:`point_polygons` from all the rows given: ``(vertices, ok, edges)``, edges shape
+    (E, r) of bool: the rows whose line meets the polygon (its edges, and rows touching it)."""
     E = a.shape[0]
     norms = np.hypot(a, c)
     scale = norms.max(axis=1, keepdims=True)
@@ -281,7 +338,7 @@ def point_polygons(a, c, b, tol: float = POLY_TOL):
     area = 0.5 * (xs * np.roll(ys, -1, axis=1) - np.roll(xs, -1, axis=1) * ys).sum(axis=1)
     big = 1.0 + np.abs(out).max(axis=(1, 2))
     ok &= area > 1e-10 * big * big
-    return out, ok
+    return out, ok, line[:, :-4]
 
 
 def _zero_full(zero):
@@ -370,6 +427,14 @@ def _section_points(Qs, Qe, delta):
     k = np.concatenate(stages)
     order = np.argsort(k, kind="stable")
     return k[order], np.concatenate(points)[order]
+
+
+def _first_of_repeats(Q):
+    """Which vertices of padded polygons (shape (S, V, 2)) differ from the one before them
+    (the first always), shape (S, V) of bool."""
+    out = np.ones(Q.shape[:2], dtype=bool)
+    out[:, 1:] = np.any(Q[:, 1:] != Q[:, :-1], axis=2)
+    return out
 
 
 def section_hull(Qs, Qe, delta: float):
@@ -543,6 +608,10 @@ def stage_polygons(G_list, h_list, delta) -> list:
         dl = delta[idx[keep]]
         which, pts = _section_points(Qs, Qe, dl)
         bounds = np.searchsorted(which, np.arange(keep.size + 1)).tolist()
+        # the end polygons without their repeated vertices (the padding among them): the
+        # same slices (a repeated vertex adds a zero-length edge and its own value again)
+        first_s = _first_of_repeats(Qs).tolist()
+        first_e = _first_of_repeats(Qe).tolist()
         qs, qe, dls, pl = Qs.tolist(), Qe.tolist(), dl.tolist(), pts.tolist()
         for j, i in enumerate(idx[keep].tolist()):
             a, b = bounds[j], bounds[j + 1]
@@ -550,12 +619,14 @@ def stage_polygons(G_list, h_list, delta) -> list:
             if P is None:
                 continue
             pu, px = zip(*P, strict=True)
+            start = [v for v, new in zip(qs[j], first_s[j], strict=True) if new]
+            end = [v for v, new in zip(qe[j], first_e[j], strict=True) if new]
             out[i] = StagePolygon(
                 pu,
                 px,
                 dls[j],
-                tuple(zip(*qs[j], strict=True)),
-                tuple(zip(*qe[j], strict=True)),
+                tuple(zip(*start, strict=True)),
+                tuple(zip(*end, strict=True)),
                 k,
             )
     logger.debug("projected %d of %d stages onto (s̈, ṡ²)", sum(p is not None for p in out), N)
