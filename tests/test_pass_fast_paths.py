@@ -13,6 +13,9 @@ Oracle: HiGHS's interior point (``scipy.optimize.linprog(method="highs-ipm")``) 
   one by one (``_forward_step``, no memo).
 * d's interval from the polygons of stages with one free component per end
   (``continuous_accelerations``) against the two LPs over (z_start, z_end, d).
+* The periodic search's passes, which keep a polygon's u without the rest of the stage's
+  solution: the same states as the full passes, and full passes over the steps they kept
+  equal the steps solved one by one.
 """
 
 from __future__ import annotations
@@ -161,3 +164,31 @@ def test_d_interval_from_the_polygons_equals_the_lps(default_stages):
             checked += 1
         end_prev = float(y[0]) + float(y[-1])
     assert checked == int(np.sum(stages.k == 1))
+
+
+def test_search_passes_keep_the_states_of_the_full_passes():
+    """The periodic search's passes (``_walk`` with ``full=False``: a polygon's u alone, no d
+    and no free components) reach the same states as the full passes; full passes that then
+    meet the steps they kept (completed on first use) equal the steps solved one by one by
+    ``_forward_step`` (exact equality: the same computations)."""
+    problem = build_problem(None, SolveOptions(grid_tolerance=None), 100)
+    stages = problem.stages(None)  # its own memo of steps
+    K, fail = passes.controllable_sets(stages, (0.0, passes.X_CAP), problem.backend)
+    assert fail is None
+    backend = passes.LPBackend()
+    lo, hi = K[0]
+    for smallest in (False, True):
+        for x0 in np.linspace(lo, hi, 5)[1:-1]:
+            x_part, u_part, ys_part = passes._walk(stages, x0, K, backend, smallest, False)
+            assert any(y is None for y in ys_part)  # polygon steps kept without their y
+            stage_lp = [y for k, y in zip(stages.k, ys_part, strict=True) if k > 1]
+            assert all(y is not None for y in stage_lp)  # the LP stages: their y
+            prof = passes.forward_pass(stages, x0, K, backend, smallest)
+            np.testing.assert_array_equal(x_part, prof.x)
+            np.testing.assert_array_equal(u_part, prof.u)
+            x = x0
+            for i in range(len(stages.G)):
+                u, y = passes._forward_step(stages, i, x, K[i + 1], backend, smallest)
+                assert prof.x[i] == x and prof.u[i] == u
+                np.testing.assert_array_equal(prof.y[i], y)
+                x = min(max(x + 2.0 * stages.delta[i] * u, K[i + 1, 0]), K[i + 1, 1])

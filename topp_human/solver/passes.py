@@ -360,8 +360,14 @@ def controllable_sets(stages, terminal, backend):
     return K, None
 
 
-def _forward_step(stages, i, x, k_next, backend, smallest=False):
-    """Largest (or smallest) u at stage i from x, staying in k_next; returns (u, y) or None."""
+def _forward_step(stages, i, x, k_next, backend, smallest=False, full=True):
+    """Largest (or smallest) u at stage i from x, staying in k_next; returns (u, y) or None.
+
+    With ``full=False`` (the periodic search's passes, which read only the states) a stage's
+    polygon gives u alone, ``(u, None)``: its half-difference and free components (and the
+    LP the full step falls back to where they cannot be recovered from the polygon) are left
+    out; :func:`_complete_step` adds them, as the full step takes them.
+    """
     # the same relaxed rows as the backward pass, so that every x it declared controllable
     # passes here too
     if stages.G[i].shape[1] == 2:
@@ -386,25 +392,56 @@ def _forward_step(stages, i, x, k_next, backend, smallest=False):
     polys = _polygons(stages, backend)
     poly = None if polys is None else polys[i]
     if poly is not None:
-        span = poly.u_range(x)
-        if span is not None:
-            w_lo, w_hi = _band(stages.delta[i], k_next)
-            two_d = 2.0 * float(stages.delta[i])
-            lo, hi = max(span[0], (w_lo - x) / two_d), min(span[1], (w_hi - x) / two_d)
-            if hi < lo <= hi + POLY_TOL * (1.0 + abs(lo) + abs(hi)):
-                lo = hi = 0.5 * (lo + hi)  # the band touches S at a vertex (rounding)
-            if lo <= hi:
-                u = lo if smallest else hi
-                span = poly.d_range(u, x)
-                if span is None and not poly.k:
-                    d = _half_difference(stages, i, u, x)
-                elif span is not None:
-                    d = min(max(0.0, span[0]), span[1]) if span[0] <= span[1] else 0.5 * sum(span)
-                if not poly.k:
-                    return u, np.array([u, x, d])
-                y = None if span is None else _with_free(stages, i, u, x, d)
-                if y is not None:
-                    return u, y
+        u = _polygon_u(stages, i, poly, x, k_next, smallest)
+        if u is not None:
+            if not full:
+                return u, None
+            y = _polygon_y(stages, i, poly, u, x)
+            if y is not None:
+                return u, y
+    return _lp_step(stages, i, x, k_next, backend, smallest)
+
+
+def _complete_step(stages, i, x, k_next, backend, smallest, u):
+    """The full :func:`_forward_step` of a step whose polygon gave ``u`` (``(u, None)``)."""
+    y = _polygon_y(stages, i, _polygons(stages, backend)[i], u, x)
+    if y is not None:
+        return u, y
+    return _lp_step(stages, i, x, k_next, backend, smallest)
+
+
+def _polygon_u(stages, i, poly, x, k_next, smallest):
+    """The forward step's u from stage i's polygon, or None where the polygon does not
+    settle it (the caller's LP decides)."""
+    span = poly.u_range(x)
+    if span is None:
+        return None
+    w_lo, w_hi = _band(stages.delta[i], k_next)
+    two_d = 2.0 * float(stages.delta[i])
+    lo, hi = max(span[0], (w_lo - x) / two_d), min(span[1], (w_hi - x) / two_d)
+    if hi < lo <= hi + POLY_TOL * (1.0 + abs(lo) + abs(hi)):
+        lo = hi = 0.5 * (lo + hi)  # the band touches S at a vertex (rounding)
+    if lo > hi:
+        return None
+    return lo if smallest else hi
+
+
+def _polygon_y(stages, i, poly, u, x):
+    """The forward step's y at the polygon's (u, x): d the admitted value closest to 0 (from
+    the end polygons, or the rows), and the free components (:func:`_with_free`); None where
+    they are not settled (the caller's LP decides)."""
+    span = poly.d_range(u, x)
+    if span is None and not poly.k:
+        d = _half_difference(stages, i, u, x)
+    elif span is not None:
+        d = min(max(0.0, span[0]), span[1]) if span[0] <= span[1] else 0.5 * sum(span)
+    if not poly.k:
+        return np.array([u, x, d])
+    return None if span is None else _with_free(stages, i, u, x, d)
+
+
+def _lp_step(stages, i, x, k_next, backend, smallest):
+    """The forward step by the stage LP at fixed x: (u, y) or None."""
     cache = _stage_cache(stages, i)
     hh = _rhs_to(cache, k_next) - cache.x_col * x
     GG = cache.G_fixed_x  # variables [u, z..., d]
@@ -446,6 +483,15 @@ def forward_pass(stages, x0, K, backend, smallest=False):
     lowest reachable terminal value. Returns the Profile, or raises InfeasibleError at the first
     stage where it gets stuck.
     """
+    x, u, ys = _walk(stages, x0, K, backend, smallest, True)
+    return Profile(x, u, ys)
+
+
+def _walk(stages, x0, K, backend, smallest, full):
+    """:func:`forward_pass`'s states, means and stage solutions ``(x, u, ys)``; with
+    ``full=False`` the stage solutions are not all computed (the entries are None where a
+    polygon gave u alone: :func:`_forward_step`), for the periodic search, which reads the
+    states only."""
     n = len(stages.G)
     x = np.zeros(n + 1)
     u = np.zeros(n)
@@ -457,16 +503,22 @@ def forward_pass(stages, x0, K, backend, smallest=False):
     def _step(i, xi):
         # a forward step depends on (stage, x, K_{i+1}, direction, back end) alone, and the
         # periodic search's passes from nearby starts meet on the same clamped states after a
-        # few stages: each distinct step is solved once per stages (the same answer)
+        # few stages: each distinct step is solved once per stages (the same answer); a step
+        # kept without its y (a search's) gets it on its first full use
         if name is None:
-            return _forward_step(stages, i, xi, K[i + 1], backend, smallest)
+            return _forward_step(stages, i, xi, K[i + 1], backend, smallest, full)
         key = (i, float(xi), float(K[i + 1, 0]), float(K[i + 1, 1]), smallest, name)
-        if key not in memo:
-            res = _forward_step(stages, i, xi, K[i + 1], backend, smallest)
-            if res is not None:
-                res[1].setflags(write=False)
-            memo[key] = res
-        return memo[key]
+        res = memo.get(key, False)
+        if res is False:
+            res = _forward_step(stages, i, xi, K[i + 1], backend, smallest, full)
+        elif full and res is not None and res[1] is None:
+            res = _complete_step(stages, i, xi, K[i + 1], backend, smallest, res[0])
+        else:
+            return res
+        if res is not None and res[1] is not None:
+            res[1].setflags(write=False)
+        memo[key] = res
+        return res
 
     for i in range(n):
         res = _step(i, x[i])
@@ -489,7 +541,7 @@ def forward_pass(stages, x0, K, backend, smallest=False):
         u[i], y = res
         ys.append(y)
         x[i + 1] = min(max(x[i] + 2.0 * stages.delta[i] * u[i], K[i + 1, 0]), K[i + 1, 1])
-    return Profile(x, u, ys)
+    return x, u, ys
 
 
 def periodic_profile(
@@ -535,7 +587,7 @@ def periodic_profile(
         # read -inf / +inf as "not periodic-feasible")
         if not v_min * (1 - 1e-9) - 1e-12 <= v <= vmax * (1 + 1e-9):
             return math.inf if smallest else -math.inf
-        return forward_pass(stages, v, K, backend, smallest).x[-1]
+        return _walk(stages, v, K, backend, smallest, False)[0][-1]
 
     def feasible(v):
         return end(v, smallest=True) <= v * (1 + 1e-9) + 1e-12 and end(v) >= v * (1 - 1e-9)
