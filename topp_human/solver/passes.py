@@ -222,10 +222,17 @@ def _rhs_to(cache: _StageRows, k_next) -> np.ndarray:
 
 
 def relaxed_h(stages, i):
-    """Stage i's right-hand sides relaxed by ROW_TOL (as in :func:`stage_rows_to`), cached."""
+    """Stage i's right-hand sides relaxed by ROW_TOL (as in :func:`stage_rows_to`), cached;
+    on first use computed for every stage of i's shape at once (the same numbers as
+    :func:`relaxed_rhs` stage by stage: each row's sum over its own entries)."""
     cache = stages.__dict__.setdefault("_relaxed_h_cache", {})
     if i not in cache:
-        cache[i] = relaxed_rhs(stages.h[i], stages.G[i])
+        shape = stages.G[i].shape
+        idx = [j for j in range(len(stages.G)) if stages.G[j].shape == shape and j not in cache]
+        G = np.stack([stages.G[j] for j in idx])
+        h = np.stack([stages.h[j] for j in idx])
+        out = h + ROW_TOL * (1.0 + np.abs(h) + np.abs(G).sum(axis=2))
+        cache.update(zip(idx, out, strict=True))
     return cache[i]
 
 
