@@ -305,6 +305,8 @@ def _free_rows(stages, i):
         g = G[:, rows, col]
         free = free_mask(G[:, rows, 0], G[:, rows, 1], g)
         sel = np.stack([g, h[:, rows], G[:, rows, 0], G[:, rows, 1], G[:, rows, 4]], axis=2)
+        some = np.flatnonzero(free.any(axis=0))  # the rows that carry z at some stage
+        sel, g, free = sel[:, some], g[:, some], free[:, some]
         ends.append((sel.tolist(), (free & (g > 0.0)).tolist(), (free & (g < 0.0)).tolist()))
     for n, j in enumerate(idx):
         out = []
