@@ -44,7 +44,7 @@ from .assembly import make_grid
 from .diagnosis import envelope_proof, explain_infeasible
 from .options import MAX_N_GRID, SolveOptions
 from .problem import DEFAULT_N_GRID, build_problem, constraint_families, default_constraints
-from .strategies import solve_step, warm_candidates
+from .strategies import fixed_point_step, solve_step, warm_candidates
 
 logger = logging.getLogger(__name__)
 
@@ -379,6 +379,13 @@ def _refine(subject, options: SolveOptions, result, t0):
     ``options.max_n_grid`` stages. Returns the finest result whose error was estimated (or
     the first one, without an estimate, when no check could be solved), with
     ``grid_error``, ``grid_converged`` and ``grid_speeds`` set.
+
+    A check's speed is that of its step as the velocity fixed point returns it
+    (:func:`~topp_human.solver.strategies.fixed_point_step`: verified at its grid points);
+    its Result (the tangent stages, the continuous s̈ and forces, the re-check between grid
+    points) is built only when the check becomes the result, so that every returned result
+    is re-checked and no discarded one is built. A check that becomes the result and fails
+    its re-check ends the refinement at the result before it (with its estimate).
     """
     tol, cap = options.grid_tolerance, options.max_n_grid
     check_options = options.replace(explain=False, callback=None)
@@ -391,21 +398,26 @@ def _refine(subject, options: SolveOptions, result, t0):
         if _stages_of(finer) > cap:
             status = f"the check grid of {_stages_of(finer)} stages exceeds max_n_grid = {cap}"
             break
-        try:
-            check = _solve_once(subject, check_options, finer, warm=result)
+        try:  # the check's step and speed; its Result only if it becomes the result
+            check = fixed_point_step(subject, check_options, finer, warm=result)
+            check_speed = check.average_speed
         except ToppHumanError as exc:
-            status = f"the check on {_stages_of(finer)} stages failed ({type(exc).__name__})"
-            logger.info("grid check at n_grid = %s failed: %s", finer, exc)
+            status = _check_failed(finer, exc)
             break
-        speeds.append((_stages_of(finer), check.average_speed))
+        speeds.append((_stages_of(finer), check_speed))
         ratio = speeds[-1][0] / speeds[-2][0]
-        error = grid_error(result.average_speed, check.average_speed, ratio=ratio)
-        best = (n, result, error)
+        error = grid_error(result.average_speed, check_speed, ratio=ratio)
         logger.info("grid error at n_grid = %s: %.3g (tolerance %g)", n, error, tol)
+        best = (n, result, error)
         if error <= tol:
             break
         if options.n_grid is not None:
             status = f"n_grid = {n} was given (no refinement)"
+            break
+        try:  # the check becomes the result: now it needs one, re-checked between grid points
+            check = _result_of(check.finish())
+        except ToppHumanError as exc:
+            status = _check_failed(finer, exc)
             break
         n, result, error = finer, check, None
     if best is not None:  # the finest result with an estimate (not a later one without)
@@ -436,11 +448,21 @@ def _refine(subject, options: SolveOptions, result, t0):
     )
 
 
+def _check_failed(finer, exc) -> str:
+    """The refinement's status when the check solve on ``finer`` failed with ``exc``."""
+    logger.info("grid check at n_grid = %s failed: %s", finer, exc)
+    return f"the check on {_stages_of(finer)} stages failed ({type(exc).__name__})"
+
+
 def _solve_once(subject, options: SolveOptions, n_grid, warm=None):
     """One solve on ``n_grid`` stages (:func:`~topp_human.solver.strategies.solve_step`) and
     its Result. ``warm``: the Result of a solve of the same problem on another grid."""
-    t0 = time.perf_counter()
-    sol = solve_step(subject, options, n_grid, warm)
+    return _result_of(solve_step(subject, options, n_grid, warm))
+
+
+def _result_of(sol):
+    """The :class:`~topp_human.Result` of a :class:`~topp_human.solver.strategies.StepSolution`
+    (built and re-checked between grid points: :func:`~topp_human.result.build_result`)."""
     return build_result(
         subject=sol.subject,
         path=sol.path,
@@ -450,7 +472,7 @@ def _solve_once(subject, options: SolveOptions, n_grid, warm=None):
         controllable=sol.controllable,
         constraints=sol.constraints,
         iterations=sol.iterations,
-        solve_time=time.perf_counter() - t0,
+        solve_time=sol.elapsed,
         timings=sol.timings,
         settings=sol.settings,
         steps=sol.steps,

@@ -25,7 +25,7 @@ from types import MappingProxyType
 import numpy as np
 
 from ..constraints.base import Secant
-from ..errors import ConvergenceError, NoStep, Verdict
+from ..errors import ConvergenceError, InfeasibleError, NoStep, Verdict
 from .diagnosis import bottleneck_error, envelope_proof, model_name, with_verdict
 from .fixed_point import (
     RHO_START,
@@ -57,7 +57,7 @@ __all__ = [
 @dataclass(frozen=True)
 class StepSolution:
     """What one solve of a step on one grid found: the arguments of
-    :func:`~topp_human.result.build_result` but the solve time.
+    :func:`~topp_human.result.build_result`.
 
     Attributes
     ----------
@@ -80,6 +80,8 @@ class StepSolution:
         The settings recorded in the Result (plain values).
     steps : int
         1 (a step) or 2 (a stride).
+    elapsed : float
+        Wall time of the solve [s] (the Result's ``solve_time``).
     """
 
     subject: object
@@ -93,6 +95,7 @@ class StepSolution:
     timings: dict
     settings: dict
     steps: int
+    elapsed: float = 0.0
 
 
 def exact_model(problem, torque_limits, velocity_dependent):
@@ -212,7 +215,28 @@ def warm_candidates(problem, warm):
 
 
 def restriction_fixed_point(problem, torque_limits, tol, max_iterations, callback, warm=None):
-    """The default fixed point: a climb through verified steps (see
+    """The default fixed point, returning ``(stages, profile, K, solves, info)``: a climb
+    through verified steps; ``stages`` have the tangents at the step (exact there). See
+    :func:`_climb_to_fixed_point` for the algorithm."""
+    _, prof, K, solves, info = _climb_to_fixed_point(
+        problem, torque_limits, tol, max_iterations, callback, warm
+    )
+    return tangent_stages(problem, prof), prof, K, solves, info
+
+
+def tangent_stages(problem, profile):
+    """The stage problems with every velocity-dependent row's tangent at ``profile.x``
+    (exact at the step): the stages a :class:`~topp_human.Result` of a restriction step is
+    built from."""
+    return problem.stages(per_phase(problem.prepared, np.asarray(profile.x, dtype=float)))
+
+
+def _climb_to_fixed_point(problem, torque_limits, tol, max_iterations, callback, warm=None):
+    """:func:`restriction_fixed_point` returning the climb's last stages (restricted rows)
+    instead of the tangent stages (a grid-error check needs its step's speed only,
+    :func:`fixed_point_step`).
+
+    The default fixed point: a climb through verified steps (see
     :mod:`topp_human.solver.fixed_point`), with the velocity envelope
     (:mod:`topp_human.solver.relaxation`) to prove that no step exists.
 
@@ -290,13 +314,12 @@ def restriction_fixed_point(problem, torque_limits, tol, max_iterations, callbac
             f"last verified step walks at {3.6 * length / history[-1]:.6g} km/h (a lower bound "
             "on the speed); raise max_iterations"
         )
-    stages = problem.stages(per_phase(problem.prepared, state.x))  # tangents: exact at the step
     info = {
         "fixed_point": "restriction",
         "secant_fallbacks": 0,
         "iterate_speeds": tuple(length / t for t in history),
     }
-    return stages, state.profile, state.K, solves, info
+    return state.stages, state.profile, state.K, solves, info
 
 
 def _settings(problem, options: SolveOptions, n_grid, info) -> dict:
@@ -328,6 +351,8 @@ def _settings(problem, options: SolveOptions, n_grid, info) -> dict:
 def solve_step(subject, options: SolveOptions, n_grid, warm=None) -> StepSolution:
     """One solve on ``n_grid`` stages, without building its Result.
 
+    :func:`fixed_point_step`, then :meth:`PendingStep.finish`.
+
     Parameters
     ----------
     subject : Subject or None
@@ -335,9 +360,9 @@ def solve_step(subject, options: SolveOptions, n_grid, warm=None) -> StepSolutio
     options : SolveOptions
     n_grid : int or dict
         Stages over the step, or per phase.
-    warm : Result, optional
-        The Result of a solve of the same problem on another grid (the grid-error check's
-        coarser solve), whose profile gives the velocity fixed point its first start window
+    warm : Result or PendingStep, optional
+        A solve of the same problem on another grid (the grid-error check's coarser solve),
+        whose profile gives the velocity fixed point its first start window
         (:func:`restriction_fixed_point`).
 
     Returns
@@ -353,9 +378,113 @@ def solve_step(subject, options: SolveOptions, n_grid, warm=None) -> StepSolutio
     ConvergenceError
         The velocity fixed point did not converge.
     """
+    return fixed_point_step(subject, options, n_grid, warm).finish()
+
+
+@dataclass(frozen=True)
+class PendingStep:
+    """The step of one solve on one grid as the velocity fixed point returns it, before what
+    only its :class:`~topp_human.Result` needs: the tangent stages at the step, the
+    continuous s̈ and forces (:func:`~topp_human.solver.passes.continuous_accelerations`).
+
+    Its speed is already final: those change neither ṡ nor the stage widths. A grid-error
+    check whose solve does not become the result needs nothing more
+    (:func:`topp_human.solver.engine.solve`); :meth:`finish` gives the rest.
+
+    Attributes
+    ----------
+    problem : StepProblem
+    stages : Stages
+        The stage problems that gave the profile.
+    retangent : bool
+        Whether the Result's stages are the tangents at the profile's x
+        (:func:`tangent_stages`, built by :meth:`finish`; the restriction's last stages have
+        its restricted rows) rather than ``stages``.
+    profile : Profile
+        ṡ² [1/s²] and s̈ [1/s²] at the grid points, the stage solutions as the passes left
+        them.
+    controllable : ndarray, shape (N + 1, 2)
+    iterations : int
+    settings : dict
+    elapsed : float
+        Wall time of the solve so far [s].
+    """
+
+    problem: object
+    stages: object
+    retangent: bool
+    profile: object
+    controllable: object
+    iterations: int
+    settings: dict
+    elapsed: float
+
+    @property
+    def s(self) -> np.ndarray:
+        """The grid points [-], shape (N + 1,) (as :attr:`Result.s <topp_human.Result.s>`)."""
+        return self.stages.s
+
+    @property
+    def sdot(self) -> np.ndarray:
+        """ṡ at the grid points [1/s], shape (N + 1,) (as :attr:`Result.sdot
+        <topp_human.Result.sdot>`)."""
+        return np.sqrt(np.maximum(self.profile.x, 0.0))
+
+    @property
+    def step_time(self) -> float:
+        """Time of one step [s], as :func:`~topp_human.result.build_result` computes it (the
+        same operations in the same order, so the same value to the last bit)."""
+        sdot = self.sdot
+        if np.any(sdot <= 0.0):
+            raise InfeasibleError("the optimal profile stops (ṡ = 0) somewhere on the step")
+        dt = 2.0 * self.stages.delta / (sdot[1:] + sdot[:-1])
+        t_end = np.concatenate([[0.0], np.cumsum(dt)])[-1]
+        return float(t_end) / self.problem.steps
+
+    @property
+    def average_speed(self) -> float:
+        """Average walking speed [m/s] (as :attr:`Result.average_speed
+        <topp_human.Result.average_speed>`)."""
+        return self.problem.path.step_length / self.step_time
+
+    def finish(self) -> StepSolution:
+        """The :class:`StepSolution` of this step: its tangent stages (where the fixed point
+        left them to build) and its continuous s̈ and forces."""
+        t0 = time.perf_counter()
+        problem = self.problem
+        stages = tangent_stages(problem, self.profile) if self.retangent else self.stages
+        t1 = time.perf_counter()
+        prof = continuous_accelerations(stages, self.profile, problem.backend)
+        timings = problem.timings
+        timings["passes"] += time.perf_counter() - t1  # engine-independent s̈ and forces
+        return StepSolution(
+            subject=problem.subject,
+            path=problem.path,
+            model=problem.model,
+            stages=stages,
+            profile=prof,
+            controllable=self.controllable,
+            constraints=problem.constraints,
+            iterations=self.iterations,
+            timings=timings,
+            settings=self.settings,
+            steps=problem.steps,
+            elapsed=self.elapsed + time.perf_counter() - t0,
+        )
+
+
+def fixed_point_step(subject, options: SolveOptions, n_grid, warm=None) -> PendingStep:
+    """The velocity fixed point's step on ``n_grid`` stages (:func:`solve_step` before
+    :meth:`PendingStep.finish`): what a grid-error check needs for its speed.
+
+    Parameters and exceptions as :func:`solve_step`.
+
+    Returns
+    -------
+    PendingStep
+    """
+    t0 = time.perf_counter()
     problem = build_problem(subject, options, n_grid)
-    subject, path, model, backend = problem.subject, problem.path, problem.model, problem.backend
-    timings = problem.timings
     torque_limits, periodic = options.torque_limits, options.periodic
     info = {"fixed_point": None, "secant_fallbacks": 0, "iterate_speeds": ()}
     extra = {}
@@ -369,32 +498,28 @@ def solve_step(subject, options: SolveOptions, n_grid, warm=None) -> StepSolutio
         problem.strength_family = family.with_box(box)
         extra["constant_box"] = MappingProxyType(dict(box))
     velocity_dependent = options.velocity_dependent
+    retangent = False
     if not problem.depends_on_velocity:
         stages, prof, K, iterations = exact_model(problem, torque_limits, velocity_dependent)
     else:
         strategy = FIXED_POINTS[options.fixed_point]
-        stages, prof, K, iterations, info = strategy(problem, options, warm)
-    t1 = time.perf_counter()
-    prof = continuous_accelerations(stages, prof, backend)  # engine-independent s̈ and forces
-    timings["passes"] += time.perf_counter() - t1
-    return StepSolution(
-        subject=subject,
-        path=path,
-        model=model,
+        stages, prof, K, iterations, info, retangent = strategy(problem, options, warm)
+    return PendingStep(
+        problem=problem,
         stages=stages,
+        retangent=retangent,
         profile=prof,
         controllable=K,
-        constraints=problem.constraints,
         iterations=iterations,
-        timings=timings,
         settings=_settings(problem, options, n_grid, {**info, **extra}),
-        steps=problem.steps,
+        elapsed=time.perf_counter() - t0,
     )
 
 
 def _restriction(problem, options: SolveOptions, warm=None):
-    """:func:`restriction_fixed_point` with the options of a solve."""
-    return restriction_fixed_point(
+    """:func:`restriction_fixed_point` with the options of a solve (the tangent stages left
+    to :meth:`PendingStep.finish`)."""
+    found = _climb_to_fixed_point(
         problem,
         options.torque_limits,
         options.tol,
@@ -402,14 +527,18 @@ def _restriction(problem, options: SolveOptions, warm=None):
         options.callback,
         warm,
     )
+    return (*found, True)
 
 
 def _tangent(problem, options: SolveOptions, warm=None):
     """:func:`tangent_fixed_point` with the options of a solve (``warm`` is not used)."""
-    return tangent_fixed_point(problem, options.torque_limits, options.tol, options.max_iterations)
+    found = tangent_fixed_point(problem, options.torque_limits, options.tol, options.max_iterations)
+    return (*found, False)
 
 
 #: The velocity fixed points by name (:attr:`SolveOptions.fixed_point`):
-#: ``strategy(problem, options, warm) -> (stages, profile, K, solves, info)``. Its keys are
+#: ``strategy(problem, options, warm) -> (stages, profile, K, solves, info, retangent)``
+#: (``retangent``: the Result's stages are the tangents at the profile,
+#: :func:`tangent_stages`, not ``stages``; see :class:`PendingStep`). Its keys are
 #: :data:`~topp_human.solver.options.FIXED_POINTS` (a test checks).
 FIXED_POINTS = MappingProxyType({"restriction": _restriction, "tangent": _tangent})
