@@ -29,7 +29,7 @@ from topp_human import result as result_module
 from topp_human.errors import VerificationError
 from topp_human.solver import engine, strategies
 from topp_human.solver.engine import check_grid, solve_options
-from topp_human.solver.fixed_point import per_phase
+from topp_human.solver.fixed_point import per_phase, relative_violations
 from topp_human.solver.strategies import fixed_point_step
 
 #: Solves of every kind that reach the Result: keyword arguments of SolveOptions.
@@ -158,3 +158,26 @@ def test_a_check_that_fails_its_recheck_ends_the_refinement(monkeypatch):
     (n0, v0), (n1, v1) = result.grid_speeds
     assert result.grid_error == engine.grid_error(v0, v1, ratio=n1 / n0)
     assert result.grid_error > 1e-3
+
+
+@pytest.mark.parametrize("factor", [1.0, 1.1])
+def test_relative_violations_equal_the_method_bit_for_bit(factor):
+    """The climb's grid check builds each family's rows once for both unknowns at a grid
+    point (the stage before and after): the same values as the family's own
+    ``relative_violation`` called once per unknown, to the last bit, at the solve's speeds
+    and above them (where rows are violated)."""
+    r = th.solve(grid_tolerance=None, explain=False)
+    ctx = r._ctx
+    stages = ctx["stages"]
+    rng = np.random.default_rng(3)
+    checked = 0
+    for ph in stages.phases:
+        n = ph.s.size
+        sdot = factor * rng.uniform(0.8, 1.2, n) * r.sdot[:n]
+        ws = [rng.normal(0.0, 50.0, (n, ph.elim.Wc.shape[1])) + ph.elim.Wc for _ in range(2)]
+        for c in ctx["constraints"]:
+            fast = relative_violations(c, ph.dyn, ws, sdot)
+            for w, v in zip(ws, fast, strict=True):
+                np.testing.assert_array_equal(v, c.relative_violation(ph.dyn, w, sdot))
+                checked += int(np.count_nonzero(v))
+    assert checked > 0  # some rows are violated: the comparison is not of zeros only

@@ -16,6 +16,7 @@ from .errors import InfeasibleError, SolverError, VerificationError
 from .glossary import label
 from .report import write_report
 from .solver.assembly import eliminate, end_accelerations
+from .solver.backends import LP_BOX
 from .solver.passes import LPBackend, stage_mvc, stage_rows_to, u_range
 from .subject import LINKS
 
@@ -540,8 +541,7 @@ def _stage_violations(res: Result, n_dense: int) -> dict:
             + 2.0 * d[:, None] * (us * theta[None, :] + 0.5 * (ue - us) * theta[None, :] ** 2)
         ).ravel()
         k = stages.k[idx[0]]
-        dyn = ph.dynamics(model, path, ss)
-        elim = eliminate(dyn)
+        dyn, elim = _dense_dynamics(ph, model, path, ss, idx - starts[p], theta.size)
         if k:
             # The free components z are coordinates in a null-space basis that is not continuous
             # in s, so interpolate the physical unknowns w between the stage's ends and take
@@ -604,6 +604,39 @@ def _stage_violations(res: Result, n_dense: int) -> dict:
 _PER_POINT = ("s", "q", "dq", "ddq", "mass_matrix", "a", "b", "c", "J", "A")
 
 
+def _dense_dynamics(ph, model, path, ss, j0, n_theta):
+    """The phase's dynamics and elimination at the re-check's points ``ss``, shape
+    (len(j0) * n_theta,): stage ``j0[i]``'s points ``θ = 0, ..., 1`` in turn.
+
+    The first and last points of each stage are its grid points, whose dynamics the phase
+    has (``ph.dyn``, ``ph.elim``: the same formulas at the same s, to the rounding of
+    ``s_j + Δ_j``); only the interior points are evaluated here.
+    """
+    grid = np.zeros((j0.size, n_theta), dtype=int)
+    grid[:, 0], grid[:, -1] = j0, j0 + 1
+    interior = np.zeros((j0.size, n_theta), dtype=bool)
+    interior[:, 1:-1] = True
+    interior = interior.ravel()
+    if not interior.any():
+        sel = grid.ravel()
+        return _dyn_at(ph.dyn, sel), _elim_at(ph.elim, sel)
+    dyn_in = ph.dynamics(model, path, ss[interior])
+    elim_in = eliminate(dyn_in)
+    at_grid = grid.ravel()[~interior]
+
+    def merged(inner, outer):
+        out = np.empty((ss.size, *inner.shape[1:]), dtype=inner.dtype)
+        out[interior] = inner
+        out[~interior] = outer[at_grid]
+        return out
+
+    dyn = replace(dyn_in, **{f: merged(getattr(dyn_in, f), getattr(ph.dyn, f)) for f in _PER_POINT})
+    elim = type(elim_in)(
+        *(merged(getattr(elim_in, f), getattr(ph.elim, f)) for f in ("Wu", "Wx", "Wc", "Nz"))
+    )
+    return dyn, elim
+
+
 def _dyn_at(dyn, sel):
     """The phase dynamics at some of its points (index array ``sel``)."""
     return replace(dyn, **{f: getattr(dyn, f)[sel] for f in _PER_POINT})
@@ -618,6 +651,12 @@ def _best_distribution(dyn, elim, constraints, u, x):
     """Per point, the free force components minimising the largest relative violation (each
     row relative to its ``Rows.scale``).
 
+    At point n the LP is: minimise t over (z, t) subject to ``A_n z - t <= b_n`` (and the LP
+    box), with ``A_n = C_w N_z / scale`` and ``b_n = (d - C_x x - C_w w_p) / scale``. With one
+    free component, whose minimum is a V (:func:`_min_max_1d`), it is solved for all points at
+    once; elsewhere (several components, or a minimum that is flat, unbounded or at the box)
+    by the stage LP back end, point by point.
+
     Returns, per constraint family, the family's largest relative violation (>= 0) at that
     distribution, shape (N,).
     """
@@ -626,23 +665,71 @@ def _best_distribution(dyn, elim, constraints, u, x):
     scale = rows.scale
     family_of = np.array([c.family for c, r in zip(constraints, parts, strict=True)
                           for _ in r.names])  # fmt: skip
-    families = {c.family: np.zeros(u.size) for c in constraints}
-    backend = LPBackend()
     wp = elim.w(u, x)
-    for n in range(u.size):
-        A = rows.Cw[n] @ elim.Nz[n] / scale[:, None]
-        b = (rows.d[n] - rows.Cx[n] * x[n] - rows.Cw[n] @ wp[n]) / scale
-        k = A.shape[1]
-        G = np.hstack([A, -np.ones((A.shape[0], 1))])
-        c = np.zeros(k + 1)
-        c[-1] = 1.0
-        y = backend.solve(c, G, b)
-        if y is None:
-            viol = np.full(A.shape[0], np.inf)
-        else:
-            viol = np.maximum(A @ y[:k] - b, 0.0)
-        for f in families:
-            sel = family_of == f
-            if np.any(sel):
-                families[f][n] = viol[sel].max()
+    A = np.matmul(rows.Cw, elim.Nz) / scale[None, :, None]  # (N, m, k)
+    b = (rows.d - rows.Cx * x[:, None] - np.einsum("nmj,nj->nm", rows.Cw, wp)) / scale
+    k = A.shape[2]
+    z = np.full((u.size, k), np.nan)
+    if k == 1:
+        z[:, 0] = _min_max_1d(A[:, :, 0], b)
+    viol = np.maximum(np.einsum("nmk,nk->nm", A, np.nan_to_num(z)) - b, 0.0)
+    backend = LPBackend()
+    c = np.zeros(k + 1)
+    c[-1] = 1.0
+    for n in np.flatnonzero(np.isnan(z[:, 0])):  # the rest: the LP, point by point
+        G = np.hstack([A[n], -np.ones((A.shape[1], 1))])
+        y = backend.solve(c, G, b[n])
+        viol[n] = np.inf if y is None else np.maximum(A[n] @ y[:k] - b[n], 0.0)
+    families = {cons.family: np.zeros(u.size) for cons in constraints}
+    for f in families:
+        sel = family_of == f
+        if np.any(sel):
+            families[f] = viol[:, sel].max(axis=1)
     return families
+
+
+#: Points of :func:`_min_max_1d` per block (its pairs of rows take points × m² floats).
+_BLOCK = 256
+
+
+def _min_max_1d(a, b):
+    """``argmin_z max_j (a_j z - b_j)`` at each point, where that minimum is a V, else NaN.
+
+    A convex piecewise-linear function of one variable has its minimum where the largest
+    line switches from a falling to a rising one, so (by LP duality) its value is the
+    largest of the crossings of a rising line p (a_p > 0) with a falling one q (a_q < 0),
+    ``z_pq = (b_p - b_q) / (a_p - a_q)``, and the minimiser is that crossing, unique unless a
+    flat line (a_j = 0) is as high. NaN (the LP decides) where there is no rising or no
+    falling line, a flat line reaches the minimum, or the crossing is outside half the LP
+    box.
+
+    Parameters
+    ----------
+    a, b : ndarray, shape (N, m)
+        Slopes and offsets of each point's lines [-].
+
+    Returns
+    -------
+    ndarray, shape (N,)
+    """
+    out = np.full(a.shape[0], np.nan)
+    for lo in range(0, a.shape[0], _BLOCK):
+        ab, bb = a[lo : lo + _BLOCK], b[lo : lo + _BLOCK]
+        ap, aq = ab[:, :, None], ab[:, None, :]
+        pair = (ap > 0.0) & (aq < 0.0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            zc = (bb[:, :, None] - bb[:, None, :]) / (ap - aq)
+            value = np.where(pair, ap * zc - bb[:, :, None], -np.inf)
+        best = value.reshape(ab.shape[0], -1).argmax(axis=1)
+        rows = np.arange(ab.shape[0])
+        t = value.reshape(ab.shape[0], -1)[rows, best]
+        zs = zc.reshape(ab.shape[0], -1)[rows, best]
+        flat = np.where(ab == 0.0, -bb, -np.inf).max(axis=1)
+        ok = (
+            np.isfinite(t)
+            & (flat < t - 1e-12 * (1.0 + np.abs(t)))
+            & (np.abs(zs) <= 0.5 * LP_BOX)
+            & (np.abs(t) <= 0.5 * LP_BOX)
+        )
+        out[lo : lo + _BLOCK] = np.where(ok, zs, np.nan)
+    return out

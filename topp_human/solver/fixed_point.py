@@ -34,7 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..constraints.base import SpeedWindow
+from ..constraints.base import PathConstraint, SpeedWindow
 from ..errors import NoStep
 from .assembly import end_accelerations
 from .passes import Profile, relaxed_h
@@ -49,6 +49,7 @@ __all__ = [
     "feasible_start",
     "grid_torque_violation",
     "grid_violation",
+    "relative_violations",
     "ENVELOPE_ANCHORS",
     "START_ANCHORS",
     "START_TOPS",
@@ -205,10 +206,44 @@ def grid_violation(stages, profile, constraints) -> np.ndarray:
         sdot = np.sqrt(x)
         viol = np.zeros(n)
         for c in constraints:
-            viol = np.maximum(viol, c.relative_violation(ph.dyn, after, sdot))
-            viol = np.maximum(viol, c.relative_violation(ph.dyn, before, sdot))
+            for v in relative_violations(c, ph.dyn, (after, before), sdot):
+                viol = np.maximum(viol, v)
         out[first : first + n] = np.maximum(out[first : first + n], viol)
         first += n - 1
+    return out
+
+
+def relative_violations(family, dyn, ws, sdot) -> list:
+    """``family.relative_violation(dyn, w, sdot)`` for each ``w`` of ``ws``, the family's rows
+    at ``sdot`` built once for all of them where the family keeps the base class's
+    :meth:`~topp_human.constraints.PathConstraint.relative_violation` (the same operations,
+    so the same values to the last bit); else that method, once per ``w``.
+
+    Parameters
+    ----------
+    family : PathConstraint
+    dyn : PhaseDynamics
+        At N points.
+    ws : sequence of ndarray, shape (N, n_w) each
+        Unknowns at the points.
+    sdot : ndarray, shape (N,)
+        Path velocity [1/s].
+
+    Returns
+    -------
+    list of ndarray, shape (N,) each
+        [-], relative to each row's ``Rows.scale``.
+    """
+    if type(family).relative_violation is not PathConstraint.relative_violation:
+        return [family.relative_violation(dyn, w, sdot) for w in ws]
+    x = np.asarray(sdot, dtype=float) ** 2
+    rows = family.rows(dyn, x)  # exact at x (the tangent point)
+    if rows.d.shape[1] == 0:
+        return [np.zeros(np.shape(w)[0]) for w in ws]
+    out = []
+    for w in ws:
+        lhs = np.einsum("nmj,nj->nm", rows.Cw, w) + rows.Cx * x[:, None]
+        out.append(np.max(np.maximum(lhs - rows.d, 0.0) / rows.scale[None, :], axis=1))
     return out
 
 

@@ -11,7 +11,8 @@ replaces the torque limits by their constant box for ``torque_limits="constant"`
 
 It returns a :class:`StepSolution` (the data a :class:`~topp_human.Result` is built from);
 the solve of :mod:`topp_human.solver.engine` builds the Result, refines the grid and explains
-an infeasibility.
+an infeasibility. :func:`fixed_point_step` stops before what only a Result needs (a
+:class:`PendingStep`, whose speed is final): the grid-error check uses it for its speed.
 """
 
 from __future__ import annotations
@@ -45,11 +46,14 @@ logger = logging.getLogger(__name__)
 
 __all__ = [
     "FIXED_POINTS",
+    "PendingStep",
     "StepSolution",
     "exact_model",
+    "fixed_point_step",
     "restriction_fixed_point",
     "solve_step",
     "tangent_fixed_point",
+    "tangent_stages",
     "warm_candidates",
 ]
 
