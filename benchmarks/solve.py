@@ -6,6 +6,7 @@ Run from a clone (after the README's install)::
     python benchmarks/solve.py fixed-points   # only the two fixed points, printed
     python benchmarks/solve.py grid-error     # only the cost of the grid-error estimate
     python benchmarks/solve.py compare BASE   # this tree against another checkout, side by side
+    python benchmarks/solve.py compare BASE population people=20   # only the cases so named
 
 ``compare BASE`` times this tree against the checkout at BASE (for example main in a temporary
 worktree: ``git worktree add --detach /tmp/base main``) in one run: one worker process per tree,
@@ -209,7 +210,8 @@ COMPARE_CASES = {
     "socp, one grid, 100 stages": (dict(engine="socp", grid_tolerance=None), 100),
 }
 #: People of ``compare``'s population case (young men, the default body and options, the
-#: population module's fast path with its grid check, as ``benchmarks/population.py``).
+#: study's default calibration ``"young"``, the population module's fast path with its grid
+#: check, as ``benchmarks/population.py``; until 2026-12-24 this case used ``"own"``).
 COMPARE_PEOPLE = 6
 
 _WORKER = r"""
@@ -224,7 +226,7 @@ def person(i):
     group = ("male", "18-25")
     return {"sex": group[0], "age_group": group[1], "index": i,
             "parameters": P.draw(*group, i), "body": {"mass": 70.0, "height": 1.7},
-            "calibration": "own", "options": {}, "fast": True}
+            "calibration": "young", "options": {}, "fast": True}
 for line in sys.stdin:
     cmd = json.loads(line)
     if cmd["what"] == "solve":
@@ -246,8 +248,11 @@ for line in sys.stdin:
 """
 
 
-def _compare(base: str) -> str:
-    """This tree against the checkout at ``base``, interleaved in one run (module docstring)."""
+def _compare(base: str, only=(), people: int = COMPARE_PEOPLE) -> str:
+    """This tree against the checkout at ``base``, interleaved in one run (module docstring).
+
+    ``only``: the cases whose name contains one of these strings (all without); ``people``:
+    the population case's people."""
     import json
     import os
     import subprocess
@@ -272,7 +277,9 @@ def _compare(base: str) -> str:
         return json.loads(w.stdout.readline())
 
     cmds = {k: {"what": "solve", "kw": kw, "n": n} for k, (kw, n) in COMPARE_CASES.items()}
-    cmds["population, per person (fast path)"] = {"what": "people", "people": COMPARE_PEOPLE}
+    cmds["population, per person (fast path)"] = {"what": "people", "people": people}
+    if only:
+        cmds = {k: v for k, v in cmds.items() if any(o in k for o in only)}
     runs = {(k, t): [] for k in cmds for t in trees}
     for cmd in cmds.values():  # warm-up (and the population's templates)
         for t in trees:
@@ -335,7 +342,10 @@ two trees, the grid-error checks' included.
 
 def main() -> int:
     if sys.argv[1:2] == ["compare"]:
-        print(_compare(sys.argv[2]))
+        extra = sys.argv[3:]
+        people = [int(a.split("=", 1)[1]) for a in extra if a.startswith("people=")]
+        only = tuple(a for a in extra if not a.startswith("people="))
+        print(_compare(sys.argv[2], only, *people[-1:]))
         return 0
     if sys.argv[1:] == ["fixed-points"]:
         print(_fixed_points_table())

@@ -446,11 +446,12 @@ class _Template:
         else:
             self.remember(mean)
 
-    def fast(self, strength, tol: float) -> BatchStep:
-        """The fast path's :class:`~topp_human.solver.batch.BatchStep` of a strength."""
+    def fast(self, strength, tol: float, start=None) -> BatchStep:
+        """The fast path's :class:`~topp_human.solver.batch.BatchStep` of a strength (from
+        ``start``, the same strength's step on another grid, first, when given)."""
         if self.batch is None:
             return BatchStep("declined", "the solve options are not covered by the fast path")
-        return self.batch.solve(strength, tol)
+        return self.batch.solve(strength, tol, start=start)
 
     def prove_none(self, strength):
         """The fast proof (:meth:`~topp_human.solver.batch.StrengthBatch.prove_none`)."""
@@ -583,7 +584,7 @@ def _fast_grid_check(fast, task, tmpl, strength, tol):
             return None, None  # the full solve reports why there is no estimate
         finer = _template(task["body"], task["sex"], task["age_group"],
                           {**options, "n_grid": finer_grid})  # fmt: skip
-        check = finer.fast(strength, tol)
+        check = finer.fast(strength, tol, start=fast)  # from the step on the coarser grid
         if check.status != "step":
             logger.info("population fast path: the grid check's %s (%s)", check.status,
                         check.reason)  # fmt: skip

@@ -17,6 +17,20 @@ point the tangent rows and the true limits agree, so both iterations reach the s
 default climb passes) and its stages are consistent
 (:func:`~topp_human.solver.fixed_point.consistent`).
 
+**Starts.** The iteration is Newton's on the fixed point: fast near it, not from anywhere.
+From far away the tangent rows at a step faster than the person's can leave no step at all
+(a weak person from the group mean's step), and the iterates can cycle between two steps
+(measured on the young men: cycles of 0.35 to 0.86 in ṡ). So :meth:`StrengthBatch.solve`
+tries, in turn: the caller's start (the same person's step on the coarser grid, when the
+population checks the grid error) and the anchors, then two damped rescues: from the first
+of those starts and from its ṡ² times :data:`SLOW_START`, where an iterate that does not
+contract (its change above :data:`CONTRACTION` times the one before, and above
+:data:`DAMPED_ABOVE`) starts the next from the midpoint in ṡ of its start and its result (the
+rescues come last because the midpoint also slows some iterations that converge undamped).
+An iteration still changing by more than :data:`GIVE_UP_CHANGE` at iterate
+:data:`GIVE_UP_AFTER` is left for the next start. None of this moves the fixed point: the
+stopping test compares an SOCP's result with its own start, whatever that start was.
+
 Every row is given to each SOCP. (Leaving out the rows far from binding at the last
 iterate, and putting back those the solution violated, cost 1.7 times as much per strength on
 the default 100 stages: the re-solves outweighed the smaller SOCPs; measured side by side,
@@ -63,6 +77,23 @@ BATCH_ITERATIONS = 8
 MAX_ANCHORS = 4
 #: clarabel's tolerances in the batch's SOCPs [-] (the engine's SOCP uses 1e-10).
 BATCH_SOCP_TOL = 1e-9
+
+#: In a damped iteration, an iterate whose change is above this fraction of the one before
+#: does not contract: the next one starts from the midpoint (in ṡ) of its start and its
+#: result, not from its result (the tangent iteration from far away can cycle between two
+#: steps; the midpoint breaks the cycle) ...
+CONTRACTION = 0.5
+#: ... when that change is above this [-] (below it the changes are the SOCP's own scatter
+#: near the fixed point, about 1e-5 in ṡ, which the midpoint would only slow down).
+DAMPED_ABOVE = 1e-2
+#: An iteration whose change is still above GIVE_UP_CHANGE at iterate GIVE_UP_AFTER is given up
+#: (the next start is tried): measured on the young men and the women 55-65, converging
+#: iterations are below 0.1 by their fifth iterate (one woman's at 0.12 at its fourth).
+GIVE_UP_AFTER = 5
+GIVE_UP_CHANGE = 0.1
+#: The last (damped) start is the first start's ṡ² times this [-]: the tangent rows at a
+#: faster step than a weak person's can leave no step at all.
+SLOW_START = 0.5
 
 #: :attr:`BatchStep.status` values.
 STATUSES = ("step", "no SOCP step", "declined")
@@ -209,9 +240,10 @@ class StrengthBatch:
         person.strength_family = self.problem.strength_family.with_strength(strength)
         return person
 
-    def solve(self, strength, tol: float = 1e-6) -> BatchStep:
-        """The step of ``strength`` by the tangent iteration from the anchor (then from the
-        further anchors, :meth:`add_anchor`, while it finds no converged step).
+    def solve(self, strength, tol: float = 1e-6, *, start=None) -> BatchStep:
+        """The step of ``strength`` by the tangent iteration from ``start`` (when given), then
+        from the anchor and the further anchors (:meth:`add_anchor`), while it finds no
+        converged step.
 
         Parameters
         ----------
@@ -219,28 +251,68 @@ class StrengthBatch:
             The limits (its calibration and scale applied, as the solver applies them).
         tol : float, default 1e-6
             The fixed point's tolerance on ``max |Δṡ| / ṡ`` [-], as ``solve(tol=...)``.
+        start : BatchStep, optional
+            A step of the same strength on another grid of the same path (the same person on
+            the coarser grid, say): its ṡ², interpolated linearly in s onto this problem's
+            grid, is the first start. A start decides where the iteration begins, not the
+            fixed point it stops at; a start that is no step (``start.status != "step"``) is
+            ignored.
 
         Returns
         -------
         BatchStep
         """
-        if self.anchor is None:
+        starts = list(self.anchors)
+        if start is not None and start.status == "step":
+            starts.insert(0, self._interpolated(start))
+        if not starts:
             return BatchStep("declined", "no anchor step")
         person = self.variant(strength)
         iterations = 0
         failed = []
-        for x in self.anchors:
-            out = self._iterate(person, x, tol)
+        plain = len(starts)
+        first = self.anchors[0] if self.anchors else starts[0]
+        starts += [first, SLOW_START * first]  # the rescues, damped
+        for k, x in enumerate(starts):
+            if k == plain and failed[0].iterations == 1:
+                failed.append(failed[0])  # its first SOCP failed: damping repeats it
+                continue
+            out, _ = self._iterate(person, x, tol, damped=k >= plain)
             iterations += out.iterations
             if out.status == "step":
                 return dataclasses.replace(out, iterations=iterations)
             failed.append(out)
         status = "no SOCP step" if any(f.status == "no SOCP step" for f in failed) else "declined"
-        reason = "; ".join(f"from anchor {k}: {f.reason}" for k, f in enumerate(failed))
+        names = (
+            (["the start"] if plain > len(self.anchors) else [])
+            + [f"anchor {k}" for k in range(len(self.anchors))]
+            + ["the first start, damped", f"{SLOW_START:g} x the first start, damped"]
+        )
+        reason = "; ".join(f"from {k}: {f.reason}" for k, f in zip(names, failed, strict=False))
         return BatchStep(status, reason, iterations=iterations)
 
-    def _iterate(self, person, x, tol) -> BatchStep:
-        """The tangent iteration of ``person`` from ṡ² = ``x``."""
+    def _interpolated(self, step: BatchStep) -> np.ndarray:
+        """ṡ² of ``step`` interpolated linearly in s onto this problem's grid, shape (N + 1,)."""
+        grid = np.asarray(step.grid, dtype=float)
+        x = np.asarray(step.sdot_sq, dtype=float)
+        if (
+            grid.ndim != 1
+            or grid.shape != x.shape
+            or abs(grid[0] - self.s[0]) > 1e-12
+            or abs(grid[-1] - self.s[-1]) > 1e-12
+        ):
+            raise ConfigError(
+                f"start: a step on a grid from s = {self.s[0]:g} to {self.s[-1]:g} (the same "
+                f"path), got a grid of shape {grid.shape} over [{grid[0]:g}, {grid[-1]:g}]; "
+                "give a BatchStep of the same step path."
+            )
+        return self._checked(np.interp(self.s, grid, x))
+
+    def _iterate(self, person, x, tol, damped=False):
+        """The tangent iteration of ``person`` from ṡ² = ``x`` (``damped``: an iterate that
+        does not contract starts the next from the midpoint; see the module docstring):
+        ``(BatchStep, last change)`` (the last change ``max |Δṡ| / ṡ`` [-], inf where the
+        iteration stopped without one)."""
         periodic = bool(self.problem.periodic)
         settings = {"tol_gap_abs": BATCH_SOCP_TOL, "tol_gap_rel": BATCH_SOCP_TOL,
                     "tol_feas": BATCH_SOCP_TOL}  # fmt: skip
@@ -250,31 +322,39 @@ class StrengthBatch:
             try:
                 prof = solve_socp(stages, periodic, settings)
             except InfeasibleError as exc:
-                return BatchStep("no SOCP step", str(exc), iterations=it)
+                return BatchStep("no SOCP step", str(exc), iterations=it), np.inf
             except ToppHumanError as exc:
-                return BatchStep("declined", f"SOCP failed: {exc}", iterations=it)
+                return BatchStep("declined", f"SOCP failed: {exc}", iterations=it), np.inf
             sd_old, sd_new = np.sqrt(x), np.sqrt(np.maximum(prof.x, 0.0))
             change = float(np.max(np.abs(sd_new - sd_old) / np.maximum(sd_new, 1e-12)))
             x = np.maximum(prof.x, 0.0)
+            logger.debug("batch iterate %d: change %.3g", it, change)
             if change < tol or (
                 prev is not None and change < SUPERLINEAR * prev and change**2 / prev < tol
             ):
                 break
+            if it >= GIVE_UP_AFTER and change > GIVE_UP_CHANGE:
+                return BatchStep("declined", f"not contracting (change {change:.3g} at "
+                                 f"iterate {it})", iterations=it), change  # fmt: skip
+            if damped and prev is not None and change > max(CONTRACTION * prev, DAMPED_ABOVE):
+                x = (0.5 * (sd_old + sd_new)) ** 2  # no contraction: the midpoint in ṡ
             prev = change
         else:
             return BatchStep("declined", f"not converged in {self.max_iterations} iterates "
                              f"(last change {change:.3g})",
-                             iterations=self.max_iterations)  # fmt: skip
+                             iterations=self.max_iterations), change  # fmt: skip
         done = {"iterations": it}
         if not np.all(x > 0.0):
-            return BatchStep("declined", "ṡ = 0 at some grid point", **done)
+            return BatchStep("declined", "ṡ = 0 at some grid point", **done), change
         prof, defect = consistent(stages, prof, person.backend)
         if defect > 1e-6:
-            return BatchStep("declined", f"inconsistent stage (defect {defect:.3g})", **done)
+            return BatchStep("declined", f"inconsistent stage (defect {defect:.3g})",
+                             **done), change  # fmt: skip
         viol = float(grid_torque_violation(stages, prof, person.strength_family).max(initial=0.0))
         if viol > ITERATE_TOL:
-            return BatchStep("declined", f"violation {viol:.3g} of the true limits", **done)
-        return _step_of(stages, prof, person.path.step_length, done)
+            return BatchStep("declined", f"violation {viol:.3g} of the true limits",
+                             **done), change  # fmt: skip
+        return _step_of(stages, prof, person.path.step_length, done), change
 
     def prove_none(self, strength):
         """The proof that ``strength`` has no step, or None when the proof does not close.
