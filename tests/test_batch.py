@@ -17,8 +17,9 @@ import pytest
 import topp_human
 from topp_human import population as P
 from topp_human.errors import ConfigError, InfeasibleError
+from topp_human.solver import batch as batch_module
 from topp_human.solver.batch import MAX_ANCHORS, BatchStep, StrengthBatch
-from topp_human.solver.engine import build_problem
+from topp_human.solver.engine import build_problem, check_grid
 from topp_human.solver.options import SolveOptions
 
 #: A coarse grid (the dense re-check passes on it for these people; see test_population.py),
@@ -62,6 +63,86 @@ def test_the_batch_agrees_with_the_full_solve(group):
     # both verdicts were exercised in each group (measured: 3 steps and 1 proof of the young
     # men, 4 and 1 of the women 55-65)
     assert steps >= 1 and steps + proofs >= 4, (steps, proofs)
+
+
+def _full_speed(subject, strength, **options):
+    try:
+        return topp_human.solve(P.with_strength(subject, strength), **options).average_speed
+    except InfeasibleError:
+        return None
+
+
+def test_the_rescues_find_the_full_solves_step(monkeypatch):
+    """Young men 3 and 5: the tangent iteration from the group mean's step has no SOCP step
+    (the tangent rows at the mean's faster step admit none); the damped rescues from the
+    slower start find a step, at the full solve's speed (1e-6). Without the rescues (the
+    midpoint and the slower start turned off) the same batch finds none, so the rescues are
+    what is tested here."""
+    group = ("male", "18-25")
+    subject, batch = _batch(*group)
+    for i in (3, 5):
+        strength = P.person_strength(*group, P.draw(*group, i), **BODY)
+        fast = batch.solve(strength, OPTIONS["tol"])
+        assert fast.status == "step", (i, fast.reason)
+        assert fast.speed == pytest.approx(_full_speed(subject, strength, **OPTIONS), rel=1e-6)
+    with monkeypatch.context() as m:
+        m.setattr(batch_module, "CONTRACTION", np.inf)
+        m.setattr(batch_module, "SLOW_START", 1.0)
+        for i in (3, 5):
+            strength = P.person_strength(*group, P.draw(*group, i), **BODY)
+            assert batch.solve(strength, OPTIONS["tol"]).status == "no SOCP step", i
+
+
+def test_a_start_on_the_coarser_grid():
+    """The grid check's start (the same person's step on the coarser grid, interpolated): the
+    step on the check grid equals topp_human.solve on that grid (1e-6), in fewer iterates than
+    from the group mean's step there."""
+    group = ("male", "18-25")
+    subject, coarse = _batch(*group)
+    fine_grid = check_grid(coarse.problem.path, OPTIONS["n_grid"])
+    fine_options = {**OPTIONS, "n_grid": fine_grid}
+    problem = build_problem(subject, SolveOptions(**fine_options), fine_grid)
+    mean = topp_human.solve(subject, **fine_options)
+    fine = StrengthBatch(problem, np.asarray(mean.sdot) ** 2)
+    assert fine.n_stages == sum(fine_grid.values()) > coarse.n_stages
+    for i in (0, 1):
+        strength = P.person_strength(*group, P.draw(*group, i), **BODY)
+        step = coarse.solve(strength, OPTIONS["tol"])
+        assert step.status == "step", (i, step.reason)
+        started = fine.solve(strength, OPTIONS["tol"], start=step)
+        anchored = fine.solve(strength, OPTIONS["tol"])
+        v = _full_speed(subject, strength, **fine_options)
+        assert started.speed == pytest.approx(v, rel=1e-6), i
+        assert anchored.speed == pytest.approx(v, rel=1e-6), i
+        assert started.iterations < anchored.iterations, i
+    # a start that is no step is ignored; one of another path's grid is refused
+    assert fine.solve(strength, OPTIONS["tol"], start=BatchStep("declined")).speed == (
+        anchored.speed
+    )
+    other = BatchStep("step", sdot_sq=np.ones(3), grid=np.array([0.0, 0.5, 2.0]))
+    with pytest.raises(ConfigError, match="same step path"):
+        fine.solve(strength, OPTIONS["tol"], start=other)
+
+
+def test_solve_person_with_its_grid_check_agrees_with_the_full_solve():
+    """The population's record with the grid check on (``grid_tolerance`` at its default; the
+    check grid's iteration started from the coarse step) against topp_human.solve of the same
+    person with the same options: the speed to 1e-6, the grid error to 5e-6 (it is 4/3 of the
+    relative difference of two speeds, each within 1e-6 of the full solve's)."""
+    group = ("male", "18-25")
+    options = {"n_grid": OPTIONS["n_grid"], "tol": OPTIONS["tol"]}
+    subject = topp_human.Subject(**BODY, sex=group[0], age_group=group[1])
+    for i in (0, 1, 4):
+        params = P.draw(*group, i)
+        task = {"sex": group[0], "age_group": group[1], "index": i, "parameters": params,
+                "body": BODY, "calibration": "young", "options": options,
+                "fast": True}  # fmt: skip
+        rec = P.solve_person(task)
+        assert rec["solved by"] == "fast path", (i, rec["reason"])
+        strength = P.person_strength(*group, params, calibration="young", **BODY)
+        full = topp_human.solve(P.with_strength(subject, strength), **options, explain=False)
+        assert rec["speed [m/s]"] == pytest.approx(full.average_speed, rel=1e-6), i
+        assert rec["grid error [-]"] == pytest.approx(full.grid_error, abs=5e-6), i
 
 
 def test_solve_person_agrees_with_the_full_solve():
