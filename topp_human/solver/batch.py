@@ -23,13 +23,13 @@ From far away the tangent rows at a step faster than the person's can leave no s
 (measured on the young men: cycles of 0.35 to 0.86 in ṡ). So :meth:`StrengthBatch.solve`
 tries, in turn: the caller's start (the same person's step on the coarser grid, when the
 population checks the grid error) and the anchors, then two damped rescues: from the first
-of those starts and from its ṡ² times :data:`SLOW_START`, where an iterate that does not
-contract (its change above :data:`CONTRACTION` times the one before, and above
-:data:`DAMPED_ABOVE`) starts the next from the midpoint in ṡ of its start and its result (the
-rescues come last because the midpoint also slows some iterations that converge undamped).
-An iteration still changing by more than :data:`GIVE_UP_CHANGE` at iterate
-:data:`GIVE_UP_AFTER` is left for the next start. None of this moves the fixed point: the
-stopping test compares an SOCP's result with its own start, whatever that start was.
+anchor (the caller's start without one) and from its ṡ² times :data:`SLOW_START`. In a damped
+iteration an iterate that does not contract (its change above :data:`CONTRACTION` times the
+one before, and above :data:`DAMPED_ABOVE`) starts the next from the midpoint in ṡ of its
+start and its result (the rescues come last because the midpoint also slows some iterations
+that converge undamped). An iteration still changing by more than :data:`GIVE_UP_CHANGE` at
+iterate :data:`GIVE_UP_AFTER` is left for the next start. None of this moves the fixed point:
+the stopping test compares an SOCP's result with its own start, whatever that start was.
 
 Every row is given to each SOCP. (Leaving out the rows far from binding at the last
 iterate, and putting back those the solution violated, cost 1.7 times as much per strength on
@@ -91,7 +91,7 @@ DAMPED_ABOVE = 1e-2
 #: iterations are below 0.1 by their fifth iterate (one woman's at 0.12 at its fourth).
 GIVE_UP_AFTER = 5
 GIVE_UP_CHANGE = 0.1
-#: The last (damped) start is the first start's ṡ² times this [-]: the tangent rows at a
+#: The last (damped) start is the first anchor's ṡ² times this [-]: the tangent rows at a
 #: faster step than a weak person's can leave no step at all.
 SLOW_START = 0.5
 
@@ -271,13 +271,13 @@ class StrengthBatch:
         iterations = 0
         failed = []
         plain = len(starts)
-        first = self.anchors[0] if self.anchors else starts[0]
-        starts += [first, SLOW_START * first]  # the rescues, damped
+        first = plain - len(self.anchors) if self.anchors else 0  # the first anchor's start
+        starts += [starts[first], SLOW_START * starts[first]]  # the rescues, damped
         for k, x in enumerate(starts):
-            if k == plain and failed[0].iterations == 1:
-                failed.append(failed[0])  # its first SOCP failed: damping repeats it
+            if k == plain and failed[first].iterations == 1:
+                failed.append(failed[first])  # its first SOCP failed: damping repeats it
                 continue
-            out, _ = self._iterate(person, x, tol, damped=k >= plain)
+            out = self._iterate(person, x, tol, damped=k >= plain)
             iterations += out.iterations
             if out.status == "step":
                 return dataclasses.replace(out, iterations=iterations)
@@ -286,7 +286,7 @@ class StrengthBatch:
         names = (
             (["the start"] if plain > len(self.anchors) else [])
             + [f"anchor {k}" for k in range(len(self.anchors))]
-            + ["the first start, damped", f"{SLOW_START:g} x the first start, damped"]
+            + ["the first anchor, damped", f"{SLOW_START:g} x the first anchor, damped"]
         )
         reason = "; ".join(f"from {k}: {f.reason}" for k, f in zip(names, failed, strict=False))
         return BatchStep(status, reason, iterations=iterations)
@@ -310,9 +310,7 @@ class StrengthBatch:
 
     def _iterate(self, person, x, tol, damped=False):
         """The tangent iteration of ``person`` from ṡ² = ``x`` (``damped``: an iterate that
-        does not contract starts the next from the midpoint; see the module docstring):
-        ``(BatchStep, last change)`` (the last change ``max |Δṡ| / ṡ`` [-], inf where the
-        iteration stopped without one)."""
+        does not contract starts the next from the midpoint; see the module docstring)."""
         periodic = bool(self.problem.periodic)
         settings = {"tol_gap_abs": BATCH_SOCP_TOL, "tol_gap_rel": BATCH_SOCP_TOL,
                     "tol_feas": BATCH_SOCP_TOL}  # fmt: skip
@@ -322,9 +320,9 @@ class StrengthBatch:
             try:
                 prof = solve_socp(stages, periodic, settings)
             except InfeasibleError as exc:
-                return BatchStep("no SOCP step", str(exc), iterations=it), np.inf
+                return BatchStep("no SOCP step", str(exc), iterations=it)
             except ToppHumanError as exc:
-                return BatchStep("declined", f"SOCP failed: {exc}", iterations=it), np.inf
+                return BatchStep("declined", f"SOCP failed: {exc}", iterations=it)
             sd_old, sd_new = np.sqrt(x), np.sqrt(np.maximum(prof.x, 0.0))
             change = float(np.max(np.abs(sd_new - sd_old) / np.maximum(sd_new, 1e-12)))
             x = np.maximum(prof.x, 0.0)
@@ -335,26 +333,26 @@ class StrengthBatch:
                 break
             if it >= GIVE_UP_AFTER and change > GIVE_UP_CHANGE:
                 return BatchStep("declined", f"not contracting (change {change:.3g} at "
-                                 f"iterate {it})", iterations=it), change  # fmt: skip
+                                 f"iterate {it})", iterations=it)  # fmt: skip
             if damped and prev is not None and change > max(CONTRACTION * prev, DAMPED_ABOVE):
                 x = (0.5 * (sd_old + sd_new)) ** 2  # no contraction: the midpoint in ṡ
             prev = change
         else:
             return BatchStep("declined", f"not converged in {self.max_iterations} iterates "
                              f"(last change {change:.3g})",
-                             iterations=self.max_iterations), change  # fmt: skip
+                             iterations=self.max_iterations)  # fmt: skip
         done = {"iterations": it}
         if not np.all(x > 0.0):
-            return BatchStep("declined", "ṡ = 0 at some grid point", **done), change
+            return BatchStep("declined", "ṡ = 0 at some grid point", **done)
         prof, defect = consistent(stages, prof, person.backend)
         if defect > 1e-6:
             return BatchStep("declined", f"inconsistent stage (defect {defect:.3g})",
-                             **done), change  # fmt: skip
+                             **done)  # fmt: skip
         viol = float(grid_torque_violation(stages, prof, person.strength_family).max(initial=0.0))
         if viol > ITERATE_TOL:
             return BatchStep("declined", f"violation {viol:.3g} of the true limits",
-                             **done), change  # fmt: skip
-        return _step_of(stages, prof, person.path.step_length, done), change
+                             **done)  # fmt: skip
+        return _step_of(stages, prof, person.path.step_length, done)
 
     def prove_none(self, strength):
         """The proof that ``strength`` has no step, or None when the proof does not close.
