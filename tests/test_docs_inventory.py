@@ -142,6 +142,8 @@ _IDENTIFIER_PATTERNS = [
     # a year after an author's name: "Winter 2009", "Anderson et al. (2007)", "Winter's (1991)"
     re.compile(r"\b[A-Z][a-z]{2,}(?: et al\.)?(?:'s|’s)?,? \(?(?:19|20)\d\d[a-z]?\b\)?"),
     re.compile(r"\b(?:19|20)\d\d-\d\d-\d\d\b"),  # ISO dates
+    # Anderson's age groups by name: 18-25, 55-65, >65 ("over 65")
+    re.compile(r"(?<![\d.-])(?:18-25|55-65)(?![\d.-])|>\s?65\b|\bover 65\b"),
     # commit hashes: 7-40 hex digits with a digit and a letter
     re.compile(r"\b(?=[0-9a-f]*\d)(?=[0-9a-f]*[a-f])[0-9a-f]{7,40}\b"),
 ]
@@ -440,6 +442,7 @@ IDENTIFIERS = [
     ("Hansen et al.'s (2004) observation", []),
     ("C4, s_c1, DSP_2, f(C5), py310, SSP_FF_2", []),
     ("measured 2026-12-24 against 7f34529 and commit 2692495", []),
+    ("male 18-25, female 55-65, women over 65, group >65", []),
 ]
 NUMBERS = [
     ("Fig. 8 shows 6.609 km/h", ["6.609"]),
@@ -450,7 +453,7 @@ NUMBERS = [
     ("the DSP 2010 stages", ["2010"]),  # an acronym is not an author
     ("largest relative violation 2e-15, 9.4e-6 apart", ["2e-15", "9.4e-6"]),
     ("k = 10⁵ N·m/rad", ["10⁵"]),
-    ("men 18-25, 55-65", ["18", "25", "55", "65"]),
+    ("from 18-25.5 km/h, 55-65 % and 55-650", ["18", "25.5", "55", "65", "55", "650"]),
     ("0.3817 s.", ["0.3817"]),
 ]
 

@@ -921,3 +921,47 @@ GROUP_QUOTES = [
 @pytest.mark.parametrize("quote", GROUP_QUOTES, ids=lambda q: q.text[:50])
 def test_group_strength_factor_is_the_tools(quote):
     _check(quote, None)
+
+
+# ------------------------------------------------------------------------------------------------
+# what the table and row checks above verify, for tests/test_docs_inventory.py: (page, exact
+# substring), every number of the substring compared with a fresh run (or the paper's data)
+
+
+def _table_lines(name: str, *head: str) -> str:
+    """The page's lines of the one table whose header begins with ``head`` (as on the page)."""
+    lines = _raw(name).splitlines()
+    start = [i for i, ln in enumerate(lines) if ln.startswith("| " + " | ".join(head) + " |")]
+    assert len(start) == 1, f"{name}: {len(start)} tables with the header {head}"
+    end = start[0]
+    while end < len(lines) and lines[end].startswith("|"):
+        end += 1
+    return "\n".join(lines[start[0] : end])
+
+
+CLAIMS = [
+    # test_speed_table_is_the_benchmarks (its paper column: test_paper_column_is_the_papers)
+    (R, _table_lines(R, "limits", "rolling rear toe (default), gait calibration (default)")),
+    (R, "step length 0.7060 m; s_c1 = 0.242, s_c2 = 0.504 (paper 0.21, 0.58); phase durations "
+        "DSP 0.085 s, SSP_FF 0.113 s, SSP_FR 0.186 s"),
+    # test_joint_table_is_the_benchmarks, test_zmp_table_..., test_friction_table_...,
+    # test_saturation_table_..., test_saturation_over_the_step_...
+    (R, _table_lines(R, "joint", "DSP first half")),
+    (R, _table_lines(R, "phase", "min margin [cm]")),
+    (R, _table_lines(R, "foot", "DSP first half")),
+    (R, _table_lines(R, "phase", "constraints binding (share of the phase's duration)")),
+    (R, page_text(R).split("Over the step: ", 1)[1].split(". Holds in part", 1)[0]),
+    # test_presets_table_is_the_benchmarks, test_preset_prose_is_the_presets_table
+    (R, _table_lines(R, "limits", "default model")),
+    (R, "(a strength 1.18 times theirs gives one)"),
+    (R, "its isometric speed is 3.45 km/h"),
+    # test_no_step_prose_is_the_speed_tables, test_eccentric_plateau_changes_nothing_here
+    (R, "no admissible motion at s = 0.990"),
+    (R, "the two give the same speed to 1e-4 km/h (6.609 km/h, `th.solve`)"),
+    # test_beyond_the_default_groups_range (the body sizes are docs/groups.md's inputs)
+    (R, "from 5.848 km/h"),
+    (R, "to 6.779 km/h (young women)"),
+    # test_replay_force_plate_mean, test_readme_fastest_range_is_the_stored_predictions
+    ("docs/replay.md", "Over a step its vertical mean is 9.40 N/kg, 4 % below g"),
+    ("README.md", "every group has one, 5.97-6.89 km/h"),
+]  # fmt: skip

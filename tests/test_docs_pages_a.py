@@ -1,0 +1,265 @@
+"""The numbers of docs/status.md, docs/dynamic-consistency.md, docs/tutorials/population.md,
+docs/tutorials/prosthesis.md and docs/reproduction.md that no other check covers, against a fresh
+run (issue 21, part 5; ``tests/test_docs_inventory.py`` requires every number of these pages to
+be claimed by a check or inventoried).
+
+* ``docs/dynamic-consistency.md``'s side-by-side table is written by ``benchmarks/
+  consistency.py``; here each of its rows is recomputed by the benchmark's own ``row`` and
+  compared with the page at the page's precision (numbers below 1e-12, the recorded walk's
+  rounding-level violations, only as such). The prose and the targets' table restate its cells:
+  they are compared with the fresh cells.
+* ``Figure`` entries (``tests/test_docs_numbers.py``'s format and tolerance: half a unit of the
+  quoted number's last digit) for the prose numbers of the five pages, mostly from the cached
+  solves of ``tests/test_docs_numbers.py``.
+* ``CLAIMS``: the substrings the row and table checks here verify.
+
+Measured on this shared 2-core machine (2026-12-24, load 2-3): ``-m "not slow"`` 50 s (the
+consistency rows 7 s, the cached default solves); the slow ones (the heel-off row's fit, the
+population table's other groups, the paper preset, strength bisections) about 10 min more.
+"""
+
+from __future__ import annotations
+
+import functools
+import importlib.util
+import math
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+from test_docs_numbers import (
+    CONST,
+    FLAT,
+    ISO,
+    SIZES,
+    STATIC,
+    Figure,
+    _calibration,
+    _min_scale,
+    _param,
+    _population_row,
+    _replay_metric,
+    _replay_speed,
+    _replay_violation,
+    default,
+    group_kmh,
+    kmh,
+    page_text,
+    test_quoted_number_is_the_tools as _check_figure,
+)
+
+import topp_human as th
+from topp_human.paper import PAPER
+
+ROOT = Path(__file__).resolve().parents[1]
+NUMBER = re.compile(r"[-+]?\d+(?:\.\d+)?(?:e[-+]?\d+)?")
+DC = "docs/dynamic-consistency.md"
+ST = "docs/status.md"
+PO = "docs/tutorials/population.md"
+PR = "docs/tutorials/prosthesis.md"
+RE = "docs/reproduction.md"
+
+
+def _raw(name: str) -> str:
+    return (ROOT / name).read_text(encoding="utf-8")
+
+
+@functools.cache
+def _bench(name):
+    spec = importlib.util.spec_from_file_location(f"_a_{name}", ROOT / "benchmarks" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _decimals(number: str) -> int:
+    return len(number.lower().partition("e")[0].partition(".")[2])
+
+
+def _agree(page: str, fresh: str) -> bool:
+    """Two printed numbers agree at the page's precision (both below 1e-12: both rounding)."""
+    a, b = float(page), float(fresh)
+    if abs(a) < 1e-12 and abs(b) < 1e-12:
+        return True
+    dp, df = _decimals(page), _decimals(fresh)
+    if dp == df and "e" not in (page + fresh).lower():
+        return a == b
+    return abs(a - b) <= 0.5 * 10.0**-dp + 0.5 * 10.0**-df + 1e-12
+
+
+# ------------------------------------------------------------------------------------------------
+# docs/dynamic-consistency.md: the side-by-side table, row by row (benchmarks/consistency.py)
+
+N_GRID = 100  # the table's grid ("100 stages" in its head line)
+
+
+def _labels():
+    return [m[0] for m in _bench("consistency").MODELS]
+
+
+def _page_row(label: str) -> str:
+    rows = [ln for ln in _raw(DC).splitlines() if ln.startswith(f"| {label} |")]
+    assert len(rows) == 1, f"{DC}: {len(rows)} rows for {label!r}"
+    return rows[0]
+
+
+@functools.cache
+def _fresh_row(label: str) -> str:
+    bench = _bench("consistency")
+    model = next(m for m in bench.MODELS if m[0] == label)
+    return bench.row(*model, N_GRID)
+
+
+def _cells(row: str) -> list[str]:
+    return [c.strip() for c in row.strip().strip("|").split("|")]
+
+
+def _cell_number(model: int, column: int, k: int) -> float:
+    """The k-th number of a cell of the fresh table (model and column from 0, the label 0)."""
+    return float(NUMBER.findall(_cells(_fresh_row(_labels()[model]))[column])[k])
+
+
+@pytest.mark.parametrize(
+    "label",
+    [pytest.param(label, marks=[pytest.mark.slow] if "heel-off" in label else [])
+     for label in _labels()],
+)  # fmt: skip
+def test_consistency_row_is_a_fresh_run(label):
+    page, fresh = _cells(_page_row(label)), _cells(_fresh_row(label))
+    assert len(page) == len(fresh)
+    for p, f in zip(page, fresh, strict=True):
+        assert NUMBER.sub("#", p) == NUMBER.sub("#", f), (label, p, f)
+        for a, b in zip(NUMBER.findall(p), NUMBER.findall(f), strict=True):
+            assert _agree(a, b), f"{DC}, {label}: the page has {p!r}, a fresh run {f!r}"
+
+
+def test_consistency_head_line_states_the_run():
+    """The head line's grid and body: the grid the rows are recomputed on, the default
+    subject's size."""
+    text = page_text(DC)
+    assert f", {N_GRID} stages), default subject (70 kg, 1.70 m, young male)" in text
+    subject = th.Subject()
+    assert (subject.mass, subject.height, subject.sex, subject.age_group) == (
+        70.0, 1.70, "male", "18-25")  # fmt: skip
+
+
+D = 0  # the default model's row
+W, P, K, KP, DP = 1, 2, 3, 4, 5  # Winter 1991 alone, point contacts, kinematic, its paper body,
+
+DC_FIGURES = [
+    Figure(DC, "gait phase uniform in time; {5.15} km/h", _replay_speed),
+    # the targets' table restates the default row
+    Figure(DC, "| {0.016} / 0.047 BW | yes |", lambda: _cell_number(D, 1, 0)),
+    Figure(DC, "| 0.016 / {0.047} BW | yes |", lambda: _cell_number(D, 1, 1)),
+    Figure(DC, "| {0.058} / 0.132 BW | yes |", lambda: _cell_number(D, 2, 0)),
+    Figure(DC, "| 0.058 / {0.132} BW | yes |", lambda: _cell_number(D, 2, 1)),
+    Figure(DC, "| {0} % outside | yes |", lambda: _cell_number(D, 3, 0)),
+    *[Figure(DC, "| single support " + " / ".join(f"{{{v}}}" if i == k else v
+                                                 for i, v in enumerate(("0.22", "0.15", "0.20")))
+             + "; whole step", lambda k=k: _cell_number(D, 4, k)) for k in range(3)],
+    *[Figure(DC, "(`replay(path, split=\"trial\")`), " + " / ".join(
+        f"{{{v}}}" if i == k else v for i, v in enumerate(("0.25", "0.15", "0.19"))) + " | yes |",
+        lambda k=k: _cell_number(D, 5, k)) for k in range(3)],
+    Figure(DC, "knees and ankles {1.7}-4.2 deg RMS", lambda: min(
+        _cell_number(D, 6, k) for k in (4, 6, 8, 10))),
+    Figure(DC, "knees and ankles 1.7-{4.2} deg RMS", lambda: max(
+        _cell_number(D, 6, k) for k in (4, 6, 8, 10))),
+    Figure(DC, "deg RMS, {10.3} at most; the stance", lambda: max(
+        _cell_number(D, 6, k) for k in (5, 7, 9, 11))),
+    Figure(DC, "anatomical hip {6.7} deg RMS, 10.9 at most |", lambda: _cell_number(D, 6, 0)),
+    Figure(DC, "anatomical hip 6.7 deg RMS, {10.9} at most |", lambda: _cell_number(D, 6, 1)),
+    Figure(DC, "(worst relative violation {2e-15})", _replay_violation, tol=1e-12),
+    Figure(DC, "fastest step {6.609} km/h | yes |", lambda: _cell_number(D, 9, 0)),
+    Figure(DC, "so the fastest step is at least {5.15} km/h", _replay_speed),
+    # the prose
+    Figure(DC, "(GRF x {0.016} / 0.047 BW instead", lambda: _cell_number(D, 1, 0)),
+    Figure(DC, "(GRF x 0.016 / {0.047} BW instead", lambda: _cell_number(D, 1, 1)),
+    Figure(DC, "BW instead of {0.026} / 0.125)", lambda: _cell_number(P, 1, 0)),
+    Figure(DC, "BW instead of 0.026 / {0.125})", lambda: _cell_number(P, 1, 1)),
+    Figure(DC, "(`torque:ankle_r:min` {46} % over)", lambda: 100 * _cell_number(W, 8, 2)),
+    Figure(DC, "({6.7} deg RMS, 10.9 deg at most, within", lambda: _cell_number(D, 6, 0)),
+    Figure(DC, "(6.7 deg RMS, {10.9} deg at most, within", lambda: _cell_number(D, 6, 1)),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("fig", [_param(f) for f in DC_FIGURES])
+def test_dynamic_consistency_number_is_the_tools(fig):
+    _check_figure(fig)
+
+
+# the stance hip and the trunk: "What is left, and why"
+
+
+def _anatomical_hip(path, side="r"):
+    """(RMS, max) [deg] of a path's anatomical hip (thigh relative to trunk, from the landmarks)
+    against the pattern's hip channel, on 2001 points of s (independent of StepPath.fidelity:
+    segment directions of the landmarks, the pattern's channel read directly)."""
+    s = np.linspace(0.0, 1.0, 2001)
+    lm = path.landmarks(s)
+
+    def angle(a, b):
+        d = lm[b] - lm[a]
+        return np.arctan2(d[:, 1], d[:, 0])
+
+    hip = np.unwrap(angle("hip", f"knee_{side}") - angle("hip", "shoulder")) + np.pi
+    phi = path.gait_phase(s) + (0.0 if side == "r" else 0.5)
+    dev = np.degrees(hip - path.pattern.channels["hip"](phi))
+    dev = (dev + 180.0) % 360.0 - 180.0
+    return float(np.sqrt(np.mean(dev**2))), float(np.abs(dev).max())
+
+
+@functools.cache
+def _thigh_path():
+    return th.step_path(hip_reference="thigh")
+
+
+def _trunk_swing():
+    """(RMS, max) [deg] of the recorded trunk angle about its half-cycle-periodic part."""
+    trunk = default().path.pattern.channels["trunk"]
+    phi = np.linspace(0.0, 1.0, 2000, endpoint=False)
+    dev = np.degrees(trunk(phi) - trunk.even()(phi))
+    return float(np.sqrt(np.mean(dev**2))), float(np.abs(dev).max())
+
+
+def _recorded_walk_end(joint):
+    """The recorded walk's torque per kg at the last point of single support [N·m/kg]."""
+    rep = th.replay(default().path)
+    return float(rep.torques_per_kg[joint][rep.single_support][-1])
+
+
+def test_anatomical_hip_measure_is_the_fidelity_tables():
+    """The independent measure above gives the default path's fidelity row (to 0.01 deg)."""
+    fid = default().path.fidelity()["hip_r"]
+    rms, peak = _anatomical_hip(default().path)
+    assert abs(rms - math.degrees(fid.rms)) <= 0.01 and abs(peak - math.degrees(fid.max)) <= 0.05
+
+
+DC_FIGURES_2 = [
+    Figure(DC, "swings once per stride by {5.9} deg RMS", lambda: _trunk_swing()[0]),
+    Figure(DC, "5.9 deg RMS ({9.1} deg at most) about its", lambda: _trunk_swing()[1]),
+    Figure(DC, '(`hip_reference="thigh"`: {2.1} deg RMS)',
+           lambda: math.degrees(_thigh_path().fidelity()["hip_r"].rms)),
+    Figure(DC, "the anatomical hip is off by {7.8} deg RMS",
+           lambda: _anatomical_hip(_thigh_path())[0]),
+    Figure(DC, "the recorded walk needs -{2.03} N·m/kg (-142 N·m)",
+           lambda: -_recorded_walk_end("ankle_r")),
+    Figure(DC, "the recorded walk needs -2.03 N·m/kg (-{142} N·m)",
+           lambda: -th.Subject().mass * _recorded_walk_end("ankle_r")),
+    Figure(DC, "and -{0.73} N·m/kg at the toe joint", lambda: -_recorded_walk_end("toe_r")),
+    Figure(DC, "the whole-body CoM at {0.584} H standing", lambda: th.Subject().com_height),
+    Figure(DC, "whole body at {0.661} H |", lambda: th.Subject(body="paper").com_height),
+    Figure(DC, "so it is {0.584} H for all", lambda: th.Subject().com_height),
+    Figure(DC, "`FootGeometry(heel_depth={0.048}, ball_depth=0.0062)` foot lengths: the heel",
+           lambda: th.FootGeometry().heel_depth),
+    Figure(DC, "`FootGeometry(heel_depth=0.048, ball_depth={0.0062})` foot lengths: the heel",
+           lambda: th.FootGeometry().ball_depth),
+    Figure(DC, "a half-cycle-periodic correction of {3} harmonics",
+           lambda: __import__("topp_human.path.fit", fromlist=["FitOptions"]).FitOptions()
+           .trunk_order),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("fig", [_param(f) for f in DC_FIGURES_2])
+def test_dynamic_consistency_prose_is_the_tools(fig):
+    _check_figure(fig)
