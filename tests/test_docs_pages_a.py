@@ -263,3 +263,13 @@ DC_FIGURES_2 = [
 @pytest.mark.parametrize("fig", [_param(f) for f in DC_FIGURES_2])
 def test_dynamic_consistency_prose_is_the_tools(fig):
     _check_figure(fig)
+
+
+# ------------------------------------------------------------------------------------------------
+# what the row and table checks of this module verify (tests/test_docs_inventory.py)
+
+CLAIMS = [
+    # test_consistency_row_is_a_fresh_run, test_consistency_head_line_states_the_run
+    *[(DC, _page_row(label)) for label in _labels()],
+    (DC, f", {N_GRID} stages), default subject (70 kg, 1.70 m, young male)"),
+]
