@@ -143,7 +143,9 @@ _IDENTIFIER_PATTERNS = [
     re.compile(r"\b[A-Z][a-z]{2,}(?: et al\.)?(?:'s|’s)?,? \(?(?:19|20)\d\d[a-z]?\b\)?"),
     re.compile(r"\b(?:19|20)\d\d-\d\d-\d\d\b"),  # ISO dates
     # Anderson's age groups by name: 18-25, 55-65, >65 ("over 65")
-    re.compile(r"(?<![\d.-])(?:18-25|55-65)(?![\d.-])|>\s?65\b|\bover 65\b"),
+    # (not followed by a unit: "55-65 %" is a range of numbers)
+    re.compile(r"(?:(?<![\d.-])(?:18-25|55-65)(?![\d.-])|>\s?65\b|\bover 65\b)"
+               r"(?!\s*(?:%|°|km|kg|cm|mm|deg|rad|m\b|s\b|N\b|W\b))"),
     # commit hashes: 7-40 hex digits with a digit and a letter
     re.compile(r"\b(?=[0-9a-f]*\d)(?=[0-9a-f]*[a-f])[0-9a-f]{7,40}\b"),
 ]
