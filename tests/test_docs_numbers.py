@@ -992,3 +992,37 @@ def test_prosthesis_no_step_at_2_w_per_kg():
         assert isinstance(err, th.InfeasibleError) and err.proven, (stride, err)
     err = _powered(power=140.0, stride=False)
     assert err.phase == "SSP_FR" and abs(err.s - 0.990) <= 0.0005 + 1e-9, (err.phase, err.s)
+
+
+# ------------------------------------------------------------------------------------------------
+# what the tests above that are not Figure entries verify, for tests/test_docs_inventory.py:
+# (page, exact substring), every number of the substring checked against a fresh run
+
+
+def _matched(name: str, pattern: str) -> list[tuple[str, str]]:
+    """The page's text a test above finds by ``pattern`` (none if the page lost it: the test
+    fails then)."""
+    m = re.search(pattern, page_text(name))
+    return [(name, m.group(0))] if m else []
+
+
+CLAIMS = [
+    # test_reproduction_and_status_quote_the_grid_page
+    ("docs/reproduction.md", "walks at 6.60882, 6.61070, 6.61138 and 6.61146 km/h"),
+    ("docs/reproduction.md", "the isometric limits change by +0.030 %"),
+    ("docs/reproduction.md", "coarser grids (25 and 50 stages) fail their re-check"),
+    ("docs/status.md", "(doubling them changes the default step's speed by +0.028 %)"),
+    ("docs/status.md", "at 25 and 50 stages the sole patch's contact rows fail the re-check"),
+    # test_prosthesis_no_step_at_2_w_per_kg
+    (PR, "the device's power row binds at s = 0.990 in SSP_FR"),
+    # test_theory_climb_and_tangent_agree
+    (TH, "5.81845 km/h both, equal to 1e-9 relatively"),
+    # test_grid_page_default_doubling_and_coarse_failure, test_grid_page_bottleneck_estimates_...
+    *_matched("docs/grid-convergence.md", r"doubling it changes the speed by [+-]\d\.\d{3} %"),
+    *_matched("docs/grid-convergence.md", r"the default subject on 50 stages: the re-check's "
+              r"`contact` family at \d+\.\d %"),
+    ("docs/grid-convergence.md", "100 → 203 (49 / 53 / 101) → 409 (99 / 107 / 203)"),
+    ("docs/grid-convergence.md", "the result on 203 stages has the estimate 1.06e-4"),
+    ("docs/grid-convergence.md", "The drawn man's result stays on 100 stages, with the estimate "
+                                 "1.49e-4"),
+]  # fmt: skip

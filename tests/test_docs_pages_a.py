@@ -266,6 +266,84 @@ def test_dynamic_consistency_prose_is_the_tools(fig):
 
 
 # ------------------------------------------------------------------------------------------------
+# docs/tutorials/prosthesis.md (the device's figures of tests/test_docs_reproduction.py reused)
+
+
+def _default_stiffness():
+    from topp_human.constraints.passive_ankle import DEFAULT_STIFFNESS_PER_KG
+
+    return DEFAULT_STIFFNESS_PER_KG
+
+
+def _dorsiflexion_span(end):
+    """Step 1 of the powered stride: the first or last s where the prosthetic ankle is at its
+    dorsiflexion box (38.5 N·m, to 1e-6 relative)."""
+    from test_docs_reproduction import _intact_box, _stride_ankle
+
+    s, tau, _ = _stride_ankle()
+    at = (tau >= _intact_box()[1] * (1 - 1e-6)) & (s < 1.0)
+    return float(s[at].min() if end == "first" else s[at].max())
+
+
+def _unloaded_from():
+    """Step 2's push-off: the first s after the torque's peak where |τ| is below 1 % of it."""
+    from test_docs_reproduction import _stride_ankle
+
+    s, tau, _ = _stride_ankle()
+    i = int(np.argmin(tau))
+    return float(s[i:][np.abs(tau[i:]) <= 0.01 * abs(tau[i])][0])
+
+
+def _fr_angle(what):
+    from test_docs_reproduction import _fr_angle as fr
+
+    return fr(what)
+
+
+def _box(k):
+    from test_docs_reproduction import _intact_box
+
+    return _intact_box()[k]
+
+
+MASS = 70.0  # the default subject's mass [kg] (test_consistency_head_line_states_the_run)
+
+PR_FIGURES = [
+    Figure(PR, "walking quasi-stiffness, {4.5} N·m/rad per kg", _default_stiffness),
+    Figure(PR, "per kg of body mass ({315} N·m/rad at 70 kg", lambda: _default_stiffness()
+           * th.Subject().mass),
+    Figure(PR, "and the pattern's own step length ({0.706} m). A powered",
+           lambda: default().path.step_length),
+    Figure(PR, "powered:r:plantarflexion={294.1},dorsiflexion=38.5", lambda: _box(0)),
+    Figure(PR, "powered:r:plantarflexion=294.1,dorsiflexion={38.5}", lambda: _box(1)),
+    Figure(PR, "single support (s from {0.26} to 0.37)", lambda: _dorsiflexion_span("first")),
+    Figure(PR, "single support (s from 0.26 to {0.37})", lambda: _dorsiflexion_span("last")),
+    Figure(PR, "(its box allows {294.1} N·m)", lambda: _box(0)),
+    Figure(PR, "then nearly unloaded from s = {1.06})", _unloaded_from),
+    Figure(PR, "the stance ankle goes from {5.8}° to 13.8° of dorsiflexion",
+           lambda: _fr_angle("start")),
+    Figure(PR, "the stance ankle goes from 5.8° to {13.8}° of dorsiflexion",
+           lambda: _fr_angle("max")),
+    Figure(PR, "and back to {8.1}° in SSP_FR alone", lambda: _fr_angle("end")),
+    Figure(PR, "about its toe (SSP_FR, s > {0.5})", lambda: default().phases[1][2], tol=0.005),
+    Figure(PR, "the default spring ({4.5} N·m/rad/kg, neutral 0) is inside",
+           _default_stiffness),
+    Figure(PR, "without a power limit (6.662 against {6.609} km/h)", kmh),
+    Figure(PR, "105.7 of the box's {294.1} N·m", lambda: _box(0)),
+    Figure(PR, "5.03 km/h with 4 W/kg ({280} W)", lambda: 4 * th.Subject().mass),
+    Figure(PR, "4.00 km/h with 3 W/kg ({210} W)", lambda: 3 * th.Subject().mass),
+    Figure(PR, "and with 2 W/kg ({140} W) no step", lambda: 2 * th.Subject().mass),
+    Figure(PR, "between 8 W/kg ({560} W: 6.636 km/h)", lambda: 8 * th.Subject().mass),
+    Figure(PR, "and 6 W/kg ({420} W: 6.564 km/h)", lambda: 6 * th.Subject().mass),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("fig", [_param(f) for f in PR_FIGURES])
+def test_prosthesis_prose_is_the_tools(fig):
+    _check_figure(fig)
+
+
+# ------------------------------------------------------------------------------------------------
 # what the row and table checks of this module verify (tests/test_docs_inventory.py)
 
 CLAIMS = [
