@@ -277,11 +277,11 @@ def _default_stiffness():
 
 def _dorsiflexion_span(end):
     """Step 1 of the powered stride: the first or last s where the prosthetic ankle is at its
-    dorsiflexion box (38.5 N·m, to 1e-6 relative)."""
-    from test_docs_reproduction import _intact_box, _stride_ankle
+    dorsiflexion box (the page's device: 38.5 N·m; to 1e-6 relative)."""
+    from test_docs_reproduction import _stride_ankle
 
     s, tau, _ = _stride_ankle()
-    at = (tau >= _intact_box()[1] * (1 - 1e-6)) & (s < 1.0)
+    at = (tau >= 38.5 * (1 - 1e-6)) & (s < 1.0)
     return float(s[at].min() if end == "first" else s[at].max())
 
 
