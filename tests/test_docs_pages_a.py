@@ -344,10 +344,89 @@ def test_prosthesis_prose_is_the_tools(fig):
 
 
 # ------------------------------------------------------------------------------------------------
+# docs/reproduction.md and docs/status.md: the paper's values against topp_human.paper.PAPER, the
+# engines' agreement, the ranking over the step, the default grid
+
+
+def _paper(key):
+    return lambda: PAPER[key]
+
+
+PAPER_STEP, PAPER_V = "step_length [m]", "speed, Anderson limits [km/h]"
+PAPER_ISO, SC1, SC2 = "speed, isometric limits [km/h]", "s_c1 [-]", "s_c2 [-]"
+
+
+@functools.cache
+def _engines_gap():
+    """Relative difference of the default step time, SOCP against TOPP-RA."""
+    a, b = th.solve(explain=False), th.solve(engine="socp", explain=False)
+    return abs(b.step_time / a.step_time - 1)
+
+
+def _preset_step_length():
+    from topp_human.presets import apply_preset
+
+    return apply_preset("paper", th.Subject(), {})[1]["step_length"]
+
+
+def _default_n_grid():
+    from topp_human.solver.engine import DEFAULT_N_GRID
+
+    return DEFAULT_N_GRID
+
+
+PAPER_FIGURES = [
+    Figure(RE, "D_s = 0.706 m (the paper: {0.70} m), with", _paper(PAPER_STEP)),
+    Figure(RE, "2.98 times the paper's {2.22} km/h. The recorded", _paper(PAPER_V)),
+    Figure(RE, "isometric 8.170 km/h (the paper {5.47})", _paper(PAPER_ISO)),
+    Figure(RE, "(the paper {0.21} / 0.58); the step takes", _paper(SC1)),
+    Figure(RE, "(the paper 0.21 / {0.58}); the step takes", _paper(SC2)),
+    Figure(RE, "the kinematic-only path fit and D_s = {0.70} m", _preset_step_length),
+    Figure(RE, "its isometric speed is 3.45 km/h, not {5.47}:", _paper(PAPER_ISO)),
+    Figure(RE, "Side by side with the paper (D_s ≈ {0.70} m)", _paper(PAPER_STEP)),
+    Figure(RE, "| step length | 0.706 m | {0.70} m |", _paper(PAPER_STEP)),
+    Figure(RE, "(4 fixed-point iterations) | {2.22} km/h |", _paper(PAPER_V)),
+    Figure(RE, '(`torque_limits="isometric"`) | 8.170 km/h | {5.47} km/h |', _paper(PAPER_ISO)),
+    Figure(RE, "| s_c1 / s_c2 | 0.242 / 0.504 | {0.21} / 0.58 |", _paper(SC1)),
+    Figure(RE, "| s_c1 / s_c2 | 0.242 / 0.504 | 0.21 / {0.58} |", _paper(SC2)),
+    Figure(RE, "(paper {5.47} against 2.22), a ratio", _paper(PAPER_ISO)),
+    Figure(RE, "(paper 5.47 against {2.22}), a ratio", _paper(PAPER_V)),
+    Figure(RE, "the paper's s_c1 = {0.21} and s_c2 = 0.58 are dashed", _paper(SC1)),
+    Figure(RE, "the paper's s_c1 = 0.21 and s_c2 = {0.58} are dashed", _paper(SC2)),
+    Figure(RE, "s_c1 = 0.242 against the paper's {0.21}; s_c2", _paper(SC1)),
+    Figure(RE, "s_c2 = 0.504 against {0.58} (our heel-off", _paper(SC2)),
+    Figure(RE, "2.98 times the paper's {2.22} km/h (with point", _paper(PAPER_V)),
+    Figure(RE, "(5.286 against {5.47} km/h)", _paper(PAPER_ISO)),
+    Figure(RE, "(Anderson's limits): {3.661} km/h with point contacts",
+           lambda: kmh(calibration="winter1991", foot="point")),
+    Figure(RE, "agree on the step time to {2e-9} on the default step", _engines_gap, tol=2e-9),
+    Figure(RE, "at the solver's default grid ({100} stages, doubled", _default_n_grid),
+    Figure(ST, "| TOPP-RA to {2e-9} on the default step time |", _engines_gap, tol=2e-9),
+    Figure(ST, "default grid ({100} stages). ## The paper's", _default_n_grid),
+    Figure(ST, "from the default {100} stages on", _default_n_grid),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("fig", [_param(f) for f in PAPER_FIGURES])
+def test_paper_value_and_setting_are_the_tools(fig):
+    _check_figure(fig)
+
+
+def test_ranking_over_the_step():
+    """docs/reproduction.md: the stance toe-joint and toe-tip ZMP "rank 1st and 2nd", the stance
+    ankle's dorsiflexion 3rd, over the step."""
+    ranked = list(default().step_saturation())
+    assert ranked[:3] == ["zmp:toe_r", "zmp:tip_r", "torque:ankle_r:max"], ranked[:4]
+
+
+# ------------------------------------------------------------------------------------------------
 # what the row and table checks of this module verify (tests/test_docs_inventory.py)
 
 CLAIMS = [
     # test_consistency_row_is_a_fresh_run, test_consistency_head_line_states_the_run
     *[(DC, _page_row(label)) for label in _labels()],
     (DC, f", {N_GRID} stages), default subject (70 kg, 1.70 m, young male)"),
+    # test_ranking_over_the_step
+    (RE, "toe joint and toe tip rank 1st and 2nd"),
+    (RE, "| constraints ranked 1st, 2nd, 3rd over the step |"),
 ]
