@@ -420,12 +420,201 @@ def test_ranking_over_the_step():
 
 
 # ------------------------------------------------------------------------------------------------
+# docs/tutorials/population.md: the six groups' table (seed 0, 10 people, 0.6 m; about 3 min a
+# group here, slow) and the non-timing records of benchmarks/population.py 16
+
+GROUPS = [(sex, age) for sex in ("male", "female") for age in ("18-25", "55-65", ">65")]
+COLUMNS = ("n", "with a step", "proven none", "median [km/h]", "q1 [km/h]", "q3 [km/h]",
+           "top bottleneck", "its share [-]")  # fmt: skip
+
+
+def _population_page_row(sex, age) -> str:
+    rows = [ln for ln in _raw(PO).splitlines() if re.match(rf"{sex}\s+{re.escape(age)}\s", ln)]
+    assert len(rows) == 1, f"{PO}: {len(rows)} rows of {sex} {age}"
+    return rows[0]
+
+
+def _close(page: str, fresh: float) -> bool:
+    return abs(float(page) - fresh) <= 0.5 * 10.0 ** -_decimals(page) + 1e-12
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("sex", "age"), GROUPS)
+def test_population_row_is_a_fresh_run(sex, age):
+    cells = _population_page_row(sex, age).split()
+    assert cells[:2] == [sex, age]
+    rest = cells[2:]
+    if rest[6:8] == ["no", "step"]:  # the bottleneck "no step" is two words
+        rest = [*rest[:6], "no step", *rest[8:]]
+    fresh = _population_row(sex, age)
+    assert len(rest) == len(COLUMNS), rest
+    for column, page in zip(COLUMNS, rest, strict=True):
+        if column == "top bottleneck":
+            assert page == fresh[column], (sex, age, column, page, fresh[column])
+        else:
+            assert _close(page, float(fresh[column])), (sex, age, column, page, fresh[column])
+
+
+def _median(sex, age):
+    return lambda: _population_row(sex, age)["median [km/h]"]
+
+
+def _with_a_step():
+    return sum(_population_row(sex, age)["with a step"] for sex, age in GROUPS)
+
+
+PO_FIGURES = [
+    Figure(PO, "At 0.6 m {44} of the 60 people have a step", _with_a_step, slow=True),
+    Figure(PO, "At 0.6 m 44 of the {60} people have a step",
+           lambda: sum(_population_row(*g)["n"] for g in GROUPS), slow=True),
+    Figure(PO, "to 55-65 ({5.663}, 5.449, 5.495 km/h)", _median("male", "18-25"), slow=True),
+    Figure(PO, "to 55-65 (5.663, {5.449}, 5.495 km/h)", _median("male", "55-65"), slow=True),
+    Figure(PO, "to 55-65 (5.663, 5.449, {5.495} km/h)", _median("male", ">65"), slow=True),
+    Figure(PO, "among the women ({5.971}, 5.460, 5.073 km/h)", _median("female", "18-25"),
+           slow=True),
+    Figure(PO, "among the women (5.971, {5.460}, 5.073 km/h)", _median("female", "55-65"),
+           slow=True),
+    Figure(PO, "among the women (5.971, 5.460, {5.073} km/h)", _median("female", ">65"),
+           slow=True),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("fig", [_param(f) for f in PO_FIGURES])
+def test_population_prose_is_the_tools(fig):
+    _check_figure(fig)
+
+
+N_BENCH = 16  # `benchmarks/population.py 16`
+
+
+@functools.cache
+def _population_bench():
+    """Part 1 of benchmarks/population.py for 16 young men, without its clocks: per person the
+    study's record (``solve_person``, the fast path first) and the full solve of the same person
+    (the same strength, calibration "young"): (status, solved by, speed, full status, full
+    speed)."""
+    from topp_human import population as P
+
+    bench = _bench("population")
+    body = {"mass": 70.0, "height": 1.7}
+    rows = []
+    for i in range(N_BENCH):
+        params = P.draw("male", "18-25", i)
+        task = {"sex": "male", "age_group": "18-25", "index": i, "parameters": params,
+                "body": body, "calibration": bench.CALIBRATION, "options": {}, "fast": True}
+        rec = P.solve_person(task)
+        strength = P.person_strength("male", "18-25", params, calibration=bench.CALIBRATION,
+                                     **body)
+        subject = P.with_strength(th.Subject(**body, sex="male", age_group="18-25"), strength)
+        try:
+            full, status = th.solve(subject, explain=False).average_speed, "ok"
+        except th.ToppHumanError as exc:
+            full, status = None, type(exc).__name__
+        rows.append((rec["status"], rec["solved by"], rec["speed [m/s]"], status, full, subject))
+    return rows  # fmt: skip
+
+
+def _bench_counts(k, value):
+    return sum(1 for r in _population_bench() if r[k] == value)
+
+
+def _bench_agree():
+    return sum(1 for r in _population_bench() if (r[2] is None) == (r[4] is None))
+
+
+def _bench_diffs():
+    return [abs(r[2] - r[4]) / r[4] for r in _population_bench()
+            if r[2] is not None and r[4] is not None]  # fmt: skip
+
+
+def _bench_outlier(k):
+    """The one person whose fast and full speeds differ by more than 1e-6: (index, fast, full)."""
+    out = [(i, r[2], r[4]) for i, r in enumerate(_population_bench())
+           if r[2] is not None and r[4] is not None and abs(r[2] - r[4]) > 1e-6 * r[4]]
+    assert len(out) == 1, out
+    return out[0][k]
+
+
+@functools.cache
+def _outlier_at_tight_tol():
+    """The outlier's full solve with tol = 1e-8."""
+    subject = _population_bench()[_bench_outlier(0)][5]
+    return th.solve(subject, explain=False, tol=1e-8).average_speed
+
+
+@pytest.mark.slow
+def test_own_calibration_builds_for_the_young_men():
+    """The page: calibration="own" "can be built for every one of 40 young men", "none of the
+    40 young men" asks for a factor beyond Strength's range."""
+    from topp_human import population as P
+
+    for i in range(40):
+        P.person_strength("male", "18-25", P.draw("male", "18-25", i), calibration="own")
+
+
+BENCH_TEXT = ("statuses: {'ok': 14, 'infeasible': 2} solved by the fast path: 6 of 16; solved by: "
+              "{'fast path': 6, 'full solve': 8, 'fast proof': 2}")
+
+
+@pytest.mark.slow
+def test_population_benchmark_records_are_fresh():
+    """The non-timing lines of the page's benchmark output (benchmarks/population.py 16)."""
+    text = page_text(PO)
+    assert BENCH_TEXT in text
+    statuses = {s: _bench_counts(0, s) for s in {r[0] for r in _population_bench()}}
+    by = {b: _bench_counts(1, b) for b in {r[1] for r in _population_bench()}}
+    assert statuses == {"ok": 14, "infeasible": 2}, statuses
+    assert by == {"fast path": 6, "full solve": 8, "fast proof": 2}, by
+    line = (f"largest relative speed difference fast vs full: {max(_bench_diffs()):.2e}; "
+            f"step / no step agree for {_bench_agree()} of {N_BENCH}")  # fmt: skip
+    assert line in text, line
+
+
+BENCH_FIGURES = [
+    Figure(PO, "person {9}: ok by fast path", lambda: _bench_outlier(0), slow=True),
+    Figure(PO, "ok by fast path ({1.689237916962655}) against", lambda: _bench_outlier(1),
+           tol=1e-9, slow=True),
+    Figure(PO, "against the full solve's ok ({1.6892219652968776})", lambda: _bench_outlier(2),
+           tol=1e-9, slow=True),
+    Figure(PO, "agree on step or no step for all {16} people", _bench_agree, slow=True),
+    Figure(PO, "to 1e-6 but for person {9} (9.4e-6)", lambda: _bench_outlier(0), slow=True),
+    Figure(PO, "to 1e-6 but for person 9 ({9.4e-6})", lambda: max(_bench_diffs()), tol=0.05e-6,
+           slow=True),
+    Figure(PO, "while still {9.4e-6} below the fixed point",
+           lambda: 1 - _bench_outlier(2) / _outlier_at_tight_tol(), tol=0.05e-6, slow=True),
+    Figure(PO, "with `tol = 1e-8` both give {1.6892379} m/s", _outlier_at_tight_tol, slow=True),
+    Figure(PO, "1.6892379 m/s ({2.6e-9} apart)",
+           lambda: abs(_outlier_at_tight_tol() - _bench_outlier(1)), tol=0.05e-9, slow=True),
+    Figure(PO, "but {8} of 16 go on to the full solve", lambda: _bench_counts(1, "full solve"),
+           slow=True),
+    Figure(ST, "agree on step or no step for {16} of 16 and on the speed to 9.4e-6",
+           _bench_agree, slow=True),
+    Figure(ST, "for 16 of 16 and on the speed to {9.4e-6}. The", lambda: max(_bench_diffs()),
+           tol=0.05e-6, slow=True),
+    Figure(ST, "The {9.4e-6} is the full solve's climb",
+           lambda: 1 - _bench_outlier(2) / _outlier_at_tight_tol(), tol=0.05e-6, slow=True),
+    Figure(ST, "{8} of the 16 go on to the full solve", lambda: _bench_counts(1, "full solve"),
+           slow=True),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("fig", [_param(f) for f in BENCH_FIGURES])
+def test_population_benchmark_figure_is_the_tools(fig):
+    _check_figure(fig)
+
+
+# ------------------------------------------------------------------------------------------------
 # what the row and table checks of this module verify (tests/test_docs_inventory.py)
 
 CLAIMS = [
     # test_consistency_row_is_a_fresh_run, test_consistency_head_line_states_the_run
     *[(DC, _page_row(label)) for label in _labels()],
     (DC, f", {N_GRID} stages), default subject (70 kg, 1.70 m, young male)"),
+    # test_population_row_is_a_fresh_run, test_population_benchmark_records_are_fresh
+    *[(PO, _population_page_row(sex, age)) for sex, age in GROUPS],
+    (PO, BENCH_TEXT),
+    (PO, "largest relative speed difference fast vs full: 9.44e-06; step / no step agree for 16 "
+         "of 16"),
     # test_ranking_over_the_step
     (RE, "toe joint and toe tip rank 1st and 2nd"),
     (RE, "| constraints ranked 1st, 2nd, 3rd over the step |"),
