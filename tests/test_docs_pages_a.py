@@ -604,6 +604,159 @@ def test_population_benchmark_figure_is_the_tools(fig):
 
 
 # ------------------------------------------------------------------------------------------------
+# docs/status.md: a summary of the other pages, recomputed (mostly the cached solves)
+
+
+def _kinematic_replay(key):
+    """The consistency table's kinematic row (point contacts, Winter 1991): a replay metric."""
+    return _cell_number(K, {"grf_x_rms": 1, "grf_z_rms": 2}[key], 0)
+
+
+@functools.cache
+def _stored_predictions():
+    import json
+
+    doc = json.loads((ROOT / "docs" / "validation-predicted.json").read_text(encoding="utf-8"))
+    return doc["predictions"]
+
+
+def _fastest_ratio(which):
+    ratios = [p["step length [m]"] / p["pattern step length [m]"] for p in _stored_predictions()]
+    return min(ratios) if which == "min" else max(ratios)
+
+
+def _fastest_kmh(which):
+    speeds = [3.6 * p["speed [m/s]"] for p in _stored_predictions()]
+    return min(speeds) if which == "min" else max(speeds)
+
+
+@functools.cache
+def _anderson_eccentric():
+    return 3.6 * th.solve(th.Subject(eccentric="anderson"), explain=False).average_speed
+
+
+@functools.cache
+def _paper_preset(**kw):
+    return 3.6 * th.solve(preset="paper", explain=False, **kw).average_speed
+
+
+@functools.cache
+def _paper_preset_scale():
+    from topp_human.presets import apply_preset
+
+    subject, kw = apply_preset("paper", th.Subject(), {})
+    return th.minimum_strength_scale(subject, max_scale=8.0, **kw)
+
+
+@functools.cache
+def _flat_knee_l():
+    return math.degrees(th.step_path(rear_toe="flat").fidelity()["knee_l"].max)
+
+
+def _group_min_scale(sex, age, **kw):
+    from test_docs_reproduction import _group_min_scale as scale
+
+    return scale(sex, age) if not kw else _group_scale_at(sex, age, **kw)
+
+
+@functools.cache
+def _group_scale_at(sex, age, step_length):
+    mass, height = SIZES[sex]
+    subject = th.Subject(sex=sex, age_group=age, mass=mass, height=height)
+    return th.minimum_strength_scale(subject, max_scale=8.0, n_grid=100, step_length=step_length)
+
+
+def _own_failures():
+    from test_docs_numbers import _own_calibration_failures
+
+    return _own_calibration_failures()[0]
+
+
+ST_FIGURES = [
+    Figure(ST, "Winter 2009 pattern, D_s = {0.706} m), default grid",
+           lambda: default().path.step_length),
+    Figure(ST, "own step length: {6.609} km/h with Anderson's limits", kmh),
+    Figure(ST, "Anderson's limits (the paper: {2.22} km/h;", _paper(PAPER_V)),
+    Figure(ST, "Winter 1991's calibration: {3.661} km/h), 8.170",
+           lambda: kmh(calibration="winter1991", foot="point")),
+    Figure(ST, "3.661 km/h), {8.170} km/h with constant isometric", lambda: kmh(**ISO)),
+    Figure(ST, "isometric limits (the paper: {5.47} km/h)", _paper(PAPER_ISO)),
+    Figure(ST, "s_c1 / s_c2 = {0.242} / 0.504 (0.21 / 0.58)", lambda: default().phases[0][2]),
+    Figure(ST, "s_c1 / s_c2 = 0.242 / {0.504} (0.21 / 0.58)", lambda: default().phases[1][2]),
+    Figure(ST, "s_c1 / s_c2 = 0.242 / 0.504 ({0.21} / 0.58)", _paper(SC1)),
+    Figure(ST, "s_c1 / s_c2 = 0.242 / 0.504 (0.21 / {0.58})", _paper(SC2)),
+    Figure(ST, "It also replays the recorded walk ({5.15} km/h)", _replay_speed),
+    Figure(ST, "its ground reaction is within {0.016} / 0.058 BW RMS",
+           lambda: _replay_metric("grf_x_rms")),
+    Figure(ST, "its ground reaction is within 0.016 / {0.058} BW RMS",
+           lambda: _replay_metric("grf_z_rms")),
+    Figure(ST, "(the kinematic path: {0.20} / 0.12)", lambda: _kinematic_replay("grf_x_rms")),
+    Figure(ST, "(the kinematic path: 0.20 / {0.12})", lambda: _kinematic_replay("grf_z_rms")),
+    Figure(ST, "(before: {75} % of single-support points outside", lambda: _cell_number(K, 3, 0)),
+    Figure(ST, "outside, by up to {0.59} m)", lambda: _cell_number(K, 3, 1)),
+    Figure(ST, "the moments are within {0.26} N·m/kg RMS of Winter's", lambda: max(
+        _replay_metric(f"moment_rms_{j}") for j in ("hip", "knee", "ankle"))),
+    Figure(ST, "(before: up to {2.2};", lambda: max(_cell_number(K, 4, k) for k in range(3))),
+    Figure(ST, "(largest relative violation {2e-15}): the loaded", _replay_violation, tol=1e-12),
+    Figure(ST, "(it is {6.7} deg RMS, 10.9 deg at most)", lambda: _cell_number(D, 6, 0)),
+    Figure(ST, "(it is 6.7 deg RMS, {10.9} deg at most)", lambda: _cell_number(D, 6, 1)),
+    Figure(ST, '(`path_fit="dynamic"`): {6.609} km/h |', kmh),
+    Figure(ST, '(`path_fit="kinematic"`): {5.750} km/h |', lambda: kmh(path_fit="kinematic")),
+    Figure(ST, '(`Subject(body="winter")`, CoM {0.584} H)', lambda: th.Subject().com_height),
+    Figure(ST, '(`body="paper"`, CoM {0.661} H); with', lambda: th.Subject(body="paper")
+           .com_height),
+    Figure(ST, "with the kinematic path: {5.505} km/h |",
+           lambda: kmh(body="paper", path_fit="kinematic")),
+    Figure(ST, "(`FootGeometry(heel_depth={0.048}, ball_depth=0.0062)` foot lengths, from",
+           lambda: th.FootGeometry().heel_depth),
+    Figure(ST, "(`FootGeometry(heel_depth=0.048, ball_depth={0.0062})` foot lengths, from",
+           lambda: th.FootGeometry().ball_depth),
+    Figure(ST, "the paper's): {5.917} km/h |", lambda: kmh(foot="point")),
+    Figure(ST, "kinematic path): {4.150} km/h |", lambda: kmh(**FLAT)),
+    Figure(ST, "plantarflexors at push-off x{2.652}, toe flexors", lambda: _calibration(
+        "male", "18-25")),
+    Figure(ST, "toe flexors x{2.881}) |", lambda: _calibration("male", "18-25", ("toe",
+                                                                               "flexion"))),
+    Figure(ST, '(`"winter1991"`, x{1.628}, the previous default)', lambda: _calibration(
+        "male", "18-25", calibration="winter1991"), tol=0.0005),
+    Figure(ST, "the previous default): {4.79} km/h, with point contacts",
+           lambda: kmh(calibration="winter1991")),
+    Figure(ST, "with point contacts {3.661} km/h; each group",
+           lambda: kmh(calibration="winter1991", foot="point")),
+    Figure(ST, '(`Subject(eccentric="plateau")`): {6.609} km/h |', kmh),
+    Figure(ST, '(`"anderson"`): {6.609} km/h |', _anderson_eccentric),
+    Figure(ST, "(proven; k = {1.18}), isometric", _paper_preset_scale, tol=0.015, slow=True),
+    Figure(ST, "(proven; k = 1.18), isometric {3.45} km/h",
+           lambda: _paper_preset(torque_limits="isometric"), slow=True),
+    Figure(ST, "the anatomical hips within 12° max ({6.7}° RMS)", lambda: _cell_number(D, 6, 0)),
+    Figure(ST, "and the fastest step ({6.609} km/h) is faster than it", kmh),
+    Figure(ST, "is faster than it ({5.15} km/h)", _replay_speed),
+    Figure(ST, "([the six groups](groups.md)): {5.848} km/h (women over 65)",
+           lambda: group_kmh("female", ">65"), slow=True),
+    Figure(ST, "(women over 65) to {6.779} km/h (young women)",
+           lambda: group_kmh("female", "18-25"), slow=True),
+    Figure(ST, "strength factor {0.535}-0.937)", lambda: _group_min_scale("male", "18-25"),
+           tol=0.01, slow=True),
+    Figure(ST, "strength factor 0.535-{0.937})", lambda: _group_min_scale("female", ">65"),
+           tol=0.01, slow=True),
+    Figure(ST, "have none (proven, k = {1.900})",
+           lambda: _group_min_scale("female", ">65", step_length=0.6), tol=0.02, slow=True),
+    Figure(ST, "step is at {0.94}-0.98 times the pattern's own", lambda: _fastest_ratio("min")),
+    Figure(ST, "step is at 0.94-{0.98} times the pattern's own", lambda: _fastest_ratio("max")),
+    Figure(ST, "own step length, {5.97}-6.89 km/h", lambda: _fastest_kmh("min")),
+    Figure(ST, "own step length, 5.97-{6.89} km/h", lambda: _fastest_kmh("max")),
+    Figure(ST, "({44} of 60 people with a step", _with_a_step, slow=True),
+    Figure(ST, "are left out); {9} of 240 people", _own_failures, slow=True),
+    Figure(ST, "deviates up to {20}° (knee_l) from the pattern", _flat_knee_l),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("fig", [_param(f) for f in ST_FIGURES])
+def test_status_number_is_the_tools(fig):
+    _check_figure(fig)
+
+
+# ------------------------------------------------------------------------------------------------
 # what the row and table checks of this module verify (tests/test_docs_inventory.py)
 
 CLAIMS = [
