@@ -589,6 +589,8 @@ BENCH_FIGURES = [
            slow=True),
     Figure(ST, "agree on step or no step for {16} of 16 and on the speed to 9.4e-6",
            _bench_agree, slow=True),
+    Figure(ST, "agree on step or no step for 16 of {16} and on the speed to 9.4e-6",
+           lambda: len(_population_bench()), slow=True),
     Figure(ST, "for 16 of 16 and on the speed to {9.4e-6}. The", lambda: max(_bench_diffs()),
            tol=0.05e-6, slow=True),
     Figure(ST, "The {9.4e-6} is the full solve's climb",
@@ -746,6 +748,8 @@ ST_FIGURES = [
     Figure(ST, "own step length, {5.97}-6.89 km/h", lambda: _fastest_kmh("min")),
     Figure(ST, "own step length, 5.97-{6.89} km/h", lambda: _fastest_kmh("max")),
     Figure(ST, "({44} of 60 people with a step", _with_a_step, slow=True),
+    Figure(ST, "(44 of {60} people with a step",
+           lambda: sum(_population_row(*g)["n"] for g in GROUPS), slow=True),
     Figure(ST, "are left out); {9} of 240 people", _own_failures, slow=True),
     Figure(ST, "deviates up to {20}° (knee_l) from the pattern", _flat_knee_l),
 ]  # fmt: skip
