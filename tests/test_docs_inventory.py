@@ -58,11 +58,11 @@ import importlib
 import importlib.util
 import re
 import sys
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
+import tomllib
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
@@ -75,9 +75,22 @@ ENFORCED = [
     "docs/tutorials/population.md",
     "docs/tutorials/prosthesis.md",
     "docs/reproduction.md",
-    *[f"docs/api/{name}.md" for name in ("config", "constraints", "errors", "export", "index",
-                                          "internals", "path", "plots", "solve", "studies",
-                                          "subject")],  # fmt: skip
+    *[
+        f"docs/api/{name}.md"
+        for name in (
+            "config",
+            "constraints",
+            "errors",
+            "export",
+            "index",
+            "internals",
+            "path",
+            "plots",
+            "solve",
+            "studies",
+            "subject",
+        )
+    ],  # fmt: skip
 ]
 
 #: Pages not yet enforced: docs-b's and docs-c's (issue 21, part 5), moved to ENFORCED when
@@ -144,8 +157,10 @@ _IDENTIFIER_PATTERNS = [
     re.compile(r"\b(?:19|20)\d\d-\d\d-\d\d\b"),  # ISO dates
     # Anderson's age groups by name: 18-25, 55-65, >65 ("over 65")
     # (not followed by a unit: "55-65 %" is a range of numbers)
-    re.compile(r"(?:(?<![\d.-])(?:18-25|55-65)(?![\d.-])|>\s?65\b|\bover 65\b)"
-               r"(?!\s*(?:%|°|km|kg|cm|mm|deg|rad|m\b|s\b|N\b|W\b))"),
+    re.compile(
+        r"(?:(?<![\d.-])(?:18-25|55-65)(?![\d.-])|>\s?65\b|\bover 65\b)"
+        r"(?!\s*(?:%|°|km|kg|cm|mm|deg|rad|m\b|s\b|N\b|W\b))"
+    ),
     # commit hashes: 7-40 hex digits with a digit and a letter
     re.compile(r"\b(?=[0-9a-f]*\d)(?=[0-9a-f]*[a-f])[0-9a-f]{7,40}\b"),
 ]
@@ -379,7 +394,9 @@ def test_every_number_is_claimed_or_inventoried(name):
 
 
 def _inventoried_pages() -> list[str]:
-    names = {path.name.removesuffix(".toml").replace("__", "/") for path in INVENTORY.glob("*.toml")}
+    names = {
+        path.name.removesuffix(".toml").replace("__", "/") for path in INVENTORY.glob("*.toml")
+    }
     return sorted(names)
 
 
@@ -468,7 +485,7 @@ def test_identifier_rule(text, expected):
 def test_executed_blocks_and_directives_are_not_scanned(tmp_path, monkeypatch):
     doc = tmp_path / "page.md"
     doc.write_text(
-        "# A 1.5\n\n```python exec=\"on\" result=\"text\"\nx = 2.5\n```\n\n```text\n3.5\n```\n\n"
+        '# A 1.5\n\n```python exec="on" result="text"\nx = 2.5\n```\n\n```text\n3.5\n```\n\n'
         "::: topp_human.solve\n    options:\n      heading_level: 2\n\n## B\n\nwalks at 4.5 km/h\n",
         encoding="utf-8",
     )

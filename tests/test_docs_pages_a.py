@@ -29,14 +29,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 from test_docs_numbers import (
-    CONST,
     FLAT,
     ISO,
     SIZES,
-    STATIC,
     Figure,
     _calibration,
-    _min_scale,
     _param,
     _population_row,
     _replay_metric,
@@ -46,8 +43,8 @@ from test_docs_numbers import (
     group_kmh,
     kmh,
     page_text,
-    test_quoted_number_is_the_tools as _check_figure,
 )
+from test_docs_numbers import test_quoted_number_is_the_tools as _check_figure
 
 import topp_human as th
 from topp_human.paper import PAPER
@@ -500,11 +497,18 @@ def _population_bench():
     rows = []
     for i in range(N_BENCH):
         params = P.draw("male", "18-25", i)
-        task = {"sex": "male", "age_group": "18-25", "index": i, "parameters": params,
-                "body": body, "calibration": bench.CALIBRATION, "options": {}, "fast": True}
+        task = {
+            "sex": "male",
+            "age_group": "18-25",
+            "index": i,
+            "parameters": params,
+            "body": body,
+            "calibration": bench.CALIBRATION,
+            "options": {},
+            "fast": True,
+        }
         rec = P.solve_person(task)
-        strength = P.person_strength("male", "18-25", params, calibration=bench.CALIBRATION,
-                                     **body)
+        strength = P.person_strength("male", "18-25", params, calibration=bench.CALIBRATION, **body)
         subject = P.with_strength(th.Subject(**body, sex="male", age_group="18-25"), strength)
         try:
             full, status = th.solve(subject, explain=False).average_speed, "ok"
@@ -529,8 +533,11 @@ def _bench_diffs():
 
 def _bench_outlier(k):
     """The one person whose fast and full speeds differ by more than 1e-6: (index, fast, full)."""
-    out = [(i, r[2], r[4]) for i, r in enumerate(_population_bench())
-           if r[2] is not None and r[4] is not None and abs(r[2] - r[4]) > 1e-6 * r[4]]
+    out = [
+        (i, r[2], r[4])
+        for i, r in enumerate(_population_bench())
+        if r[2] is not None and r[4] is not None and abs(r[2] - r[4]) > 1e-6 * r[4]
+    ]
     assert len(out) == 1, out
     return out[0][k]
 
@@ -552,8 +559,10 @@ def test_own_calibration_builds_for_the_young_men():
         P.person_strength("male", "18-25", P.draw("male", "18-25", i), calibration="own")
 
 
-BENCH_TEXT = ("statuses: {'ok': 14, 'infeasible': 2} solved by the fast path: 6 of 16; solved by: "
-              "{'fast path': 6, 'full solve': 8, 'fast proof': 2}")
+BENCH_TEXT = (
+    "statuses: {'ok': 14, 'infeasible': 2} solved by the fast path: 6 of 16; solved by: "
+    "{'fast path': 6, 'full solve': 8, 'fast proof': 2}"
+)
 
 
 @pytest.mark.slow
@@ -770,8 +779,11 @@ CLAIMS = [
     # test_population_row_is_a_fresh_run, test_population_benchmark_records_are_fresh
     *[(PO, _population_page_row(sex, age)) for sex, age in GROUPS],
     (PO, BENCH_TEXT),
-    (PO, "largest relative speed difference fast vs full: 9.44e-06; step / no step agree for 16 "
-         "of 16"),
+    (
+        PO,
+        "largest relative speed difference fast vs full: 9.44e-06; step / no step agree for 16 "
+        "of 16",
+    ),
     # test_ranking_over_the_step
     (RE, "toe joint and toe tip rank 1st and 2nd"),
     (RE, "| constraints ranked 1st, 2nd, 3rd over the step |"),
