@@ -531,22 +531,37 @@ def _bench_diffs():
             if r[2] is not None and r[4] is not None]  # fmt: skip
 
 
-def _bench_outlier(k):
-    """The one person whose fast and full speeds differ by more than 1e-6: (index, fast, full)."""
-    out = [
+def _bench_outliers():
+    """The people whose fast and full speeds differ by more than 1e-6 relative (the benchmark's
+    report): [(index, fast, full)]."""
+    return [
         (i, r[2], r[4])
         for i, r in enumerate(_population_bench())
         if r[2] is not None and r[4] is not None and abs(r[2] - r[4]) > 1e-6 * r[4]
     ]
-    assert len(out) == 1, out
-    return out[0][k]
+
+
+def _outlier(index):
+    found = [o for o in _bench_outliers() if o[0] == index]
+    assert len(found) == 1, _bench_outliers()
+    return found[0]
 
 
 @functools.cache
-def _outlier_at_tight_tol():
-    """The outlier's full solve with tol = 1e-8."""
-    subject = _population_bench()[_bench_outlier(0)][5]
+def _tight(index):
+    """A person's full solve with tol = 1e-8 [m/s]."""
+    subject = _population_bench()[index][5]
     return th.solve(subject, explain=False, tol=1e-8).average_speed
+
+
+def _rel(a, b):
+    return abs(a - b) / b
+
+
+@pytest.mark.slow
+def test_population_benchmark_outliers_are_the_pages():
+    """The benchmark reports persons 9 and 13 (their speeds: the Figures below)."""
+    assert [o[0] for o in _bench_outliers()] == [9, 13]
 
 
 @pytest.mark.slow
@@ -580,30 +595,40 @@ def test_population_benchmark_records_are_fresh():
 
 
 BENCH_FIGURES = [
-    Figure(PO, "person {9}: ok by fast path", lambda: _bench_outlier(0), slow=True),
-    Figure(PO, "ok by fast path ({1.689237916962655}) against", lambda: _bench_outlier(1),
+    Figure(PO, "ok by fast path ({1.689237576748645}) against", lambda: _outlier(9)[1],
            tol=1e-9, slow=True),
-    Figure(PO, "against the full solve's ok ({1.6892219652968776})", lambda: _bench_outlier(2),
+    Figure(PO, "against the full solve's ok ({1.6892219652968778})", lambda: _outlier(9)[2],
+           tol=1e-9, slow=True),
+    Figure(PO, "ok by fast path ({1.6926407743583642}) against", lambda: _outlier(13)[1],
+           tol=1e-9, slow=True),
+    Figure(PO, "against the full solve's ok ({1.6926424777575475})", lambda: _outlier(13)[2],
            tol=1e-9, slow=True),
     Figure(PO, "agree on step or no step for all {16} people", _bench_agree, slow=True),
-    Figure(PO, "to 1e-6 but for person {9} (9.4e-6)", lambda: _bench_outlier(0), slow=True),
-    Figure(PO, "to 1e-6 but for person 9 ({9.4e-6})", lambda: max(_bench_diffs()), tol=0.05e-6,
+    Figure(PO, "but for persons 9 ({9.2e-6}) and 13", lambda: _rel(*_outlier(9)[1:]),
+           tol=0.05e-6, slow=True),
+    Figure(PO, "and 13 ({1.0e-6}). Person 9's", lambda: _rel(*_outlier(13)[1:]), tol=0.05e-6,
            slow=True),
     Figure(PO, "while still {9.4e-6} below the fixed point",
-           lambda: 1 - _bench_outlier(2) / _outlier_at_tight_tol(), tol=0.05e-6, slow=True),
-    Figure(PO, "with `tol = 1e-8` both give {1.6892379} m/s", _outlier_at_tight_tol, slow=True),
-    Figure(PO, "1.6892379 m/s ({2.6e-9} apart)",
-           lambda: abs(_outlier_at_tight_tol() - _bench_outlier(1)), tol=0.05e-9, slow=True),
+           lambda: 1 - _outlier(9)[2] / _tight(9), tol=0.05e-6, slow=True),
+    Figure(PO, "(with `tol = 1e-8` it gives {1.6892379} m/s)", lambda: _tight(9), slow=True),
+    Figure(PO, "and the fast path stops {2.0e-7} below that",
+           lambda: 1 - _outlier(9)[1] / _tight(9), tol=0.05e-7, slow=True),
+    Figure(PO, "Person 13's is the fast path's: {1.0e-6} below the full solve",
+           lambda: 1 - _outlier(13)[1] / _tight(13), tol=0.05e-6, slow=True),
     Figure(PO, "but {8} of 16 go on to the full solve", lambda: _bench_counts(1, "full solve"),
            slow=True),
-    Figure(ST, "agree on step or no step for {16} of 16 and on the speed to 9.4e-6",
+    Figure(ST, "agree on step or no step for {16} of 16 and on the speed to 9.2e-6",
            _bench_agree, slow=True),
-    Figure(ST, "agree on step or no step for 16 of {16} and on the speed to 9.4e-6",
+    Figure(ST, "agree on step or no step for 16 of {16} and on the speed to 9.2e-6",
            lambda: len(_population_bench()), slow=True),
-    Figure(ST, "for 16 of 16 and on the speed to {9.4e-6}. The", lambda: max(_bench_diffs()),
+    Figure(ST, "for 16 of 16 and on the speed to {9.2e-6} (re-run", lambda: max(_bench_diffs()),
            tol=0.05e-6, slow=True),
-    Figure(ST, "The {9.4e-6} is the full solve's climb",
-           lambda: 1 - _bench_outlier(2) / _outlier_at_tight_tol(), tol=0.05e-6, slow=True),
+    Figure(ST, "stopping at `tol = 1e-6` {9.4e-6} short of the fixed point",
+           lambda: 1 - _outlier(9)[2] / _tight(9), tol=0.05e-6, slow=True),
+    Figure(ST, "the fast path is {2.0e-7} (person 9) and", lambda: 1 - _outlier(9)[1] / _tight(9),
+           tol=0.05e-7, slow=True),
+    Figure(ST, "(person 9) and {1.0e-6} (person 13) below",
+           lambda: 1 - _outlier(13)[1] / _tight(13), tol=0.05e-6, slow=True),
     Figure(ST, "{8} of the 16 go on to the full solve", lambda: _bench_counts(1, "full solve"),
            slow=True),
 ]  # fmt: skip
@@ -781,9 +806,12 @@ CLAIMS = [
     (PO, BENCH_TEXT),
     (
         PO,
-        "largest relative speed difference fast vs full: 9.44e-06; step / no step agree for 16 "
+        "largest relative speed difference fast vs full: 9.24e-06; step / no step agree for 16 "
         "of 16",
     ),
+    # test_population_benchmark_outliers_are_the_pages
+    (PO, "person 9: ok by fast path"),
+    (PO, "person 13: ok by fast path"),
     # test_ranking_over_the_step
     (RE, "toe joint and toe tip rank 1st and 2nd"),
     (RE, "| constraints ranked 1st, 2nd, 3rd over the step |"),
