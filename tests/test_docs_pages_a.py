@@ -445,11 +445,10 @@ def test_population_row_is_a_fresh_run(sex, age):
         rest = [*rest[:6], "no step", *rest[8:]]
     fresh = _population_row(sex, age)
     assert len(rest) == len(COLUMNS), rest
-    for column, page in zip(COLUMNS, rest, strict=True):
-        if column == "top bottleneck":
-            assert page == fresh[column], (sex, age, column, page, fresh[column])
-        else:
-            assert _close(page, float(fresh[column])), (sex, age, column, page, fresh[column])
+    wrong = [(column, page, fresh[column]) for column, page in zip(COLUMNS, rest, strict=True)
+             if (page != fresh[column] if column == "top bottleneck"
+                 else not _close(page, float(fresh[column])))]  # fmt: skip
+    assert not wrong, f"{PO}, {sex} {age}: (column, page, fresh) {wrong}"
 
 
 def _median(sex, age):
