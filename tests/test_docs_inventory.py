@@ -49,6 +49,10 @@ so each of their numbers is claimed or inventoried like any other.
 
 Pages not yet enforced are listed in :data:`NOT_YET`, so that what is missing is visible; a
 docs page in neither list fails.
+
+No solve runs here: the module reads the pages and imports the check modules (their module-level
+lists). 54 s on this shared 2-core machine at load average 10 (2026-12-24), most of it the
+imports.
 """
 
 from __future__ import annotations

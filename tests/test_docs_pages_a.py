@@ -13,9 +13,12 @@ be claimed by a check or inventoried).
   solves of ``tests/test_docs_numbers.py``.
 * ``CLAIMS``: the substrings the row and table checks here verify.
 
-Measured on this shared 2-core machine (2026-12-24, load 2-3): ``-m "not slow"`` 50 s (the
-consistency rows 7 s, the cached default solves); the slow ones (the heel-off row's fit, the
-population table's other groups, the paper preset, strength bisections) about 10 min more.
+Measured on this shared 2-core machine (2026-12-24, load average 8-13 from other jobs):
+``-m "not slow"`` about 4 min (the consistency rows, the cached solves of
+``tests/test_docs_numbers.py``, one SOCP); the slow ones about 35 min more, most of it the
+population table (six groups of 10 people, 3-4 min a group) and the benchmark's 16 people
+(about 6 min); the heel-off row's path fit, the paper preset's strength bisection and the
+groups' bisections take the rest.
 """
 
 from __future__ import annotations
