@@ -79,6 +79,17 @@ ENFORCED = [
     "docs/tutorials/population.md",
     "docs/tutorials/prosthesis.md",
     "docs/reproduction.md",
+    "docs/tutorials/which-muscle.md",
+    "docs/tutorials/ablation.md",
+    "docs/tutorials/own-pattern.md",
+    "docs/quickstart.md",
+    "docs/replay.md",
+    "README.md",
+    "docs/cli.md",
+    "docs/glossary.md",
+    "docs/index.md",
+    "docs/architecture.md",
+    "docs/benchmarks.md",
     *[
         f"docs/api/{name}.md"
         for name in (
@@ -107,18 +118,6 @@ NOT_YET = [
     "docs/step-path.md",
     "docs/model-sensitivity.md",
     "docs/grid-convergence.md",
-    # docs-c
-    "docs/tutorials/which-muscle.md",
-    "docs/tutorials/ablation.md",
-    "docs/tutorials/own-pattern.md",
-    "docs/quickstart.md",
-    "docs/replay.md",
-    "README.md",
-    "docs/cli.md",
-    "docs/glossary.md",
-    "docs/index.md",
-    "docs/architecture.md",
-    "docs/benchmarks.md",
 ]
 
 #: The modules whose checks claim numbers; those that do not exist (yet) are skipped.

@@ -492,7 +492,7 @@ def _population_bench():
     study's record (``solve_person``, the fast path first) and the full solve of the same person
     (the same strength, calibration "young"): (status, solved by, speed, full status, full
     speed)."""
-    from topp_human import population as P
+    from topp_human.studies import monte_carlo as P
 
     bench = _bench("population")
     body = {"mass": 70.0, "height": 1.7}
@@ -570,7 +570,7 @@ def test_population_benchmark_outliers_are_the_pages():
 def test_own_calibration_builds_for_the_young_men():
     """The page: calibration="own" "can be built for every one of 40 young men", "none of the
     40 young men" asks for a factor beyond Strength's range."""
-    from topp_human import population as P
+    from topp_human.studies import monte_carlo as P
 
     for i in range(40):
         P.person_strength("male", "18-25", P.draw("male", "18-25", i), calibration="own")
