@@ -214,7 +214,7 @@ m grid and sample the bottleneck anew:
 | 200: 2m − 1 | 93 / 103 / 201 | 2.240116 | +2.0e-4 |
 
 **The drawn man** (>65, 80.3 kg, 1.62 m, the paper's body, D_s = 0.513 m, kinematic path). His
-bottleneck is near the end of double support (s = 0.2185 on 3200 stages; the right ankle's and
+bottleneck is near the end of double support (s = 0.2188 on 3200 stages; the right ankle's and
 the left hip's maximum torques bind, then the left toe's minimum), and his speed is carried by
 the DSP grid: grids with the same DSP stages have the same speed to 3e-6 (47 / 52 / 101 and
 47 / 51 / 99; 95 / 104 / 201 and 95 / 105 / 203). Below 800 stages the error changes sign from
