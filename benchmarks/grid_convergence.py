@@ -199,7 +199,7 @@ The 200, 400 and 800 grids are nested in SSP_FR (101, 202 and 404 stages) and sh
 point 0.96502, the nearest to the bottleneck on all three: their speeds agree to 2e-5 and keep
 a common error of 1e-4. The 1600 grid (807 stages, not 808) is the first without that point;
 it has one on either side of the bottleneck, and the speed drops by 8e-5. The estimate on 200
-stages from the doubled grid was therefore 2.4e-5 against a true error of 1.1e-4 (a factor 4.7
+stages from the doubled grid was therefore 2.3e-5 against a true error of 1.1e-4 (a factor 4.8
 low; 10 on the model on which the case was found): the doubling keeps the grid point that
 carries the error. Grids with 2m ± 1 stages in each phase of m share no interior point with the
 m grid and sample the bottleneck anew:
@@ -243,9 +243,9 @@ points fall:
 
 At about 100 stages the error ranges over −1.3e-4 to +1.1e-4 with the grid. The estimate on
 100 stages from the default 200 grid (47 / 52 / 101, not nested with 24 / 26 / 50) compares
-two errors of opposite sign: on the model on which the case was found it was 1.8e-4 against a
-true error of 1.4e-5 (12 times high; the 100 grid was then a lucky one), on the present model
-3.2e-4 against 1.25e-4 (2.6 times).
+two errors of opposite sign: when the case was found (on an earlier model) it was 1.8e-4
+against a true error of 1.4e-5 (12 times high; the 100 grid was then a lucky one), on this
+section's model 3.2e-4 against 1.26e-4 (2.5 times).
 
 **What the estimate does now** (`topp_human.solver.engine.check_grid`, docs/theory.md "Grid
 error"): the check grid has 2m + 1 stages in each phase of m. For the male the refinement goes
@@ -274,7 +274,7 @@ before): where an acceleration bound binds and moves along the path, a constant 
 tighter of its two ends and loses O(Δ) along the whole arc, so the speed converged to first
 order (about 2 % low at 100 stages). With the two ends free the error is second order on such
 arcs: on the analytic problem s̈ <= 1 + s the stages reproduce ṡ² = (1 + s)² exactly at the
-grid points and the step time's error falls by 4.00 per doubling
+grid points and the step time's error falls by 3.99 and 4.00 per doubling
 (`tests/test_engine.py::test_trapezoidal_stages_follow_a_moving_bound_to_second_order`).
 
 Two conditions make that hold on the step path:

@@ -173,7 +173,7 @@ def test_groups_notes_are_the_generators():
     """The notes under the tables are the subjects that cannot be built (no solve)."""
     bench = _bench("groups_table")
     notes = []
-    for v, (title, sub_kw, *_) in enumerate(bench.VARIANTS):
+    for title, sub_kw, *_ in bench.VARIANTS:
         for sex, age in bench.GROUPS:
             try:
                 bench.subject_of(sex, age, **sub_kw)
@@ -247,6 +247,8 @@ GROUPS_FIGURES = [
            lambda: _gain_range()[1], slow=True),
     Figure(GROUPS, "than the young men ({6.779} against 6.609 km/h)",
            lambda: _gspeed(0, "female", "18-25")),
+    Figure(GROUPS, "than the young men (6.779 against {6.609} km/h)",
+           lambda: _gspeed(0, "male", "18-25")),
     Figure(GROUPS, "from {5.848} km/h (women over 65) to 6.779 km/h (young women)",
            lambda: min(_default_speeds()), slow=True),
     Figure(GROUPS, "from 5.848 km/h (women over 65) to {6.779} km/h (young women)",
@@ -273,6 +275,19 @@ GROUPS_FIGURES = [
 @pytest.mark.parametrize("fig", _check(GROUPS_FIGURES))
 def test_groups_figure_is_the_tools(fig):
     _assert_figure(fig)
+
+
+def test_groups_only_two_factors_are_not_1():
+    """ "it sets both factors that are not 1: the ankle plantarflexors and the toe flexors";
+    "every other row x1" (every group, default calibration)."""
+    text = page_text(GROUPS)
+    assert "it sets both factors that are not 1: the ankle plantarflexors and the toe" in text
+    assert "every other row x1." in text
+    for sex, age in _bench("groups_table").GROUPS:
+        cal = _group_subject(0, sex, age).strength.calibration
+        others = {k: v for k, v in cal.items() if k not in (("ankle", "plantarflexion"), TOE)}
+        assert others and all(v == 1.0 for v in others.values()), (sex, age, cal)
+        assert cal[("ankle", "plantarflexion")] > 1 and cal[TOE] > 1
 
 
 def test_groups_eccentric_form_decides_only_the_women_over_65():
@@ -304,6 +319,10 @@ def _groups_claims():
     claims += [(GROUPS, line) for line in _summary_rows().values()]
     claims.append((GROUPS, "(column `k`, the smallest uniform strength factor with a step: "))
     claims.append((GROUPS, "the sole patch alone gives none but the young men's (4.790 km/h)"))
+    claims.append(
+        (GROUPS, "it sets both factors that are not 1: the ankle plantarflexors and the toe")
+    )
+    claims.append((GROUPS, "every other row x1."))
     return claims
 
 
@@ -351,9 +370,23 @@ def test_grid_page_fine_row_is_a_fresh_solve(case, n):
 def _bottleneck_run() -> dict:
     """``benchmarks/grid_bottleneck.py`` run now (5 min here): per case, its bottleneck's s and
     the rows of its two tables, parsed from its output."""
+    bench = _bottleneck_bench()
+    names = {id(kw): name for name, kw in bench.CASES.items()}
+    solved, real = {}, bench._one
+
+    def one(kwargs, n_grid):  # keep the uniform grids' results (their unrounded speeds)
+        result = real(kwargs, n_grid)
+        if isinstance(n_grid, int):
+            solved[(names[id(kwargs)], n_grid)] = result
+        return result
+
     out = io.StringIO()
-    with contextlib.redirect_stdout(out):
-        assert _bottleneck_bench().main() == 0
+    bench._one = one
+    try:
+        with contextlib.redirect_stdout(out):
+            assert bench.main() == 0
+    finally:
+        bench._one = real
     runs = {}
     for part in out.getvalue().split("\n### ")[1:]:
         name, body = part.split("\n", 1)
@@ -363,7 +396,8 @@ def _bottleneck_run() -> dict:
         other = {(r[0].replace(" m", "m").split(":")[0].split()[0] + ": "
                   + r[0].split(": ")[1].replace(" m", "m").replace("-", "−")): r
                  for r in _table_rows(tables[1])}  # fmt: skip
-        runs[name.strip()] = {"s": s, "uniform": uniform, "other": other}
+        speeds = {n: r.average_speed for (c, n), r in solved.items() if c == name.strip()}
+        runs[name.strip()] = {"s": s, "uniform": uniform, "other": other, "speeds": speeds}
     return runs
 
 
@@ -412,10 +446,17 @@ def test_grid_page_bottleneck_tables_are_the_generators(case):
 
 
 def _bottleneck_speeds(case) -> dict[int, float]:
-    return {n: float(r[2]) for n, r in _bottleneck_run()[case]["uniform"].items()}
+    """The uniform grids' speeds [m/s], unrounded."""
+    return _bottleneck_run()[case]["speeds"]
 
 
 GRID_FIGURES = [
+    Figure(GRID, "against a true error of {1.1e-4} (a factor 4.8 low",
+           lambda: _bottleneck_error(MALE, 200), tol=0.05e-4, slow=True),
+    Figure(GRID, "against a true error of 1.1e-4 (a factor {4.8} low",
+           lambda: _bottleneck_error(MALE, 200) / _doubled_estimate(MALE, 200, 400), slow=True),
+    Figure(GRID, "3.2e-4 against 1.26e-4 ({2.5} times)", lambda: _doubled_estimate(DRAWN, 100, 200)
+           / -_bottleneck_error(DRAWN, 100), slow=True),
     Figure(GRID, "binding (s = {0.9653} on 3200 stages)",
            lambda: _bottleneck_run()[MALE]["s"], slow=True),
     Figure(GRID, "near the end of double support (s = {0.2188} on 3200 stages",
@@ -425,21 +466,21 @@ GRID_FIGURES = [
            slow=True),
     Figure(GRID, "and the speed drops by {8e-5}", lambda: 1 - _bottleneck_speeds(MALE)[1600]
            / _bottleneck_speeds(MALE)[800], tol=0.5e-5, slow=True),
-    Figure(GRID, "stages from the doubled grid was therefore {2.4e-5} against",
+    Figure(GRID, "stages from the doubled grid was therefore {2.3e-5} against",
            lambda: _doubled_estimate(MALE, 200, 400), tol=0.05e-5, slow=True),
-    Figure(GRID, "on this section's model {3.2e-4} against 1.25e-4",
+    Figure(GRID, "on this section's model {3.2e-4} against 1.26e-4",
            lambda: _doubled_estimate(DRAWN, 100, 200), tol=0.05e-4, slow=True),
-    Figure(GRID, "on this section's model 3.2e-4 against {1.25e-4}",
+    Figure(GRID, "on this section's model 3.2e-4 against {1.26e-4}",
            lambda: -_bottleneck_error(DRAWN, 100), tol=0.005e-4, slow=True),
-    Figure(THEORY, "200 stages was {2.4e-5} against an error of 1.1e-4",
+    Figure(THEORY, "200 stages was {2.3e-5} against an error of 1.1e-4",
            lambda: _doubled_estimate(MALE, 200, 400), tol=0.05e-5, slow=True),
-    Figure(THEORY, "200 stages was 2.4e-5 against an error of {1.1e-4}",
+    Figure(THEORY, "200 stages was 2.3e-5 against an error of {1.1e-4}",
            lambda: _bottleneck_error(MALE, 200), tol=0.05e-4, slow=True),
     Figure(THEORY, "(his bottleneck sits {2.9e-4} from a grid point",
            lambda: abs(_nearest_offset(MALE, 200)), tol=0.05e-4, slow=True),
-    Figure(THEORY, "on 100 stages {3.2e-4} against 1.25e-4.",
+    Figure(THEORY, "on 100 stages {3.2e-4} against 1.26e-4.",
            lambda: _doubled_estimate(DRAWN, 100, 200), tol=0.05e-4, slow=True),
-    Figure(THEORY, "on 100 stages 3.2e-4 against {1.25e-4}.",
+    Figure(THEORY, "on 100 stages 3.2e-4 against {1.26e-4}.",
            lambda: -_bottleneck_error(DRAWN, 100), tol=0.005e-4, slow=True),
     Figure(GRID, "with an observed order of {1.9}, as if", lambda: math.log2(
            abs(_bottleneck_speeds(MALE)[200] - _bottleneck_speeds(MALE)[400])
@@ -493,6 +534,11 @@ def test_grid_figure_is_the_tools(fig):
     _assert_figure(fig)
 
 
+SAME_DSP = (
+    "the same speed to 3e-6 (47 / 52 / 101 and 47 / 51 / 99; 95 / 104 / 201 and 95 / 105 / 203)"
+)
+
+
 @pytest.mark.slow
 def test_grid_page_bottleneck_prose_is_the_tables():
     """The male's nested grids (101, 202 and 404 SSP_FR stages) share the nearest grid point
@@ -523,7 +569,7 @@ def _grid_claims():
     time), the summary and one-phase tables, and the bottleneck section's tables."""
     claims = []
     for case in _grid_bench().CASES:
-        for n, r in _grid_case_rows(case).items():
+        for r in _grid_case_rows(case).values():
             claims.append((GRID, "| " + " | ".join(r[:4]) + " |"))
     for title in ("| case | step from N |", "| doubled phase |"):
         claims += [(GRID, "| " + " | ".join(r) + " |") for r in _table_rows(_grid_section(title))]
@@ -544,13 +590,10 @@ GRID_TEXT_CLAIMS = [
     # test_grid_page_bottleneck_prose_is_the_tables
     (GRID, "nested in SSP_FR (101, 202 and 404 stages) and share the grid point 0.96502"),
     (GRID, "The 1600 grid (807 stages, not 808)"),
-    (
-        GRID,
-        "the same speed to 3e-6 (47 / 52 / 101 and 47 / 51 / 99; 95 / 104 / 201 and 95 / 105 / 203)",
-    ),
+    (GRID, SAME_DSP),
     (GRID, "because the check (−1.3e-5) is one of the good grids"),
     # test_second_order_ratio below
-    (GRID, "the step time's error falls by 4.00 per doubling"),
+    (GRID, "the step time's error falls by 3.99 and 4.00 per doubling"),
 ]
 
 
@@ -562,8 +605,7 @@ def _trapezoid_ratios():
     """The analytic case of test_engine (s̈ <= 1 + s): error ratios per doubling."""
     from test_engine import _time, _trap_stages
 
-    from topp_human.solver.backends import LPBackend
-    from topp_human.solver.passes import controllable_sets, forward_pass
+    from topp_human.solver.passes import LPBackend, controllable_sets, forward_pass
 
     be, errors = LPBackend(), []
     for n in (10, 20, 40):
@@ -575,10 +617,10 @@ def _trapezoid_ratios():
 
 @pytest.mark.parametrize("page", [THEORY, GRID])
 def test_second_order_ratio(page):
-    """ "the error falls by 4.00 per doubling": both ratios of 10, 20, 40 stages round to it."""
-    assert re.search(r"error falls by 4\.00 per doubling", page_text(page))
-    for ratio in _trapezoid_ratios():
-        assert abs(ratio - 4.00) <= 0.005, ratio
+    """The page: "the error falls by 3.99 and 4.00 per doubling" (10, 20 and 40 stages)."""
+    assert "error falls by 3.99 and 4.00 per doubling" in page_text(page)
+    for ratio, quoted in zip(_trapezoid_ratios(), (3.99, 4.00), strict=True):
+        assert abs(ratio - quoted) <= 0.005 + 1e-9, ratio
 
 
 AT_055 = {"step_length": 0.55, "n_grid": 100, "grid_tolerance": None, "explain": False}
@@ -644,35 +686,59 @@ def _orders_from_csv():
     for case in {r["case"] for r in data}:
         v = {int(r["N"]): float(r["speed [km/h]"]) for r in data if r["case"] == case}
         for n in sorted(v):
-            if 4 * n in v and abs(v[2 * n] - v[4 * n]) > 0:
+            if 4 * n in v and v[2 * n] != v[4 * n]:
                 orders.append(math.log2(abs(v[n] - v[2 * n]) / abs(v[2 * n] - v[4 * n])))
     return min(orders), max(orders)
 
 
-def _unknowns(foot, phase):
+def _unknowns(foot, phase, rear_toe="rolling"):
     """The unknowns w of a phase (columns of A) on the default path."""
+    from topp_human.dynamics import PlanarHumanModel
     from topp_human.dynamics.phases import phase_dynamics
 
     sub = th.Subject(foot=foot) if foot is not None else th.Subject()
-    path = th.step_path(sub)
-    return phase_dynamics(sub.model, path, phase, np.array([0.5 * sum(p[1:]) for p in
-                          path.phases if p[0] == phase])).A.shape[2]  # fmt: skip
+    path = th.step_path(sub, rear_toe=rear_toe)
+    mid = np.array([0.5 * (a + b) for name, a, b in path.phases if name == phase])
+    return phase_dynamics(PlanarHumanModel.from_subject(sub), path, phase, mid).A.shape[2]
 
 
 POINT = th.FootGeometry(heel_depth=0.0, ball_depth=0.0)
+#: Equations of motion per phase (the model's coordinates).
+N_EQ = 11
+
+
+def _lp_size(foot, phase, rear_toe="rolling"):
+    """Variables of a backward-pass stage LP: u, x, d and the free force components at both
+    ends, k = unknowns - equations."""
+    return 3 + 2 * (_unknowns(foot, phase, rear_toe) - N_EQ)
+
+
 THEORY_FIGURES = [
     Figure(THEORY, "A is square in single support ({11} unknowns, 11 equations)",
            lambda: _unknowns(POINT, "SSP_FF")),
-    Figure(THEORY, "In double support there are {13} unknowns",
+    Figure(THEORY, "In double support there are {12} unknowns with the default rolling rear",
            lambda: _unknowns(POINT, "DSP")),
-    Figure(THEORY, "{15} unknowns in DSP (four free)", lambda: _unknowns(None, "DSP")),
+    Figure(THEORY, "toe and {13} with the paper's flat one",
+           lambda: _unknowns(POINT, "DSP", "flat")),
+    Figure(THEORY, "{14} unknowns in DSP (three free; 15 with the flat",
+           lambda: _unknowns(None, "DSP")),
+    Figure(THEORY, "(three free; {15} with the flat rear toe)",
+           lambda: _unknowns(None, "DSP", "flat")),
+    Figure(THEORY, "for the default subject {3} in SSP_FF, 5 in SSP_FR and 9 in DSP",
+           lambda: _lp_size(None, "SSP_FF")),
+    Figure(THEORY, "for the default subject 3 in SSP_FF, {5} in SSP_FR and 9 in DSP",
+           lambda: _lp_size(None, "SSP_FR")),
+    Figure(THEORY, "for the default subject 3 in SSP_FF, 5 in SSP_FR and {9} in DSP",
+           lambda: _lp_size(None, "DSP")),
+    Figure(THEORY, "flat rear toe {3} in single support and 7 in DSP)",
+           lambda: _lp_size(POINT, "SSP_FR", "flat")),
+    Figure(THEORY, "flat rear toe 3 in single support and {7} in DSP)",
+           lambda: _lp_size(POINT, "DSP", "flat")),
     Figure(THEORY, "and {12} in SSP_FR (one free)", lambda: _unknowns(None, "SSP_FR")),
     Figure(THEORY, "solve's estimate on 100 stages (24 / 26 / 50) is {3.8e-4}",
            lambda: default().grid_error, tol=0.05e-4),
-    Figure(THEORY, "varies between {1.6} and 9 on the cases", lambda: _orders_from_csv()[0],
-           tol=0.05),
-    Figure(THEORY, "varies between 1.6 and {9} on the cases", lambda: _orders_from_csv()[1],
-           tol=0.5),
+    Figure(THEORY, "varies between −{1.9} and 6.4 on the cases", lambda: -_orders_from_csv()[0]),
+    Figure(THEORY, "varies between −1.9 and {6.4} on the cases", lambda: _orders_from_csv()[1]),
     Figure(THEORY, "the result has at most {409}, its check 821",
            lambda: _check_sequence()[1]),
     Figure(THEORY, "the result has at most 409, its check {821}",
@@ -807,7 +873,10 @@ def test_theory_grid_error_row_is_fresh(label):
 
 
 THEORY_CLAIMS = [
-    (THEORY, "error falls by 4.00 per doubling"),  # test_second_order_ratio
+    (THEORY, "error falls by 3.99 and 4.00 per doubling"),  # test_second_order_ratio
+    # test_theory_default_grid_and_solve_counts
+    (THEORY, "estimate on 100 stages (24 / 26 / 50)"),
+    (THEORY, "4 solves in all (static, start, two climbs) against 5 for the tangent"),
     *[(THEORY, f"| {label} |") for label in GRID_ERROR_CASES],
 ]
 
@@ -898,9 +967,9 @@ STEP_FIGURES = [
            lambda: 100 * _row({}, "hip_height").rms),
     Figure(STEP_PATH, "its shape is followed within {0.49} cm RMS",
            lambda: 100 * _row({}, "hip_height (shape)").rms),
-    Figure(STEP_PATH, "({6.9} cm and 0.45 cm on the kinematic fit)",
+    Figure(STEP_PATH, "fit; {6.9} cm and 0.45 cm on the kinematic fit)",
            lambda: 100 * _row(_kw(KIN), "hip_height").rms),
-    Figure(STEP_PATH, "(6.9 cm and {0.45} cm on the kinematic fit)",
+    Figure(STEP_PATH, "fit; 6.9 cm and {0.45} cm on the kinematic fit)",
            lambda: 100 * _row(_kw(KIN), "hip_height (shape)").rms),
     Figure(STEP_PATH, "the rear knee misses the pattern by {20}° at toe-off",
            lambda: _deg(_row({"rear_toe": "flat"}, "knee_l").max), tol=0.5),
@@ -920,13 +989,15 @@ STEP_FIGURES = [
            lambda: th.Subject().foot_geometry.ankle_height * th.Subject().foot.length / 1.70,
            tol=0.00005 + 1e-9),
     Figure(STEP_PATH, "({0.706} m for the default subject", lambda: default().path.step_length),
-    Figure(STEP_PATH, "has cost {3.1457} (before: 3.1735)",
-           lambda: _continued(0.6829957, "cost"), slow=True),
+    Figure(STEP_PATH, "now has cost {3.1457} (before: 3.1735",
+           lambda: _continued(_stored_length("male", 0.6829), "cost"), slow=True),
     Figure(STEP_PATH, "and its step {6.648} km/h, between",
-           lambda: _continued(0.6829957, "kmh"), slow=True),
+           lambda: _continued(_stored_length("male", 0.6829), "kmh"), slow=True),
     Figure(STEP_PATH, "between {6.647} at 0.679 m", lambda: _stored_status("male", 0.679)),
     Figure(STEP_PATH, "and {6.643} at 0.6893 m (before", lambda: _stored_status("male", 0.6893)),
     Figure(STEP_PATH, "(before: {6.528}, a dip of 1.8 %)", lambda: _stored_status("male", 0.6829)),
+    Figure(STEP_PATH, "(before: 6.528, a dip of {1.8} %)",
+           lambda: 100 * _dip("male", "18-25", 0.6829)),
 ]  # fmt: skip
 
 
@@ -959,12 +1030,17 @@ def _stored_status(sex, d, age="18-25"):
     return 3.6 * st[2]
 
 
+def _stored_length(sex, d, age="18-25"):
+    """The stored sweep's step length [m] nearest to d (the page rounds it)."""
+    return next(s[0] for s in _pred(sex, age)["statuses"] if abs(s[0] - d) < 5e-4)
+
+
 @functools.cache
 def _continued(d, what):
     """The continued fit at d (60 stages): its step's speed [km/h] or its fit's cost."""
     res = th.solve(step_length=d, n_grid=60, grid_tolerance=None, path_fit="continued",
                    explain=False)  # fmt: skip
-    return 3.6 * res.average_speed if what == "kmh" else res.path.fit_cost
+    return 3.6 * res.average_speed if what == "kmh" else res.path.fit.cost
 
 
 @pytest.mark.slow
@@ -1026,7 +1102,18 @@ KMH = 3.6
 VALIDATION_FIGURES = [
     Figure(VALIDATION, "D_s of about {0.14} to 0.77 m", lambda: _valid_range()[0]),
     Figure(VALIDATION, "D_s of about 0.14 to {0.77} m", lambda: _valid_range()[1]),
-    Figure(VALIDATION, "step length is {0.706} m): above 0.77 m", lambda: default().path.step_length),
+    Figure(VALIDATION, "step length is {0.706} m): above 0.77 m",
+           lambda: default().path.step_length),
+    Figure(VALIDATION, "and below {0.14} m the estimate of the reach ends",
+           lambda: _valid_range()[0]),
+    Figure(VALIDATION, "the predictions are {1.32}-1.47 times faster",
+           lambda: min(_table_column("ratio to normal"))),
+    Figure(VALIDATION, "the predictions are 1.32-{1.47} times faster",
+           lambda: max(_table_column("ratio to normal"))),
+    Figure(VALIDATION, "Against the normal speeds, {11} of the 15 pairs",
+           lambda: _table_pairs()[0]),
+    Figure(VALIDATION, "Against the normal speeds, 11 of the {15} pairs",
+           lambda: _table_pairs()[1]),
     Figure(VALIDATION, "step length is 0.706 m): above {0.77} m", lambda: _valid_range()[1]),
     Figure(VALIDATION, "the legs' reach caps the step at {0.77} m", lambda: _valid_range()[1]),
     Figure(VALIDATION, "The fastest steps are at {0.666}-0.689 m",
@@ -1040,7 +1127,8 @@ VALIDATION_FIGURES = [
            lambda: KMH * max(_fastest("speed [m/s]"))),
     Figure(VALIDATION, "(young women), within {1} % of the speed", lambda: 100 * _within_own(),
            tol=0.5),
-    Figure(VALIDATION, "fastest step, {6.65} km/h, is 0.73", lambda: KMH * _pred("male")["speed [m/s]"]),
+    Figure(VALIDATION, "fastest step, {6.65} km/h, is 0.73",
+           lambda: KMH * _pred("male")["speed [m/s]"]),
     Figure(VALIDATION, "6.65 km/h, is {0.73} of their measured maximum (9.12 km/h",
            lambda: KMH * _pred("male")["speed [m/s]"] / 9.12),
     Figure(VALIDATION, "the women over 65's, {5.97} km/h, is 0.95",
@@ -1071,7 +1159,7 @@ VALIDATION_FIGURES = [
            lambda: 100 * _recheck(0.565, 120)[0]),
     Figure(VALIDATION, "divides the error by {3.3}, near the 4",
            lambda: _recheck(0.565, 60)[0] / _recheck(0.565, 120)[0]),
-    Figure(VALIDATION, "and at 0.635 m by {5.97} % at 60 stages",
+    Figure(VALIDATION, "and at 0.635 m by {5.81} % at 60 stages",
            lambda: 100 * _recheck(0.635, 60)[0]),
     Figure(VALIDATION, "for the young men {6.647} km/h at D_s = 0.6790 m",
            lambda: _stored_status("male", 0.6790)),
@@ -1083,7 +1171,7 @@ VALIDATION_FIGURES = [
     Figure(VALIDATION, "dips of {1.3}-1.8 % at 0.6829 m", lambda: 100 * min(_dips())),
     Figure(VALIDATION, "dips of 1.3-{1.8} % at 0.6829 m", lambda: 100 * max(_dips())),
     Figure(VALIDATION, "removes the dip: at the young men's 0.6829 m the step is {6.648} km/h",
-           lambda: _continued(0.6829957, "kmh"), slow=True),
+           lambda: _continued(_stored_length("male", 0.6829), "kmh"), slow=True),
     Figure(VALIDATION, "between its neighbours ({6.647} at 0.679 m",
            lambda: _stored_status("male", 0.679)),
     Figure(VALIDATION, "6.647 at 0.679 m, {6.643} at 0.6893 m), and",
@@ -1104,6 +1192,23 @@ VALIDATION_FIGURES = [
 ]  # fmt: skip
 
 
+def _validation_table() -> str:
+    doc = PREDICTED
+    return _bench("validation").table(doc["predictions"], doc["n_grid"], doc["female_body"],
+                                      doc["xtol"])  # fmt: skip
+
+
+def _table_column(name):
+    lines = [ln for ln in _validation_table().splitlines() if ln.startswith("|")]
+    k = _cells(lines[0]).index(name)
+    return [float(_cells(ln)[k]) for ln in lines[2:]]
+
+
+def _table_pairs():
+    found = re.search(r"measured normal, 2011: (\d+) of (\d+)", _validation_table())
+    return int(found.group(1)), int(found.group(2))
+
+
 def _failed_lengths():
     return [s[0] for s in _pred("male")["statuses"] if s[1] == "failed"]
 
@@ -1114,11 +1219,17 @@ def _neighbours_of_failed():
     return st[i[0] - 1][0], st[i[-1] + 1][0]
 
 
+def _below_line(a, b, c):
+    """How far the stored point b lies below the line through its neighbours a and c [-]."""
+    line = a[2] + (c[2] - a[2]) * (b[0] - a[0]) / (c[0] - a[0])
+    return 1 - b[2] / line
+
+
 def _dip(sex, age, d):
-    """How far the stored speed at d lies below the lower of its neighbours [-]."""
+    """The dip of the stored speed at d below its neighbours' line [-]."""
     st = sorted(s for s in _pred(sex, age)["statuses"] if s[2] is not None)
     k = next(i for i, s in enumerate(st) if abs(s[0] - d) < 5e-4)
-    return 1 - st[k][2] / min(st[k - 1][2], st[k + 1][2])
+    return _below_line(st[k - 1], st[k], st[k + 1])
 
 
 def _dips():
@@ -1128,7 +1239,7 @@ def _dips():
         st = sorted(s for s in p["statuses"] if s[2] is not None)
         for a, b, c in zip(st, st[1:], st[2:], strict=False):
             if b[2] < min(a[2], c[2]) * (1 - 0.01):
-                out.append(1 - b[2] / min(a[2], c[2]))
+                out.append(_below_line(a, b, c))
     return out
 
 
@@ -1174,9 +1285,7 @@ def test_validation_short_steps_fail_at_60_stages():
 
 
 def _validation_claims():
-    bench = _bench("validation")
-    doc = PREDICTED
-    table = bench.table(doc["predictions"], doc["n_grid"], doc["female_body"], doc["xtol"])
+    table = _validation_table()
     return [
         # tests/test_validation_page.py: the page's table is the stored predictions' (and
         # test_stored_prediction_is_fresh re-solves them)
@@ -1208,5 +1317,7 @@ CLAIMS: list[tuple[str, str]] = [
 
 
 def test_claims_are_on_their_pages():
-    missing = [(p, s) for p, s in CLAIMS if " ".join(s.split()) not in page_text(p)]
+    missing = [
+        (p, s) for p, s in CLAIMS if " ".join(s.replace("*", "").split()) not in page_text(p)
+    ]
     assert not missing, missing
