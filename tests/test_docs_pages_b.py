@@ -224,6 +224,14 @@ def _default_speeds(v=0):
     ]
 
 
+def _anderson_row(joint, action, sex, age):
+    """One row of Anderson's Table 3 (topp_human.subject.anderson)."""
+    from topp_human.subject.anderson import anderson_table
+
+    return next(r for r in anderson_table() if (r.joint, r.action, r.sex, r.age_group)
+                == (joint, action, sex, age))  # fmt: skip
+
+
 TOE = ("toe", "flexion")
 GROUPS_FIGURES = [
     Figure(GROUPS, "plantarflexion x{2.652} and toe flexion x2.881 for men",
@@ -266,9 +274,7 @@ GROUPS_FIGURES = [
     Figure(GROUPS, "(proven), with the plateau they walk at {5.848} km/h",
            lambda: _gspeed(0, "female", ">65")),
     Figure(GROUPS, "beyond the concentric `omega_max` ({8.6} rad/s for the dorsiflexors",
-           lambda: next(r for r in __import__("topp_human.subject.anderson", fromlist=["x"])
-                        .anderson_table() if (r.joint, r.action, r.sex, r.age_group)
-                        == ("ankle", "dorsiflexion", "female", ">65")).omega_max),
+           lambda: _anderson_row("ankle", "dorsiflexion", "female", ">65").omega_max),
 ]  # fmt: skip
 
 
