@@ -17,9 +17,10 @@ path's fidelity, or, for ``docs/validation.md``, from the stored predictions
 for every group. Tolerances: half a unit of the page's last digit (the rounding of the page),
 and 1 % for the smallest strength factor ``k`` (``minimum_strength_scale`` bisects to 1 %).
 
-Run time on this shared 2-core machine (2026-12-24): ``-m "not slow"`` about 1 min; the whole
-module about 15 min (the groups' strength factors, the model-sensitivity benchmark 2 min, the
-bottleneck benchmark 5 min, the grid rows of 400-1600 stages 3 min).
+Run time on this shared 2-core machine (2026-12-24, load 5-16 from other jobs): the whole module
+33 min (277 tests; the model-sensitivity benchmark 6 min, 2 min on an idle machine; the
+bottleneck benchmark with its 3200-stage solves 5 min; the groups' strength factors k 20-75 s
+a row; the short steps of validation.md 1.5 min), ``-m "not slow"`` 4.5 min (170 tests).
 """
 
 from __future__ import annotations
@@ -995,11 +996,12 @@ STEP_FIGURES = [
            lambda: th.Subject().foot_geometry.ankle_height * th.Subject().foot.length / 1.70,
            tol=0.00005 + 1e-9),
     Figure(STEP_PATH, "({0.706} m for the default subject", lambda: default().path.step_length),
-    Figure(STEP_PATH, "now has cost {3.1457} (before: 3.1735",
+    Figure(STEP_PATH, "now has cost {3.1460} (before: 3.1735",
            lambda: _continued(_stored_length("male", 0.6829), "cost"), slow=True),
-    Figure(STEP_PATH, "and its step {6.648} km/h, between",
+    Figure(STEP_PATH, "and its step {6.647} km/h, level",
            lambda: _continued(_stored_length("male", 0.6829), "kmh"), slow=True),
-    Figure(STEP_PATH, "between {6.647} at 0.679 m", lambda: _stored_status("male", 0.679)),
+    Figure(STEP_PATH, "with its neighbours, {6.647} at 0.679 m",
+           lambda: _stored_status("male", 0.679)),
     Figure(STEP_PATH, "and {6.643} at 0.6893 m (before", lambda: _stored_status("male", 0.6893)),
     Figure(STEP_PATH, "(before: {6.528}, a dip of 1.8 %)", lambda: _stored_status("male", 0.6829)),
     Figure(STEP_PATH, "(before: 6.528, a dip of {1.8} %)",
@@ -1176,9 +1178,9 @@ VALIDATION_FIGURES = [
     Figure(VALIDATION, "(a dip of {1.8} %; dips", lambda: 100 * _dip("male", "18-25", 0.6829)),
     Figure(VALIDATION, "dips of {1.3}-1.8 % at 0.6829 m", lambda: 100 * min(_dips())),
     Figure(VALIDATION, "dips of 1.3-{1.8} % at 0.6829 m", lambda: 100 * max(_dips())),
-    Figure(VALIDATION, "removes the dip: at the young men's 0.6829 m the step is {6.648} km/h",
+    Figure(VALIDATION, "removes the dip: at the young men's 0.6829 m the step is {6.647} km/h",
            lambda: _continued(_stored_length("male", 0.6829), "kmh"), slow=True),
-    Figure(VALIDATION, "between its neighbours ({6.647} at 0.679 m",
+    Figure(VALIDATION, "level with its neighbours ({6.647} at 0.679 m",
            lambda: _stored_status("male", 0.679)),
     Figure(VALIDATION, "6.647 at 0.679 m, {6.643} at 0.6893 m), and",
            lambda: _stored_status("male", 0.6893)),
