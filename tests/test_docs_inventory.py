@@ -90,6 +90,12 @@ ENFORCED = [
     "docs/index.md",
     "docs/architecture.md",
     "docs/benchmarks.md",
+    "docs/groups.md",
+    "docs/validation.md",
+    "docs/theory.md",
+    "docs/step-path.md",
+    "docs/model-sensitivity.md",
+    "docs/grid-convergence.md",
     *[
         f"docs/api/{name}.md"
         for name in (
@@ -108,17 +114,9 @@ ENFORCED = [
     ],  # fmt: skip
 ]
 
-#: Pages not yet enforced: docs-b's and docs-c's (issue 21, part 5), moved to ENFORCED when
-#: their inventories and claims are merged.
-NOT_YET = [
-    # docs-b
-    "docs/groups.md",
-    "docs/validation.md",
-    "docs/theory.md",
-    "docs/step-path.md",
-    "docs/model-sensitivity.md",
-    "docs/grid-convergence.md",
-]
+#: Pages not yet enforced (each needs its inventory and its claims before it moves to ENFORCED);
+#: empty since every page of docs/ and the README is enforced.
+NOT_YET: list[str] = []
 
 #: The modules whose checks claim numbers; those that do not exist (yet) are skipped.
 CHECK_MODULES = [
