@@ -577,8 +577,8 @@ def test_own_calibration_builds_for_the_young_men():
 
 
 BENCH_TEXT = (
-    "statuses: {'ok': 14, 'infeasible': 2} solved by the fast path: 6 of 16; solved by: "
-    "{'fast path': 6, 'full solve': 8, 'fast proof': 2}"
+    "statuses: {'ok': 14, 'infeasible': 2} solved by the fast path: 11 of 16; solved by: "
+    "{'fast path': 11, 'full solve': 3, 'fast proof': 2}"
 )
 
 
@@ -590,14 +590,14 @@ def test_population_benchmark_records_are_fresh():
     statuses = {s: _bench_counts(0, s) for s in {r[0] for r in _population_bench()}}
     by = {b: _bench_counts(1, b) for b in {r[1] for r in _population_bench()}}
     assert statuses == {"ok": 14, "infeasible": 2}, statuses
-    assert by == {"fast path": 6, "full solve": 8, "fast proof": 2}, by
+    assert by == {"fast path": 11, "full solve": 3, "fast proof": 2}, by
     line = (f"largest relative speed difference fast vs full: {max(_bench_diffs()):.2e}; "
             f"step / no step agree for {_bench_agree()} of {N_BENCH}")  # fmt: skip
     assert line in text, line
 
 
 BENCH_FIGURES = [
-    Figure(PO, "ok by fast path ({1.689237576748645}) against", lambda: _outlier(9)[1],
+    Figure(PO, "ok by fast path ({1.6892379170282286}) against", lambda: _outlier(9)[1],
            tol=1e-9, slow=True),
     Figure(PO, "against the full solve's ok ({1.6892219652968778})", lambda: _outlier(9)[2],
            tol=1e-9, slow=True),
@@ -606,32 +606,32 @@ BENCH_FIGURES = [
     Figure(PO, "against the full solve's ok ({1.6926424777575475})", lambda: _outlier(13)[2],
            tol=1e-9, slow=True),
     Figure(PO, "agree on step or no step for all {16} people", _bench_agree, slow=True),
-    Figure(PO, "but for persons 9 ({9.2e-6}) and 13", lambda: _rel(*_outlier(9)[1:]),
+    Figure(PO, "but for persons 9 ({9.4e-6}) and 13", lambda: _rel(*_outlier(9)[1:]),
            tol=0.05e-6, slow=True),
     Figure(PO, "and 13 ({1.0e-6}). Person 9's", lambda: _rel(*_outlier(13)[1:]), tol=0.05e-6,
            slow=True),
     Figure(PO, "while still {9.4e-6} below the fixed point",
            lambda: 1 - _outlier(9)[2] / _tight(9), tol=0.05e-6, slow=True),
     Figure(PO, "(with `tol = 1e-8` it gives {1.6892379} m/s)", lambda: _tight(9), slow=True),
-    Figure(PO, "and the fast path stops {2.0e-7} below that",
-           lambda: 1 - _outlier(9)[1] / _tight(9), tol=0.05e-7, slow=True),
+    Figure(PO, "and the fast path stops {2.5e-9} below that",
+           lambda: 1 - _outlier(9)[1] / _tight(9), tol=0.05e-9, slow=True),
     Figure(PO, "Person 13's is the fast path's: {1.0e-6} below the full solve",
            lambda: 1 - _outlier(13)[1] / _tight(13), tol=0.05e-6, slow=True),
-    Figure(PO, "but {8} of 16 go on to the full solve", lambda: _bench_counts(1, "full solve"),
-           slow=True),
-    Figure(ST, "agree on step or no step for {16} of 16 and on the speed to 9.2e-6",
+    Figure(PO, "{3} of 16 go on to the full solve: the grid",
+           lambda: _bench_counts(1, "full solve"), slow=True),
+    Figure(ST, "agree on step or no step for {16} of 16 and on the speed to 9.4e-6",
            _bench_agree, slow=True),
-    Figure(ST, "agree on step or no step for 16 of {16} and on the speed to 9.2e-6",
+    Figure(ST, "agree on step or no step for 16 of {16} and on the speed to 9.4e-6",
            lambda: len(_population_bench()), slow=True),
-    Figure(ST, "for 16 of 16 and on the speed to {9.2e-6} (re-run", lambda: max(_bench_diffs()),
+    Figure(ST, "for 16 of 16 and on the speed to {9.4e-6} (re-run", lambda: max(_bench_diffs()),
            tol=0.05e-6, slow=True),
     Figure(ST, "stopping at `tol = 1e-6` {9.4e-6} short of the fixed point",
            lambda: 1 - _outlier(9)[2] / _tight(9), tol=0.05e-6, slow=True),
-    Figure(ST, "the fast path is {2.0e-7} (person 9) and", lambda: 1 - _outlier(9)[1] / _tight(9),
-           tol=0.05e-7, slow=True),
+    Figure(ST, "the fast path is {2.5e-9} (person 9) and", lambda: 1 - _outlier(9)[1] / _tight(9),
+           tol=0.05e-9, slow=True),
     Figure(ST, "(person 9) and {1.0e-6} (person 13) below",
            lambda: 1 - _outlier(13)[1] / _tight(13), tol=0.05e-6, slow=True),
-    Figure(ST, "{8} of the 16 go on to the full solve", lambda: _bench_counts(1, "full solve"),
+    Figure(ST, "{3} of the 16 go on to the full solve", lambda: _bench_counts(1, "full solve"),
            slow=True),
 ]  # fmt: skip
 
@@ -808,7 +808,7 @@ CLAIMS = [
     (PO, BENCH_TEXT),
     (
         PO,
-        "largest relative speed difference fast vs full: 9.24e-06; step / no step agree for 16 "
+        "largest relative speed difference fast vs full: 9.44e-06; step / no step agree for 16 "
         "of 16",
     ),
     # test_population_benchmark_outliers_are_the_pages
