@@ -147,13 +147,17 @@ def _min_scale(calibration="gait", age="18-25", **kw):
 
 
 @functools.cache
-def _population_row(sex, age):
+def _population_table(sex, age):
     """The tutorial's population run (seed 0, 10 people, 0.6 m), one group: a person is the
     same whatever the other groups (its own random stream)."""
     from topp_human import studies
 
-    table = studies.population(sex, age, n=10, step_length=0.6, n_workers=1, progress=False)
-    return table.group_summary().records[0]
+    return studies.population(sex, age, n=10, step_length=0.6, n_workers=1, progress=False)
+
+
+def _population_row(sex, age):
+    """The group's summary row of :func:`_population_table`."""
+    return _population_table(sex, age).group_summary().records[0]
 
 
 @functools.cache

@@ -39,6 +39,7 @@ from test_docs_numbers import (
     _calibration,
     _param,
     _population_row,
+    _population_table,
     _replay_metric,
     _replay_speed,
     _replay_violation,
@@ -462,7 +463,28 @@ def _with_a_step():
     return sum(_population_row(sex, age)["with a step"] for sex, age in GROUPS)
 
 
+def _binding_longest(name):
+    """How many of the six groups' people with a step have ``name`` as the constraint that binds
+    longest: the first name of their ``binding`` record ("name 51%, ..."), read here."""
+    return sum(
+        1
+        for sex, age in GROUPS
+        for r in _population_table(sex, age).records
+        if r["status"] == "ok" and (r["binding"] or "").split(",")[0].split()[:1] == [name]
+    )
+
+
+def _balance():
+    return sum(_binding_longest(f"zmp:{edge}_r") for edge in ("toe", "tip", "hind"))
+
+
 PO_FIGURES = [
+    Figure(PO, "bind longest for {38} of the 44", _balance, slow=True),
+    Figure(PO, "bind longest for 38 of the {44}", _with_a_step, slow=True),
+    Figure(PO, "(`torque:ankle_r:max`) for {5}", lambda: _binding_longest("torque:ankle_r:max"),
+           slow=True),
+    Figure(PO, "(`torque:toe_r:min`) for {1}.", lambda: _binding_longest("torque:toe_r:min"),
+           slow=True),
     Figure(PO, "At 0.6 m {44} of the 60 people have a step", _with_a_step, slow=True),
     Figure(PO, "At 0.6 m 44 of the {60} people have a step",
            lambda: sum(_population_row(*g)["n"] for g in GROUPS), slow=True),
