@@ -28,7 +28,13 @@ from topp_human.solver import passes
 from topp_human.solver.backends import LP_BOX
 from topp_human.solver.engine import build_problem
 from topp_human.solver.options import SolveOptions
-from topp_human.solver.projection import point_polygons, section_hull, stage_polygons
+from topp_human.solver.projection import (
+    SUBSET_MIN,
+    SUBSET_ROWS,
+    point_polygons,
+    section_hull,
+    stage_polygons,
+)
 
 #: Agreement of the polygon's answers with HiGHS, relative to 1 + |answer| [-] (both are
 #: exact to rounding; HiGHS's own tolerances are about 1e-9).
@@ -345,3 +351,23 @@ def test_polygons_of_many_points_from_a_subset_equal_the_lp(seed, E, r, angle):
             assert res is not None
             got = float(np.max(V[e] @ d))
             assert abs(got + res[0]) <= TOL * (1.0 + abs(res[0])), (e, turn)
+
+
+def test_subset_path_with_only_empty_polygons_flags_them_all():
+    """Every point's rows contradict each other (s̈ <= -1 - k and -s̈ <= -1: s̈ >= 1), so no
+    polygon exists: with enough points and rows for the subset path, no row is an edge at the
+    sampled points, and every polygon is flagged (HiGHS agrees that each point is infeasible)."""
+    E, r = SUBSET_MIN + 6, SUBSET_ROWS + 2
+    a = np.zeros((E, r))
+    c = np.zeros((E, r))
+    b = np.zeros((E, r))
+    a[:, 0::2], b[:, 0::2] = 1.0, -1.0 - np.arange(r // 2)  # s̈ <= -1 - k
+    a[:, 1::2], b[:, 1::2] = -1.0, -1.0  # s̈ >= 1
+    _, ok = point_polygons(a, c, b)
+    assert not ok.any()
+    for k in (0, E - 1):
+        res = linprog(
+            [0.0, 0.0], A_ub=np.column_stack([a[k], c[k]]), b_ub=b[k],
+            bounds=[(-LP_BOX, LP_BOX)] * 2, method="highs",
+        )  # fmt: skip
+        assert res.status == 2  # infeasible

@@ -257,7 +257,9 @@ def point_polygons(a, c, b, tol: float = POLY_TOL):
     sample = np.unique(np.append(np.arange(0, E, SUBSET_STEP), E - 1))
     edges = _point_polygons(a[sample], c[sample], b[sample], tol)[2]
     rows = np.flatnonzero(edges.any(axis=0))
-    if rows.size > SUBSET_SHARE * r:
+    # no edge at any sampled point (their polygons are empty or box-bounded): nothing to take
+    # a subset of
+    if rows.size == 0 or rows.size > SUBSET_SHARE * r:
         return _point_polygons(a, c, b, tol)[:2]
     out, ok, _ = _point_polygons(a[:, rows], c[:, rows], b[:, rows], tol)
     # a zero row that fails (no polygon at all), as the full computation flags it
