@@ -12,10 +12,10 @@ import numpy as np
 from .constraints import stack_rows
 from .dynamics.conventions import CONTACT_POINTS, JOINT_ANGLE_JACOBIAN, JOINTS
 from .dynamics.conventions import joint_angles as _joint_angles
-from .errors import InfeasibleError, SolverError, VerificationError
+from .errors import SolverError, VerificationError
 from .glossary import label
 from .report import write_report
-from .solver.assembly import eliminate, end_accelerations
+from .solver.assembly import eliminate, end_accelerations, step_clock
 from .solver.backends import LP_BOX
 from .solver.passes import LPBackend, stage_mvc, stage_rows_to, u_range
 from .subject import LINKS
@@ -387,14 +387,9 @@ def _time_law(stages, profile, steps) -> _TimeLaw:
     """The time law of ``profile``: each stage at its mean acceleration, 2 Δs / (ṡ_i + ṡ_i+1);
     raises InfeasibleError where the profile stops (ṡ = 0)."""
     s = stages.s
-    x = np.maximum(profile.x, 0.0)
-    sdot = np.sqrt(x)
-    if np.any(sdot <= 0.0):
-        raise InfeasibleError("the optimal profile stops (ṡ = 0) somewhere on the step")
+    sdot, dt, t = step_clock(stages.delta, profile.x)
     u_start, u_end = end_accelerations(profile)
     u = np.concatenate([u_start, u_end[-1:]])  # s̈ just after each grid point (the last: before)
-    dt = 2.0 * stages.delta / (sdot[1:] + sdot[:-1])
-    t = np.concatenate([[0.0], np.cumsum(dt)])
     step_times = tuple(float(np.interp(k + 1.0, s, t) - np.interp(k, s, t)) for k in range(steps))
     return _TimeLaw(sdot, u, dt, t, step_times, float(t[-1]) / steps)
 

@@ -31,6 +31,7 @@ import numpy as np
 
 from ..constraints import stack_rows
 from ..dynamics.phases import phase_dynamics
+from ..errors import InfeasibleError
 from .stride import step_sources
 
 __all__ = [
@@ -42,6 +43,7 @@ __all__ = [
     "eliminate",
     "make_grid",
     "prepare_phases",
+    "step_clock",
 ]
 
 
@@ -291,6 +293,37 @@ def build_stages(model, path, grids, constraints, x_ref=None, prepared=None) -> 
         phases=list(prepared),
         names=names,
     )
+
+
+def step_clock(delta: float, x) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The time law at the grid points of a profile: each stage at its mean acceleration.
+
+    Parameters
+    ----------
+    delta : float
+        Stage width Δs [-].
+    x : array_like, shape (N + 1,)
+        ṡ² at the grid points [1/s²] (negative round-off is taken as 0).
+
+    Returns
+    -------
+    sdot : ndarray, shape (N + 1,)
+        ṡ [1/s].
+    dt : ndarray, shape (N,)
+        Stage durations 2 Δs / (ṡ_i + ṡ_i+1) [s].
+    t : ndarray, shape (N + 1,)
+        Time at the grid points [s], from 0.
+
+    Raises
+    ------
+    InfeasibleError
+        Where the profile stops (ṡ = 0): the step would take forever.
+    """
+    sdot = np.sqrt(np.maximum(x, 0.0))
+    if np.any(sdot <= 0.0):
+        raise InfeasibleError("the optimal profile stops (ṡ = 0) somewhere on the step")
+    dt = 2.0 * delta / (sdot[1:] + sdot[:-1])
+    return sdot, dt, np.concatenate([[0.0], np.cumsum(dt)])
 
 
 def end_accelerations(profile) -> tuple[np.ndarray, np.ndarray]:

@@ -26,7 +26,8 @@ from types import MappingProxyType
 import numpy as np
 
 from ..constraints.base import Secant
-from ..errors import ConvergenceError, InfeasibleError, NoStep, Verdict
+from ..errors import ConvergenceError, NoStep, Verdict
+from .assembly import step_clock
 from .diagnosis import bottleneck_error, envelope_proof, model_name, with_verdict
 from .fixed_point import (
     RHO_START,
@@ -438,12 +439,8 @@ class PendingStep:
     def step_time(self) -> float:
         """Time of one step [s], as :func:`~topp_human.result.build_result` computes it (the
         same operations in the same order, so the same value to the last bit)."""
-        sdot = self.sdot
-        if np.any(sdot <= 0.0):
-            raise InfeasibleError("the optimal profile stops (ṡ = 0) somewhere on the step")
-        dt = 2.0 * self.stages.delta / (sdot[1:] + sdot[:-1])
-        t_end = np.concatenate([[0.0], np.cumsum(dt)])[-1]
-        return float(t_end) / self.problem.steps
+        _, _, t = step_clock(self.stages.delta, self.profile.x)
+        return float(t[-1]) / self.problem.steps
 
     @property
     def average_speed(self) -> float:
