@@ -28,7 +28,7 @@ from pathlib import Path
 
 import topp_human as th
 from topp_human.solver.assembly import make_grid
-from topp_human.solver.engine import DEFAULT_N_GRID
+from topp_human.solver.problem import DEFAULT_N_GRID
 
 CASES = {
     "default solve (Anderson)": {},
@@ -133,7 +133,7 @@ fine) grid.
 
 ## The default grid
 
-`solve` uses {DEFAULT_N_GRID} stages by default (`topp_human.solver.engine.DEFAULT_N_GRID`),
+`solve` uses {DEFAULT_N_GRID} stages by default (`topp_human.solver.problem.DEFAULT_N_GRID`),
 split over the phases in proportion to their length, with a grid point on each phase boundary
 and on any knot of the path (`StepPath.knots`, none on the step paths). On the default solve
 doubling it changes the speed by {default_change:+.3f} % (tables below; `tests/test_engine.py`
@@ -247,7 +247,7 @@ two errors of opposite sign: when the case was found (on an earlier model) it wa
 against a true error of 1.4e-5 (12 times high; the 100 grid was then a lucky one), on this
 section's model 3.2e-4 against 1.26e-4 (2.5 times).
 
-**What the estimate does now** (`topp_human.solver.engine.check_grid`, docs/theory.md "Grid
+**What the estimate does now** (`topp_human.solver.grid.check_grid`, docs/theory.md "Grid
 error"): the check grid has 2m + 1 stages in each phase of m. For the male the refinement goes
 100 → 203 (49 / 53 / 101) → 409 (99 / 107 / 203), and the result on 203 stages has the estimate
 1.06e-4 against 1.13e-4 (8N, 1624 stages). The drawn man's result stays on 100 stages, with the

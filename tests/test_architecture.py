@@ -149,15 +149,17 @@ def test_no_private_name_is_imported_across_modules():
 @pytest.mark.parametrize(
     ("low", "high"),
     [
-        ("topp_human.solver.problem", "topp_human.solver.engine"),
+        ("topp_human.solver.problem", "topp_human.api"),
         ("topp_human.solver.engines", "topp_human.solver.problem"),
         ("topp_human.solver.options", "topp_human.solver.problem"),
         ("topp_human.solver.strategies", "topp_human.result"),
-        ("topp_human.solver.diagnosis", "topp_human.solver.engine"),
-        ("topp_human.solver.search", "topp_human.solver.engine"),
-        ("topp_human.multipliers", "topp_human.solver.engine"),
+        ("topp_human.solver.diagnosis", "topp_human.api"),
+        ("topp_human.solver.search", "topp_human.api"),
+        ("topp_human.multipliers", "topp_human.api"),
         ("topp_human.replay", "topp_human.result"),
-        ("topp_human.solver.batch", "topp_human.solver.engine"),
+        ("topp_human.solver.batch", "topp_human.api"),
+        ("topp_human.result", "topp_human.api"),
+        ("topp_human.api", "topp_human.required"),
         ("topp_human.subject", "topp_human.constraints"),
         # the study layer: the runner is the floor of both studies, which stand side by side
         ("topp_human.studies.runner", "topp_human.studies.variants"),
@@ -181,6 +183,24 @@ def test_a_floor_does_not_climb(low, high):
                 seen.add(w)
                 todo.append(w)
     assert high not in seen
+
+
+def test_the_solver_never_reaches_the_result_or_the_front_desk():
+    """The solver returns a solution and the API layer builds the Result (docs/architecture.md):
+    no module of ``solver`` reaches ``result``, ``api`` or a module above them."""
+    edges, _ = import_graph()
+    start = [m for m in edges if m == "topp_human.solver" or m.startswith("topp_human.solver.")]
+    assert len(start) >= 15  # the package and its modules were read
+    seen, todo = set(start), list(start)
+    while todo:
+        for w in edges.get(todo.pop(), ()):
+            if w not in seen:
+                seen.add(w)
+                todo.append(w)
+    above = {"topp_human.result", "topp_human.api", "topp_human.required", "topp_human.report"}
+    assert sorted(seen & above) == []
+    # the walk is not vacuous: the front desk does reach the solver and the result
+    assert {"topp_human.result", "topp_human.solver.strategies"} <= edges["topp_human.api"]
 
 
 def test_the_dynamics_never_reach_the_path():
@@ -302,7 +322,7 @@ def test_the_floor_walk_sees_the_study_modules():
         assert f"topp_human.studies.{name}" in edges
     assert "topp_human.studies.runner" in edges["topp_human.studies.variants"]
     assert "topp_human.studies.runner" in edges["topp_human.studies.monte_carlo"]
-    assert "topp_human.solver.engine" in edges["topp_human.studies.runner"]
+    assert "topp_human.api" in edges["topp_human.studies.runner"]
     # a study reaching a sibling through the package's __init__ would hide from the walk (it
     # skips a package's edges to its own modules): the modules import each other directly
     for name in ("runner", "variants", "monte_carlo"):

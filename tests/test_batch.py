@@ -18,8 +18,9 @@ import topp_human
 from topp_human.errors import ConfigError, InfeasibleError
 from topp_human.solver import batch as batch_module
 from topp_human.solver.batch import MAX_ANCHORS, BatchStep, StrengthBatch
-from topp_human.solver.engine import build_problem, check_grid
+from topp_human.solver.grid import check_grid
 from topp_human.solver.options import SolveOptions
+from topp_human.solver.problem import build_problem
 from topp_human.studies import monte_carlo as P
 
 #: A coarse grid (the dense re-check passes on it for these people; see test_population.py),

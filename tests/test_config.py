@@ -88,7 +88,7 @@ def test_values_reach_subject_and_solve(monkeypatch):
         calls.update(kwargs, subject=subject)
         return "result"
 
-    monkeypatch.setattr("topp_human.solver.engine.solve", fake_solve)
+    monkeypatch.setattr("topp_human.api.solve", fake_solve)
     assert cfg.solve(engine="socp") == "result"
     assert calls == {
         "subject": s,

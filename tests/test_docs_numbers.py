@@ -566,7 +566,7 @@ def test_grid_page_default_doubling_and_coarse_failure():
 def test_grid_page_one_phase_table_is_fresh():
     """Each phase's grid doubled from the default grid, the others fixed."""
     from topp_human.solver.assembly import make_grid
-    from topp_human.solver.engine import DEFAULT_N_GRID
+    from topp_human.solver.problem import DEFAULT_N_GRID
 
     path = th.step_path()
     grids = make_grid(path, DEFAULT_N_GRID)

@@ -371,7 +371,7 @@ def _preset_step_length():
 
 
 def _default_n_grid():
-    from topp_human.solver.engine import DEFAULT_N_GRID
+    from topp_human.solver.problem import DEFAULT_N_GRID
 
     return DEFAULT_N_GRID
 

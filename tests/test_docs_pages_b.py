@@ -519,7 +519,7 @@ def _errors_near_100(case):
 
 
 def _doubled_estimate(case, n, m):
-    from topp_human.solver.engine import grid_error
+    from topp_human.solver.grid import grid_error
 
     v = _bottleneck_speeds(case)
     return grid_error(v[n], v[m], ratio=m / n)
@@ -797,7 +797,7 @@ THEORY_FIGURES = [
 def _check_sequence():
     """The default grid's stages, then its first two check grids' (2 m + 1 per phase)."""
     from topp_human.solver.assembly import make_grid
-    from topp_human.solver.engine import check_grid
+    from topp_human.solver.grid import check_grid
 
     path = default().path
     grid = {p[0]: g.size - 1 for p, g in zip(path.phases, make_grid(path, 100), strict=True)}

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 import topp_human as th
+from topp_human.api import solve
 from topp_human.constraints import ContactConditions, TorqueLimits
 from topp_human.dynamics import PlanarHumanModel
 from topp_human.solver.assembly import Stages, build_stages, make_grid
-from topp_human.solver.engine import solve
 from topp_human.solver.passes import LPBackend, controllable_sets, forward_pass, periodic_profile
 
 
@@ -461,7 +461,7 @@ def test_doubling_the_default_grid_changes_the_speed_below_0_1_percent(torque_li
     """The grid criterion of docs/grid-convergence.md on the documented case (default subject
     at the pattern's own step length): the speed on the default grid and on twice as many
     stages differ by less than 0.1 % (docs/grid-convergence.md has the measured values)."""
-    from topp_human.solver.engine import DEFAULT_N_GRID
+    from topp_human.solver.problem import DEFAULT_N_GRID
 
     v = [
         solve(n_grid=n, torque_limits=torque_limits, explain=False).average_speed

@@ -22,7 +22,7 @@ from hypothesis import strategies as st
 import topp_human as th
 from topp_human.errors import ConfigError
 from topp_human.solver.assembly import make_grid
-from topp_human.solver.engine import check_grid, grid_error
+from topp_human.solver.grid import check_grid, grid_error
 
 #: Bracket: estimate / true error within [1 / FACTOR, FACTOR].
 FACTOR = 3.0
@@ -177,7 +177,7 @@ def test_a_cap_too_small_reports_and_does_not_raise(caplog):
     allows its first check (201 stages) but not the next (405): the result is the default
     grid's with its estimate, flagged, and a warning."""
     tolerance = 1e-5
-    with caplog.at_level(logging.WARNING, logger="topp_human.solver.engine"):
+    with caplog.at_level(logging.WARNING, logger="topp_human.api"):
         result = th.solve(grid_tolerance=tolerance, max_n_grid=300)
     assert result.settings["n_grid"] == 100
     assert len(result.grid_speeds) == 2
@@ -189,7 +189,7 @@ def test_a_cap_too_small_reports_and_does_not_raise(caplog):
 
 
 def test_a_cap_below_the_first_check_leaves_no_estimate(caplog):
-    with caplog.at_level(logging.WARNING, logger="topp_human.solver.engine"):
+    with caplog.at_level(logging.WARNING, logger="topp_human.api"):
         result = th.solve(max_n_grid=150)
     assert result.grid_error is None and result.grid_converged is False
     assert "max_n_grid = 150" in result.settings["grid_status"]

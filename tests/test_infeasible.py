@@ -1,14 +1,14 @@
 """Infeasibility explained: the InfeasibleError carries where, what binds, and what would help.
 
 The oracle of a reported factor is two more solves on the explanation's grid
-(:data:`~topp_human.solver.required.EXPLAIN_N_GRID` stages): just above the factor a step exists
+(:data:`~topp_human.required.EXPLAIN_N_GRID` stages): just above the factor a step exists
 (and passes its re-check), just below it does not.
 """
 
 import pytest
 
 import topp_human as th
-from topp_human.solver.required import (
+from topp_human.required import (
     EXPLAIN_MAX_SCALE,
     EXPLAIN_N_GRID,
     EXPLAIN_RTOL,

@@ -20,11 +20,11 @@ import pytest
 
 import topp_human as th
 import topp_human.config as config
+from topp_human.api import solve
 from topp_human.cli import build_parser
 from topp_human.config import SCHEMA, config_from_dict
 from topp_human.constraints import ContactConditions
 from topp_human.schema import NO_DEFAULT
-from topp_human.solver.engine import solve
 from topp_human.solver.options import OPTIONS, SolveOptions, check_grid
 from topp_human.solver.relaxation import velocity_envelope
 

@@ -358,14 +358,14 @@ def test_stick_figure_uses_the_landmarks(result):
 def test_report_draws_everything_without_solving(result, tmp_path, monkeypatch):
     from PIL import Image
 
-    import topp_human.solver.engine as engine
+    import topp_human.api as api
     from topp_human import plots
 
     def no_solve(*args, **kwargs):
         raise AssertionError("a figure re-solved")
 
     monkeypatch.setattr(th, "solve", no_solve)
-    monkeypatch.setattr(engine, "solve", no_solve)
+    monkeypatch.setattr(api, "solve", no_solve)
     paths = plots.report(result, tmp_path / "figs", dpi=40, fps=10)
     names = [p.name for p in paths]
     assert names == [f"{n}.png" for n in plots.REPORT_FIGURES] + ["stride.gif"]

@@ -20,7 +20,8 @@ from topp_human.cli import EXIT_INPUT, EXIT_OK, main
 from topp_human.config import config_from_dict
 from topp_human.constraints import PathConstraint, bound_rows, register_family, remedies_of
 from topp_human.schema import Field, number
-from topp_human.solver.engine import SolveOptions, default_constraints
+from topp_human.solver.options import SolveOptions
+from topp_human.solver.problem import default_constraints
 
 FAST = dict(step_length=0.6, n_grid=120, explain=False, torque_limits="isometric")
 

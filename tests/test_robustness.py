@@ -185,7 +185,7 @@ def test_slow_single_step_keeps_positive_velocity():
     """periodic=False with every strength factor just above the smallest one with a single
     step (found by bisection): the fastest step is slow somewhere, yet its ṡ stays positive
     and the step time finite (on the kinematic path, where the case was measured)."""
-    from topp_human.solver.required import minimum_strength_scale
+    from topp_human.required import minimum_strength_scale
 
     kw = dict(step_length=STEP, n_grid=60, periodic=False, path_fit="kinematic")
     k = minimum_strength_scale(th.Subject.default(), **kw)

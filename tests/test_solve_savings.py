@@ -25,11 +25,13 @@ import numpy as np
 import pytest
 
 import topp_human as th
+from topp_human import api
 from topp_human import result as result_module
+from topp_human.api import solve_options
 from topp_human.errors import VerificationError
-from topp_human.solver import engine, strategies
-from topp_human.solver.engine import check_grid, solve_options
+from topp_human.solver import strategies
 from topp_human.solver.fixed_point import per_phase, relative_violations
+from topp_human.solver.grid import check_grid, grid_error
 from topp_human.solver.strategies import fixed_point_step
 
 #: Solves of every kind that reach the Result: keyword arguments of SolveOptions.
@@ -95,7 +97,7 @@ def test_finished_stages_are_the_tangents_at_the_step(coarse_and_check):
 
 def test_a_default_solve_builds_one_result(monkeypatch):
     counts = {"build": 0, "continuous": 0}
-    build, continuous = engine.build_result, strategies.continuous_accelerations
+    build, continuous = api.build_result, strategies.continuous_accelerations
 
     def counted_build(**kw):
         counts["build"] += 1
@@ -105,7 +107,7 @@ def test_a_default_solve_builds_one_result(monkeypatch):
         counts["continuous"] += 1
         return continuous(*args)
 
-    monkeypatch.setattr(engine, "build_result", counted_build)
+    monkeypatch.setattr(api, "build_result", counted_build)
     monkeypatch.setattr(strategies, "continuous_accelerations", counted_continuous)
     result = th.solve()
     assert result.grid_converged is True
@@ -119,13 +121,13 @@ def test_a_refined_solve_builds_the_result_it_moves_to(monkeypatch):
     """The flat rear toe with Anderson's means and isometric limits needs the check grid (its
     estimate on 100 stages is above 1e-3): the check becomes the result, built and verified."""
     counts = {"build": 0}
-    build = engine.build_result
+    build = api.build_result
 
     def counted_build(**kw):
         counts["build"] += 1
         return build(**kw)
 
-    monkeypatch.setattr(engine, "build_result", counted_build)
+    monkeypatch.setattr(api, "build_result", counted_build)
     subject = th.Subject(strength_calibration="none")
     result = th.solve(subject, torque_limits="isometric", rear_toe="flat", explain=False)
     grids = [n for n, _ in result.grid_speeds]
@@ -140,7 +142,7 @@ def test_a_check_that_fails_its_recheck_ends_the_refinement(monkeypatch):
     """The same refined case, with the promoted check's Result failing its re-check: the
     result is the first grid's, with the estimate its check gave, flagged as not converged."""
     calls = {"n": 0}
-    build = engine.build_result
+    build = api.build_result
 
     def failing_second(**kw):
         calls["n"] += 1
@@ -148,7 +150,7 @@ def test_a_check_that_fails_its_recheck_ends_the_refinement(monkeypatch):
             raise VerificationError("the solution fails its own re-check (by the test)")
         return build(**kw)
 
-    monkeypatch.setattr(engine, "build_result", failing_second)
+    monkeypatch.setattr(api, "build_result", failing_second)
     subject = th.Subject(strength_calibration="none")
     result = th.solve(subject, torque_limits="isometric", rear_toe="flat", explain=False)
     assert calls["n"] == 2
@@ -156,7 +158,7 @@ def test_a_check_that_fails_its_recheck_ends_the_refinement(monkeypatch):
     assert result.grid_converged is False
     assert "failed (VerificationError)" in result.settings["grid_status"]
     (n0, v0), (n1, v1) = result.grid_speeds
-    assert result.grid_error == engine.grid_error(v0, v1, ratio=n1 / n0)
+    assert result.grid_error == grid_error(v0, v1, ratio=n1 / n0)
     assert result.grid_error > 1e-3
 
 

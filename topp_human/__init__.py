@@ -17,6 +17,7 @@ import copyreg
 from types import MappingProxyType
 
 from . import errors
+from .api import solve
 from .constraints import PassiveAnkle, PoweredAnkle
 from .errors import (
     ConfigError,
@@ -32,12 +33,11 @@ from .fastest import FastestResult, fastest  # the function shadows its module's
 from .path import StepPath, step_path
 from .pattern import GaitPattern, load_pattern
 from .replay import Replay, replay  # the function shadows its module's name
+from .required import minimum_friction, minimum_strength_scale
 from .result import Result
 from .sensitivities import Sensitivity, sensitivity
-from .solver.engine import solve
 from .solver.options import SolveOptions
 from .solver.relaxation import velocity_envelope
-from .solver.required import minimum_friction, minimum_strength_scale
 from .subject import FootGeometry, Subject
 from .version import __version__ as __version__
 

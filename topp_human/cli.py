@@ -72,8 +72,8 @@ from .plots import FIGURE_FORMATS, X_AXES
 from .replay import replay
 from .schema import NO_DEFAULT
 from .sensitivities import sensitivity
-from .solver.engine import constraint_families
 from .solver.options import SolveOptions
+from .solver.problem import constraint_families
 from .studies.monte_carlo import PopulationTable, dask_client, run
 from .subject.strength import AGE_GROUPS, SEXES
 from .version import __version__

@@ -119,6 +119,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
 
+from . import api
 from .constraints import family_kinds
 from .errors import ConfigError, ToppHumanError
 from .path import step_path
@@ -126,7 +127,6 @@ from .path.step_path import path_fit_arguments
 from .pattern.io import BUILTIN_PATTERNS
 from .presets import PRESETS, preset_choices
 from .schema import Field, number
-from .solver import engine
 from .solver.backends import available_backends
 from .solver.options import OPTIONS
 from .solver.problem import default_constraints
@@ -552,7 +552,7 @@ class RunConfig:
         -------
         Result
         """
-        return engine.solve(self.subject, **{**self.solve_options, **overrides})  # at call time
+        return api.solve(self.subject, **{**self.solve_options, **overrides})  # at call time
 
     def step_path(self):
         """The prescribed step path of this configuration (:func:`topp_human.step_path`)."""

@@ -34,6 +34,7 @@ import logging
 import math
 from dataclasses import dataclass, field
 
+from .api import solve
 from .errors import (
     ConfigError,
     ConvergenceError,
@@ -46,7 +47,6 @@ from .path.legs import LegGeometry
 from .path.timing import initial_timing
 from .path.validation import valid_range
 from .pattern import GaitPattern, load_pattern
-from .solver.engine import solve
 from .subject import Subject
 
 __all__ = [

@@ -57,7 +57,7 @@ Oracle: central finite differences of full solves
 (:func:`topp_human.sensitivities.finite_difference`, ``tests/test_sensitivity.py``).
 
 This module reads a Result (duck-typed) and never solves a step: it sits below the solve of
-:mod:`topp_human.solver.engine` and the report that draws it. :mod:`topp_human.sensitivities`
+:mod:`topp_human.api` and the report that draws it. :mod:`topp_human.sensitivities`
 is its public home (re-exports, and the finite-difference oracle, which solves).
 """
 

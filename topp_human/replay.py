@@ -458,7 +458,7 @@ def replay(
     constraints : list, optional
         The constraint families the margins are measured against, as in
         :func:`~topp_human.solve` (families or factories ``f(subject, options)``). Default: the
-        Result's own, or for a path :func:`~topp_human.solver.engine.default_constraints` at
+        Result's own, or for a path :func:`~topp_human.solver.problem.default_constraints` at
         the default solve options.
     split : {"least_violation", "trial"}, default "least_violation"
         How double support's force is split between the feet: ``"least_violation"``, among the

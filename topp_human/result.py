@@ -109,7 +109,7 @@ class Result:
     grid_error : float or None
         Estimated relative error of ``average_speed`` against the grid-converged speed [-]
         (Richardson, from the solve on its check grid of about twice as many stages,
-        :func:`~topp_human.solver.engine.check_grid`: docs/theory.md, "Grid error");
+        :func:`~topp_human.solver.grid.check_grid`: docs/theory.md, "Grid error");
         None when not estimated (``grid_tolerance=None``, or no check solve was possible).
     grid_converged : bool or None
         Whether ``grid_error`` is at most ``settings["grid_tolerance"]``; False when the cap

@@ -11,6 +11,7 @@ import dataclasses
 import logging
 import math
 
+from .api import solve
 from .errors import ConfigError, ConvergenceError
 from .multipliers import (
     CAPACITIES,
@@ -22,7 +23,6 @@ from .multipliers import (
     binding_shares,
     sensitivity,
 )
-from .solver.engine import solve
 
 logger = logging.getLogger(__name__)
 

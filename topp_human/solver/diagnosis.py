@@ -142,8 +142,8 @@ def explain_infeasible(verdict: Verdict, subject, options, solve_options) -> Ver
     step.
 
     The factors are found by bisection (:func:`~topp_human.solver.search.bisect`) on whether
-    ``solve_options`` finds a step; :func:`topp_human.solver.required.explain_infeasible` hands
-    it :func:`topp_human.solver.engine.solve_options`.
+    ``solve_options`` finds a step; :func:`topp_human.required.explain_infeasible` hands
+    it :func:`topp_human.api.solve_options`.
 
     Parameters
     ----------
@@ -162,7 +162,7 @@ def explain_infeasible(verdict: Verdict, subject, options, solve_options) -> Ver
     Verdict
         The same verdict with its :class:`~topp_human.errors.Explanation`
         (``strength_scale``, ``friction_required``, float or None, their ``*_reason`` and the
-        sentences its message ends with). :mod:`topp_human.solver.required` says which factor
+        sentences its message ends with). :mod:`topp_human.required` says which factor
         is searched.
     """
     if not isinstance(options, SolveOptions):

@@ -201,7 +201,7 @@ class SolveOptions:
     Attributes
     ----------
     constraints : tuple or None
-        The constraint families: None for :func:`~topp_human.solver.engine.default_constraints`
+        The constraint families: None for :func:`~topp_human.solver.problem.default_constraints`
         (torque limits, contact conditions and the subject's prosthetic ankles); else each item
         a :class:`~topp_human.constraints.PathConstraint`, or a callable ``f(subject, options)``
         that returns one or a list of them (such as ``default_constraints`` itself).
@@ -343,6 +343,6 @@ def _check_constraints(items) -> tuple:
             raise ConfigError(
                 f"constraints: {item!r} is neither a PathConstraint instance nor a callable "
                 "f(subject, options) returning one (or a list); pass an instance, e.g. "
-                "PassiveAnkle('r', 300.0), or topp_human.solver.engine.default_constraints."
+                "PassiveAnkle('r', 300.0), or topp_human.solver.problem.default_constraints."
             )
     return items

@@ -476,7 +476,7 @@ def velocity_envelope(
     """Solve the velocity-envelope relaxation of Anderson's limits (see the module docstring).
 
     Parameters are those of :func:`~topp_human.solve` (same meaning, same defaults; ``n_grid``
-    is used as given, :data:`~topp_human.solver.engine.DEFAULT_N_GRID` if None). A
+    is used as given, :data:`~topp_human.solver.problem.DEFAULT_N_GRID` if None). A
     velocity-dependent prosthetic ankle is relaxed the same way (its outer rows).
 
     Returns

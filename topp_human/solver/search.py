@@ -1,9 +1,9 @@
 """Bisections on whether a solve finds a step: the searches behind "how much stronger, how
-much more friction" (:mod:`topp_human.solver.required`, :func:`~topp_human.solver.diagnosis.
+much more friction" (:mod:`topp_human.required`, :func:`~topp_human.solver.diagnosis.
 explain_infeasible`).
 
 Every search is handed the solve it bisects on (a callable), so this module sits below the
-solve of :mod:`topp_human.solver.engine` and never imports it.
+solve of :mod:`topp_human.api` and never imports it.
 """
 
 from __future__ import annotations

@@ -10,7 +10,7 @@ replaces the torque limits by their constant box for ``torque_limits="constant"`
   ``"tangent"`` (:func:`tangent_fixed_point`, the earlier iteration).
 
 It returns a :class:`StepSolution` (the data a :class:`~topp_human.Result` is built from);
-the solve of :mod:`topp_human.solver.engine` builds the Result, refines the grid and explains
+the solve of :mod:`topp_human.api` builds the Result, refines the grid and explains
 an infeasibility. :func:`fixed_point_step` stops before what only a Result needs (a
 :class:`PendingStep`, whose speed is final): the grid-error check uses it for its speed.
 """
@@ -394,7 +394,7 @@ class PendingStep:
 
     Its speed is already final: those change neither ṡ nor the stage widths. A grid-error
     check whose solve does not become the result needs nothing more
-    (:func:`topp_human.solver.engine.solve`); :meth:`finish` gives the rest.
+    (:func:`topp_human.api.solve`); :meth:`finish` gives the rest.
 
     Attributes
     ----------

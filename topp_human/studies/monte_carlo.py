@@ -51,7 +51,7 @@ of the group's mean subject. A person is then first solved by the **fast path**
 iteration of the velocity fixed point by the whole-step SOCP, started at the mean's step, its
 step accepted only if it meets the person's true limits at every grid point). Its grid error is
 estimated as the full solve estimates it: from the fast path on the full solve's check grid
-(:func:`~topp_human.solver.engine.check_grid`, 2 m + 1 stages per phase of m). At the fixed
+(:func:`~topp_human.solver.grid.check_grid`, 2 m + 1 stages per phase of m). At the fixed
 point both iterations reach the same step (docs/theory.md; ``tests/test_batch.py`` checks the
 speed against :func:`topp_human.solve` of the same person to 1e-6). Otherwise (no step, a
 violation, no convergence, a grid error above ``grid_tolerance``) the person gets the full
@@ -81,10 +81,12 @@ import time
 
 import numpy as np
 
+from ..api import solve
 from ..errors import ConfigError, InfeasibleError, ToppHumanError
 from ..solver.batch import BatchStep, StrengthBatch
-from ..solver.engine import DEFAULT_N_GRID, build_problem, check_grid, grid_error, solve
+from ..solver.grid import check_grid, grid_error
 from ..solver.options import MAX_N_GRID, SolveOptions
+from ..solver.problem import DEFAULT_N_GRID, build_problem
 from ..subject import Subject
 from ..subject.calibration import gait_calibration, normal_gait_kinetics, reference_calibration
 from ..subject.strength import (
@@ -566,8 +568,8 @@ def _fast_grid_check(fast, task, tmpl, strength, tol):
     (:func:`topp_human.solve`'s grid refinement, by the fast path on each grid).
 
     The error of the step on a grid is estimated from the fast path on the full solve's check
-    grid of it (:func:`topp_human.solver.engine.check_grid`, 2 m + 1 stages per phase of m) by
-    :func:`topp_human.solver.engine.grid_error`. Above ``grid_tolerance`` with the default
+    grid of it (:func:`topp_human.solver.grid.check_grid`, 2 m + 1 stages per phase of m) by
+    :func:`topp_human.solver.grid.grid_error`. Above ``grid_tolerance`` with the default
     grid, the check's step becomes the step and its own check grid the next check, while the
     check has at most ``max_n_grid`` stages; with ``n_grid`` given, the step keeps its error
     (as the full solve: no refinement). Returns ``(step, error)``; ``(None, None)`` where the

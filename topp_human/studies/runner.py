@@ -27,8 +27,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..api import solve
 from ..errors import ConfigError, InfeasibleError, ToppHumanError
-from ..solver.engine import solve
 from ..subject import Subject
 
 logger = logging.getLogger(__name__)

@@ -1,11 +1,14 @@
-"""The minimum-time step, the API of the solver: :func:`solve`, its grid refinement and error.
+"""The minimum-time step, the library's front desk: :func:`solve` and its grid refinement.
 
-The solve of one grid is :func:`~topp_human.solver.strategies.solve_step` (the problem of
-:mod:`~topp_human.solver.problem`, the fixed point of :mod:`~topp_human.solver.strategies`);
-this module builds its :class:`~topp_human.Result` (:func:`~topp_human.result.build_result`),
-doubles the default grid while the dense re-check fails, estimates the grid error
-(:func:`grid_error`, :func:`check_grid`) and explains an infeasibility
-(:func:`~topp_human.solver.diagnosis.explain_infeasible`).
+The solver returns a solution and this layer builds the :class:`~topp_human.Result`. The solve
+of one grid is :func:`~topp_human.solver.strategies.solve_step` (the problem of
+:mod:`~topp_human.solver.problem`, the fixed point of :mod:`~topp_human.solver.strategies`),
+which returns a :class:`~topp_human.solver.strategies.StepSolution`; this module builds its
+Result (:func:`~topp_human.result.build_result`), doubles the default grid while the dense
+re-check fails, estimates the grid error (:func:`~topp_human.solver.grid.grid_error` on
+:func:`~topp_human.solver.grid.check_grid`) and explains an infeasibility
+(:func:`~topp_human.solver.diagnosis.explain_infeasible`). Nothing under
+:mod:`topp_human.solver` imports this module or :mod:`topp_human.result`.
 
 Algorithm (``fixed_point="restriction"``, the default; docs/theory.md has the guarantee):
 
@@ -36,24 +39,22 @@ import logging
 import time
 from types import MappingProxyType
 
-from ..errors import ConfigError, InfeasibleError, NoStep, ToppHumanError, VerificationError
-from ..presets import apply_preset
-from ..result import build_result
-from ..subject import Subject
-from .assembly import make_grid
-from .diagnosis import envelope_proof, explain_infeasible
-from .options import MAX_N_GRID, SolveOptions
-from .problem import DEFAULT_N_GRID, build_problem, constraint_families, default_constraints
-from .strategies import fixed_point_step, solve_step, warm_candidates
+from .errors import ConfigError, InfeasibleError, NoStep, ToppHumanError, VerificationError
+from .presets import apply_preset
+from .result import build_result
+from .solver.diagnosis import explain_infeasible
+from .solver.grid import check_grid, grid_error, phase_stages, total_stages
+from .solver.options import MAX_N_GRID, SolveOptions
+from .solver.problem import DEFAULT_N_GRID
+from .solver.strategies import fixed_point_step, solve_step
+from .subject import Subject
 
 logger = logging.getLogger(__name__)
 
-__all__ = [
-    "solve", "solve_options", "SolveOptions", "grid_error", "check_grid",
-    # re-exported from their own modules (problem, diagnosis, strategies), for earlier callers
-    "DEFAULT_N_GRID", "default_constraints", "constraint_families", "build_problem",
-    "envelope_proof", "warm_candidates",
-]  # fmt: skip
+__all__ = ["MAX_REFINEMENTS", "solve", "solve_options"]
+
+#: With the default grid, how often solve doubles the grid when the dense re-check fails.
+MAX_REFINEMENTS = 2
 
 
 def solve(
@@ -113,7 +114,7 @@ def solve(
     n_grid : int or dict, optional
         Number of stages over the step, in [12, 20000] (split over the phases in proportion
         to their length), or a dict ``{"DSP": m1, "SSP_FF": m2, "SSP_FR": m3}`` of stages per
-        phase, each in [4, 20000]. By default :data:`DEFAULT_N_GRID`,
+        phase, each in [4, 20000]. By default :data:`~topp_human.solver.problem.DEFAULT_N_GRID`,
         doubled (up to :data:`MAX_REFINEMENTS` times) while the solution fails its re-check
         between grid points, and then while the speed's grid error is above
         ``grid_tolerance``; an explicit ``n_grid`` is used as given (its grid error is still
@@ -167,7 +168,7 @@ def solve(
         On infeasibility, search (by bisection, a few extra coarse solves) the smallest
         uniform strength factor and/or friction coefficient that would allow a step, and put
         them in the error (``err.strength_scale``, ``err.friction_required``) and its message;
-        see :func:`topp_human.solver.required.explain_infeasible`. ``False`` raises at once
+        see :func:`topp_human.required.explain_infeasible`. ``False`` raises at once
         (a feasible solve costs the same either way).
     fixed_point : {"restriction", "tangent"}, default "restriction"
         The velocity fixed point: ``"restriction"`` climbs through steps that each meet the
@@ -183,10 +184,10 @@ def solve(
     constraints : list, optional
         The constraint families (:mod:`topp_human.constraints`; one class each on
         :class:`~topp_human.constraints.PathConstraint`). None:
-        :func:`default_constraints` (the torque limits, the contact conditions and the subject's
-        prosthetic ankles). Else each item is a family (a ``PathConstraint`` instance) or a
-        callable ``f(subject, options)`` returning one or a list, e.g.
-        ``[default_constraints, MyLimit()]`` to add a family to the default ones.
+        :func:`~topp_human.solver.problem.default_constraints` (the torque limits, the contact
+        conditions and the subject's prosthetic ankles). Else each item is a family (a
+        ``PathConstraint`` instance) or a callable ``f(subject, options)`` returning one or a
+        list, e.g. ``[default_constraints, MyLimit()]`` to add a family to the default ones.
     stride : bool, optional
         ``True``: solve a stride of two steps, the step and its mirror (legs exchanged, one
         step length ahead), with ṡ continuous between them and ṡ(0) = ṡ(2)
@@ -197,13 +198,13 @@ def solve(
         Largest accepted estimate of the speed's relative error against the grid-converged
         speed [-], in [1e-5, 0.1]. The estimate (:attr:`Result.grid_error`) compares the
         solve with one on its check grid, ``2 m + 1`` stages in each phase of ``m``
-        (:func:`check_grid`; Richardson, second order; docs/theory.md, "Grid error"); with
-        the default grid the check becomes the result, and its own check the next check,
-        until the estimate is below the tolerance or the next check would exceed
-        ``max_n_grid``. Then (or with an explicit
-        ``n_grid`` above the tolerance) the result says so (``Result.grid_converged`` False)
-        and a warning is logged; nothing is raised. ``None``: one solve, no estimate.
-    max_n_grid : int, default :data:`MAX_N_GRID`
+        (:func:`~topp_human.solver.grid.check_grid`; Richardson, second order; docs/theory.md,
+        "Grid error"); with the default grid the check becomes the result, and its own check
+        the next check, until the estimate is below the tolerance or the next check would
+        exceed ``max_n_grid``. Then (or with an explicit ``n_grid`` above the tolerance) the
+        result says so (``Result.grid_converged`` False) and a warning is logged; nothing is
+        raised. ``None``: one solve, no estimate.
+    max_n_grid : int, default :data:`~topp_human.solver.options.MAX_N_GRID`
         Cap on the stages of any solve of the refinement, the check grid included [-], in
         [24, 20000]. The returned result has at most half of it (less 3 stages).
 
@@ -297,83 +298,12 @@ def _solve_verified(subject, options: SolveOptions):
     raise AssertionError("unreachable")
 
 
-#: With the default grid, how often solve doubles the grid when the dense re-check fails.
-MAX_REFINEMENTS = 2
-#: Order of the discretisation's error in the stage width (docs/grid-convergence.md): the
-#: order assumed by the grid-error estimate.
-GRID_ORDER = 2
-
-
-def grid_error(speed, finer_speed, order: float = GRID_ORDER, ratio: float = 2.0) -> float:
-    """Richardson's estimate of the relative grid error of ``speed`` [-].
-
-    With an error ``C Δ^p`` and the finer grid's stages ``r`` times narrower, the
-    grid-converged speed is ``v_f + (v_f - v) / (r^p - 1)``, so the error of ``v`` is
-    ``r^p / (r^p - 1) |v_f - v|``, here relative to that extrapolated speed.
-
-    Parameters
-    ----------
-    speed : float
-        Speed on N stages [m/s].
-    finer_speed : float
-        Speed on ``ratio * N`` stages [m/s].
-    order : float
-        Order p of the discretisation (default :data:`GRID_ORDER`).
-    ratio : float
-        Stages of the finer grid over those of ``speed``'s [-], above 1 (default 2).
-
-    Returns
-    -------
-    float
-    """
-    rp = float(ratio) ** order
-    limit = finer_speed + (finer_speed - speed) / (rp - 1.0)
-    return rp / (rp - 1.0) * abs(finer_speed - speed) / abs(limit)
-
-
-def _stages_of(n) -> int:
-    return sum(n.values()) if isinstance(n, dict) else int(n)
-
-
-def check_grid(path, n_grid) -> dict:
-    """The grid that checks a solve on ``n_grid``: ``2 m + 1`` stages in each phase of ``m``.
-
-    Not the doubled grid (``2 m``): that one keeps every grid point of ``n_grid``, so an
-    error that sits at those points (a bottleneck of the step, where the profile touches
-    the maximum velocity curve between two grid points, is sampled at the same grid point)
-    is the same on both grids and a doubling does not see it (docs/grid-convergence.md, "The
-    bottleneck between grid points"). With ``2 m + 1`` stages no interior grid point of the
-    phase coincides with one of ``n_grid`` (``gcd(m, 2 m + 1) = 1``), and the check's stages
-    are still at most half as wide.
-
-    Parameters
-    ----------
-    path : StepPath
-        The step path (its phases; :func:`~topp_human.solver.assembly.make_grid`).
-    n_grid : int or dict
-        The grid checked: total stages, or stages per phase.
-
-    Returns
-    -------
-    dict of str to int
-        Stages per phase of the check grid.
-    """
-    return {name: 2 * m + 1 for name, m in _phase_stages(path, n_grid).items()}
-
-
-def _phase_stages(path, n_grid) -> dict:
-    """Stages per phase of ``n_grid`` on ``path`` (an int is split by :func:`make_grid`)."""
-    if isinstance(n_grid, dict):
-        return dict(n_grid)
-    grids = make_grid(path, n_grid)
-    return {name: len(g) - 1 for (name, _, _), g in zip(path.phases, grids, strict=True)}
-
-
 def _refine(subject, options: SolveOptions, result, t0):
     """The grid refinement: ``result`` with its grid error, refined while it is too large.
 
     The error of the solve on N stages is estimated from the solve on the check grid of
-    about 2N stages (:func:`check_grid`, :func:`grid_error`). Above
+    about 2N stages (:func:`~topp_human.solver.grid.check_grid`,
+    :func:`~topp_human.solver.grid.grid_error`). Above
     ``options.grid_tolerance`` with the default grid, the check solve becomes the result and
     its own check grid the next check, and so on while the check has at most
     ``options.max_n_grid`` stages. Returns the finest result whose error was estimated (or
@@ -390,13 +320,13 @@ def _refine(subject, options: SolveOptions, result, t0):
     tol, cap = options.grid_tolerance, options.max_n_grid
     check_options = options.replace(explain=False, callback=None)
     n = result.settings["n_grid"]
-    speeds = [(_stages_of(_phase_stages(result.path, n)), result.average_speed)]
+    speeds = [(total_stages(phase_stages(result.path, n)), result.average_speed)]
     error, status = None, None
     best = None  # (n, result, error): the finest result with an estimate
     while True:
         finer = check_grid(result.path, n)
-        if _stages_of(finer) > cap:
-            status = f"the check grid of {_stages_of(finer)} stages exceeds max_n_grid = {cap}"
+        if total_stages(finer) > cap:
+            status = f"the check grid of {total_stages(finer)} stages exceeds max_n_grid = {cap}"
             break
         try:  # the check's step and speed; its Result only if it becomes the result
             check = fixed_point_step(subject, check_options, finer, warm=result)
@@ -404,7 +334,7 @@ def _refine(subject, options: SolveOptions, result, t0):
         except ToppHumanError as exc:
             status = _check_failed(finer, exc)
             break
-        speeds.append((_stages_of(finer), check_speed))
+        speeds.append((total_stages(finer), check_speed))
         ratio = speeds[-1][0] / speeds[-2][0]
         error = grid_error(result.average_speed, check_speed, ratio=ratio)
         logger.info("grid error at n_grid = %s: %.3g (tolerance %g)", n, error, tol)
@@ -428,7 +358,7 @@ def _refine(subject, options: SolveOptions, result, t0):
         logger.warning(
             "the speed's grid error on %d stages is %s, above grid_tolerance = %g %%: %s; "
             "raise max_n_grid or give a finer n_grid",
-            _stages_of(n), est, 100 * tol, status,
+            total_stages(n), est, 100 * tol, status,
         )  # fmt: skip
     settings = {
         **result.settings,
@@ -451,7 +381,7 @@ def _refine(subject, options: SolveOptions, result, t0):
 def _check_failed(finer, exc) -> str:
     """The refinement's status when the check solve on ``finer`` failed with ``exc``."""
     logger.info("grid check at n_grid = %s failed: %s", finer, exc)
-    return f"the check on {_stages_of(finer)} stages failed ({type(exc).__name__})"
+    return f"the check on {total_stages(finer)} stages failed ({type(exc).__name__})"
 
 
 def _solve_once(subject, options: SolveOptions, n_grid, warm=None):

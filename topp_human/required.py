@@ -30,7 +30,7 @@ bisects to
 :data:`EXPLAIN_RTOL` on a coarse grid of :data:`EXPLAIN_N_GRID` stages (or the caller's grid if
 that is coarser), at most :data:`EXPLAIN_MAX_SOLVES` solves per factor. The factor is exact (to
 the tolerance) for that grid; on the default grid
-(:data:`~topp_human.solver.engine.DEFAULT_N_GRID` stages) it differs by the discretisation error
+(:data:`~topp_human.solver.problem.DEFAULT_N_GRID` stages) it differs by the discretisation error
 between the two grids. For the value on another grid call :func:`minimum_strength_scale` or
 :func:`minimum_friction` with that ``n_grid``. When the caller's grid is coarser than
 :data:`COARSE_N_GRID` stages, one solve on the default grid first tells whether the grid alone
@@ -42,11 +42,10 @@ from __future__ import annotations
 import logging
 import math
 
-from ..errors import ConfigError, InfeasibleError, Verdict
-from ..subject import Subject
-from . import diagnosis
-from .engine import solve, solve_options
-from .search import (
+from .api import solve, solve_options
+from .errors import ConfigError, InfeasibleError, Verdict
+from .solver import diagnosis
+from .solver.search import (
     EXPLAIN_MAX_FRICTION,
     EXPLAIN_MAX_SCALE,
     EXPLAIN_MAX_SOLVES,
@@ -62,6 +61,7 @@ from .search import (
     scale_bound,
     scaled_subject,
 )
+from .subject import Subject
 
 logger = logging.getLogger(__name__)
 
@@ -212,7 +212,7 @@ def minimum_friction(subject=None, *, max_friction: float = 3.0, rtol: float = 0
 def explain_infeasible(err: InfeasibleError, subject, options) -> InfeasibleError:
     """The error of an infeasible solve, with the strength or friction that would allow a step:
     :func:`topp_human.solver.diagnosis.explain_infeasible` on the solve of
-    :func:`topp_human.solver.engine.solve_options`.
+    :func:`topp_human.api.solve_options`.
 
     Parameters
     ----------
