@@ -343,8 +343,30 @@ two trees, the grid-error checks' included.
 """
 
 
+def _checkout(base: str) -> str:
+    """``base`` if it is a checkout of the project (a folder with ``topp_human/`` and
+    ``benchmarks/solve.py``); else exits with what to pass instead."""
+    root = Path(base)
+    if (
+        not (root / "topp_human" / "__init__.py").is_file()
+        or not (root / "benchmarks" / "solve.py").is_file()
+    ):
+        sys.exit(
+            f"BASE = {base!r} is not a checkout of topp_human (a folder holding topp_human/ and "
+            "benchmarks/solve.py). Pass a folder, not a git ref: for example "
+            "`git worktree add --detach /tmp/base main`, then `compare /tmp/base`."
+        )
+    return base
+
+
 def main() -> int:
+    if sys.argv[1:2] in (["-h"], ["--help"], ["help"]):
+        print(__doc__)
+        return 0
     if sys.argv[1:2] == ["compare"]:
+        if len(sys.argv) < 3:
+            sys.exit("compare needs BASE, the folder of another checkout (see --help).")
+        _checkout(sys.argv[2])
         extra = sys.argv[3:]
         people = [int(a.split("=", 1)[1]) for a in extra if a.startswith("people=")]
         only = tuple(a for a in extra if not a.startswith("people="))
@@ -356,7 +378,9 @@ def main() -> int:
     if sys.argv[1:] == ["grid-error"]:
         print(_grid_error_table())
         return 0
-    base = sys.argv[1] if len(sys.argv) == 2 else None
+    if len(sys.argv) > 2:
+        sys.exit(f"unexpected arguments {sys.argv[2:]} (see --help).")
+    base = _checkout(sys.argv[1]) if len(sys.argv) == 2 else None
     compare = "" if base is None else _compare_section(_compare(base), base)
     path = th.step_path(step_length=CASE.get("step_length"))
     rows = []
