@@ -566,16 +566,21 @@ def periodic_profile(
     at s = 1 from x_0 = v form an interval [l(v), e(v)]: e(v) from the greedy (largest s̈)
     forward pass, l(v) from the smallest-s̈ pass. v is periodic-feasible if and only if
     l(v) <= v <= e(v). Both ends grow with v, so the largest v with e(v) >= v is found by
-    bisection on K_0 = [K_0 min, K_0 max] (no other start reaches the end of the step); if
-    e(v) < v already at K_0 min, a few starts across K_0 are tried for one with e(v) >= v, and
-    without one no periodic step exists (the step ends slower than it starts). If l(v) > v at
-    the v found (the step cannot end as slowly as it started, as when the body falls forward
-    over the toe in SSP_FR), the largest v with l(v) <= v <= e(v) is searched below it, and if
-    there is none no periodic step exists. The final profile is the
-    greedy pass inside the controllable sets of the terminal set {v}.
+    false position on K_0 = [K_0 min, K_0 max] (no other start reaches the end of the step),
+    after two passes: from K_0 max (if e(K_0 max) >= K_0 max, v = K_0 max), then from
+    w = e(K_0 max). As e grows, e(w) <= w: where the passes from w up meet on a bottleneck
+    (the upper bound of a controllable set) before the end, e is constant there, e(w) = w and
+    w is the largest root (one more pass just above it closes the bracket: three passes in
+    all); else w bounds the root from above. If e(v) < v already at K_0 min, a few starts
+    across K_0 are tried for one with e(v) >= v, and without one no periodic step exists (the
+    step ends slower than it starts). If l(v) > v at the v found (the step cannot end as
+    slowly as it started, as when the body falls forward over the toe in SSP_FR), the largest
+    v with l(v) <= v <= e(v) is searched below it, and if there is none no periodic step
+    exists. The final profile is the greedy pass inside the controllable sets of the terminal
+    set {v} (:func:`_periodic_pass`: the search's own pass from v where that one ends at v).
 
-    ``v_guess`` (for example the previous fixed-point iterate's v) narrows the first bracket to
-    v_guess (1 +- 1e-3) when that brackets the root, which saves most forward passes.
+    ``v_guess`` (for example the previous fixed-point iterate's v) narrows the bracket to
+    v_guess (1 +- 1e-3) when that brackets the root and the pass from w did not settle it.
     ``free``: ``(K, fail)`` of :func:`controllable_sets` with the free terminal set
     ``(0, X_CAP)`` on these stages, when the caller has them.
 
@@ -591,12 +596,17 @@ def periodic_profile(
         )
     v_min, vmax = K[0]
 
+    ends = {}  # e(v) of the greedy passes so far, by v
+
     def end(v, smallest=False):
         # outside K_0 no motion reaches the end of the step: no end state (the searches below
         # read -inf / +inf as "not periodic-feasible")
         if not v_min * (1 - 1e-9) - 1e-12 <= v <= vmax * (1 + 1e-9):
             return math.inf if smallest else -math.inf
-        return _walk(stages, v, K, backend, smallest, False)[0][-1]
+        e = _walk(stages, v, K, backend, smallest, False)[0][-1]
+        if not smallest:
+            ends[v] = e
+        return e
 
     def feasible(v):
         return end(v, smallest=True) <= v * (1 + 1e-9) + 1e-12 and end(v) >= v * (1 - 1e-9)
@@ -609,8 +619,18 @@ def periodic_profile(
         # largest root of f(v) = e(v) - v: Illinois (regula falsi) on the bracket [lo, hi]
         # with f(lo) >= 0 > f(hi), keeping the feasible side lo; bisection if it stalls
         f_lo = None
-        if v_guess is not None and 0.0 < v_guess < vmax:
-            bracket = _bracket_near(lambda w: end(w) - w, v_guess, vmax, f_hi)
+        top_end = hi + f_hi  # e(K_0 max)
+        if v_min < top_end < hi:
+            # e grows with v, so e(w) <= e(K_0 max) = w at w = e(K_0 max): w is the root
+            # when e is constant on [w, K_0 max] (the passes from there meet on a bottleneck,
+            # the upper bound of a controllable set, and end alike), else above it
+            f_w = end(top_end) - top_end
+            if f_w >= 0.0:
+                lo, f_lo = top_end, f_w
+            else:
+                hi, f_hi = top_end, f_w
+        if f_lo is None and v_guess is not None and lo < v_guess < hi:
+            bracket = _bracket_near(lambda w: end(w) - w, v_guess, hi, f_hi)
             if bracket is not None:
                 lo, f_lo, hi, f_hi = bracket
         if f_lo is None:
@@ -631,18 +651,48 @@ def periodic_profile(
                     " /s), so ṡ(0) = ṡ(1) cannot hold"
                 )
         v = _illinois(lambda w: end(w) - w, lo, f_lo, hi, f_hi, rtol, max_iter)
-    Kv, fail = controllable_sets(stages, (v * (1 - 1e-9), v * (1 + 1e-9)), backend)
+    terminal = (v * (1 - 1e-9), v * (1 + 1e-9))
+    Kv, fail = controllable_sets(stages, terminal, backend)
     if fail is not None or not (Kv[0, 0] - 1e-8 * v <= v <= Kv[0, 1] + 1e-8 * v):
         # v is not controllable from itself: the lowest reachable end exceeds v; look below
         # for l(v) <= v <= e(v)
         v = _largest_periodic_below(v, v_guess, end, feasible, rtol, max_iter, v_min)
-        Kv, fail = controllable_sets(stages, (v * (1 - 1e-9), v * (1 + 1e-9)), backend)
+        terminal = (v * (1 - 1e-9), v * (1 + 1e-9))
+        Kv, fail = controllable_sets(stages, terminal, backend)
         if fail is not None or not (Kv[0, 0] - 1e-8 * v <= v <= Kv[0, 1] + 1e-8 * v):
             raise InfeasibleError(f"periodic boundary ṡ² = {v:.6g} is not controllable")
     x0 = min(max(v, Kv[0, 0]), Kv[0, 1])
-    prof = forward_pass(stages, x0, Kv, backend)
+    prof = _periodic_pass(stages, x0, K, Kv, terminal, backend, ends.get(x0))
     logger.debug("periodic v = %.9g, end %.9g", v, prof.x[-1])
     return prof, Kv, v
+
+
+def _periodic_pass(stages, x0, K, Kv, terminal, backend, end_state=None):
+    """The greedy pass from x0 inside the controllable sets ``Kv`` of the terminal set
+    ``terminal`` (the periodic profile), taken from the greedy pass inside the free terminal
+    set's sets ``K`` where that one ends in the terminal set.
+
+    The greedy pass inside K from x0 is pointwise the highest admissible profile from x0.
+    If it ends in the terminal set, it is a periodic profile, and every state of it lies in
+    ``Kv`` (its own continuation reaches the terminal set), so no step of it was cut where
+    the pass inside ``Kv`` would cut more: the two passes are the same profile. Its steps
+    are then those of the periodic search's pass from x0 (remembered per stage problem,
+    :func:`_walk`), so only their stage solutions are added. ``end_state`` is that search
+    pass's end state (None: not known); where it is outside the terminal set (a braking arc
+    that K does not see), or a state of the pass leaves ``Kv`` by more than the rounding of
+    the two backward passes (1e-12, relatively), the pass inside ``Kv`` is run.
+    """
+    band = terminal
+    if end_state is not None and band[0] <= end_state <= band[1]:
+        try:
+            prof = forward_pass(stages, x0, K, backend)
+        except InfeasibleError:
+            prof = None
+        if prof is not None and band[0] <= prof.x[-1] <= band[1]:
+            slack = 1e-12 * np.maximum(np.abs(prof.x), 1e-300)
+            if np.all(Kv[:, 0] - slack <= prof.x) and np.all(prof.x <= Kv[:, 1] + slack):
+                return prof
+    return forward_pass(stages, x0, Kv, backend)
 
 
 def _largest_periodic_below(v_top, v_guess, end, feasible, rtol, max_iter, v_min=0.0):
@@ -705,13 +755,13 @@ def _illinois(f, good, f_good, bad, f_bad, rtol, max_iter):
         else:
             mid = 0.5 * (good + bad)
         near = 0.5 * rtol * max(abs(good), 1e-12)
+        stalled = abs(bad - good) < 1e-3 * max(abs(good), abs(bad)) and side == 0
         if not probed and abs(mid - good) <= near:
             # the secant lands on the good end (f(good) ~ 0, e.g. where f is flat): one probe
             # just beyond it closes the bracket at once if the root is there
             probed = True
             mid = good + math.copysign(near, bad - good)
-        stalled = abs(bad - good) < 1e-3 * max(abs(good), abs(bad)) and side == 0
-        if not min(good, bad) < mid < max(good, bad) or stalled:
+        elif not min(good, bad) < mid < max(good, bad) or stalled:
             mid = 0.5 * (good + bad)
         f_mid = f(mid)
         if f_mid >= 0.0:
