@@ -170,3 +170,22 @@ def test_final_profile_brakes_where_the_free_sets_do_not():
     assert got.x[n // 2] == pytest.approx(2.0, rel=1e-8)
     np.testing.assert_allclose(got.u[: n // 2], 1.0, rtol=1e-7)
     np.testing.assert_allclose(got.u[n // 2 + 1 :], -1.0, rtol=1e-7)  # stage n/2 meets K_v
+
+
+def test_illinois_probes_a_narrow_bracket_instead_of_bisecting():
+    """A bracket narrower than 1e-3 whose good end is the root (f(good) = 0, f = e - v with a
+    constant end state e, as where the pass from e(K_0 max) settles the search): one probe
+    just above the good end closes it. Before, the first step's bisection for narrow brackets
+    overrode the probe, and the search bisected to 1e-10 (25 passes on the prosthesis stride's
+    stages)."""
+    calls = []
+    e = 3.3498473926469927
+
+    def f(v):
+        calls.append(v)
+        return e - v
+
+    root = passes._illinois(f, e, 0.0, 3.353140120955425, f(3.353140120955425), 1e-10, 100)
+    assert root == e
+    assert len(calls) == 2  # the bad end given, then the probe
+    assert f(root) >= 0.0
