@@ -30,8 +30,8 @@ import pytest
 from test_engine import constant_row_stages
 
 from topp_human.solver import passes
-from topp_human.solver.engine import build_problem
 from topp_human.solver.options import SolveOptions
+from topp_human.solver.problem import build_problem
 
 
 @pytest.fixture(scope="module")
