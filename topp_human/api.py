@@ -329,7 +329,8 @@ def _refine(subject, options: SolveOptions, result, t0):
             status = f"the check grid of {total_stages(finer)} stages exceeds max_n_grid = {cap}"
             break
         try:  # the check's step and speed; its Result only if it becomes the result
-            check = fixed_point_step(subject, check_options, finer, warm=result)
+            # the result's subject: the same one, without building the default again
+            check = fixed_point_step(result.subject, check_options, finer, warm=result)
             check_speed = check.average_speed
         except ToppHumanError as exc:
             status = _check_failed(finer, exc)
