@@ -86,6 +86,7 @@ __all__ = [
     "QPSolversBackend",
     "available_backends",
     "get_backend",
+    "kkt_certified",
     "register_backend",
     "row_excess",
 ]
@@ -251,6 +252,48 @@ class DAQPBackend(Backend):
             **self.options,
         )
         return exitflag, y
+
+    retry_options = {"eta_prox": 1e-12, "eps_prox": 1e-3}
+    """The second try's settings (:meth:`solve_retry`): a stronger proximal term (``eps_prox``,
+    the weight of ``|y - y_k|²`` in each proximal iteration; DAQP chooses its own for an LP
+    otherwise)."""
+
+    def solve_retry(self, c, G, h):
+        """A second DAQP solve with a stronger proximal term (:attr:`retry_options`): the
+        optimal y (shape (n,)), or None when DAQP finds none or its point is not certified.
+
+        DAQP with :attr:`options` reports "infeasible" on LPs whose admissible set is a point
+        to rounding: a forward step of double support from a state on the top of its
+        controllable set, where the backward pass's optimum put it (15 of the default verified
+        solve's 1,648 stage LPs, each then solved by HiGHS at about 2.4 ms). The stronger
+        proximal term solves 13 of them, their objective equal to HiGHS's to 1e-16 relative.
+
+        The point is returned only when it meets its rows (the check of :meth:`LPSolver.solve`:
+        the absolute residual, or each row relative to its size, within
+        :data:`FEASIBILITY_FACTOR` times :attr:`accuracy`) and DAQP's multipliers λ certify it
+        (:func:`kkt_certified`). Otherwise the caller asks HiGHS, as before.
+        """
+        m, n = G.shape
+        bupper = np.empty(n + m)
+        bupper[:n] = LP_BOX
+        bupper[n:] = h
+        blower = np.full(n + m, -DAQP_NO_BOUND)
+        blower[:n] = -LP_BOX
+        y, _, exitflag, info = daqp.solve(
+            np.zeros((n, n)),
+            np.array(c, dtype=float),
+            np.array(G, dtype=float),
+            bupper,
+            blower,
+            np.zeros(n + m, dtype=np.intc),
+            **self.retry_options,
+        )
+        if exitflag <= 0:
+            return None
+        tol = FEASIBILITY_FACTOR * self.accuracy
+        if m and (G.dot(y) - h).max() > tol and row_excess(G, h, y) > tol:
+            return None
+        return y if kkt_certified(c, G, h, y, info["lam"]) else None
 
     def solve(self, c, G, h):  # noqa: D102 (see Backend.solve)
         m, n = G.shape
@@ -613,6 +656,9 @@ class LPSolver:
             excess = row_excess(G, h, res.y)
             if excess <= tol:
                 return res
+            second = _second_try(backend, c, G, h)
+            if second is not None:
+                return second
             # an "optimal" point outside its own rows (DAQP on a degenerate vertex was seen to
             # return the right objective with free components off by 1e-6 relatively): HiGHS
             check = _run(self._confirm, c, G, h)
@@ -631,6 +677,9 @@ class LPSolver:
                 f"{backend.name}'s optimum violated its rows by {excess:.3g} (relative); "
                 f"HiGHS: {check.status.value} {check.message}".rstrip(),
             )
+        second = _second_try(backend, c, G, h)
+        if second is not None:
+            return second
         check = _run(self._confirm, c, G, h)
         logger.debug("%s: %s; HiGHS: %s", backend.name, res.message, check.status.value)
         return LPResult(
@@ -640,6 +689,66 @@ class LPSolver:
             f"{backend.name} reported {res.status.value} ({res.message}); HiGHS: "
             f"{check.status.value} {check.message}".rstrip(),
         )
+
+
+def _second_try(backend, c, G, h):
+    """DAQP's certified second try (:meth:`DAQPBackend.solve_retry`) as an OPTIMAL
+    :class:`LPResult`, or None (another back end, or no certified point: HiGHS decides)."""
+    if not isinstance(backend, DAQPBackend):
+        return None
+    try:
+        y = backend.solve_retry(c, G, h)
+    except Exception:  # noqa: BLE001 (any failure inside DAQP: HiGHS decides, as before)
+        logger.debug("DAQP's second try raised", exc_info=True)
+        return None
+    if y is None:
+        return None
+    logger.debug("%s: certified optimum on the second try (stronger proximal term)", backend.name)
+    return LPResult(LPStatus.OPTIMAL, y, backend.name, "second try, stronger proximal term")
+
+
+#: Tolerances of :func:`kkt_certified`: the dual residual relative to ``|c|∞`` (HiGHS's own
+#: default dual feasibility tolerance), and complementary slackness relative to
+#: ``1 + |c·y|`` [-].
+KKT_DUAL_TOL = 1e-7
+KKT_GAP_TOL = 1e-9
+
+
+def kkt_certified(c, G, h, y, lam) -> bool:
+    """Whether multipliers certify y as optimal for ``min c·y, G y <= h, |y_j| <= LP_BOX``.
+
+    ``lam`` (shape (n + m,), DAQP's layout: the n box rows, then the m rows) must meet the
+    KKT conditions to tolerance: the rows' multipliers non-negative (they have upper bounds
+    only), the dual residual ``c + λ_box + Gᵀ λ_rows`` within :data:`KKT_DUAL_TOL` of
+    ``|c|∞``, and complementary slackness ``Σ |λ_i| slack_i`` within :data:`KKT_GAP_TOL`
+    (1 + |c·y|) (slack of the bound each multiplier's sign names: a box multiplier > 0 the
+    upper, < 0 the lower). Then y is the optimum of the LP with its objective perturbed by
+    the residual, and its duality gap is the complementary slackness sum.
+
+    Parameters
+    ----------
+    c : ndarray, shape (n,)
+    G : ndarray, shape (m, n)
+    h : ndarray, shape (m,)
+    y : ndarray, shape (n,)
+    lam : ndarray, shape (n + m,)
+
+    Returns
+    -------
+    bool
+    """
+    lam = np.asarray(lam, dtype=float)
+    n = y.size
+    lb, lr = lam[:n], lam[n:]
+    if not (np.all(np.isfinite(lam)) and np.all(lr >= 0.0)):
+        return False
+    r = c + lb + G.T.dot(lr)
+    if np.abs(r).max(initial=0.0) > KKT_DUAL_TOL * max(np.abs(c).max(initial=0.0), 1e-300):
+        return False
+    slack_rows = np.maximum(h - G.dot(y), 0.0)
+    slack_box = np.where(lb > 0.0, LP_BOX - y, y + LP_BOX)
+    gap = float(lr.dot(slack_rows) + np.abs(lb).dot(np.maximum(slack_box, 0.0)))
+    return gap <= KKT_GAP_TOL * (1.0 + abs(float(c.dot(y))))
 
 
 #: An untrusted back end's OPTIMAL point whose :func:`row_excess` exceeds this multiple of
