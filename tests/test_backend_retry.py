@@ -32,8 +32,9 @@ def _highs(c, G, h):
 def _point_like(seed, m, n):
     """A random bounded LP and, from its optimum in a random direction, the LP restricted to
     that optimum's face (``d·y >= d·y*``): an admissible set that is a point to rounding, as
-    in the default solve's cases (DAQP's first call solves these random ones). Returns (c, G, h) of a random objective
-    over that face, or None when HiGHS finds no optimum of the first LP."""
+    in the default solve's cases (DAQP's first call solves these random ones). Returns
+    (c, G, h) of a random objective over that face, or None when HiGHS finds no optimum of
+    the first LP."""
     rng = np.random.default_rng(seed)
     G = rng.normal(size=(m, n))
     G = np.vstack([G, np.eye(n), -np.eye(n)])  # bounded: |y_j| <= 10 at most
