@@ -4,7 +4,8 @@ DAQP reports "infeasible" on stage LPs whose admissible set is a point to roundi
 step of double support from the top of its controllable set). Before HiGHS is asked,
 :meth:`~topp_human.solver.backends.DAQPBackend.solve_retry` solves the LP again with a
 stronger proximal term and keeps the point only if it meets its rows and DAQP's multipliers
-certify it (:func:`~topp_human.solver.backends.kkt_certified`).
+certify it (:func:`~topp_human.solver.backends.kkt_certified`: the multipliers solved again
+on the bounds DAQP names active).
 
 Oracle: HiGHS's simplex (``scipy.optimize.linprog(method="highs")``) on the same LP. Tolerance
 of the objectives: 1e-9 relative to 1 + |optimum| on random LPs (DAQP's stated accuracy,
@@ -88,21 +89,23 @@ def test_second_try_on_random_lps_equals_highs(seed, m, n):
 
 
 def test_kkt_certificate_by_hand():
-    """min -y0 - y1 s.t. y0 <= 1, y1 <= 2: the optimum (1, 2) with λ = (1, 1) on the rows."""
+    """min -y0 - y1 s.t. y0 <= 1, y1 <= 2: the optimum (1, 2), both rows active (μ = 1, 1)."""
     c = np.array([-1.0, -1.0])
     G = np.eye(2)
     h = np.array([1.0, 2.0])
-    lam = np.array([0.0, 0.0, 1.0, 1.0])  # the box's two, then the rows'
-    assert kkt_certified(c, G, h, np.array([1.0, 2.0]), lam)
-    # a feasible point that is not optimal: complementary slackness fails (gap 0.5)
-    assert not kkt_certified(c, G, h, np.array([1.0, 1.5]), lam)
-    # multipliers of the wrong sign on a row, or none at all (dual residual |c|)
-    assert not kkt_certified(c, G, h, np.array([1.0, 2.0]), np.array([0.0, 0.0, -1.0, 1.0]))
+    both = np.array([0.0, 0.0, 1.0, 1.0])  # the box's two entries, then the rows'
+    assert kkt_certified(c, G, h, np.array([1.0, 2.0]), both)
+    # a feasible point that is not optimal: the gap 0.5 (row 2's slack times μ = 1)
+    assert not kkt_certified(c, G, h, np.array([1.0, 1.5]), both)
+    # an incomplete active set (row 1 alone cannot balance c): a residual
+    assert not kkt_certified(c, G, h, np.array([1.0, 2.0]), np.array([0.0, 0.0, 1.0, 0.0]))
+    # no active bound at all: the residual is c
     assert not kkt_certified(c, G, h, np.array([1.0, 2.0]), np.zeros(4))
-    # the optimum on the box: y0 = -LP_BOX for min y0 (the box's lower multiplier, -1)
+    # a vertex that is not optimal: row 1 and the box's lower side of y1 (μ = (1, -1))
+    assert not kkt_certified(c, G, h, np.array([1.0, -LP_BOX]), [0.0, -1.0, 1.0, 0.0])
+    # the optimum on the box: min y0 at y0 = -LP_BOX (the box's lower side, μ = 1)
     c2 = np.array([1.0, 0.0])
-    y2 = np.array([-LP_BOX, 0.0])
-    assert kkt_certified(c2, G, h, y2, np.array([-1.0, 0.0, 0.0, 0.0]))
+    assert kkt_certified(c2, G, h, np.array([-LP_BOX, 0.0]), [-1.0, 0.0, 0.0, 0.0])
     assert not kkt_certified(c2, G, h, np.array([-LP_BOX + 1.0, 0.0]), [-1.0, 0.0, 0.0, 0.0])
 
 

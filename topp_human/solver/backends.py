@@ -36,6 +36,9 @@ more than ten times the back end's accuracy (:func:`row_excess`, relative to eac
 DAQP was seen to return the optimal objective on a degenerate vertex (five rows active among
 four variables) with its free force components off, violating a torque row by 2e-5 N·m
 (9e-5 relatively), which the fixed point's exact re-check then rejected at every redo.
+Before HiGHS, DAQP tries once more with a stronger proximal term
+(:meth:`DAQPBackend.solve_retry`), whose point is kept only if it meets its rows and is
+certified optimal (:func:`kkt_certified`); an "infeasible" verdict is always HiGHS's.
 
 Accuracy of the returned point by back end (the larger of its objective gap and its largest
 normalised row violation, relative to 1 + ‖y‖∞, on random stage LPs; measured by
@@ -707,23 +710,27 @@ def _second_try(backend, c, G, h):
     return LPResult(LPStatus.OPTIMAL, y, backend.name, "second try, stronger proximal term")
 
 
-#: Tolerances of :func:`kkt_certified`: the dual residual relative to ``|c|∞`` (HiGHS's own
-#: default dual feasibility tolerance), and complementary slackness relative to
+#: Tolerances of :func:`kkt_certified`: the dual residual relative to the size of its terms,
+#: a multiplier's negative part relative to the largest, and the duality gap relative to
 #: ``1 + |c·y|`` [-].
-KKT_DUAL_TOL = 1e-7
+KKT_DUAL_TOL = 1e-10
+KKT_SIGN_TOL = 1e-10
 KKT_GAP_TOL = 1e-9
 
 
 def kkt_certified(c, G, h, y, lam) -> bool:
-    """Whether multipliers certify y as optimal for ``min c·y, G y <= h, |y_j| <= LP_BOX``.
+    """Whether y is certified optimal for ``min c·y, G y <= h, |y_j| <= LP_BOX`` by the
+    bounds that ``lam`` names active.
 
-    ``lam`` (shape (n + m,), DAQP's layout: the n box rows, then the m rows) must meet the
-    KKT conditions to tolerance: the rows' multipliers non-negative (they have upper bounds
-    only), the dual residual ``c + λ_box + Gᵀ λ_rows`` within :data:`KKT_DUAL_TOL` of
-    ``|c|∞``, and complementary slackness ``Σ |λ_i| slack_i`` within :data:`KKT_GAP_TOL`
-    (1 + |c·y|) (slack of the bound each multiplier's sign names: a box multiplier > 0 the
-    upper, < 0 the lower). Then y is the optimum of the LP with its objective perturbed by
-    the residual, and its duality gap is the complementary slackness sum.
+    ``lam`` (shape (n + m,), DAQP's layout: the n box rows, then the m rows) names the active
+    bounds (its nonzero entries; a box entry's sign names the side, > 0 the upper). On them
+    the multipliers are solved again (least squares, ``Nᵀ μ = -c`` with N the active rows,
+    outward), so that the certificate does not rest on the accuracy of DAQP's own: y is
+    certified when μ >= 0 (to :data:`KKT_SIGN_TOL` of the largest), the residual
+    ``|Nᵀ μ + c|∞`` is within :data:`KKT_DUAL_TOL` of ``|c|∞ + |N|ᵀ |μ|`` (rounding), and
+    the duality gap ``Σ μ_i slack_i`` within :data:`KKT_GAP_TOL` (1 + |c·y|). Then for every
+    feasible y', ``c·y' >= c·y - gap`` up to the residual's rounding. An incomplete active
+    set (an iterate short of the optimum) leaves a residual and is not certified.
 
     Parameters
     ----------
@@ -738,16 +745,24 @@ def kkt_certified(c, G, h, y, lam) -> bool:
     bool
     """
     lam = np.asarray(lam, dtype=float)
+    c = np.asarray(c, dtype=float)
     n = y.size
-    lb, lr = lam[:n], lam[n:]
-    if not (np.all(np.isfinite(lam)) and np.all(lr >= 0.0)):
+    if lam.shape != (n + G.shape[0],) or not np.all(np.isfinite(lam)):
         return False
-    r = c + lb + G.T.dot(lr)
-    if np.abs(r).max(initial=0.0) > KKT_DUAL_TOL * max(np.abs(c).max(initial=0.0), 1e-300):
+    box = np.flatnonzero(lam[:n])
+    rows = np.flatnonzero(lam[n:])
+    sign = np.sign(lam[box])
+    N = np.vstack([np.eye(n)[box] * sign[:, None], G[rows]])  # active rows, outward normals
+    rhs = np.concatenate([np.full(box.size, float(LP_BOX)), h[rows]])
+    if N.shape[0] == 0:
+        return not np.any(c)
+    mu = np.linalg.lstsq(N.T, -c, rcond=None)[0]
+    scale = np.abs(c).max() + (np.abs(N).T.dot(np.abs(mu))).max()
+    if np.abs(N.T.dot(mu) + c).max() > KKT_DUAL_TOL * scale:
         return False
-    slack_rows = np.maximum(h - G.dot(y), 0.0)
-    slack_box = np.where(lb > 0.0, LP_BOX - y, y + LP_BOX)
-    gap = float(lr.dot(slack_rows) + np.abs(lb).dot(np.maximum(slack_box, 0.0)))
+    if mu.min() < -KKT_SIGN_TOL * np.abs(mu).max():
+        return False
+    gap = float(np.maximum(mu, 0.0).dot(np.maximum(rhs - N.dot(y), 0.0)))
     return gap <= KKT_GAP_TOL * (1.0 + abs(float(c.dot(y))))
 
 
