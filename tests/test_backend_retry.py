@@ -139,3 +139,28 @@ def test_second_try_on_the_default_solve_equals_highs(default_solve_lps):
         assert ref.status == 0
         assert abs(c @ res.y - ref.fun) <= 1e-12 * (1.0 + abs(ref.fun)), (c @ res.y, ref.fun)
         assert backends.row_excess(G, h, res.y) <= 1e-8
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    m=st.integers(0, 60),
+    n=st.integers(1, 9),
+    level=st.floats(-12.0, -4.0),
+)
+def test_meets_rows_equals_the_two_checks(seed, m, n, level):
+    """:func:`~topp_human.solver.backends.meets_rows` gives the verdict of the absolute
+    residual check, then :func:`~topp_human.solver.backends.row_excess`, one after the other
+    (the check it replaces), on rows of scales 1e-3 to 1e4 with residuals about the
+    tolerance: relative ones (``10**level`` of each row's size) and absolute ones."""
+    rng = np.random.default_rng(seed)
+    G = rng.normal(size=(m, n)) * 10.0 ** rng.uniform(-3.0, 4.0, (m, 1))
+    y = rng.normal(size=n) * 10.0 ** rng.uniform(-1.0, 3.0)
+    size = 1.0 + np.abs(G) @ np.abs(y)
+    h0 = G @ y + rng.normal(size=m) * size
+    size = size + np.abs(h0)
+    h = G @ y - 10.0**level * size * rng.uniform(-1.0, 1.5, m)
+    h -= 10.0**level * rng.uniform(-1.0, 1.0, m) * (rng.uniform(size=m) < 0.3)
+    tol = 1e-8
+    two = m == 0 or (G @ y - h).max() <= tol or backends.row_excess(G, h, y) <= tol
+    assert backends.meets_rows(G, h, y, tol) == two

@@ -90,6 +90,7 @@ __all__ = [
     "available_backends",
     "get_backend",
     "kkt_certified",
+    "meets_rows",
     "register_backend",
     "row_excess",
 ]
@@ -293,8 +294,7 @@ class DAQPBackend(Backend):
         )
         if exitflag <= 0:
             return None
-        tol = FEASIBILITY_FACTOR * self.accuracy
-        if m and (G.dot(y) - h).max() > tol and row_excess(G, h, y) > tol:
+        if not meets_rows(G, h, y, FEASIBILITY_FACTOR * self.accuracy):
             return None
         return y if kkt_certified(c, G, h, y, info["lam"]) else None
 
@@ -594,11 +594,8 @@ class LPSolver:
         if type(backend) is DAQPBackend:
             flag, y = backend.solve_raw(c, G, h)
             tol = FEASIBILITY_FACTOR * backend.accuracy
-            # :meth:`solve`'s two checks of an optimum (the absolute residual, then each row
-            # relative to its size) on this point, without solving the LP again there
-            if flag > 0 and (
-                G.shape[0] == 0 or (G.dot(y) - h).max() <= tol or row_excess(G, h, y) <= tol
-            ):
+            # :meth:`solve`'s check of an optimum on this point, without solving the LP again
+            if flag > 0 and meets_rows(G, h, y, tol):
                 y.setflags(write=False)
                 return y
         elif type(backend) is ExactBackend:
@@ -652,13 +649,9 @@ class LPSolver:
         if backend.trusted:
             return res
         if res.status is LPStatus.OPTIMAL:
-            tol = FEASIBILITY_FACTOR * backend.accuracy
-            # the scale of each row is at least 1: most points pass on the residual alone
-            if G.shape[0] == 0 or (G.dot(res.y) - h).max() <= tol:
+            if meets_rows(G, h, res.y, FEASIBILITY_FACTOR * backend.accuracy):
                 return res
             excess = row_excess(G, h, res.y)
-            if excess <= tol:
-                return res
             second = _second_try(backend, c, G, h)
             if second is not None:
                 return second
@@ -791,6 +784,40 @@ def row_excess(G, h, y) -> float:
         return 0.0
     excess = (G @ y - h) / (1.0 + np.abs(h) + np.abs(G) @ np.abs(y))
     return max(float(excess.max()), 0.0)
+
+
+def meets_rows(G, h, y, tol: float) -> bool:
+    """Whether a point meets ``G y <= h`` to ``tol``: ``row_excess(G, h, y) <= tol``, or the
+    absolute residual ``max (G y - h) <= tol`` (the scale of each row is at least 1, so most
+    points pass on the residual alone).
+
+    The same verdict as the two checks one after the other, cheaper: a row whose residual is
+    at most ``tol (1 + |h_i|)`` has a relative excess at most ``tol`` (its size is at least
+    ``1 + |h_i|``), so only the other rows are sized.
+
+    Parameters
+    ----------
+    G : ndarray, shape (m, n)
+    h : ndarray, shape (m,)
+    y : ndarray, shape (n,)
+    tol : float
+        Relative tolerance [-].
+
+    Returns
+    -------
+    bool
+    """
+    if G.shape[0] == 0:
+        return True
+    r = G.dot(y)
+    r -= h
+    if r.max() <= tol:
+        return True
+    big = r > tol * (1.0 + np.abs(h))
+    if not big.any():
+        return True
+    excess = r[big] / (1.0 + np.abs(h[big]) + np.abs(G[big]) @ np.abs(y))
+    return float(excess.max()) <= tol
 
 
 def _run(backend: Backend, c, G, h) -> LPResult:
