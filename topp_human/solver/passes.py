@@ -342,31 +342,44 @@ def controllable_sets(stages, terminal, backend):
     K = np.full((n + 1, 2), np.nan)
     K[n] = terminal
     polys = _polygons(stages, backend)
+    deltas = _deltas(stages)
+    # the sets as Python floats (the same numbers as K's rows: float64 either way), written to
+    # K at the end or where the pass stops
+    rows = [None] * (n + 1)
+    rows[n] = k_next = (float(K[n, 0]), float(K[n, 1]))
     for i in range(n - 1, -1, -1):
         poly = None if polys is None else polys[i]
         if poly is not None:
-            span = poly.x_range(*_band(stages.delta[i], K[i + 1]))
+            span = poly.x_range(*_band(deltas[i], k_next))
             if span is not None:
-                K[i] = [max(span[0], 0.0), min(span[1], X_CAP)]
-                if K[i, 0] > K[i, 1]:
-                    K[i, 0] = K[i, 1]
+                lo, hi = max(span[0], 0.0), min(span[1], X_CAP)
+                rows[i] = k_next = (hi if lo > hi else lo, hi)
                 continue
         cache = _stage_cache(stages, i)
-        GG, hh = cache.G_to, _rhs_to(cache, K[i + 1])
+        GG, hh = cache.G_to, _rhs_to(cache, k_next)
         nv = GG.shape[1]
         c = np.zeros(nv)
         c[1] = -1.0
-        hi = backend.solve(c, GG, hh)
-        if hi is None:
+        y_hi = backend.solve(c, GG, hh)
+        if y_hi is None:
+            K[i + 1 :] = rows[i + 1 :]
             return K, i
         c[1] = 1.0
-        lo = backend.solve(c, GG, hh)
-        if lo is None:  # the back end's tolerance, near a degenerate (point-like) set
-            lo = hi  # conservative: K_i shrinks to the point found, never grows
-        K[i] = [max(lo[1], 0.0), min(hi[1], X_CAP)]
-        if K[i, 0] > K[i, 1]:
-            K[i, 0] = K[i, 1]
+        y_lo = backend.solve(c, GG, hh)
+        if y_lo is None:  # the back end's tolerance, near a degenerate (point-like) set
+            y_lo = y_hi  # conservative: K_i shrinks to the point found, never grows
+        lo, hi = float(max(y_lo[1], 0.0)), float(min(y_hi[1], X_CAP))
+        rows[i] = k_next = (hi if lo > hi else lo, hi)
+    K[:] = rows
     return K, None
+
+
+def _deltas(stages) -> list:
+    """The stages' widths Δ as Python floats (``stages.delta``'s values), kept on ``stages``."""
+    out = stages.__dict__.get("_delta_list")
+    if out is None:
+        out = stages.__dict__["_delta_list"] = [float(d) for d in stages.delta]
+    return out
 
 
 def _forward_step(stages, i, x, k_next, backend, smallest=False, full=True):
@@ -377,6 +390,12 @@ def _forward_step(stages, i, x, k_next, backend, smallest=False, full=True):
     LP the full step falls back to where they cannot be recovered from the polygon) are left
     out; :func:`_complete_step` adds them, as the full step takes them.
     """
+    polys = _polygons(stages, backend) if stages.G[i].shape[1] != 2 else None
+    return _step_at(stages, polys, i, x, k_next, backend, smallest, full)
+
+
+def _step_at(stages, polys, i, x, k_next, backend, smallest, full):
+    """:func:`_forward_step` with the stages' polygons (:func:`_polygons`) given."""
     # the same relaxed rows as the backward pass, so that every x it declared controllable
     # passes here too
     if stages.G[i].shape[1] == 2:
@@ -398,7 +417,6 @@ def _forward_step(stages, i, x, k_next, backend, smallest=False, full=True):
             u_hi = u_lo = 0.5 * (u_lo + u_hi)
         u = u_lo if smallest else u_hi
         return u, np.array([u, x])
-    polys = _polygons(stages, backend)
     poly = None if polys is None else polys[i]
     if poly is not None:
         u = _polygon_u(stages, i, poly, x, k_next, smallest)
@@ -502,26 +520,32 @@ def _walk(stages, x0, K, backend, smallest, full):
     polygon gave u alone: :func:`_forward_step`), for the periodic search, which reads the
     states only."""
     n = len(stages.G)
-    x = np.zeros(n + 1)
-    u = np.zeros(n)
+    # states, means and sets as Python floats (the same float64 numbers as arrays would hold,
+    # with the same operations), the arrays built at the end
+    x = [0.0] * (n + 1)
+    u = [0.0] * n
     ys = []
-    x[0] = x0
+    x[0] = float(x0)
+    Kl = np.asarray(K, dtype=float).tolist()
+    deltas = _deltas(stages)
     memo = stages.__dict__.setdefault("_forward_steps", {})
     name = getattr(backend, "name", None)  # (a back end without a name: no memo)
+    polys = _polygons(stages, backend) if any(G.shape[1] != 2 for G in stages.G) else None
 
     def _step(i, xi):
         # a forward step depends on (stage, x, K_{i+1}, direction, back end) alone, and the
         # periodic search's passes from nearby starts meet on the same clamped states after a
         # few stages: each distinct step is solved once per stages (the same answer); a step
         # kept without its y (a search's) gets it on its first full use
+        k_next = Kl[i + 1]
         if name is None:
-            return _forward_step(stages, i, xi, K[i + 1], backend, smallest, full)
-        key = (i, float(xi), float(K[i + 1, 0]), float(K[i + 1, 1]), smallest, name)
+            return _step_at(stages, polys, i, xi, k_next, backend, smallest, full)
+        key = (i, xi, k_next[0], k_next[1], smallest, name)
         res = memo.get(key, False)
         if res is False:
-            res = _forward_step(stages, i, xi, K[i + 1], backend, smallest, full)
+            res = _step_at(stages, polys, i, xi, k_next, backend, smallest, full)
         elif full and res is not None and res[1] is None:
-            res = _complete_step(stages, i, xi, K[i + 1], backend, smallest, res[0])
+            res = _complete_step(stages, i, xi, k_next, backend, smallest, res[0])
         else:
             return res
         if res is not None and res[1] is not None:
@@ -530,27 +554,30 @@ def _walk(stages, x0, K, backend, smallest, full):
         return res
 
     for i in range(n):
-        res = _step(i, x[i])
+        xi = x[i]
+        res = _step(i, xi)
         if res is None:
             # rounding at a tight controllable bound: retry from marginally lower states (at
             # the upper bound of K_i) or higher ones (at its lower bound, where the
             # smallest-s̈ pass runs), staying inside K_i
-            lo, hi = K[i]
-            sign = 1.0 if x[i] - lo < hi - x[i] else -1.0
+            lo, hi = Kl[i]
+            sign = 1.0 if xi - lo < hi - xi else -1.0
             for shrink in (1e-9, 1e-7, 1e-5):
-                xi = min(max(x[i] * (1.0 + sign * shrink), lo), hi)
-                res = _step(i, xi)
+                xs = min(max(xi * (1.0 + sign * shrink), lo), hi)
+                res = _step(i, xs)
                 if res is not None:
-                    x[i] = xi
+                    x[i] = xi = xs
                     break
             if res is None:
                 raise InfeasibleError(
-                    f"forward pass stuck at stage {i} (s = {stages.s[i]:.4f}, x = {x[i]:.6g})"
+                    f"forward pass stuck at stage {i} (s = {stages.s[i]:.4f}, x = {xi:.6g})"
                 )
-        u[i], y = res
+        ui, y = res
+        ui = u[i] = float(ui)
         ys.append(y)
-        x[i + 1] = min(max(x[i] + 2.0 * stages.delta[i] * u[i], K[i + 1, 0]), K[i + 1, 1])
-    return x, u, ys
+        k_next = Kl[i + 1]
+        x[i + 1] = min(max(xi + 2.0 * deltas[i] * ui, k_next[0]), k_next[1])
+    return np.array(x), np.array(u), ys
 
 
 def periodic_profile(
