@@ -357,21 +357,55 @@ def controllable_sets(stages, terminal, backend):
                 continue
         cache = _stage_cache(stages, i)
         GG, hh = cache.G_to, _rhs_to(cache, k_next)
-        nv = GG.shape[1]
-        c = np.zeros(nv)
-        c[1] = -1.0
-        y_hi = backend.solve(c, GG, hh)
+        band = (-float(hh[-1]), float(hh[-2]))  # w_lo <= x + 2Δu <= w_hi, relaxed
+        y_hi = _band_optimum(stages, i, backend, GG, hh, band, -1.0)
         if y_hi is None:
             K[i + 1 :] = rows[i + 1 :]
             return K, i
-        c[1] = 1.0
-        y_lo = backend.solve(c, GG, hh)
+        y_lo = _band_optimum(stages, i, backend, GG, hh, band, 1.0)
         if y_lo is None:  # the back end's tolerance, near a degenerate (point-like) set
             y_lo = y_hi  # conservative: K_i shrinks to the point found, never grows
         lo, hi = float(max(y_lo[1], 0.0)), float(min(y_hi[1], X_CAP))
         rows[i] = k_next = (hi if lo > hi else lo, hi)
     K[:] = rows
     return K, None
+
+
+#: A band row counts as inactive at a kept optimum (:func:`_band_optimum`) when the optimum's
+#: next state ``x + 2Δu`` is farther than this from it, relative to ``1 + |x + 2Δu|`` [-]
+#: (far beyond the LP's accuracy, 1e-9).
+BAND_MARGIN = 1e-7
+
+
+def _band_optimum(stages, i, backend, G, h, band, sign):
+    """The optimum of ``minimise sign·x`` over stage i's rows G y <= h (its next-state band
+    ``band = (w_lo, w_hi)`` the last two rows): the backward pass's LP, or the optimum kept
+    from an earlier pass over the same stage where it is still optimal.
+
+    The passes over one stage problem (the periodic search's free terminal set, then {v})
+    differ in the band only. A kept optimum y of the band (a, b) is the optimum of the new
+    band (a', b') when it lies in it and each band row it was not kept from is inactive at y
+    (farther than :data:`BAND_MARGIN`): an LP's optimum does not depend on its inactive rows,
+    so y is optimal without them, and so over any set between that one and the new band's
+    that holds y. (Where the band is the same, the LP is the same.) Otherwise the LP is
+    solved, and its optimum kept. None when the LP is infeasible.
+    """
+    name = getattr(backend, "name", None)
+    kept = stages.__dict__.setdefault("_band_optima", {})
+    key = (i, sign, name)
+    entry = kept.get(key) if name is not None else None
+    w_lo, w_hi = band
+    if entry is not None:
+        y, a, b, w = entry
+        margin = BAND_MARGIN * (1.0 + abs(w))
+        if w_lo <= w <= w_hi and (b == w_hi or w < b - margin) and (a == w_lo or w > a + margin):
+            return y
+    c = np.zeros(G.shape[1])
+    c[1] = sign
+    y = backend.solve(c, G, h)
+    if y is not None and name is not None:
+        kept[key] = (y, w_lo, w_hi, float(y[1] + 2.0 * float(stages.delta[i]) * y[0]))
+    return y
 
 
 def _deltas(stages) -> list:
