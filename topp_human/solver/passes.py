@@ -189,24 +189,33 @@ class _StageRows:
 
 
 def _stage_cache(stages, i) -> _StageRows:
-    """Stage i's :class:`_StageRows`, built on first use and kept on ``stages``."""
+    """Stage i's :class:`_StageRows`, built on first use and kept on ``stages``; built for
+    every stage of i's shape at once (the same numbers as stage by stage: the band rows
+    ``[2Δ, 1]``, ``[-2Δ, -1]`` appended, the x column taken out)."""
     cache = stages.__dict__.setdefault("_stage_rows_cache", {})
     rows = cache.get(i)
     if rows is None:
-        G = stages.G[i]
-        delta = float(stages.delta[i])
-        band = np.array([[2.0 * delta, 1.0], [-2.0 * delta, -1.0]])
-        extra = np.zeros((2, G.shape[1]))
-        extra[:, :2] = band
-        G_to = np.vstack([G, extra])
-        rows = _StageRows(
-            h=relaxed_h(stages, i),
-            G_to=G_to,
-            band_sum=float(np.abs(band).sum(axis=1)[0]),
-            G_fixed_x=np.delete(G_to, 1, axis=1),
-            x_col=G_to[:, 1].copy(),
-        )
-        cache[i] = rows
+        shape = stages.G[i].shape
+        idx = [j for j in range(len(stages.G)) if stages.G[j].shape == shape and j not in cache]
+        two_d = [2.0 * float(stages.delta[j]) for j in idx]
+        m, n = shape
+        G_to = np.zeros((len(idx), m + 2, n))
+        G_to[:, :m] = np.stack([stages.G[j] for j in idx])
+        G_to[:, m, 0] = two_d
+        G_to[:, m, 1] = 1.0
+        G_to[:, m + 1, 0] = [-t for t in two_d]
+        G_to[:, m + 1, 1] = -1.0
+        G_fixed_x = np.delete(G_to, 1, axis=2)
+        x_col = G_to[:, :, 1].copy()
+        for k, j in enumerate(idx):
+            cache[j] = _StageRows(
+                h=relaxed_h(stages, j),
+                G_to=G_to[k],
+                band_sum=abs(two_d[k]) + 1.0,
+                G_fixed_x=G_fixed_x[k],
+                x_col=x_col[k],
+            )
+        rows = cache[i]
     return rows
 
 
@@ -477,8 +486,9 @@ def _polygon_u(stages, i, poly, x, k_next, smallest):
     span = poly.u_range(x)
     if span is None:
         return None
-    w_lo, w_hi = _band(stages.delta[i], k_next)
-    two_d = 2.0 * float(stages.delta[i])
+    delta = _deltas(stages)[i]
+    w_lo, w_hi = _band(delta, k_next)
+    two_d = 2.0 * delta
     lo, hi = max(span[0], (w_lo - x) / two_d), min(span[1], (w_hi - x) / two_d)
     if hi < lo <= hi + POLY_TOL * (1.0 + abs(lo) + abs(hi)):
         lo = hi = 0.5 * (lo + hi)  # the band touches S at a vertex (rounding)
