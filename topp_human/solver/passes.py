@@ -125,6 +125,16 @@ class LPBackend:
         raise SolverError(f"stage LP: {res.solver} gave no verdict ({res.message})")
 
 
+def _solve_stage_lp(backend, c, G, h):
+    """``backend.solve(c, G, h)`` for the passes' own stage LPs (c, G, h float64 arrays of
+    matching shapes, G writable: the kept rows of :func:`_stage_cache`): an
+    :class:`LPBackend` goes to its solver's fast path without re-checking the arrays (the
+    same call as :meth:`LPBackend.solve` makes for them)."""
+    if type(backend) is LPBackend:
+        return backend._solver.solve_point(c, G, h)
+    return backend.solve(c, G, h)
+
+
 def relaxed_rhs(h, G):
     """Right-hand sides relaxed by the feasibility tolerance ROW_TOL (absorbs rounding).
 
@@ -411,7 +421,7 @@ def _band_optimum(stages, i, backend, G, h, band, sign):
             return y
     c = np.zeros(G.shape[1])
     c[1] = sign
-    y = backend.solve(c, G, h)
+    y = _solve_stage_lp(backend, c, G, h)
     if y is not None and name is not None:
         kept[key] = (y, w_lo, w_hi, float(y[1] + 2.0 * float(stages.delta[i]) * y[0]))
     return y
@@ -518,7 +528,7 @@ def _lp_step(stages, i, x, k_next, backend, smallest):
     GG = cache.G_fixed_x  # variables [u, z..., d]
     c = np.zeros(GG.shape[1])
     c[0] = 1.0 if smallest else -1.0
-    y = backend.solve(c, GG, hh)
+    y = _solve_stage_lp(backend, c, GG, hh)
     if y is None:
         return None
     out = np.empty(y.size + 1)
