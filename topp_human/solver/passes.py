@@ -403,11 +403,31 @@ def _band_optimum(stages, i, backend, G, h, band, sign):
 
     The passes over one stage problem (the periodic search's free terminal set, then {v})
     differ in the band only. A kept optimum y of the band (a, b) is the optimum of the new
-    band (a', b') when it lies in it and each band row it was not kept from is inactive at y
-    (farther than :data:`BAND_MARGIN`): an LP's optimum does not depend on its inactive rows,
-    so y is optimal without them, and so over any set between that one and the new band's
-    that holds y. (Where the band is the same, the LP is the same.) Otherwise the LP is
-    solved, and its optimum kept. None when the LP is infeasible.
+    band (a', b') when it lies in the new band and each side that changed (a' != a, b' != b)
+    was inactive at y (farther than :data:`BAND_MARGIN`): an LP's optimum does not depend on
+    its inactive rows, so y is also optimal without those sides, hence over every smaller set
+    that holds y, the new band's among them. (Where the band is the same, the LP is the
+    same.) Otherwise the LP is solved, and its optimum kept. None when the LP is infeasible.
+
+    Parameters
+    ----------
+    stages : Stages
+    i : int
+        The stage.
+    backend : LPBackend
+    G : ndarray, shape (m + 2, n)
+        The stage's rows and its two band rows (:func:`_stage_cache`'s ``G_to``).
+    h : ndarray, shape (m + 2,)
+        Their right-hand sides (:func:`_rhs_to`).
+    band : (float, float)
+        The relaxed band ``(w_lo, w_hi)`` on ``x + 2Δu`` [1/s²], the same numbers as h's last
+        two entries (``-h[-1]``, ``h[-2]``).
+    sign : float
+        -1.0 for the largest x, 1.0 for the smallest.
+
+    Returns
+    -------
+    ndarray, shape (n,), or None
     """
     name = getattr(backend, "name", None)
     kept = stages.__dict__.setdefault("_band_optima", {})
