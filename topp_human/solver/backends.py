@@ -36,6 +36,9 @@ more than ten times the back end's accuracy (:func:`row_excess`, relative to eac
 DAQP was seen to return the optimal objective on a degenerate vertex (five rows active among
 four variables) with its free force components off, violating a torque row by 2e-5 N·m
 (9e-5 relatively), which the fixed point's exact re-check then rejected at every redo.
+Before HiGHS, DAQP tries once more with a stronger proximal term
+(:meth:`DAQPBackend.solve_retry`), whose point is kept only if it meets its rows and is
+certified optimal (:func:`kkt_certified`); an "infeasible" verdict is always HiGHS's.
 
 Accuracy of the returned point by back end (the larger of its objective gap and its largest
 normalised row violation, relative to 1 + ‖y‖∞, on random stage LPs; measured by
@@ -86,6 +89,8 @@ __all__ = [
     "QPSolversBackend",
     "available_backends",
     "get_backend",
+    "kkt_certified",
+    "meets_rows",
     "register_backend",
     "row_excess",
 ]
@@ -251,6 +256,47 @@ class DAQPBackend(Backend):
             **self.options,
         )
         return exitflag, y
+
+    retry_options = {"eta_prox": 1e-12, "eps_prox": 1e-3}
+    """The second try's settings (:meth:`solve_retry`): a stronger proximal term (``eps_prox``,
+    the weight of ``|y - y_k|²`` in each proximal iteration; DAQP chooses its own for an LP
+    otherwise)."""
+
+    def solve_retry(self, c, G, h):
+        """A second DAQP solve with a stronger proximal term (:attr:`retry_options`): the
+        optimal y (shape (n,)), or None when DAQP finds none or its point is not certified.
+
+        DAQP with :attr:`options` reports "infeasible" on LPs whose admissible set is a point
+        to rounding: a forward step of double support from a state on the top of its
+        controllable set, where the backward pass's optimum put it (15 of the default verified
+        solve's 1,648 stage LPs, each then solved by HiGHS at about 2.4 ms). The stronger
+        proximal term solves 13 of them, their objective equal to HiGHS's to 1e-16 relative.
+
+        The point is returned only when it meets its rows (the check of :meth:`LPSolver.solve`:
+        the absolute residual, or each row relative to its size, within
+        :data:`FEASIBILITY_FACTOR` times :attr:`accuracy`) and DAQP's multipliers λ certify it
+        (:func:`kkt_certified`). Otherwise the caller asks HiGHS, as before.
+        """
+        m, n = G.shape
+        bupper = np.empty(n + m)
+        bupper[:n] = LP_BOX
+        bupper[n:] = h
+        blower = np.full(n + m, -DAQP_NO_BOUND)
+        blower[:n] = -LP_BOX
+        y, _, exitflag, info = daqp.solve(
+            np.zeros((n, n)),
+            np.array(c, dtype=float),
+            np.array(G, dtype=float),
+            bupper,
+            blower,
+            np.zeros(n + m, dtype=np.intc),
+            **self.retry_options,
+        )
+        if exitflag <= 0:
+            return None
+        if not meets_rows(G, h, y, FEASIBILITY_FACTOR * self.accuracy):
+            return None
+        return y if kkt_certified(c, G, h, y, info["lam"]) else None
 
     def solve(self, c, G, h):  # noqa: D102 (see Backend.solve)
         m, n = G.shape
@@ -548,11 +594,8 @@ class LPSolver:
         if type(backend) is DAQPBackend:
             flag, y = backend.solve_raw(c, G, h)
             tol = FEASIBILITY_FACTOR * backend.accuracy
-            # :meth:`solve`'s two checks of an optimum (the absolute residual, then each row
-            # relative to its size) on this point, without solving the LP again there
-            if flag > 0 and (
-                G.shape[0] == 0 or (G.dot(y) - h).max() <= tol or row_excess(G, h, y) <= tol
-            ):
+            # :meth:`solve`'s check of an optimum on this point, without solving the LP again
+            if flag > 0 and meets_rows(G, h, y, tol):
                 y.setflags(write=False)
                 return y
         elif type(backend) is ExactBackend:
@@ -606,13 +649,12 @@ class LPSolver:
         if backend.trusted:
             return res
         if res.status is LPStatus.OPTIMAL:
-            tol = FEASIBILITY_FACTOR * backend.accuracy
-            # the scale of each row is at least 1: most points pass on the residual alone
-            if G.shape[0] == 0 or (G.dot(res.y) - h).max() <= tol:
+            if meets_rows(G, h, res.y, FEASIBILITY_FACTOR * backend.accuracy):
                 return res
             excess = row_excess(G, h, res.y)
-            if excess <= tol:
-                return res
+            second = _second_try(backend, c, G, h)
+            if second is not None:
+                return second
             # an "optimal" point outside its own rows (DAQP on a degenerate vertex was seen to
             # return the right objective with free components off by 1e-6 relatively): HiGHS
             check = _run(self._confirm, c, G, h)
@@ -631,6 +673,9 @@ class LPSolver:
                 f"{backend.name}'s optimum violated its rows by {excess:.3g} (relative); "
                 f"HiGHS: {check.status.value} {check.message}".rstrip(),
             )
+        second = _second_try(backend, c, G, h)
+        if second is not None:
+            return second
         check = _run(self._confirm, c, G, h)
         logger.debug("%s: %s; HiGHS: %s", backend.name, res.message, check.status.value)
         return LPResult(
@@ -640,6 +685,78 @@ class LPSolver:
             f"{backend.name} reported {res.status.value} ({res.message}); HiGHS: "
             f"{check.status.value} {check.message}".rstrip(),
         )
+
+
+def _second_try(backend, c, G, h):
+    """DAQP's certified second try (:meth:`DAQPBackend.solve_retry`) as an OPTIMAL
+    :class:`LPResult`, or None (another back end, or no certified point: HiGHS decides)."""
+    if not isinstance(backend, DAQPBackend):
+        return None
+    try:
+        y = backend.solve_retry(c, G, h)
+    except Exception:  # noqa: BLE001 (any failure inside DAQP: HiGHS decides, as before)
+        logger.debug("DAQP's second try raised", exc_info=True)
+        return None
+    if y is None:
+        return None
+    logger.debug("%s: certified optimum on the second try (stronger proximal term)", backend.name)
+    return LPResult(LPStatus.OPTIMAL, y, backend.name, "second try, stronger proximal term")
+
+
+#: Tolerances of :func:`kkt_certified`: the dual residual relative to the size of its terms,
+#: a multiplier's negative part relative to the largest, and the duality gap relative to
+#: ``1 + |c·y|`` [-].
+KKT_DUAL_TOL = 1e-10
+KKT_SIGN_TOL = 1e-10
+KKT_GAP_TOL = 1e-9
+
+
+def kkt_certified(c, G, h, y, lam) -> bool:
+    """Whether y is certified optimal for ``min c·y, G y <= h, |y_j| <= LP_BOX`` by the
+    bounds that ``lam`` names active.
+
+    ``lam`` (shape (n + m,), DAQP's layout: the n box rows, then the m rows) names the active
+    bounds (its nonzero entries; a box entry's sign names the side, > 0 the upper). On them
+    the multipliers are solved again (least squares, ``Nᵀ μ = -c`` with N the active rows,
+    outward), so that the certificate does not rest on the accuracy of DAQP's own: y is
+    certified when μ >= 0 (to :data:`KKT_SIGN_TOL` of the largest), the residual
+    ``|Nᵀ μ + c|∞`` is within :data:`KKT_DUAL_TOL` of ``|c|∞ + |N|ᵀ |μ|`` (rounding), and
+    the duality gap ``Σ μ_i slack_i`` within :data:`KKT_GAP_TOL` (1 + |c·y|). Then for every
+    feasible y', ``c·y' >= c·y - gap`` up to the residual's rounding. An incomplete active
+    set (an iterate short of the optimum) leaves a residual and is not certified.
+
+    Parameters
+    ----------
+    c : ndarray, shape (n,)
+    G : ndarray, shape (m, n)
+    h : ndarray, shape (m,)
+    y : ndarray, shape (n,)
+    lam : ndarray, shape (n + m,)
+
+    Returns
+    -------
+    bool
+    """
+    lam = np.asarray(lam, dtype=float)
+    c = np.asarray(c, dtype=float)
+    n = y.size
+    if lam.shape != (n + G.shape[0],) or not np.all(np.isfinite(lam)):
+        return False
+    box = np.flatnonzero(lam[:n])
+    rows = np.flatnonzero(lam[n:])
+    sign = np.sign(lam[box])
+    N = np.vstack([np.eye(n)[box] * sign[:, None], G[rows]])  # active rows, outward normals
+    rhs = np.concatenate([np.full(box.size, float(LP_BOX)), h[rows]])
+    if N.shape[0] == 0:
+        return not np.any(c)
+    mu = np.linalg.lstsq(N.T, -c, rcond=None)[0]
+    scale = np.abs(c).max() + (np.abs(N).T.dot(np.abs(mu))).max()
+    if np.abs(N.T.dot(mu) + c).max() > KKT_DUAL_TOL * scale:
+        return False
+    if mu.min() < -KKT_SIGN_TOL * np.abs(mu).max():
+        return False
+    gap = float(np.maximum(mu, 0.0).dot(np.maximum(rhs - N.dot(y), 0.0)))
+    return gap <= KKT_GAP_TOL * (1.0 + abs(float(c.dot(y))))
 
 
 #: An untrusted back end's OPTIMAL point whose :func:`row_excess` exceeds this multiple of
@@ -667,6 +784,40 @@ def row_excess(G, h, y) -> float:
         return 0.0
     excess = (G @ y - h) / (1.0 + np.abs(h) + np.abs(G) @ np.abs(y))
     return max(float(excess.max()), 0.0)
+
+
+def meets_rows(G, h, y, tol: float) -> bool:
+    """Whether a point meets ``G y <= h`` to ``tol``: ``row_excess(G, h, y) <= tol``, or the
+    absolute residual ``max (G y - h) <= tol`` (the scale of each row is at least 1, so most
+    points pass on the residual alone).
+
+    The same verdict as the two checks one after the other, cheaper: a row whose residual is
+    at most ``tol (1 + |h_i|)`` has a relative excess at most ``tol`` (its size is at least
+    ``1 + |h_i|``), so only the other rows are sized.
+
+    Parameters
+    ----------
+    G : ndarray, shape (m, n)
+    h : ndarray, shape (m,)
+    y : ndarray, shape (n,)
+    tol : float
+        Relative tolerance [-].
+
+    Returns
+    -------
+    bool
+    """
+    if G.shape[0] == 0:
+        return True
+    r = G.dot(y)
+    r -= h
+    if r.max() <= tol:
+        return True
+    big = r > tol * (1.0 + np.abs(h))
+    if not big.any():
+        return True
+    excess = r[big] / (1.0 + np.abs(h[big]) + np.abs(G[big]) @ np.abs(y))
+    return float(excess.max()) <= tol
 
 
 def _run(backend: Backend, c, G, h) -> LPResult:

@@ -125,6 +125,16 @@ class LPBackend:
         raise SolverError(f"stage LP: {res.solver} gave no verdict ({res.message})")
 
 
+def _solve_stage_lp(backend, c, G, h):
+    """``backend.solve(c, G, h)`` for the passes' own stage LPs (c, G, h float64 arrays of
+    matching shapes, G writable: the kept rows of :func:`_stage_cache`): an
+    :class:`LPBackend` goes to its solver's fast path without re-checking the arrays (the
+    same call as :meth:`LPBackend.solve` makes for them)."""
+    if type(backend) is LPBackend:
+        return backend._solver.solve_point(c, G, h)
+    return backend.solve(c, G, h)
+
+
 def relaxed_rhs(h, G):
     """Right-hand sides relaxed by the feasibility tolerance ROW_TOL (absorbs rounding).
 
@@ -189,24 +199,33 @@ class _StageRows:
 
 
 def _stage_cache(stages, i) -> _StageRows:
-    """Stage i's :class:`_StageRows`, built on first use and kept on ``stages``."""
+    """Stage i's :class:`_StageRows`, built on first use and kept on ``stages``; built for
+    every stage of i's shape at once (the same numbers as stage by stage: the band rows
+    ``[2Δ, 1]``, ``[-2Δ, -1]`` appended, the x column taken out)."""
     cache = stages.__dict__.setdefault("_stage_rows_cache", {})
     rows = cache.get(i)
     if rows is None:
-        G = stages.G[i]
-        delta = float(stages.delta[i])
-        band = np.array([[2.0 * delta, 1.0], [-2.0 * delta, -1.0]])
-        extra = np.zeros((2, G.shape[1]))
-        extra[:, :2] = band
-        G_to = np.vstack([G, extra])
-        rows = _StageRows(
-            h=relaxed_h(stages, i),
-            G_to=G_to,
-            band_sum=float(np.abs(band).sum(axis=1)[0]),
-            G_fixed_x=np.delete(G_to, 1, axis=1),
-            x_col=G_to[:, 1].copy(),
-        )
-        cache[i] = rows
+        shape = stages.G[i].shape
+        idx = [j for j in range(len(stages.G)) if stages.G[j].shape == shape and j not in cache]
+        two_d = [2.0 * float(stages.delta[j]) for j in idx]
+        m, n = shape
+        G_to = np.zeros((len(idx), m + 2, n))
+        G_to[:, :m] = np.stack([stages.G[j] for j in idx])
+        G_to[:, m, 0] = two_d
+        G_to[:, m, 1] = 1.0
+        G_to[:, m + 1, 0] = [-t for t in two_d]
+        G_to[:, m + 1, 1] = -1.0
+        G_fixed_x = np.delete(G_to, 1, axis=2)
+        x_col = G_to[:, :, 1].copy()
+        for k, j in enumerate(idx):
+            cache[j] = _StageRows(
+                h=relaxed_h(stages, j),
+                G_to=G_to[k],
+                band_sum=abs(two_d[k]) + 1.0,
+                G_fixed_x=G_fixed_x[k],
+                x_col=x_col[k],
+            )
+        rows = cache[i]
     return rows
 
 
@@ -342,31 +361,98 @@ def controllable_sets(stages, terminal, backend):
     K = np.full((n + 1, 2), np.nan)
     K[n] = terminal
     polys = _polygons(stages, backend)
+    deltas = _deltas(stages)
+    # the sets as Python floats (the same numbers as K's rows: float64 either way), written to
+    # K at the end or where the pass stops
+    rows = [None] * (n + 1)
+    rows[n] = k_next = (float(K[n, 0]), float(K[n, 1]))
     for i in range(n - 1, -1, -1):
         poly = None if polys is None else polys[i]
         if poly is not None:
-            span = poly.x_range(*_band(stages.delta[i], K[i + 1]))
+            span = poly.x_range(*_band(deltas[i], k_next))
             if span is not None:
-                K[i] = [max(span[0], 0.0), min(span[1], X_CAP)]
-                if K[i, 0] > K[i, 1]:
-                    K[i, 0] = K[i, 1]
+                lo, hi = max(span[0], 0.0), min(span[1], X_CAP)
+                rows[i] = k_next = (hi if lo > hi else lo, hi)
                 continue
         cache = _stage_cache(stages, i)
-        GG, hh = cache.G_to, _rhs_to(cache, K[i + 1])
-        nv = GG.shape[1]
-        c = np.zeros(nv)
-        c[1] = -1.0
-        hi = backend.solve(c, GG, hh)
-        if hi is None:
+        GG, hh = cache.G_to, _rhs_to(cache, k_next)
+        band = (-float(hh[-1]), float(hh[-2]))  # w_lo <= x + 2Δu <= w_hi, relaxed
+        y_hi = _band_optimum(stages, i, backend, GG, hh, band, -1.0)
+        if y_hi is None:
+            K[i + 1 :] = rows[i + 1 :]
             return K, i
-        c[1] = 1.0
-        lo = backend.solve(c, GG, hh)
-        if lo is None:  # the back end's tolerance, near a degenerate (point-like) set
-            lo = hi  # conservative: K_i shrinks to the point found, never grows
-        K[i] = [max(lo[1], 0.0), min(hi[1], X_CAP)]
-        if K[i, 0] > K[i, 1]:
-            K[i, 0] = K[i, 1]
+        y_lo = _band_optimum(stages, i, backend, GG, hh, band, 1.0)
+        if y_lo is None:  # the back end's tolerance, near a degenerate (point-like) set
+            y_lo = y_hi  # conservative: K_i shrinks to the point found, never grows
+        lo, hi = float(max(y_lo[1], 0.0)), float(min(y_hi[1], X_CAP))
+        rows[i] = k_next = (hi if lo > hi else lo, hi)
+    K[:] = rows
     return K, None
+
+
+#: A band row counts as inactive at a kept optimum (:func:`_band_optimum`) when the optimum's
+#: next state ``x + 2Δu`` is farther than this from it, relative to ``1 + |x + 2Δu|`` [-]
+#: (far beyond the LP's accuracy, 1e-9).
+BAND_MARGIN = 1e-7
+
+
+def _band_optimum(stages, i, backend, G, h, band, sign):
+    """The optimum of ``minimise sign·x`` over stage i's rows G y <= h (its next-state band
+    ``band = (w_lo, w_hi)`` the last two rows): the backward pass's LP, or the optimum kept
+    from an earlier pass over the same stage where it is still optimal.
+
+    The passes over one stage problem (the periodic search's free terminal set, then {v})
+    differ in the band only. A kept optimum y of the band (a, b) is the optimum of the new
+    band (a', b') when it lies in the new band and each side that changed (a' != a, b' != b)
+    was inactive at y (farther than :data:`BAND_MARGIN`): an LP's optimum does not depend on
+    its inactive rows, so y is also optimal without those sides, hence over every smaller set
+    that holds y, the new band's among them. (Where the band is the same, the LP is the
+    same.) Otherwise the LP is solved, and its optimum kept. None when the LP is infeasible.
+
+    Parameters
+    ----------
+    stages : Stages
+    i : int
+        The stage.
+    backend : LPBackend
+    G : ndarray, shape (m + 2, n)
+        The stage's rows and its two band rows (:func:`_stage_cache`'s ``G_to``).
+    h : ndarray, shape (m + 2,)
+        Their right-hand sides (:func:`_rhs_to`).
+    band : (float, float)
+        The relaxed band ``(w_lo, w_hi)`` on ``x + 2Δu`` [1/s²], the same numbers as h's last
+        two entries (``-h[-1]``, ``h[-2]``).
+    sign : float
+        -1.0 for the largest x, 1.0 for the smallest.
+
+    Returns
+    -------
+    ndarray, shape (n,), or None
+    """
+    name = getattr(backend, "name", None)
+    kept = stages.__dict__.setdefault("_band_optima", {})
+    key = (i, sign, name)
+    entry = kept.get(key) if name is not None else None
+    w_lo, w_hi = band
+    if entry is not None:
+        y, a, b, w = entry
+        margin = BAND_MARGIN * (1.0 + abs(w))
+        if w_lo <= w <= w_hi and (b == w_hi or w < b - margin) and (a == w_lo or w > a + margin):
+            return y
+    c = np.zeros(G.shape[1])
+    c[1] = sign
+    y = _solve_stage_lp(backend, c, G, h)
+    if y is not None and name is not None:
+        kept[key] = (y, w_lo, w_hi, float(y[1] + 2.0 * float(stages.delta[i]) * y[0]))
+    return y
+
+
+def _deltas(stages) -> list:
+    """The stages' widths Δ as Python floats (``stages.delta``'s values), kept on ``stages``."""
+    out = stages.__dict__.get("_delta_list")
+    if out is None:
+        out = stages.__dict__["_delta_list"] = [float(d) for d in stages.delta]
+    return out
 
 
 def _forward_step(stages, i, x, k_next, backend, smallest=False, full=True):
@@ -377,6 +463,12 @@ def _forward_step(stages, i, x, k_next, backend, smallest=False, full=True):
     LP the full step falls back to where they cannot be recovered from the polygon) are left
     out; :func:`_complete_step` adds them, as the full step takes them.
     """
+    polys = _polygons(stages, backend) if stages.G[i].shape[1] != 2 else None
+    return _step_at(stages, polys, i, x, k_next, backend, smallest, full)
+
+
+def _step_at(stages, polys, i, x, k_next, backend, smallest, full):
+    """:func:`_forward_step` with the stages' polygons (:func:`_polygons`) given."""
     # the same relaxed rows as the backward pass, so that every x it declared controllable
     # passes here too
     if stages.G[i].shape[1] == 2:
@@ -398,7 +490,6 @@ def _forward_step(stages, i, x, k_next, backend, smallest=False, full=True):
             u_hi = u_lo = 0.5 * (u_lo + u_hi)
         u = u_lo if smallest else u_hi
         return u, np.array([u, x])
-    polys = _polygons(stages, backend)
     poly = None if polys is None else polys[i]
     if poly is not None:
         u = _polygon_u(stages, i, poly, x, k_next, smallest)
@@ -425,8 +516,9 @@ def _polygon_u(stages, i, poly, x, k_next, smallest):
     span = poly.u_range(x)
     if span is None:
         return None
-    w_lo, w_hi = _band(stages.delta[i], k_next)
-    two_d = 2.0 * float(stages.delta[i])
+    delta = _deltas(stages)[i]
+    w_lo, w_hi = _band(delta, k_next)
+    two_d = 2.0 * delta
     lo, hi = max(span[0], (w_lo - x) / two_d), min(span[1], (w_hi - x) / two_d)
     if hi < lo <= hi + POLY_TOL * (1.0 + abs(lo) + abs(hi)):
         lo = hi = 0.5 * (lo + hi)  # the band touches S at a vertex (rounding)
@@ -456,7 +548,7 @@ def _lp_step(stages, i, x, k_next, backend, smallest):
     GG = cache.G_fixed_x  # variables [u, z..., d]
     c = np.zeros(GG.shape[1])
     c[0] = 1.0 if smallest else -1.0
-    y = backend.solve(c, GG, hh)
+    y = _solve_stage_lp(backend, c, GG, hh)
     if y is None:
         return None
     out = np.empty(y.size + 1)
@@ -502,26 +594,32 @@ def _walk(stages, x0, K, backend, smallest, full):
     polygon gave u alone: :func:`_forward_step`), for the periodic search, which reads the
     states only."""
     n = len(stages.G)
-    x = np.zeros(n + 1)
-    u = np.zeros(n)
+    # states, means and sets as Python floats (the same float64 numbers as arrays would hold,
+    # with the same operations), the arrays built at the end
+    x = [0.0] * (n + 1)
+    u = [0.0] * n
     ys = []
-    x[0] = x0
+    x[0] = float(x0)
+    Kl = np.asarray(K, dtype=float).tolist()
+    deltas = _deltas(stages)
     memo = stages.__dict__.setdefault("_forward_steps", {})
     name = getattr(backend, "name", None)  # (a back end without a name: no memo)
+    polys = _polygons(stages, backend) if any(G.shape[1] != 2 for G in stages.G) else None
 
     def _step(i, xi):
         # a forward step depends on (stage, x, K_{i+1}, direction, back end) alone, and the
         # periodic search's passes from nearby starts meet on the same clamped states after a
         # few stages: each distinct step is solved once per stages (the same answer); a step
         # kept without its y (a search's) gets it on its first full use
+        k_next = Kl[i + 1]
         if name is None:
-            return _forward_step(stages, i, xi, K[i + 1], backend, smallest, full)
-        key = (i, float(xi), float(K[i + 1, 0]), float(K[i + 1, 1]), smallest, name)
+            return _step_at(stages, polys, i, xi, k_next, backend, smallest, full)
+        key = (i, xi, k_next[0], k_next[1], smallest, name)
         res = memo.get(key, False)
         if res is False:
-            res = _forward_step(stages, i, xi, K[i + 1], backend, smallest, full)
+            res = _step_at(stages, polys, i, xi, k_next, backend, smallest, full)
         elif full and res is not None and res[1] is None:
-            res = _complete_step(stages, i, xi, K[i + 1], backend, smallest, res[0])
+            res = _complete_step(stages, i, xi, k_next, backend, smallest, res[0])
         else:
             return res
         if res is not None and res[1] is not None:
@@ -530,27 +628,30 @@ def _walk(stages, x0, K, backend, smallest, full):
         return res
 
     for i in range(n):
-        res = _step(i, x[i])
+        xi = x[i]
+        res = _step(i, xi)
         if res is None:
             # rounding at a tight controllable bound: retry from marginally lower states (at
             # the upper bound of K_i) or higher ones (at its lower bound, where the
             # smallest-s̈ pass runs), staying inside K_i
-            lo, hi = K[i]
-            sign = 1.0 if x[i] - lo < hi - x[i] else -1.0
+            lo, hi = Kl[i]
+            sign = 1.0 if xi - lo < hi - xi else -1.0
             for shrink in (1e-9, 1e-7, 1e-5):
-                xi = min(max(x[i] * (1.0 + sign * shrink), lo), hi)
-                res = _step(i, xi)
+                xs = min(max(xi * (1.0 + sign * shrink), lo), hi)
+                res = _step(i, xs)
                 if res is not None:
-                    x[i] = xi
+                    x[i] = xi = xs
                     break
             if res is None:
                 raise InfeasibleError(
-                    f"forward pass stuck at stage {i} (s = {stages.s[i]:.4f}, x = {x[i]:.6g})"
+                    f"forward pass stuck at stage {i} (s = {stages.s[i]:.4f}, x = {xi:.6g})"
                 )
-        u[i], y = res
+        ui, y = res
+        ui = u[i] = float(ui)
         ys.append(y)
-        x[i + 1] = min(max(x[i] + 2.0 * stages.delta[i] * u[i], K[i + 1, 0]), K[i + 1, 1])
-    return x, u, ys
+        k_next = Kl[i + 1]
+        x[i + 1] = min(max(xi + 2.0 * deltas[i] * ui, k_next[0]), k_next[1])
+    return np.array(x), np.array(u), ys
 
 
 def periodic_profile(
