@@ -19,8 +19,8 @@ from scipy.optimize import linprog
 
 from topp_human.solver import passes
 from topp_human.solver.backends import LP_BOX, LPSolver, meets_rows
-from topp_human.solver.engine import build_problem
 from topp_human.solver.options import SolveOptions
+from topp_human.solver.problem import build_problem
 
 
 def _stage(rng, m, n, delta):
