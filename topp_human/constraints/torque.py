@@ -161,24 +161,39 @@ def _largest_excess(
     sd0 = _sample(s_lo, s_hi, m, True, True)
     rows = np.arange(sd0.shape[0])
 
-    def excess_at(sd):
-        line = value[:, None] + slope[:, None] * (sd**2 - xa[:, None])
-        return line - sign * limits_at(sd, None, which)[which]
+    def excess_at(sd):  # line - sign * tau, in place (sign = ±1: the same numbers)
+        line = sd**2
+        line -= xa[:, None]
+        line *= slope[:, None]
+        line += value[:, None]
+        tau = limits_at(sd, None, which)[which]
+        if sign == 1.0:
+            return np.subtract(line, tau, out=line)
+        if sign == -1.0:
+            return np.add(line, tau, out=line)
+        return line - sign * tau
 
     ex0 = excess_at(sd0)
     best = ex0.max(axis=1)
     order = np.argsort(-ex0, axis=1)[:, :candidates]
-    for c in range(order.shape[1]):
-        centre = sd0[rows, order[:, c]]
-        width = (s_hi - s_lo) / (m - 1)
-        for _ in range(2):
-            sd = _sample(np.maximum(centre - width, s_lo), np.minimum(centre + width, s_hi), m,
-                         True, True)  # fmt: skip
-            ex = excess_at(sd)
-            k = np.argmax(ex, axis=1)
-            best = np.maximum(best, ex[rows, k])
-            centre = sd[rows, k]
-            width = 2.0 * width / (m - 1)
+    # the candidates side by side, shape (N, C, m): each one refined on its own samples, the
+    # same numbers as one candidate at a time (the maximum does not depend on the order)
+    n, c = order.shape
+    t = np.linspace(0.0, 1.0, m)  # _sample's with both ends
+    centre = sd0[rows[:, None], order]
+    width = np.broadcast_to(((s_hi - s_lo) / (m - 1))[:, None], (n, c))
+    lo_end, hi_end = s_lo[:, None], s_hi[:, None]
+    for _ in range(2):
+        c_lo = np.maximum(centre - width, lo_end)
+        c_hi = np.minimum(centre + width, hi_end)
+        sd = c_lo[:, :, None] + (c_hi - c_lo)[:, :, None] * t
+        ex = excess_at(sd.reshape(n, c * m)).reshape(n, c, m)
+        k = np.argmax(ex, axis=2)[:, :, None]
+        best = np.maximum(
+            best, np.take_along_axis(ex, k, axis=2)[:, :, 0].max(axis=1, initial=-np.inf)
+        )
+        centre = np.take_along_axis(sd, k, axis=2)[:, :, 0]
+        width = 2.0 * width / (m - 1)
     return best
 
 
@@ -243,28 +258,38 @@ def _inner_lines(limits_at, s_lo, s_a, s_hi, values, tangents, kinks=None, check
         value = sign * values[which]
         bad = lower > upper
         if np.any(bad):
-            # chords between a left sample (ends included) and a right one: the lowest at a
-            left = _sample(s_lo, s_a, m, True, False)
-            right = _sample(s_a, s_hi, m, False, True)
+            # chords between a left sample (ends included) and a right one: the lowest at a;
+            # at the points where L > R only (each point's chord is its own, so the same
+            # numbers as computed everywhere and selected there)
+            sel = np.flatnonzero(bad)
+
+            def limits_sel(sd, rows, which_=None, sel=sel):
+                return limits_at(sd, sel if rows is None else sel[rows], which_)
+
+            lo_b, a_b, hi_b, xa_b = s_lo[sel], s_a[sel], s_hi[sel], xa[sel]
+            left = _sample(lo_b, a_b, m, True, False)
+            right = _sample(a_b, hi_b, m, False, True)
             x_l, x_r = left**2, right**2
-            xl = np.where(x_l < xa[:, None], x_l, np.nan)[:, :, None]
-            xr = np.where(x_r > xa[:, None], x_r, np.nan)[:, None, :]
-            yl = (sign * limits_at(left, None, which)[which])[:, :, None]
-            yr = (sign * limits_at(right, None, which)[which])[:, None, :]
+            xl = np.where(x_l < xa_b[:, None], x_l, np.nan)[:, :, None]
+            xr = np.where(x_r > xa_b[:, None], x_r, np.nan)[:, None, :]
+            yl = (sign * limits_sel(left, None, which)[which])[:, :, None]
+            yr = (sign * limits_sel(right, None, which)[which])[:, None, :]
             chord_slope = (yr - yl) / (xr - xl)
-            at_a = yl + chord_slope * (xa[:, None, None] - xl)
+            at_a = yl + chord_slope * (xa_b[:, None, None] - xl)
             flat = np.where(np.isnan(at_a), np.inf, at_a).reshape(at_a.shape[0], -1)
             best = np.argmin(flat, axis=1)
             rows = np.arange(flat.shape[0])
             c_val = flat[rows, best]
             c_slope = chord_slope.reshape(at_a.shape[0], -1)[rows, best]
             excess = _largest_excess(
-                limits_at, which, sign, s_lo, s_hi, xa, c_val, c_slope, 8 * m, only=bad
+                limits_sel, which, sign, lo_b, hi_b, xa_b, c_val, c_slope, 8 * m
             )
             c_val = c_val - np.maximum(np.where(np.isfinite(excess), excess, 0.0), 0.0)
-            use = bad & np.isfinite(c_val)
-            value = np.where(use, c_val, value)
-            slope = np.where(use, c_slope, slope)
+            use = np.isfinite(c_val)
+            value = value.copy()
+            slope = slope.copy()
+            value[sel[use]] = c_val[use]
+            slope[sel[use]] = c_slope[use]
         inside = (s_a - s_lo) > NEGLIGIBLE_SIDE * s_a  # the anchor is inside the window
         if check and np.any(inside):
             # a start's window (the climb anchors at its window's start): the secants' samples
@@ -276,6 +301,76 @@ def _inner_lines(limits_at, s_lo, s_a, s_hi, values, tangents, kinks=None, check
             value = value - np.where(inside & np.isfinite(excess), np.maximum(excess, 0.0), 0.0)
         out.append((sign * value, sign * slope))
     return out[0], out[1]
+
+
+class _AlongSpeed:
+    """The limits of stacked points along ṡ at fixed angles, as :func:`_inner_lines` asks for
+    them: ``P + K_flex f_flex(theta' ṡ)`` and ``P - K_ext f_ext(-theta' ṡ)``.
+
+    The factors are :meth:`~topp_human.subject.anderson.StackedParameters.velocity_factor`'s,
+    with the same floating-point operations on every entry, so the same values bit for bit
+    (``tests/test_strength_arrays.py``); what is saved is the work that does not depend on
+    ṡ. With ṡ >= 0 the sign of ``theta' ṡ`` is that of ``theta'``, so a point's muscle group
+    lengthens (or not) at every ṡ of it: its speed ``u = |theta'| ṡ`` (equal to ``-w`` or to
+    ``w`` for ``w = theta' ṡ``, to the bit) is clamped at the group's plateau speed and its
+    factor multiplied by ``1 + C6 u`` where it lengthens, and at ``+inf`` and by ``1 + 0 u =
+    1`` where it shortens (no change to the bit). ``u = 0`` (ṡ = 0 or theta' = 0) gives 1 on
+    either branch. The coefficients of Eq. (14) are computed once per point.
+
+    Parameters
+    ----------
+    flex, ext : StackedParameters
+        The rows of every stacked point, shape (R, 1) each (``take``).
+    passive, k_flex, k_ext, dtheta : ndarray, shape (R,)
+        Passive torque [N·m], peak active torques times the angle factors [N·m] and theta'
+        [rad] at the points.
+    """
+
+    def __init__(self, flex, ext, passive, k_flex, k_ext, dtheta):
+        speed = np.abs(dtheta)
+
+        def table(par, k, lengthens):
+            a = 2.0 * par.C4 * par.C5  # as StackedParameters._concentric
+            b = par.C5 - 3.0 * par.C4
+            c = 2.0 * par.C5 - 4.0 * par.C4
+            hold = np.where(lengthens[:, None], par.hold, np.inf)
+            c6 = np.where(lengthens[:, None], par.C6, 0.0)
+            cols = [a, b, c, hold, c6, k[:, None], passive[:, None], speed[:, None]]
+            return np.concatenate([np.broadcast_to(v, (speed.size, 1)) for v in cols], axis=1)
+
+        # flexors lengthen where theta' < 0, extensors where theta' > 0
+        self.tables = (table(ext, k_ext, dtheta > 0.0), table(flex, k_flex, dtheta < 0.0))
+
+    def __call__(self, sd, rows, which=None):
+        """``(tau_min, tau_max)`` at ṡ = ``sd`` (shape (R', M), >= 0) of the points ``rows``
+        (indices; None: all), only ``which`` (0 or 1) if given (the other None) [N·m]."""
+        out = [None, None]
+        speed = None
+        for side in (0, 1) if which is None else (which,):
+            tab = self.tables[side] if rows is None else self.tables[side][rows]
+            a, b, c, hold, c6, k, p, sp = (tab[:, j : j + 1] for j in range(8))
+            if speed is None:
+                speed = sp * sd
+            u = np.minimum(speed, hold) if np.isfinite(hold).any() else speed
+            num = b * u
+            num += a
+            den = c * u
+            den += a
+            # f = num / den where num > 0 (den > 0 there: 0 < C4 < C5), else 0; num is never
+            # -0 (a > 0), so the maximum with 0 sets exactly the clamped entries to +0
+            np.divide(num, den, out=num, where=num > 0.0)
+            np.maximum(num, 0.0, out=num)
+            if c6.any():
+                den = c6 * u
+                den += 1.0
+                num *= den
+            num *= k
+            if side == 0:
+                out[0] = np.subtract(p, num, out=num)
+            else:
+                num += p
+                out[1] = num
+        return out[0], out[1]
 
 
 def _concentric_convex(strength, joint) -> bool:
@@ -572,17 +667,7 @@ class TorqueLimits(PathConstraint):
         ke = stack(k_ext * ext.angle_factor(theta))
         dth = stack(dtheta)
         owner = np.repeat(np.arange(n_j), n)  # the joint of each stacked point
-        all_flex, all_ext = flex.take(owner), ext.take(owner)
-
-        def limits_at(sd, rows, which=None):
-            sel = slice(None) if rows is None else rows
-            fl = all_flex if rows is None else flex.take(owner[rows])
-            ex = all_ext if rows is None else ext.take(owner[rows])
-            w = dth[sel, None] * sd
-            p = passive[sel, None]
-            lo = None if which == 1 else p - ke[sel, None] * ex.velocity_factor(-w)
-            hi = None if which == 0 else p + kf[sel, None] * fl.velocity_factor(w)
-            return lo, hi
+        limits_at = _AlongSpeed(flex.take(owner), ext.take(owner), passive, kf, ke, dth)
 
         tile = np.tile
         (v_hi, s_hi), (v_lo, s_lo) = _inner_lines(
