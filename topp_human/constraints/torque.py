@@ -608,14 +608,47 @@ class TorqueLimits(PathConstraint):
             slo, shi = dlo * factor, dhi * factor
         return [(lo[:, c], hi[:, c], slo[:, c], shi[:, c], x_ref, None) for c in range(len(joints))]
 
-    def _inner_joints(self, joints, theta, dtheta, window: SpeedWindow):
+    def _inner_setup(self, joints, theta, dtheta):
+        """What :meth:`_inner_joints` needs of the joints' angles and angular rates alone:
+        ``(limits_at, kinks, side)``, the limits along ṡ of the stacked points
+        (:class:`_AlongSpeed`), the ṡ of their velocity factors' clamps, shape (J N, 2), and
+        the one-sided choice of the derivatives at rest, shape (N, J). :meth:`rows` keeps it
+        per phase (the fixed point's iterations rebuild the rows of the same phases)."""
+        n, n_j = theta.shape
+        bases = [joint.rsplit("_", 1)[0] for joint in joints]
+        flex, ext, k_flex, k_ext = self.strength.stacked(bases)
+        rows_flex = [self.strength.parameters[(j, FLEXION_ACTION[j])] for j in bases]
+        rows_ext = [self.strength.parameters[(j, EXTENSION_ACTION[j])] for j in bases]
+        speed = np.abs(dtheta)
+        moving = speed > 0.0
+        safe = np.where(moving, speed, 1.0)
+        kinks = np.stack(
+            [
+                np.where(moving, np.array([r.omega_max for r in rows]) / safe, np.inf)
+                for rows in (rows_flex, rows_ext)
+            ],
+            axis=2,
+        )  # (N, J, 2): ṡ where a velocity factor reaches its clamp (inf: never)
+
+        def stack(v):  # (N, J, ...) -> (J N, ...), joint after joint
+            return np.swapaxes(v, 0, 1).reshape(n_j * n, *v.shape[2:])
+
+        passive = stack(flex.passive(theta))
+        kf = stack(k_flex * flex.angle_factor(theta))
+        ke = stack(k_ext * ext.angle_factor(theta))
+        owner = np.repeat(np.arange(n_j), n)  # the joint of each stacked point
+        limits_at = _AlongSpeed(flex.take(owner), ext.take(owner), passive, kf, ke, stack(dtheta))
+        return limits_at, stack(kinks), np.where(dtheta >= 0.0, 1.0, -1.0)
+
+    def _inner_joints(self, joints, theta, dtheta, window: SpeedWindow, setup=None):
         """:meth:`_window` of several velocity-dependent Anderson joints over an inner window.
 
         ``theta``, ``dtheta``: shape (N, J), column j for ``joints[j]`` (no toe). The points of
         all joints are stacked joint after joint into one :func:`_inner_lines` call whose
         limits are evaluated on stacked parameter rows (each stacked point with its joint's
         row); every point's line is computed on its own, so the result is :meth:`_window`'s,
-        joint by joint, bit for bit. Returns the tuple of :meth:`_window` for each joint.
+        joint by joint, bit for bit. ``setup``: :meth:`_inner_setup` of the same arguments
+        (computed here if None). Returns the tuple of :meth:`_window` for each joint.
         """
         n, n_j = theta.shape
         bases = [joint.rsplit("_", 1)[0] for joint in joints]
@@ -639,45 +672,29 @@ class TorqueLimits(PathConstraint):
             hi_c = np.stack([r[2] for r in ranges], axis=1)
         if not np.any(lines):
             return [(lo_c[:, c], hi_c[:, c], flat, flat, flat, None) for c in range(n_j)]
+        limits_at, kinks, side = (
+            self._inner_setup(joints, theta, dtheta) if setup is None else setup
+        )
+        tile = np.tile
+        a0_all = tile(a0, n_j)
+        # the limits at the anchors (Strength.limits_of's numbers, the angle parts kept)
+        lo0, hi0 = (v[:, 0] for v in limits_at(a0_all[:, None], None))
         w0 = dtheta * a0[:, None]
-        lo0, hi0 = self.strength.limits_of(bases, theta, w0)
-        side = np.where(dtheta >= 0.0, 1.0, -1.0)
         dlo, dhi = self.strength.limit_derivatives_of(bases, theta, w0, side=side)
         den = (2.0 * np.where(lines, a0, 1.0))[:, None]
         factor = np.where(lines[:, None], dtheta / den, 0.0)
-        flex, ext, k_flex, k_ext = self.strength.stacked(bases)
-        rows_flex = [self.strength.parameters[(j, FLEXION_ACTION[j])] for j in bases]
-        rows_ext = [self.strength.parameters[(j, EXTENSION_ACTION[j])] for j in bases]
-        speed = np.abs(dtheta)
-        moving = speed > 0.0
-        safe = np.where(moving, speed, 1.0)
-        kinks = np.stack(
-            [
-                np.where(moving, np.array([r.omega_max for r in rows]) / safe, np.inf)
-                for rows in (rows_flex, rows_ext)
-            ],
-            axis=2,
-        )  # (N, J, 2): ṡ where a velocity factor reaches its clamp (inf: never)
 
-        def stack(v):  # (N, J, ...) -> (J N, ...), joint after joint
-            return np.swapaxes(v, 0, 1).reshape(n_j * n, *v.shape[2:])
+        def stack(v):  # (N, J) -> (J N,), joint after joint
+            return np.swapaxes(v, 0, 1).reshape(n_j * n)
 
-        passive = stack(flex.passive(theta))
-        kf = stack(k_flex * flex.angle_factor(theta))
-        ke = stack(k_ext * ext.angle_factor(theta))
-        dth = stack(dtheta)
-        owner = np.repeat(np.arange(n_j), n)  # the joint of each stacked point
-        limits_at = _AlongSpeed(flex.take(owner), ext.take(owner), passive, kf, ke, dth)
-
-        tile = np.tile
         (v_hi, s_hi), (v_lo, s_lo) = _inner_lines(
             limits_at,
             tile(a, n_j),
-            tile(a0, n_j),
+            a0_all,
             tile(np.minimum(b, 1e6), n_j),
-            (stack(lo0), stack(hi0)),
+            (lo0, hi0),
             (stack(dlo * factor), stack(dhi * factor)),
-            stack(kinks),
+            kinks,
             window.checked,
         )
         out = []
@@ -798,6 +815,31 @@ class TorqueLimits(PathConstraint):
         anchor = np.where(np.isfinite(x1), x1, 0.0)
         return lo, hi, slo, shi, anchor, active
 
+    def __getstate__(self):
+        """Pickled without the phases kept by :meth:`_phase` (rebuilt on use)."""
+        state = self.__dict__.copy()
+        state.pop("_kept_phases", None)
+        return state
+
+    #: How many phases :meth:`_phase` keeps (those of the last few problems solved) [-].
+    KEPT_PHASES = 24
+
+    def _phase(self, dyn):
+        """``(angles, dangles, kept)`` of a phase's points: the joint angles and their
+        derivatives in s, shape (N, 9) each, and a dict for more of what depends on the
+        angles alone (:meth:`_inner_setup`). Kept per phase (the ``dyn`` object) and
+        strength: the fixed point's iterations rebuild the rows of the same phases."""
+        cache = self.__dict__.setdefault("_kept_phases", {})
+        entry = cache.get(id(dyn))
+        if entry is None or entry[0] is not dyn or entry[1] is not self.strength:
+            while len(cache) >= self.KEPT_PHASES:
+                cache.pop(next(iter(cache)))
+            angles = _joint_angles(dyn.q)
+            dangles = dyn.dq @ np.asarray(JOINT_ANGLE_JACOBIAN).T
+            entry = (dyn, self.strength, angles, dangles, {})
+            cache[id(dyn)] = entry
+        return entry[2], entry[3], entry[4]
+
     def rows(self, dyn, x_ref=None) -> Rows:
         n = dyn.s.size
         n_w = dyn.A.shape[2]
@@ -805,8 +847,7 @@ class TorqueLimits(PathConstraint):
         if self.toe == "locked":  # no rows for the toe: its torque is unbounded
             actuated = tuple(j for j in actuated if not j.startswith("toe_"))
         actuated = tuple(j for j in actuated if j not in self.exclude)
-        angles = _joint_angles(dyn.q)
-        dangles = dyn.dq @ np.asarray(JOINT_ANGLE_JACOBIAN).T
+        angles, dangles, kept = self._phase(dyn)
         m = 2 * len(actuated)
         Cw = np.zeros((n, m, n_w))
         Cx = np.zeros((n, m))
@@ -822,8 +863,14 @@ class TorqueLimits(PathConstraint):
         cols = [JOINTS.index(j) for j in together]
         batch = {}
         if together:
-            build = self._inner_joints if inner else self._tangent_joints
-            bounds = build(together, angles[:, cols], dangles[:, cols], x_ref)
+            th, dth = angles[:, cols], dangles[:, cols]
+            if inner:
+                key = ("inner", tuple(together))
+                if key not in kept:
+                    kept[key] = self._inner_setup(together, th, dth)
+                bounds = self._inner_joints(together, th, dth, x_ref, kept[key])
+            else:
+                bounds = self._tangent_joints(together, th, dth, x_ref)
             batch = dict(zip(together, bounds, strict=True))
         for r, joint in enumerate(actuated):
             k = dyn.spec.actuated.index(joint)  # column of its torque in w
