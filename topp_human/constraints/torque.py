@@ -309,7 +309,7 @@ class _AlongSpeed:
 
     The factors are :meth:`~topp_human.subject.anderson.StackedParameters.velocity_factor`'s,
     with the same floating-point operations on every entry, so the same values bit for bit
-    (``tests/test_strength_arrays.py``); what is saved is the work that does not depend on
+    (``tests/test_torque_rows_fast.py``); what is saved is the work that does not depend on
     ṡ. With ṡ >= 0 the sign of ``theta' ṡ`` is that of ``theta'``, so a point's muscle group
     lengthens (or not) at every ṡ of it: its speed ``u = |theta'| ṡ`` (equal to ``-w`` or to
     ``w`` for ``w = theta' ṡ``, to the bit) is clamped at the group's plateau speed and its
@@ -342,7 +342,8 @@ class _AlongSpeed:
         self.tables = (table(ext, k_ext, dtheta > 0.0), table(flex, k_flex, dtheta < 0.0))
 
     def __call__(self, sd, rows, which=None):
-        """``(tau_min, tau_max)`` at ṡ = ``sd`` (shape (R', M), >= 0) of the points ``rows``
+        """``(tau_min, tau_max)`` at ṡ = ``sd`` (shape (R', M), finite and >= 0: the inner
+        lines' samples are, their windows' tops capped at 1e6) of the points ``rows``
         (indices; None: all), only ``which`` (0 or 1) if given (the other None) [N·m]."""
         out = [None, None]
         speed = None
