@@ -249,6 +249,27 @@ def test_largest_excess_equals_one_candidate_at_a_time(n, seed, sign, m, candida
         assert np.array_equal(_largest_excess(*args), _old_largest_excess(*args))
 
 
+@pytest.mark.parametrize("block", [None, 1, 300, 1000])
+def test_largest_excess_by_blocks_equals_the_whole_arrays(monkeypatch, block):
+    """The excess of many points (more than twice EXCESS_BLOCK samples: computed by blocks
+    of rows) equals the whole-array computation of one candidate at a time, bit for bit;
+    with the default block and with blocks of one row, of a few rows and of uneven ends."""
+    from topp_human.constraints import torque as module
+
+    if block is not None:
+        monkeypatch.setattr(module, "EXCESS_BLOCK", block)
+    rng = np.random.default_rng(5)
+    n, m = 701, 128  # 701 × 3 × 128 refinement samples: several default blocks
+    limits_at = _bumpy(n, rng)
+    s_lo = rng.uniform(0.0, 2.0, n)
+    s_hi = s_lo + rng.uniform(0.0, 3.0, n)
+    xa = s_lo**2
+    value, slope = rng.normal(size=n), rng.normal(size=n)
+    for which, sign in ((1, 1.0), (0, -1.0), (1, 0.5)):
+        args = (limits_at, which, sign, s_lo, s_hi, xa, value, slope, m)
+        assert np.array_equal(_largest_excess(*args), _old_largest_excess(*args))
+
+
 @settings(max_examples=60, deadline=None)
 @given(st.integers(1, 14), st.integers(0, 2**31 - 1), st.booleans(), st.booleans())
 def test_inner_lines_equal_the_lines_computed_at_every_point(n, seed, check, with_kinks):

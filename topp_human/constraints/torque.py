@@ -59,6 +59,11 @@ def constant_envelope(strength, angles: dict, speed: dict) -> dict:
     return out
 
 
+#: :func:`_largest_excess` computes the excess over its lines on more than twice this many
+#: samples of ṡ by blocks of rows of about this many [-]: on whole (points × samples) arrays
+#: of a fine grid numpy's passes run at memory speed.
+EXCESS_BLOCK = 32768
+
 #: A left side of an inner window (below its anchor) shorter than this, relatively in ṡ, is
 #: ignored: over it the line through the anchor departs from the limit by O(side²) only (the
 #: climb's windows start 1e-7 below their anchor, LOWER_SLACK of the fixed point).
@@ -161,17 +166,27 @@ def _largest_excess(
     sd0 = _sample(s_lo, s_hi, m, True, True)
     rows = np.arange(sd0.shape[0])
 
-    def excess_at(sd):  # line - sign * tau, in place (sign = ±1: the same numbers)
-        line = sd**2
-        line -= xa[:, None]
-        line *= slope[:, None]
-        line += value[:, None]
-        tau = limits_at(sd, None, which)[which]
-        if sign == 1.0:
-            return np.subtract(line, tau, out=line)
-        if sign == -1.0:
-            return np.add(line, tau, out=line)
-        return line - sign * tau
+    def excess_at(sd):
+        # line - sign * tau, in place (sign = ±1: the same numbers as line - sign * tau);
+        # a large array by blocks of rows, whose temporaries stay in the cache
+        n_sd, m_sd = sd.shape
+        big = n_sd * m_sd > 2 * EXCESS_BLOCK
+        step = max(1, EXCESS_BLOCK // max(m_sd, 1)) if big else n_sd
+        out = np.empty((n_sd, m_sd))
+        for i in range(0, n_sd, max(step, 1)):
+            part = slice(i, i + step)
+            line = sd[part] ** 2
+            line -= xa[part, None]
+            line *= slope[part, None]
+            line += value[part, None]
+            tau = limits_at(sd[part], rows[part] if big else None, which)[which]
+            if sign == 1.0:
+                np.subtract(line, tau, out=out[part])
+            elif sign == -1.0:
+                np.add(line, tau, out=out[part])
+            else:
+                out[part] = line - sign * tau
+        return out
 
     ex0 = excess_at(sd0)
     best = ex0.max(axis=1)
