@@ -26,6 +26,7 @@ from topp_human.constraints.torque import (
     _AlongSpeed,
     _extreme_secant,
     _inner_lines,
+    _inner_lines_by_blocks,
     _largest_excess,
     _sample,
 )
@@ -288,6 +289,33 @@ def test_inner_lines_equal_the_lines_computed_at_every_point(n, seed, check, wit
     args = (limits_at, s_lo, s_a, s_hi, values, tangents, kinks, check)
     with np.errstate(invalid="ignore", divide="ignore"):
         got, want = _inner_lines(*args), _old_inner_lines(*args)
+    for g, w in zip(got, want, strict=True):
+        assert np.array_equal(g[0], w[0]) and np.array_equal(g[1], w[1])
+
+
+@pytest.mark.parametrize("block", [None, 1, 3, 7])
+@pytest.mark.parametrize("check", [False, True])
+def test_inner_lines_by_blocks_equal_one_call(monkeypatch, block, check):
+    """The lines of many points by blocks (the default block on 2,600 points; blocks of 1,
+    3 and 7 points on 40, uneven ends included) equal the old computation in one call, bit
+    for bit, with kinks and the check."""
+    from topp_human.constraints import torque as module
+
+    n = 2600 if block is None else 40
+    if block is not None:
+        monkeypatch.setattr(module, "INNER_BLOCK", block)
+    rng = np.random.default_rng(17 + n)
+    limits_at = _bumpy(n, rng)
+    s_lo = rng.uniform(0.0, 2.0, n) * (rng.random(n) < 0.7)
+    s_hi = s_lo + rng.uniform(0.01, 3.0, n)
+    s_a = s_lo + rng.uniform(0.0, 1.0, n) * (s_hi - s_lo) * (rng.random(n) < 0.7)
+    lo_a, hi_a = limits_at(s_a[:, None], None)
+    values = (lo_a[:, 0], hi_a[:, 0])
+    tangents = (rng.normal(size=n), rng.normal(size=n))
+    kinks = rng.uniform(0.0, 5.0, (n, 2))
+    args = (limits_at, s_lo, s_a, s_hi, values, tangents, kinks, check)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        got, want = _inner_lines_by_blocks(*args), _old_inner_lines(*args)
     for g, w in zip(got, want, strict=True):
         assert np.array_equal(g[0], w[0]) and np.array_equal(g[1], w[1])
 

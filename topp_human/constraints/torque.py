@@ -318,6 +318,33 @@ def _inner_lines(limits_at, s_lo, s_a, s_hi, values, tangents, kinks=None, check
     return out[0], out[1]
 
 
+#: :func:`_inner_lines_by_blocks` computes the lines of more than twice this many points by
+#: blocks of this many [-] (fine grids: their (points × samples) arrays stay in the cache).
+INNER_BLOCK = 512
+
+
+def _inner_lines_by_blocks(limits_at, s_lo, s_a, s_hi, values, tangents, kinks=None, check=False):
+    """:func:`_inner_lines`, by blocks of :data:`INNER_BLOCK` points where there are many:
+    every point's line is computed on its own there, so the same numbers as in one call."""
+    n = s_lo.shape[0]
+    if n <= 2 * INNER_BLOCK:
+        return _inner_lines(limits_at, s_lo, s_a, s_hi, values, tangents, kinks, check)
+    parts = []
+    for i in range(0, n, INNER_BLOCK):
+        idx = np.arange(i, min(i + INNER_BLOCK, n))
+
+        def limits_block(sd, rows, which=None, idx=idx):
+            return limits_at(sd, idx if rows is None else idx[rows], which)
+
+        parts.append(_inner_lines(
+            limits_block, s_lo[idx], s_a[idx], s_hi[idx], (values[0][idx], values[1][idx]),
+            (tangents[0][idx], tangents[1][idx]), None if kinks is None else kinks[idx], check,
+        ))  # fmt: skip
+    return tuple(
+        tuple(np.concatenate([p[side][j] for p in parts]) for j in (0, 1)) for side in (0, 1)
+    )
+
+
 class _AlongSpeed:
     """The limits of stacked points along ṡ at fixed angles, as :func:`_inner_lines` asks for
     them: ``P + K_flex f_flex(theta' ṡ)`` and ``P - K_ext f_ext(-theta' ṡ)``.
@@ -703,7 +730,7 @@ class TorqueLimits(PathConstraint):
         def stack(v):  # (N, J) -> (J N,), joint after joint
             return np.swapaxes(v, 0, 1).reshape(n_j * n)
 
-        (v_hi, s_hi), (v_lo, s_lo) = _inner_lines(
+        (v_hi, s_hi), (v_lo, s_lo) = _inner_lines_by_blocks(
             limits_at,
             tile(a, n_j),
             a0_all,
@@ -779,7 +806,7 @@ class TorqueLimits(PathConstraint):
             hi = None if which == 0 else p + k_flex[sel, None] * flex.velocity_factor(w)
             return lo, hi
 
-        (v_hi, s_hi), (v_lo, s_lo) = _inner_lines(
+        (v_hi, s_hi), (v_lo, s_lo) = _inner_lines_by_blocks(
             limits_at,
             a,
             a0,
