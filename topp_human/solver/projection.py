@@ -91,6 +91,11 @@ SUBSET_SHARE = 0.6
 #: to rounding.
 SUBSET_TOL = 1e-13
 
+#: :func:`point_polygons` cuts the rows' lines of blocks of polygons with about this many
+#: row pairs at a time [-] (the (polygons × rows × rows) arrays of a fine grid would run at
+#: memory speed).
+POLY_BLOCK = 65536
+
 FREE_TOL = 1e-12
 """A free force component's coefficient in a row at most this share of the row's
 ``|a| + |c| + |g|`` counts as 0 (:func:`free_mask`): the elimination of the equations of
@@ -300,17 +305,14 @@ def _point_polygons(a, c, b, tol):
     R[:, :-4, 2] = -np.where(zero, 1.0, b / safe)
     R[:, -4:] = [[1.0, 0.0, -box], [-1.0, 0.0, -box], [0.0, 1.0, -box], [0.0, -1.0, -box]]
     A, C, B = R[..., 0], R[..., 1], -R[..., 2]  # (E, r)
-    # line i: p_i + t (-C_i, A_i), p_i = B_i (A_i, C_i); row j on it: t coef_ij <= rhs_ij
-    coef = A[:, :, None] * C[:, None, :] - C[:, :, None] * A[:, None, :]  # n_i × n_j
-    rhs = B[:, None, :] - B[:, :, None] * (
-        A[:, :, None] * A[:, None, :] + C[:, :, None] * C[:, None, :]
-    )
-    up, dn = coef > PARALLEL_TOL, coef < -PARALLEL_TOL
-    q = rhs / np.where(up | dn, coef, 1.0)
-    t_hi = np.where(up, q, np.inf).min(axis=2)  # (E, r)
-    t_lo = np.where(dn, q, -np.inf).max(axis=2)
-    par = ~(up | dn) & (rhs < -tol * (1.0 + np.abs(B)[:, :, None]))
-    line = ~_zero_full(zero) & ~par.any(axis=2)
+    # the (E, r, r) part by blocks of polygons (each polygon's numbers its own: the same as
+    # in one piece), whose temporaries stay in the cache on fine grids
+    t_hi, t_lo, par = np.empty(A.shape), np.empty(A.shape), np.empty(A.shape, dtype=bool)
+    step = max(1, POLY_BLOCK // (A.shape[1] * A.shape[1]))
+    for i in range(0, E, step):
+        part = slice(i, i + step)
+        t_hi[part], t_lo[part], par[part] = _line_segments(A[part], C[part], B[part], tol)
+    line = ~_zero_full(zero) & ~par
     line &= t_lo <= t_hi + tol * (1.0 + np.abs(t_lo) + np.abs(t_hi))
     with np.errstate(invalid="ignore"):  # (lines of zero rows: not used)
         t_hi = np.where(t_lo > t_hi, 0.5 * (t_lo + t_hi), t_hi)
@@ -341,6 +343,23 @@ def _point_polygons(a, c, b, tol):
     big = 1.0 + np.abs(out).max(axis=(1, 2))
     ok &= area > 1e-10 * big * big
     return out, ok, line[:, :-4]
+
+
+def _line_segments(A, C, B, tol):
+    """Each unit row's line cut by the others (:func:`_point_polygons`): the ends ``t_lo``,
+    ``t_hi`` of the segment along it and whether a parallel row excludes it, shape (E, r)
+    each."""
+    # line i: p_i + t (-C_i, A_i), p_i = B_i (A_i, C_i); row j on it: t coef_ij <= rhs_ij
+    coef = A[:, :, None] * C[:, None, :] - C[:, :, None] * A[:, None, :]  # n_i × n_j
+    rhs = B[:, None, :] - B[:, :, None] * (
+        A[:, :, None] * A[:, None, :] + C[:, :, None] * C[:, None, :]
+    )
+    up, dn = coef > PARALLEL_TOL, coef < -PARALLEL_TOL
+    q = rhs / np.where(up | dn, coef, 1.0)
+    t_hi = np.where(up, q, np.inf).min(axis=2)  # (E, r)
+    t_lo = np.where(dn, q, -np.inf).max(axis=2)
+    par = ~(up | dn) & (rhs < -tol * (1.0 + np.abs(B)[:, :, None]))
+    return t_hi, t_lo, par.any(axis=2)
 
 
 def _zero_full(zero):
