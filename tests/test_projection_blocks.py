@@ -65,3 +65,20 @@ def test_point_polygons_by_default_blocks_equal_one_piece(E):
         projection.POLY_BLOCK = old
     for x, y in zip(got, want, strict=True):
         assert x.shape == y.shape and np.array_equal(x, y)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 2**31 - 1), st.integers(1, 12), st.integers(1, 9))
+def test_distinct_vertices_equal_the_vertex_by_vertex_selection(seed, S, V):
+    """_distinct_vertices gives, polygon by polygon, the vertices that differ from the one
+    before them, as the selection vertex by vertex over the padded arrays did (repeats in
+    the middle, padding at the end, a polygon of one vertex repeated)."""
+    rng = np.random.default_rng(seed)
+    Q = rng.integers(0, 3, (S, V, 2)).astype(float) / 3.0  # few values: many repeats
+    Q[:, V // 2 :] = Q[:, V // 2 - 1 : V // 2] if V > 1 else Q[:, :1]  # padding
+    flat, at = projection._distinct_vertices(Q)
+    first = projection._first_of_repeats(Q).tolist()
+    for j in range(S):
+        want = [v for v, new in zip(Q[j].tolist(), first[j], strict=True) if new]
+        assert flat[at[j] : at[j + 1]] == want
+    assert at[-1] == len(flat)

@@ -458,6 +458,16 @@ def _first_of_repeats(Q):
     return out
 
 
+def _distinct_vertices(Q):
+    """The vertices of padded polygons (shape (S, V, 2)) that differ from the one before
+    them (:func:`_first_of_repeats`), as one list of ``[s, x]`` lists, and where each
+    polygon's start in it (a list of S + 1 offsets): selected in numpy, so that only the
+    vertices kept become Python floats."""
+    first = _first_of_repeats(Q)
+    at = np.concatenate([[0], np.cumsum(first.sum(axis=1))])
+    return Q[first].tolist(), at.tolist()
+
+
 def section_hull(Qs, Qe, delta: float):
     """The stage polygon ``S`` in (u, x) of end polygons ``Q_s`` and ``Q_e`` (see the module
     notes): counter-clockwise vertices, shape (n, 2), or None when it has no area.
@@ -631,17 +641,17 @@ def stage_polygons(G_list, h_list, delta) -> list:
         bounds = np.searchsorted(which, np.arange(keep.size + 1)).tolist()
         # the end polygons without their repeated vertices (the padding among them): the
         # same slices (a repeated vertex adds a zero-length edge and its own value again)
-        first_s = _first_of_repeats(Qs).tolist()
-        first_e = _first_of_repeats(Qe).tolist()
-        qs, qe, dls, pl = Qs.tolist(), Qe.tolist(), dl.tolist(), pts.tolist()
+        qs, at_s = _distinct_vertices(Qs)
+        qe, at_e = _distinct_vertices(Qe)
+        dls, pl = dl.tolist(), pts.tolist()
         for j, i in enumerate(idx[keep].tolist()):
             a, b = bounds[j], bounds[j + 1]
             P = _hull(pl[a:b]) if b > a else None
             if P is None:
                 continue
             pu, px = zip(*P, strict=True)
-            start = [v for v, new in zip(qs[j], first_s[j], strict=True) if new]
-            end = [v for v, new in zip(qe[j], first_e[j], strict=True) if new]
+            start = qs[at_s[j] : at_s[j + 1]]  # the polygon's vertices, as [s̈, ṡ²]
+            end = qe[at_e[j] : at_e[j + 1]]
             out[i] = StagePolygon(
                 pu,
                 px,
