@@ -59,6 +59,11 @@ def constant_envelope(strength, angles: dict, speed: dict) -> dict:
     return out
 
 
+#: :func:`_largest_excess` computes the excess over its lines on more than twice this many
+#: samples of ṡ by blocks of rows of about this many [-]: on whole (points × samples) arrays
+#: of a fine grid numpy's passes run at memory speed.
+EXCESS_BLOCK = 32768
+
 #: A left side of an inner window (below its anchor) shorter than this, relatively in ṡ, is
 #: ignored: over it the line through the anchor departs from the limit by O(side²) only (the
 #: climb's windows start 1e-7 below their anchor, LOWER_SLACK of the fixed point).
@@ -162,23 +167,48 @@ def _largest_excess(
     rows = np.arange(sd0.shape[0])
 
     def excess_at(sd):
-        line = value[:, None] + slope[:, None] * (sd**2 - xa[:, None])
-        return line - sign * limits_at(sd, None, which)[which]
+        # line - sign * tau, in place (sign = ±1: the same numbers as line - sign * tau);
+        # a large array by blocks of rows, whose temporaries stay in the cache
+        n_sd, m_sd = sd.shape
+        big = n_sd * m_sd > 2 * EXCESS_BLOCK
+        step = max(1, EXCESS_BLOCK // max(m_sd, 1)) if big else n_sd
+        out = np.empty((n_sd, m_sd))
+        for i in range(0, n_sd, max(step, 1)):
+            part = slice(i, i + step)
+            line = sd[part] ** 2
+            line -= xa[part, None]
+            line *= slope[part, None]
+            line += value[part, None]
+            tau = limits_at(sd[part], rows[part] if big else None, which)[which]
+            if sign == 1.0:
+                np.subtract(line, tau, out=out[part])
+            elif sign == -1.0:
+                np.add(line, tau, out=out[part])
+            else:
+                out[part] = line - sign * tau
+        return out
 
     ex0 = excess_at(sd0)
     best = ex0.max(axis=1)
     order = np.argsort(-ex0, axis=1)[:, :candidates]
-    for c in range(order.shape[1]):
-        centre = sd0[rows, order[:, c]]
-        width = (s_hi - s_lo) / (m - 1)
-        for _ in range(2):
-            sd = _sample(np.maximum(centre - width, s_lo), np.minimum(centre + width, s_hi), m,
-                         True, True)  # fmt: skip
-            ex = excess_at(sd)
-            k = np.argmax(ex, axis=1)
-            best = np.maximum(best, ex[rows, k])
-            centre = sd[rows, k]
-            width = 2.0 * width / (m - 1)
+    # the candidates side by side, shape (N, C, m): each one refined on its own samples, the
+    # same numbers as one candidate at a time (the maximum does not depend on the order)
+    n, c = order.shape
+    t = np.linspace(0.0, 1.0, m)  # _sample's with both ends
+    centre = sd0[rows[:, None], order]
+    width = np.broadcast_to(((s_hi - s_lo) / (m - 1))[:, None], (n, c))
+    lo_end, hi_end = s_lo[:, None], s_hi[:, None]
+    for _ in range(2):
+        c_lo = np.maximum(centre - width, lo_end)
+        c_hi = np.minimum(centre + width, hi_end)
+        sd = c_lo[:, :, None] + (c_hi - c_lo)[:, :, None] * t
+        ex = excess_at(sd.reshape(n, c * m)).reshape(n, c, m)
+        k = np.argmax(ex, axis=2)[:, :, None]
+        best = np.maximum(
+            best, np.take_along_axis(ex, k, axis=2)[:, :, 0].max(axis=1, initial=-np.inf)
+        )
+        centre = np.take_along_axis(sd, k, axis=2)[:, :, 0]
+        width = 2.0 * width / (m - 1)
     return best
 
 
@@ -243,28 +273,38 @@ def _inner_lines(limits_at, s_lo, s_a, s_hi, values, tangents, kinks=None, check
         value = sign * values[which]
         bad = lower > upper
         if np.any(bad):
-            # chords between a left sample (ends included) and a right one: the lowest at a
-            left = _sample(s_lo, s_a, m, True, False)
-            right = _sample(s_a, s_hi, m, False, True)
+            # chords between a left sample (ends included) and a right one: the lowest at a;
+            # at the points where L > R only (each point's chord is its own, so the same
+            # numbers as computed everywhere and selected there)
+            sel = np.flatnonzero(bad)
+
+            def limits_sel(sd, rows, which_=None, sel=sel):
+                return limits_at(sd, sel if rows is None else sel[rows], which_)
+
+            lo_b, a_b, hi_b, xa_b = s_lo[sel], s_a[sel], s_hi[sel], xa[sel]
+            left = _sample(lo_b, a_b, m, True, False)
+            right = _sample(a_b, hi_b, m, False, True)
             x_l, x_r = left**2, right**2
-            xl = np.where(x_l < xa[:, None], x_l, np.nan)[:, :, None]
-            xr = np.where(x_r > xa[:, None], x_r, np.nan)[:, None, :]
-            yl = (sign * limits_at(left, None, which)[which])[:, :, None]
-            yr = (sign * limits_at(right, None, which)[which])[:, None, :]
+            xl = np.where(x_l < xa_b[:, None], x_l, np.nan)[:, :, None]
+            xr = np.where(x_r > xa_b[:, None], x_r, np.nan)[:, None, :]
+            yl = (sign * limits_sel(left, None, which)[which])[:, :, None]
+            yr = (sign * limits_sel(right, None, which)[which])[:, None, :]
             chord_slope = (yr - yl) / (xr - xl)
-            at_a = yl + chord_slope * (xa[:, None, None] - xl)
+            at_a = yl + chord_slope * (xa_b[:, None, None] - xl)
             flat = np.where(np.isnan(at_a), np.inf, at_a).reshape(at_a.shape[0], -1)
             best = np.argmin(flat, axis=1)
             rows = np.arange(flat.shape[0])
             c_val = flat[rows, best]
             c_slope = chord_slope.reshape(at_a.shape[0], -1)[rows, best]
             excess = _largest_excess(
-                limits_at, which, sign, s_lo, s_hi, xa, c_val, c_slope, 8 * m, only=bad
+                limits_sel, which, sign, lo_b, hi_b, xa_b, c_val, c_slope, 8 * m
             )
             c_val = c_val - np.maximum(np.where(np.isfinite(excess), excess, 0.0), 0.0)
-            use = bad & np.isfinite(c_val)
-            value = np.where(use, c_val, value)
-            slope = np.where(use, c_slope, slope)
+            use = np.isfinite(c_val)
+            value = value.copy()
+            slope = slope.copy()
+            value[sel[use]] = c_val[use]
+            slope[sel[use]] = c_slope[use]
         inside = (s_a - s_lo) > NEGLIGIBLE_SIDE * s_a  # the anchor is inside the window
         if check and np.any(inside):
             # a start's window (the climb anchors at its window's start): the secants' samples
@@ -276,6 +316,104 @@ def _inner_lines(limits_at, s_lo, s_a, s_hi, values, tangents, kinks=None, check
             value = value - np.where(inside & np.isfinite(excess), np.maximum(excess, 0.0), 0.0)
         out.append((sign * value, sign * slope))
     return out[0], out[1]
+
+
+#: :func:`_inner_lines_by_blocks` computes the lines of more than twice this many points by
+#: blocks of this many [-] (fine grids: their (points × samples) arrays stay in the cache).
+INNER_BLOCK = 512
+
+
+def _inner_lines_by_blocks(limits_at, s_lo, s_a, s_hi, values, tangents, kinks=None, check=False):
+    """:func:`_inner_lines`, by blocks of :data:`INNER_BLOCK` points where there are many:
+    every point's line is computed on its own there, so the same numbers as in one call."""
+    n = s_lo.shape[0]
+    if n <= 2 * INNER_BLOCK:
+        return _inner_lines(limits_at, s_lo, s_a, s_hi, values, tangents, kinks, check)
+    parts = []
+    for i in range(0, n, INNER_BLOCK):
+        idx = np.arange(i, min(i + INNER_BLOCK, n))
+
+        def limits_block(sd, rows, which=None, idx=idx):
+            return limits_at(sd, idx if rows is None else idx[rows], which)
+
+        parts.append(_inner_lines(
+            limits_block, s_lo[idx], s_a[idx], s_hi[idx], (values[0][idx], values[1][idx]),
+            (tangents[0][idx], tangents[1][idx]), None if kinks is None else kinks[idx], check,
+        ))  # fmt: skip
+    return tuple(
+        tuple(np.concatenate([p[side][j] for p in parts]) for j in (0, 1)) for side in (0, 1)
+    )
+
+
+class _AlongSpeed:
+    """The limits of stacked points along ṡ at fixed angles, as :func:`_inner_lines` asks for
+    them: ``P + K_flex f_flex(theta' ṡ)`` and ``P - K_ext f_ext(-theta' ṡ)``.
+
+    The factors are :meth:`~topp_human.subject.anderson.StackedParameters.velocity_factor`'s,
+    with the same floating-point operations on every entry, so the same values bit for bit
+    (``tests/test_torque_rows_fast.py``); what is saved is the work that does not depend on
+    ṡ. With ṡ >= 0 the sign of ``theta' ṡ`` is that of ``theta'``, so a point's muscle group
+    lengthens (or not) at every ṡ of it: its speed ``u = |theta'| ṡ`` (equal to ``-w`` or to
+    ``w`` for ``w = theta' ṡ``, to the bit) is clamped at the group's plateau speed and its
+    factor multiplied by ``1 + C6 u`` where it lengthens, and at ``+inf`` and by ``1 + 0 u =
+    1`` where it shortens (no change to the bit). ``u = 0`` (ṡ = 0 or theta' = 0) gives 1 on
+    either branch. The coefficients of Eq. (14) are computed once per point.
+
+    Parameters
+    ----------
+    flex, ext : StackedParameters
+        The rows of every stacked point, shape (R, 1) each (``take``).
+    passive, k_flex, k_ext, dtheta : ndarray, shape (R,)
+        Passive torque [N·m], peak active torques times the angle factors [N·m] and theta'
+        [rad] at the points.
+    """
+
+    def __init__(self, flex, ext, passive, k_flex, k_ext, dtheta):
+        speed = np.abs(dtheta)
+
+        def table(par, k, lengthens):
+            a = 2.0 * par.C4 * par.C5  # as StackedParameters._concentric
+            b = par.C5 - 3.0 * par.C4
+            c = 2.0 * par.C5 - 4.0 * par.C4
+            hold = np.where(lengthens[:, None], par.hold, np.inf)
+            c6 = np.where(lengthens[:, None], par.C6, 0.0)
+            cols = [a, b, c, hold, c6, k[:, None], passive[:, None], speed[:, None]]
+            return np.concatenate([np.broadcast_to(v, (speed.size, 1)) for v in cols], axis=1)
+
+        # flexors lengthen where theta' < 0, extensors where theta' > 0
+        self.tables = (table(ext, k_ext, dtheta > 0.0), table(flex, k_flex, dtheta < 0.0))
+
+    def __call__(self, sd, rows, which=None):
+        """``(tau_min, tau_max)`` at ṡ = ``sd`` (shape (R', M), finite and >= 0: the inner
+        lines' samples are, their windows' tops capped at 1e6) of the points ``rows``
+        (indices; None: all), only ``which`` (0 or 1) if given (the other None) [N·m]."""
+        out = [None, None]
+        speed = None
+        for side in (0, 1) if which is None else (which,):
+            tab = self.tables[side] if rows is None else self.tables[side][rows]
+            a, b, c, hold, c6, k, p, sp = (tab[:, j : j + 1] for j in range(8))
+            if speed is None:
+                speed = sp * sd
+            u = np.minimum(speed, hold) if np.isfinite(hold).any() else speed
+            num = b * u
+            num += a
+            den = c * u
+            den += a
+            # f = num / den where num > 0 (den > 0 there: 0 < C4 < C5), else 0; num is never
+            # -0 (a > 0), so the maximum with 0 sets exactly the clamped entries to +0
+            np.divide(num, den, out=num, where=num > 0.0)
+            np.maximum(num, 0.0, out=num)
+            if c6.any():
+                den = c6 * u
+                den += 1.0
+                num *= den
+            num *= k
+            if side == 0:
+                out[0] = np.subtract(p, num, out=num)
+            else:
+                num += p
+                out[1] = num
+        return out[0], out[1]
 
 
 def _concentric_convex(strength, joint) -> bool:
@@ -513,14 +651,47 @@ class TorqueLimits(PathConstraint):
             slo, shi = dlo * factor, dhi * factor
         return [(lo[:, c], hi[:, c], slo[:, c], shi[:, c], x_ref, None) for c in range(len(joints))]
 
-    def _inner_joints(self, joints, theta, dtheta, window: SpeedWindow):
+    def _inner_setup(self, joints, theta, dtheta):
+        """What :meth:`_inner_joints` needs of the joints' angles and angular rates alone:
+        ``(limits_at, kinks, side)``, the limits along ṡ of the stacked points
+        (:class:`_AlongSpeed`), the ṡ of their velocity factors' clamps, shape (J N, 2), and
+        the one-sided choice of the derivatives at rest, shape (N, J). :meth:`rows` keeps it
+        per phase (the fixed point's iterations rebuild the rows of the same phases)."""
+        n, n_j = theta.shape
+        bases = [joint.rsplit("_", 1)[0] for joint in joints]
+        flex, ext, k_flex, k_ext = self.strength.stacked(bases)
+        rows_flex = [self.strength.parameters[(j, FLEXION_ACTION[j])] for j in bases]
+        rows_ext = [self.strength.parameters[(j, EXTENSION_ACTION[j])] for j in bases]
+        speed = np.abs(dtheta)
+        moving = speed > 0.0
+        safe = np.where(moving, speed, 1.0)
+        kinks = np.stack(
+            [
+                np.where(moving, np.array([r.omega_max for r in rows]) / safe, np.inf)
+                for rows in (rows_flex, rows_ext)
+            ],
+            axis=2,
+        )  # (N, J, 2): ṡ where a velocity factor reaches its clamp (inf: never)
+
+        def stack(v):  # (N, J, ...) -> (J N, ...), joint after joint
+            return np.swapaxes(v, 0, 1).reshape(n_j * n, *v.shape[2:])
+
+        passive = stack(flex.passive(theta))
+        kf = stack(k_flex * flex.angle_factor(theta))
+        ke = stack(k_ext * ext.angle_factor(theta))
+        owner = np.repeat(np.arange(n_j), n)  # the joint of each stacked point
+        limits_at = _AlongSpeed(flex.take(owner), ext.take(owner), passive, kf, ke, stack(dtheta))
+        return limits_at, stack(kinks), np.where(dtheta >= 0.0, 1.0, -1.0)
+
+    def _inner_joints(self, joints, theta, dtheta, window: SpeedWindow, setup=None):
         """:meth:`_window` of several velocity-dependent Anderson joints over an inner window.
 
         ``theta``, ``dtheta``: shape (N, J), column j for ``joints[j]`` (no toe). The points of
         all joints are stacked joint after joint into one :func:`_inner_lines` call whose
         limits are evaluated on stacked parameter rows (each stacked point with its joint's
         row); every point's line is computed on its own, so the result is :meth:`_window`'s,
-        joint by joint, bit for bit. Returns the tuple of :meth:`_window` for each joint.
+        joint by joint, bit for bit. ``setup``: :meth:`_inner_setup` of the same arguments
+        (computed here if None). Returns the tuple of :meth:`_window` for each joint.
         """
         n, n_j = theta.shape
         bases = [joint.rsplit("_", 1)[0] for joint in joints]
@@ -544,55 +715,29 @@ class TorqueLimits(PathConstraint):
             hi_c = np.stack([r[2] for r in ranges], axis=1)
         if not np.any(lines):
             return [(lo_c[:, c], hi_c[:, c], flat, flat, flat, None) for c in range(n_j)]
+        limits_at, kinks, side = (
+            self._inner_setup(joints, theta, dtheta) if setup is None else setup
+        )
+        tile = np.tile
+        a0_all = tile(a0, n_j)
+        # the limits at the anchors (Strength.limits_of's numbers, the angle parts kept)
+        lo0, hi0 = (v[:, 0] for v in limits_at(a0_all[:, None], None))
         w0 = dtheta * a0[:, None]
-        lo0, hi0 = self.strength.limits_of(bases, theta, w0)
-        side = np.where(dtheta >= 0.0, 1.0, -1.0)
         dlo, dhi = self.strength.limit_derivatives_of(bases, theta, w0, side=side)
         den = (2.0 * np.where(lines, a0, 1.0))[:, None]
         factor = np.where(lines[:, None], dtheta / den, 0.0)
-        flex, ext, k_flex, k_ext = self.strength.stacked(bases)
-        rows_flex = [self.strength.parameters[(j, FLEXION_ACTION[j])] for j in bases]
-        rows_ext = [self.strength.parameters[(j, EXTENSION_ACTION[j])] for j in bases]
-        speed = np.abs(dtheta)
-        moving = speed > 0.0
-        safe = np.where(moving, speed, 1.0)
-        kinks = np.stack(
-            [
-                np.where(moving, np.array([r.omega_max for r in rows]) / safe, np.inf)
-                for rows in (rows_flex, rows_ext)
-            ],
-            axis=2,
-        )  # (N, J, 2): ṡ where a velocity factor reaches its clamp (inf: never)
 
-        def stack(v):  # (N, J, ...) -> (J N, ...), joint after joint
-            return np.swapaxes(v, 0, 1).reshape(n_j * n, *v.shape[2:])
+        def stack(v):  # (N, J) -> (J N,), joint after joint
+            return np.swapaxes(v, 0, 1).reshape(n_j * n)
 
-        passive = stack(flex.passive(theta))
-        kf = stack(k_flex * flex.angle_factor(theta))
-        ke = stack(k_ext * ext.angle_factor(theta))
-        dth = stack(dtheta)
-        owner = np.repeat(np.arange(n_j), n)  # the joint of each stacked point
-        all_flex, all_ext = flex.take(owner), ext.take(owner)
-
-        def limits_at(sd, rows, which=None):
-            sel = slice(None) if rows is None else rows
-            fl = all_flex if rows is None else flex.take(owner[rows])
-            ex = all_ext if rows is None else ext.take(owner[rows])
-            w = dth[sel, None] * sd
-            p = passive[sel, None]
-            lo = None if which == 1 else p - ke[sel, None] * ex.velocity_factor(-w)
-            hi = None if which == 0 else p + kf[sel, None] * fl.velocity_factor(w)
-            return lo, hi
-
-        tile = np.tile
-        (v_hi, s_hi), (v_lo, s_lo) = _inner_lines(
+        (v_hi, s_hi), (v_lo, s_lo) = _inner_lines_by_blocks(
             limits_at,
             tile(a, n_j),
-            tile(a0, n_j),
+            a0_all,
             tile(np.minimum(b, 1e6), n_j),
-            (stack(lo0), stack(hi0)),
+            (lo0, hi0),
             (stack(dlo * factor), stack(dhi * factor)),
-            stack(kinks),
+            kinks,
             window.checked,
         )
         out = []
@@ -661,7 +806,7 @@ class TorqueLimits(PathConstraint):
             hi = None if which == 0 else p + k_flex[sel, None] * flex.velocity_factor(w)
             return lo, hi
 
-        (v_hi, s_hi), (v_lo, s_lo) = _inner_lines(
+        (v_hi, s_hi), (v_lo, s_lo) = _inner_lines_by_blocks(
             limits_at,
             a,
             a0,
@@ -713,6 +858,31 @@ class TorqueLimits(PathConstraint):
         anchor = np.where(np.isfinite(x1), x1, 0.0)
         return lo, hi, slo, shi, anchor, active
 
+    def __getstate__(self):
+        """Pickled without the phases kept by :meth:`_phase` (rebuilt on use)."""
+        state = self.__dict__.copy()
+        state.pop("_kept_phases", None)
+        return state
+
+    #: How many phases :meth:`_phase` keeps (those of the last few problems solved) [-].
+    KEPT_PHASES = 24
+
+    def _phase(self, dyn):
+        """``(angles, dangles, kept)`` of a phase's points: the joint angles and their
+        derivatives in s, shape (N, 9) each, and a dict for more of what depends on the
+        angles alone (:meth:`_inner_setup`). Kept per phase (the ``dyn`` object) and
+        strength: the fixed point's iterations rebuild the rows of the same phases."""
+        cache = self.__dict__.setdefault("_kept_phases", {})
+        entry = cache.get(id(dyn))
+        if entry is None or entry[0] is not dyn or entry[1] is not self.strength:
+            while len(cache) >= self.KEPT_PHASES:
+                cache.pop(next(iter(cache)))
+            angles = _joint_angles(dyn.q)
+            dangles = dyn.dq @ np.asarray(JOINT_ANGLE_JACOBIAN).T
+            entry = (dyn, self.strength, angles, dangles, {})
+            cache[id(dyn)] = entry
+        return entry[2], entry[3], entry[4]
+
     def rows(self, dyn, x_ref=None) -> Rows:
         n = dyn.s.size
         n_w = dyn.A.shape[2]
@@ -720,8 +890,7 @@ class TorqueLimits(PathConstraint):
         if self.toe == "locked":  # no rows for the toe: its torque is unbounded
             actuated = tuple(j for j in actuated if not j.startswith("toe_"))
         actuated = tuple(j for j in actuated if j not in self.exclude)
-        angles = _joint_angles(dyn.q)
-        dangles = dyn.dq @ np.asarray(JOINT_ANGLE_JACOBIAN).T
+        angles, dangles, kept = self._phase(dyn)
         m = 2 * len(actuated)
         Cw = np.zeros((n, m, n_w))
         Cx = np.zeros((n, m))
@@ -737,8 +906,14 @@ class TorqueLimits(PathConstraint):
         cols = [JOINTS.index(j) for j in together]
         batch = {}
         if together:
-            build = self._inner_joints if inner else self._tangent_joints
-            bounds = build(together, angles[:, cols], dangles[:, cols], x_ref)
+            th, dth = angles[:, cols], dangles[:, cols]
+            if inner:
+                key = ("inner", tuple(together))
+                if key not in kept:
+                    kept[key] = self._inner_setup(together, th, dth)
+                bounds = self._inner_joints(together, th, dth, x_ref, kept[key])
+            else:
+                bounds = self._tangent_joints(together, th, dth, x_ref)
             batch = dict(zip(together, bounds, strict=True))
         for r, joint in enumerate(actuated):
             k = dyn.spec.actuated.index(joint)  # column of its torque in w
