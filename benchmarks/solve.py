@@ -343,6 +343,29 @@ two trees, the grid-error checks' included.
 """
 
 
+#: Headings of the page's sections that record earlier before/after runs: a fresh run keeps them.
+HISTORY_HEADINGS = ("## Issue 20", "## Before and after issue 20")
+
+
+def _with_history(doc: str, old: str) -> str:
+    """``doc`` with the history sections of the page ``old`` (:data:`HISTORY_HEADINGS`, in
+    their order) inserted before its first section that is not one: the measured tables are
+    written afresh, the records of earlier comparisons are not lost."""
+    history, keep = [], False
+    for line in old.splitlines(keepends=True):
+        if line.startswith("## "):
+            keep = line.startswith(HISTORY_HEADINGS)
+        if keep:
+            history.append(line)
+    if not history:
+        return doc
+    lines = doc.splitlines(keepends=True)
+    fresh = [i for i, line in enumerate(lines) if line.startswith("## ")]
+    first = next((i for i in fresh if not lines[i].startswith(HISTORY_HEADINGS)), len(lines))
+    block = "".join(history).rstrip("\n") + "\n\n"
+    return "".join(lines[:first]) + block + "".join(lines[first:])
+
+
 def _checkout(base: str) -> str:
     """``base`` if it is a checkout of the project (a folder with ``topp_human/`` and
     ``benchmarks/solve.py``); else exits with what to pass instead."""
@@ -486,7 +509,7 @@ both engines raise `InfeasibleError`. The relative difference is between the two
 {groups}
 """
     out = Path(__file__).resolve().parent.parent / "docs" / "benchmarks.md"
-    out.write_text(doc)
+    out.write_text(_with_history(doc, out.read_text() if out.exists() else ""))
     print(f"wrote {out}", file=sys.stderr)
     return 0
 
