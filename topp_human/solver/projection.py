@@ -136,25 +136,36 @@ class StagePolygon:
             The (already relaxed) band on the next state [1/s²].
         """
         two_d = 2.0 * self.delta
-        us, xs = self.u, self.x
-        n = len(us)
+        xs = self.x
+        ws = [x + two_d * u for u, x in zip(self.u, xs, strict=True)]
         lo, hi = math.inf, -math.inf
-        ws = [xs[j] + two_d * us[j] for j in range(n)]
-        for j in range(n):
-            wj, xj = ws[j], xs[j]
+        # each edge j -> k once (k = j + 1, cyclically); t = (level - w_j) / (w_k - w_j) is in
+        # (0, 1) only for a level strictly between w_j and w_k (a level at or beyond an end
+        # gives t <= 0 or t >= 1: rounding is monotone), so t is computed only there
+        for wj, xj, wk, xk in zip(ws, xs, ws[1:] + ws[:1], xs[1:] + xs[:1], strict=True):
             if w_lo <= wj <= w_hi:
                 if xj < lo:
                     lo = xj
                 if xj > hi:
                     hi = xj
-            k = j + 1 if j + 1 < n else 0
-            wk = ws[k]
-            if wj == wk:
+            if wj < wk:
+                a, b = wj < w_lo < wk, wj < w_hi < wk
+            elif wk < wj:
+                a, b = wk < w_lo < wj, wk < w_hi < wj
+            else:
                 continue
-            for level in (w_lo, w_hi):
-                t = (level - wj) / (wk - wj)
+            if a:
+                t = (w_lo - wj) / (wk - wj)
                 if 0.0 < t < 1.0:
-                    xt = xj + t * (xs[k] - xj)
+                    xt = xj + t * (xk - xj)
+                    if xt < lo:
+                        lo = xt
+                    if xt > hi:
+                        hi = xt
+            if b:
+                t = (w_hi - wj) / (wk - wj)
+                if 0.0 < t < 1.0:
+                    xt = xj + t * (xk - xj)
                     if xt < lo:
                         lo = xt
                     if xt > hi:
@@ -260,7 +271,7 @@ def point_polygons(a, c, b, tol: float = POLY_TOL):
     if E < SUBSET_MIN or r < SUBSET_ROWS:
         return _point_polygons(a, c, b, tol)[:2]
     sample = np.unique(np.append(np.arange(0, E, SUBSET_STEP), E - 1))
-    edges = _point_polygons(a[sample], c[sample], b[sample], tol)[2]
+    edges = _point_polygons(a[sample], c[sample], b[sample], tol, True)[2]
     rows = np.flatnonzero(edges.any(axis=0))
     # no edge at any sampled point (their polygons are empty or box-bounded): nothing to take
     # a subset of
@@ -273,11 +284,14 @@ def point_polygons(a, c, b, tol: float = POLY_TOL):
     ok &= ~np.any(zero & (b < -tol), axis=1)
     # each vertex on every row: a polygon of the subset with a vertex outside one is not the
     # true polygon
-    excess = a[:, None, :] * out[:, :, :1] + c[:, None, :] * out[:, :, 1:] - b[:, None, :]
-    size = (
-        norms[:, None, :] * (1.0 + np.abs(out).max(axis=2, keepdims=True)) + np.abs(b)[:, None, :]
-    )
-    again = np.flatnonzero(~ok | np.any(excess > SUBSET_TOL * size, axis=(1, 2)))
+    # (E, V, r) arrays, so in place: the operations of a s + c x - b > SUBSET_TOL * size
+    excess = a[:, None, :] * out[:, :, :1]
+    excess += c[:, None, :] * out[:, :, 1:]
+    excess -= b[:, None, :]
+    size = norms[:, None, :] * (1.0 + np.abs(out).max(axis=2, keepdims=True))
+    size += np.abs(b)[:, None, :]
+    size *= SUBSET_TOL
+    again = np.flatnonzero(~ok | np.any(excess > size, axis=(1, 2)))
     if again.size:
         out2, ok2, _ = _point_polygons(a[again], c[again], b[again], tol)
         V = max(out.shape[1], out2.shape[1])
@@ -289,9 +303,11 @@ def point_polygons(a, c, b, tol: float = POLY_TOL):
     return out, ok
 
 
-def _point_polygons(a, c, b, tol):
+def _point_polygons(a, c, b, tol, edges_only=False):
     """:func:`point_polygons` from all the rows given: ``(vertices, ok, edges)``, edges shape
-    (E, r) of bool: the rows whose line meets the polygon (its edges, and rows touching it)."""
+    (E, r) of bool: the rows whose line meets the polygon (its edges, and rows touching it);
+    with ``edges_only`` (the sample of the subset path, whose polygons are not used)
+    ``(None, None, edges)``."""
     E = a.shape[0]
     norms = np.hypot(a, c)
     scale = norms.max(axis=1, keepdims=True)
@@ -314,6 +330,8 @@ def _point_polygons(a, c, b, tol):
         t_hi[part], t_lo[part], par[part] = _line_segments(A[part], C[part], B[part], tol)
     line = ~_zero_full(zero) & ~par
     line &= t_lo <= t_hi + tol * (1.0 + np.abs(t_lo) + np.abs(t_hi))
+    if edges_only:
+        return None, None, line[:, :-4]
     with np.errstate(invalid="ignore"):  # (lines of zero rows: not used)
         t_hi = np.where(t_lo > t_hi, 0.5 * (t_lo + t_hi), t_hi)
     # walking along (-C_i, A_i) is walking counter-clockwise (the normals point out): each
@@ -339,7 +357,7 @@ def _point_polygons(a, c, b, tol):
     out = np.take_along_axis(Vt, order[:, :, None], axis=1)
     # no area: a segment or a point (shoelace)
     xs, ys = out[..., 0], out[..., 1]
-    area = 0.5 * (xs * np.roll(ys, -1, axis=1) - np.roll(xs, -1, axis=1) * ys).sum(axis=1)
+    area = 0.5 * (xs * _next(ys) - _next(xs) * ys).sum(axis=1)
     big = 1.0 + np.abs(out).max(axis=(1, 2))
     ok &= area > 1e-10 * big * big
     return out, ok, line[:, :-4]
@@ -362,6 +380,12 @@ def _line_segments(A, C, B, tol):
     return t_hi, t_lo, par.any(axis=2)
 
 
+def _next(v):
+    """``np.roll(v, -1, axis=1)``: each entry's successor along axis 1 (cyclically), without
+    roll's general-purpose overhead (these arrays are small and many)."""
+    return np.concatenate((v[:, 1:], v[:, :1]), axis=1)
+
+
 def _zero_full(zero):
     """The zero-row mask of :func:`point_polygons` with the box's four rows (never zero)."""
     return np.concatenate([zero, np.zeros((zero.shape[0], 4), dtype=bool)], axis=1)
@@ -376,23 +400,33 @@ def _hull(P):
     # (sorted by the first coordinate: its largest magnitude is at an end)
     size = 1.0 + max(abs(pts[0][0]), abs(pts[-1][0]), max(abs(p[1]) for p in pts))
     eps_area = MERGE_TOL * size * size
-
-    def chain(points):
-        out = []
-        for p in points:
-            while len(out) >= 2:
-                o, q = out[-2], out[-1]
-                if (q[0] - o[0]) * (p[1] - o[1]) - (q[1] - o[1]) * (p[0] - o[0]) <= eps_area:
-                    out.pop()
-                else:
-                    break
-            out.append(p)
-        return out
-
-    hull = chain(pts)[:-1] + chain(pts[::-1])[:-1]
+    lower = _chain(pts, eps_area)
+    pts.reverse()
+    hull = lower[:-1] + _chain(pts, eps_area)[:-1]
     if len(hull) < 3:
         return None
     return hull
+
+
+def _chain(points, eps_area):
+    """The monotone chain of :func:`_hull` over sorted points (tuples (x, y)): the points
+    kept, each turn left by more than ``eps_area`` (twice the triangle's area)."""
+    out = []
+    pop, push = out.pop, out.append
+    n = 0
+    for p in points:
+        px, py = p
+        while n >= 2:
+            ox, oy = out[n - 2]
+            qx, qy = out[n - 1]
+            if (qx - ox) * (py - oy) - (qy - oy) * (px - ox) <= eps_area:
+                pop()
+                n -= 1
+            else:
+                break
+        push(p)
+        n += 1
+    return out
 
 
 def _padded(polys, V):
@@ -429,9 +463,9 @@ def _section_points(Qs, Qe, delta):
     for V, W, psi_v, psi_w, first in ((Qs, Qe, psi_s, psi_e, True), (Qe, Qs, psi_e, psi_s, False)):
         # the vertices of V against the edges of W; psi_w(w) = psi_v(v) is the section either
         # way (psi_e(q) = psi_s(p))
-        W2 = np.roll(W, -1, axis=1)
+        W2 = _next(W)
         f1 = psi_w[:, None, :] - psi_v[:, :, None]  # (S, n_v, n_w)
-        f2 = np.roll(psi_w, -1, axis=1)[:, None, :] - psi_v[:, :, None]
+        f2 = _next(psi_w)[:, None, :] - psi_v[:, :, None]
         den = f1 - f2
         cross = ((f1 <= 0.0) & (f2 >= 0.0) | (f1 >= 0.0) & (f2 <= 0.0)) & (den != 0.0)
         # a vertex repeating the one before (the padding) gives the same points again
@@ -440,7 +474,8 @@ def _section_points(Qs, Qe, delta):
         cross &= ~again[:, :, None]
         k, iv, iw = np.nonzero(cross)
         t = (f1[k, iv, iw] / den[k, iv, iw])[:, None]
-        w = W[k, iw] + t * (W2[k, iw] - W[k, iw])
+        w0 = W[k, iw]
+        w = w0 + t * (W2[k, iw] - w0)
         v = V[k, iv]
         p, q = (v, w) if first else (w, v)
         stages.append(k)
