@@ -2,21 +2,23 @@
 
 Oracles:
 
-- the code as it stood before the change (main at 46a9a7a), written out below: the band
-  query ``x_range``, the hull's monotone chains, the point polygons (with ``np.roll``, the
-  subset check not in place, the sample's polygons computed in full) and the section points;
-  every number the new code returns must be the same float (compared by their bytes, so
-  even the sign of a zero counts);
-- HiGHS (``scipy.optimize.linprog``) for the band query: the range of x over the convex
-  hull of the polygon's vertices inside the band, an LP over the vertices' weights (another
-  formulation than the edge walk), to ``TOL``;
+- the code as it stood before the change (main at 46a9a7a), written out below: the hull's
+  monotone chains, the point polygons (with ``np.roll``, the subset check not in place, the
+  sample's polygons computed in full) and the section points; every number the new code
+  returns must be the same float (compared by their bytes, so even the sign of a zero
+  counts);
+- HiGHS (``scipy.optimize.linprog``) for the band query ``x_range`` (unchanged: a faster
+  walk paid 0.2 ms of a solve and was dropped): the range of x over the convex hull of the
+  polygon's vertices inside the band, an LP over the vertices' weights (another formulation
+  than the edge walk), to ``TOL``;
 - the support function of the points themselves for the hull (the largest d·p over all
-  points equals the largest over the hull's vertices, to rounding).
+  points equals the largest over the hull's vertices, to 1e-6 of the points' size: the
+  chains drop points whose turn is within MERGE_TOL's area, 1e-12 of the size squared, so a
+  dropped point lies at most about 1e-6 of the size outside the hull on these clouds).
 """
 
 from __future__ import annotations
 
-import math
 import struct
 
 import numpy as np
@@ -36,35 +38,6 @@ TOL = 1e-7
 
 
 # ---- the code before the change, as it stood ----------------------------------------------
-
-
-def old_x_range(us, xs, delta, w_lo, w_hi):
-    two_d = 2.0 * delta
-    n = len(us)
-    lo, hi = math.inf, -math.inf
-    ws = [xs[j] + two_d * us[j] for j in range(n)]
-    for j in range(n):
-        wj, xj = ws[j], xs[j]
-        if w_lo <= wj <= w_hi:
-            if xj < lo:
-                lo = xj
-            if xj > hi:
-                hi = xj
-        k = j + 1 if j + 1 < n else 0
-        wk = ws[k]
-        if wj == wk:
-            continue
-        for level in (w_lo, w_hi):
-            t = (level - wj) / (wk - wj)
-            if 0.0 < t < 1.0:
-                xt = xj + t * (xs[k] - xj)
-                if xt < lo:
-                    lo = xt
-                if xt > hi:
-                    hi = xt
-    if lo > hi:
-        return None
-    return lo, hi
 
 
 def old_hull(P):
@@ -234,61 +207,7 @@ def _polygon(seed, n, scale, spread):
     return None if hull is None else tuple(zip(*hull, strict=True))
 
 
-def _levels(u, x, delta, rng, m):
-    """Band ends: random ones, the vertices' own w = x + 2Δu, and their neighbours one ulp
-    off (where t is exactly 0 or 1, or rounds to it)."""
-    w = [xi + 2.0 * delta * ui for ui, xi in zip(u, x, strict=True)]
-    lo, hi = min(w), max(w)
-    pad = 0.2 * (hi - lo) + 1e-300
-    out = list(rng.uniform(lo - pad, hi + pad, m))
-    out += w + [math.nextafter(v, math.inf) for v in w] + [math.nextafter(v, -math.inf) for v in w]
-    out += [-math.inf, math.inf, lo - pad, hi + pad]
-    return out
-
-
-# ---- x_range ------------------------------------------------------------------------------
-
-
-@settings(max_examples=150, deadline=None)
-@given(
-    seed=st.integers(0, 2**31 - 1),
-    n=st.integers(3, 18),
-    scale=st.sampled_from([1e-3, 1.0, 30.0, 1e4]),
-    spread=st.sampled_from([1e-6, 0.1, 1.0, 50.0]),
-    delta=st.sampled_from([0.0, 1e-3, 0.01, 0.05, 0.5]),
-)
-def test_x_range_equals_the_old_walk_bit_for_bit(seed, n, scale, spread, delta):
-    """Every band (random, through vertices, one ulp beside them, infinite, outside): the
-    same answer, the same floats, as the edge walk before the change."""
-    poly = _polygon(seed, n, scale, spread)
-    if poly is None:
-        return
-    u, x = poly
-    P = projection.StagePolygon(u, x, delta, ((), ()), ((), ()))
-    rng = np.random.default_rng(seed + 1)
-    levels = _levels(u, x, delta, rng, 12)
-    for _ in range(60):
-        w_lo, w_hi = sorted(float(v) for v in rng.choice(levels, 2))
-        assert _bits(P.x_range(w_lo, w_hi)) == _bits(old_x_range(u, x, delta, w_lo, w_hi))
-    for w_lo in levels:  # degenerate bands: one level
-        assert _bits(P.x_range(w_lo, w_lo)) == _bits(old_x_range(u, x, delta, w_lo, w_lo))
-
-
-def test_x_range_at_a_level_rounding_to_an_edge_end():
-    """An edge whose far end is a vertex just outside the band, the band's end one ulp
-    inside, so that t = (level - w_j) / (w_k - w_j) rounds to 1: no crossing there, as
-    before (a level strictly inside an edge is necessary for 0 < t < 1, not sufficient; the
-    new walk must still test t). A walk that took every level strictly inside an edge would
-    return x up to 10.5 in the band [-2, w_hi], the old one and the new one 0.5."""
-    u = (0.0, -10.0, 0.0)
-    x = (-0.5, 10.5, 1.0)  # delta 0.5: w = x + u = (-0.5, 0.5, 1.0)
-    w_hi = math.nextafter(0.5, -math.inf)
-    assert (w_hi - -0.5) / (0.5 - -0.5) == 1.0  # the case: t rounds to 1, w_hi < w_1
-    P = projection.StagePolygon(u, x, 0.5, ((), ()), ((), ()))
-    for w_lo in (-2.0, -0.5, 0.25):
-        got = P.x_range(w_lo, w_hi)
-        assert _bits(got) == _bits(old_x_range(u, x, 0.5, w_lo, w_hi))
-    assert P.x_range(-2.0, w_hi) == (-0.5, 0.5)
+# ---- x_range (unchanged; checked against HiGHS) ------------------------------------------
 
 
 def _lp_x_range(u, x, delta, w_lo, w_hi):
@@ -438,7 +357,7 @@ def test_section_points_equal_the_old_ones_bit_for_bit(seed, S, V, delta):
 def test_stage_polygons_of_the_default_solve_equal_the_old_ones(n, monkeypatch):
     """The default problem's stages on 100 and 203 points: every StagePolygon's vertices,
     width and end polygons the same floats with the new code as with the old hull, point
-    polygons and section points put back in; and each one's band answers the same."""
+    polygons and section points put back in."""
     problem = build_problem(None, SolveOptions(grid_tolerance=None), n)
     stages = problem.stages(None)
     hs = [passes.relaxed_rhs(stages.h[i], stages.G[i]) for i in range(len(stages.G))]
@@ -449,14 +368,9 @@ def test_stage_polygons_of_the_default_solve_equal_the_old_ones(n, monkeypatch):
     want = projection.stage_polygons(stages.G, hs, stages.delta)
     monkeypatch.undo()
     assert sum(p is not None for p in got) > n // 3  # single support is projected
-    rng = np.random.default_rng(n)
     for p, q in zip(got, want, strict=True):
         assert (p is None) == (q is None)
         if p is None:
             continue
         for field in ("u", "x", "delta", "start", "end", "k"):
             assert _bits(getattr(p, field)) == _bits(getattr(q, field)), field
-        levels = _levels(p.u, p.x, p.delta, rng, 4)
-        for _ in range(8):
-            w_lo, w_hi = sorted(float(v) for v in rng.choice(levels, 2))
-            assert _bits(p.x_range(w_lo, w_hi)) == _bits(old_x_range(q.u, q.x, q.delta, w_lo, w_hi))

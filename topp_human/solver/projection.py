@@ -136,36 +136,25 @@ class StagePolygon:
             The (already relaxed) band on the next state [1/s²].
         """
         two_d = 2.0 * self.delta
-        xs = self.x
-        ws = [x + two_d * u for u, x in zip(self.u, xs, strict=True)]
+        us, xs = self.u, self.x
+        n = len(us)
         lo, hi = math.inf, -math.inf
-        # each edge j -> k once (k = j + 1, cyclically); t = (level - w_j) / (w_k - w_j) is in
-        # (0, 1) only for a level strictly between w_j and w_k (a level at or beyond an end
-        # gives t <= 0 or t >= 1: rounding is monotone), so t is computed only there
-        for wj, xj, wk, xk in zip(ws, xs, ws[1:] + ws[:1], xs[1:] + xs[:1], strict=True):
+        ws = [xs[j] + two_d * us[j] for j in range(n)]
+        for j in range(n):
+            wj, xj = ws[j], xs[j]
             if w_lo <= wj <= w_hi:
                 if xj < lo:
                     lo = xj
                 if xj > hi:
                     hi = xj
-            if wj < wk:
-                a, b = wj < w_lo < wk, wj < w_hi < wk
-            elif wk < wj:
-                a, b = wk < w_lo < wj, wk < w_hi < wj
-            else:
+            k = j + 1 if j + 1 < n else 0
+            wk = ws[k]
+            if wj == wk:
                 continue
-            if a:
-                t = (w_lo - wj) / (wk - wj)
+            for level in (w_lo, w_hi):
+                t = (level - wj) / (wk - wj)
                 if 0.0 < t < 1.0:
-                    xt = xj + t * (xk - xj)
-                    if xt < lo:
-                        lo = xt
-                    if xt > hi:
-                        hi = xt
-            if b:
-                t = (w_hi - wj) / (wk - wj)
-                if 0.0 < t < 1.0:
-                    xt = xj + t * (xk - xj)
+                    xt = xj + t * (xs[k] - xj)
                     if xt < lo:
                         lo = xt
                     if xt > hi:
