@@ -258,6 +258,24 @@ def test_x_range_equals_highs(seed, n, delta, a, b):
     assert abs(got[1] - want[1]) <= TOL * (1.0 + abs(want[1]))
 
 
+def test_x_range_keeps_a_crossing_within_an_ulp_of_a_vertex():
+    """A band whose upper end is an ulp below a vertex's w: the edge from that vertex crosses
+    the level at t of the order of 1e-16 from it, which can round to 0 or 1. The crossing is
+    that vertex to rounding, so the smallest x in the band is about the vertex's -0.92 (HiGHS
+    agrees). The query used to test 0 < t < 1 and dropped the crossing: it returned 12.49.
+    (A random search over counter-clockwise triangles with band ends an ulp from a vertex
+    found this in about 1.5 % of the cases.)"""
+    u = (2.1220885877582916, 18.381349144340604, -16.927116829524167)
+    x = (-0.9212737050527031, 9.444174224646813, 13.06477582231125)
+    delta, w_lo, w_hi = 0.5, -4.862341007212917, 1.2008148827055882
+    got = projection.StagePolygon(u, x, delta, ((), ()), ((), ())).x_range(w_lo, w_hi)
+    want = _lp_x_range(u, x, delta, w_lo, w_hi)
+    assert want is not None and want[0] < 0.0  # the oracle sees the vertex's corner
+    assert got is not None
+    assert abs(got[0] - want[0]) <= TOL * (1.0 + abs(want[0]))
+    assert abs(got[1] - want[1]) <= TOL * (1.0 + abs(want[1]))
+
+
 # ---- the hull -----------------------------------------------------------------------------
 
 

@@ -152,8 +152,11 @@ class StagePolygon:
             if wj == wk:
                 continue
             for level in (w_lo, w_hi):
-                t = (level - wj) / (wk - wj)
-                if 0.0 < t < 1.0:
+                # the edge crosses the level strictly between its ends: decided by the ends,
+                # not by t, which rounds to 0 or 1 when the level is within an ulp of an end
+                # (the crossing is then that end, to rounding; a test of 0 < t < 1 dropped it)
+                if wj < level < wk or wk < level < wj:
+                    t = min(max((level - wj) / (wk - wj), 0.0), 1.0)
                     xt = xj + t * (xs[k] - xj)
                     if xt < lo:
                         lo = xt
