@@ -662,6 +662,11 @@ def _socp_gap():
 
 
 @functools.cache
+def _contact_recheck(**kwargs):
+    """The largest contact violation between grid points of a solve [%] (Result.verify)."""
+    return 100 * th.solve(**kwargs).verify()["contact"]
+
+
 def _violation_055(n):
     """The largest torque violation between grid points at D_s = 0.55 m on n stages."""
     res = th.solve(**{**AT_055, "n_grid": n})
@@ -791,6 +796,11 @@ THEORY_FIGURES = [
            slow=True),
     Figure(THEORY, "3.2e-4 and {8.4e-5} at 100", lambda: _violation_055(800), tol=0.05e-5,
            slow=True),
+    # the re-check reads every family from one force distribution per point (2026-12-24)
+    Figure(THEORY, "goes from 0.27 % to {0.47} % and on the flat",
+           lambda: _contact_recheck(torque_limits="isometric")),
+    Figure(THEORY, "rear toe from 1.97 % to {2.78} %, all within",
+           lambda: _contact_recheck(rear_toe="flat")),
 ]  # fmt: skip
 
 

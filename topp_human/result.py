@@ -651,8 +651,9 @@ def _stage_violations(res: Result, n_dense: int) -> dict:
                 best = _best_distribution(
                     _dyn_at(dyn, sel), _elim_at(elim, sel), constraints, uu[sel], xx[sel]
                 )
-                for fam, arr in best.items():
-                    families[fam][sel] = np.minimum(families[fam][sel], arr)
+                chosen = one_distribution({f: families[f][sel] for f in best}, best)
+                for fam, arr in chosen.items():
+                    families[fam][sel] = arr
         families["eom"] = eom
         shape = (idx.size, theta.size)
         for fam, arr in families.items():
@@ -706,6 +707,32 @@ def _dyn_at(dyn, sel):
 def _elim_at(elim, sel):
     """The elimination at some of its points (index array ``sel``)."""
     return type(elim)(elim.Wu[sel], elim.Wx[sel], elim.Wc[sel], elim.Nz[sel])
+
+
+def one_distribution(interpolated: dict, best: dict) -> dict:
+    """Per point, the families' violations of ONE force distribution: the best one
+    (:func:`_best_distribution`) where its largest violation over the families is below the
+    interpolated one's, else the interpolated one.
+
+    A family-wise minimum of the two would read each family from whichever distribution suits
+    it, though no single distribution need meet them all: a re-check more lenient than the
+    constraints.
+
+    Parameters
+    ----------
+    interpolated, best : dict of str to ndarray, shape (N,)
+        Relative violation (>= 0) per family at each of N points, the same families in both.
+
+    Returns
+    -------
+    dict of str to ndarray, shape (N,)
+    """
+    if set(interpolated) != set(best):
+        raise ValueError(f"families differ: {sorted(interpolated)} and {sorted(best)}")
+    worst_lin = np.max([interpolated[f] for f in best], axis=0)
+    worst_best = np.max([best[f] for f in best], axis=0)
+    use = worst_best < worst_lin
+    return {f: np.where(use, best[f], interpolated[f]) for f in best}
 
 
 def _best_distribution(dyn, elim, constraints, u, x):
