@@ -185,18 +185,25 @@ def test_a_floor_does_not_climb(low, high):
     assert high not in seen
 
 
-def test_the_solver_never_reaches_the_result_or_the_front_desk():
-    """The solver returns a solution and the API layer builds the Result (docs/architecture.md):
-    no module of ``solver`` reaches ``result``, ``api`` or a module above them."""
-    edges, _ = import_graph()
-    start = [m for m in edges if m == "topp_human.solver" or m.startswith("topp_human.solver.")]
-    assert len(start) >= 15  # the package and its modules were read
+def _reached_from_package(edges, package: str, at_least: int) -> set[str]:
+    """Every module reached from ``package`` and its modules (themselves included); checks
+    that at least ``at_least`` of them were read, so that the walk is not vacuous."""
+    start = [m for m in edges if m == package or m.startswith(package + ".")]
+    assert len(start) >= at_least  # the package and its modules were read
     seen, todo = set(start), list(start)
     while todo:
         for w in edges.get(todo.pop(), ()):
             if w not in seen:
                 seen.add(w)
                 todo.append(w)
+    return seen
+
+
+def test_the_solver_never_reaches_the_result_or_the_front_desk():
+    """The solver returns a solution and the API layer builds the Result (docs/architecture.md):
+    no module of ``solver`` reaches ``result``, ``api`` or a module above them."""
+    edges, _ = import_graph()
+    seen = _reached_from_package(edges, "topp_human.solver", 15)
     above = {"topp_human.result", "topp_human.api", "topp_human.required", "topp_human.report"}
     assert sorted(seen & above) == []
     # the walk is not vacuous: the front desk does reach the solver and the result
@@ -208,14 +215,7 @@ def test_the_dynamics_never_reach_the_path():
     :class:`~topp_human.dynamics.phases.PhaseSpec` is the dynamics', the path's phase table
     builds it, and no module of ``dynamics`` reaches a module of ``path``."""
     edges, _ = import_graph()
-    start = [m for m in edges if m == "topp_human.dynamics" or m.startswith("topp_human.dynamics.")]
-    assert len(start) >= 4  # the package and its modules were read
-    seen, todo = set(start), list(start)
-    while todo:
-        for w in edges.get(todo.pop(), ()):
-            if w not in seen:
-                seen.add(w)
-                todo.append(w)
+    seen = _reached_from_package(edges, "topp_human.dynamics", 4)
     assert [m for m in seen if m == "topp_human.path" or m.startswith("topp_human.path.")] == []
 
 

@@ -37,9 +37,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 from test_docs_numbers import (
+    AT_055,
     GRID_CSV,
     Figure,
     _bottleneck_bench,
+    _climb_055,
     _grid_bench,
     _grid_case_rows,
     _grid_section,
@@ -628,16 +630,6 @@ def test_second_order_ratio(page):
     assert "error falls by 3.99 and 4.00 per doubling" in page_text(page)
     for ratio, quoted in zip(_trapezoid_ratios(), (3.99, 4.00), strict=True):
         assert abs(ratio - quoted) <= 0.005 + 1e-9, ratio
-
-
-AT_055 = {"step_length": 0.55, "n_grid": 100, "grid_tolerance": None, "explain": False}
-
-
-@functools.cache
-def _climb_055():
-    iterates = []
-    res = th.solve(callback=iterates.append, **AT_055)
-    return res, tuple(iterates)
 
 
 def _climb_changes():

@@ -277,6 +277,17 @@ class DAQPBackend(Backend):
         :data:`FEASIBILITY_FACTOR` times :attr:`accuracy`) and DAQP's multipliers λ certify it
         (:func:`kkt_certified`). Otherwise the caller asks HiGHS, as before.
         """
+        y, exitflag, info = self._daqp(c, G, h, self.retry_options)
+        if exitflag <= 0:
+            return None
+        if not meets_rows(G, h, y, FEASIBILITY_FACTOR * self.accuracy):
+            return None
+        return y if kkt_certified(c, G, h, y, info["lam"]) else None
+
+    @staticmethod
+    def _daqp(c, G, h, options):
+        """DAQP on ``minimise c·y s.t. G y <= h`` with every variable in the LP box (the
+        bounds first, then the rows, as DAQP takes them): ``(y, exitflag, info)``."""
         m, n = G.shape
         bupper = np.empty(n + m)
         bupper[:n] = LP_BOX
@@ -290,30 +301,12 @@ class DAQPBackend(Backend):
             bupper,
             blower,
             np.zeros(n + m, dtype=np.intc),
-            **self.retry_options,
+            **options,
         )
-        if exitflag <= 0:
-            return None
-        if not meets_rows(G, h, y, FEASIBILITY_FACTOR * self.accuracy):
-            return None
-        return y if kkt_certified(c, G, h, y, info["lam"]) else None
+        return y, exitflag, info
 
     def solve(self, c, G, h):  # noqa: D102 (see Backend.solve)
-        m, n = G.shape
-        bupper = np.empty(n + m)
-        bupper[:n] = LP_BOX
-        bupper[n:] = h
-        blower = np.full(n + m, -DAQP_NO_BOUND)
-        blower[:n] = -LP_BOX
-        y, _, exitflag, _ = daqp.solve(
-            np.zeros((n, n)),
-            np.array(c, dtype=float),
-            np.array(G, dtype=float),
-            bupper,
-            blower,
-            np.zeros(n + m, dtype=np.intc),
-            **self.options,
-        )
+        y, exitflag, _ = self._daqp(c, G, h, self.options)
         if exitflag > 0:
             return LPResult(LPStatus.OPTIMAL, y, self.name)
         status = LPStatus.INFEASIBLE if exitflag == -1 else LPStatus.FAILED
