@@ -78,6 +78,7 @@ import math
 import os
 import pathlib
 import time
+import weakref
 
 import numpy as np
 
@@ -692,7 +693,67 @@ def dask_client(scheduler, n_workers):
         n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
         scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
     )  # fmt: skip
-    return Client(cluster), cluster
+    client = Client(cluster)
+    client.register_plugin(_closing_heartbeat_plugin(), name="topp-human-closing-heartbeat")
+    return client, cluster
+
+
+def _closing_heartbeat_plugin():
+    """:class:`ClosingHeartbeatFilter` as a ``distributed`` WorkerPlugin (``register_plugin``
+    takes subclasses only; the class is made here because distributed is an optional import,
+    and cloudpickle sends it to the workers by value, its bases by reference)."""
+    from distributed.diagnostics.plugin import WorkerPlugin
+
+    class ClosingHeartbeatPlugin(ClosingHeartbeatFilter, WorkerPlugin):
+        pass
+
+    return ClosingHeartbeatPlugin()
+
+
+HEARTBEAT_RACE = "Failed to communicate with scheduler during heartbeat."
+
+
+class _ClosingHeartbeat(logging.Filter):
+    """Drops the worker's heartbeat error once that worker is closing (see
+    :class:`ClosingHeartbeatFilter`); every other record, and this one while the worker runs,
+    passes."""
+
+    def __init__(self, worker):
+        super().__init__()
+        self._worker = weakref.ref(worker)
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        if record.msg != HEARTBEAT_RACE:
+            return True
+        worker = self._worker()
+        return worker is not None and worker.status.name not in CLOSING
+
+
+#: the worker states (``distributed.core.Status`` names) in which the heartbeat race is dropped
+CLOSING = frozenset({"closing", "closing_gracefully", "closed"})
+
+
+class ClosingHeartbeatFilter:
+    """A Dask worker plugin, installed on the LocalClusters made here (never on a user's
+    cluster): it silences one known race of ``distributed``'s shutdown, and nothing else.
+
+    A closing worker stops its heartbeat's timer and then closes its own connection pool; a
+    heartbeat already in flight then fails on the closed stream, and ``distributed.worker``
+    logs ``"Failed to communicate with scheduler during heartbeat."`` at ERROR with a
+    traceback (dask/distributed#9032, #7192), after a study whose every person was solved.
+    The filter drops that one message from a worker whose status is closing or closed; while
+    the worker runs, the message (a scheduler that does not answer) is still logged.
+
+    The filter stays on the logger through the worker's close (``Worker.close`` removes its
+    plugins before it closes the pool, so the plugin's teardown must not remove it); the
+    worker process ends with the worker.
+    """
+
+    def setup(self, worker) -> None:
+        logging.getLogger("distributed.worker").addFilter(_ClosingHeartbeat(worker))
+
+    def teardown(self, worker) -> None:  # the filter must outlive the plugin (see above)
+        return None
 
 
 def run(
