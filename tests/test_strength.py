@@ -522,7 +522,8 @@ def test_isometric_constant_limits():
         (dict(mass=-70.0), "mass = -70.0 must be finite and > 0"),
         (dict(mass=float("nan")), "mass"),
         (dict(scale={"ankle_pf": 1.2}), r"unknown; valid keys: .*ankle_plantarflexion"),
-        (dict(scale={("toe", "flexion"): 1.2}), "unknown; valid keys"),
+        (dict(scale={("toe", "flexion"): 1.2}), r"unknown; valid keys.*toe_limits=ToeLimits"),
+        (dict(scale={"mtp": 1.2}), r"unknown; valid keys.*toe_limits=ToeLimits"),
         (dict(scale={"knee_extension": -0.1}), "finite and >= 0"),
         (dict(scale={"knee_extension": math.inf}), "finite and >= 0"),
         (dict(scale={"knee_extension": True}), "not a number"),
@@ -551,8 +552,9 @@ def test_bad_calls_raise_config_error():
         s.limits("knee", "zero", 0.0)
     with pytest.raises(ConfigError, match="side"):
         s.limit_derivatives("knee", 0.0, 0.0, side=0)
-    with pytest.raises(ConfigError, match="unknown; valid keys"):
+    with pytest.raises(ConfigError, match="unknown; valid keys") as info:
         s.with_scale(ankle_plantar=1.1)
+    assert "ToeLimits" not in str(info.value)  # the toe's pointer only for a toe key
     with pytest.raises(ConfigError, match="finite and >= 0"):
         s.scaled(-1.0)
     with pytest.raises(ConfigError, match="ToeLimits flexion"):

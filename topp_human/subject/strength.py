@@ -86,7 +86,18 @@ def _parse_scale_key(key) -> tuple[str, str]:
     else:
         candidate = None
     if candidate not in ACTION_KEYS:
-        raise ConfigError(f"Strength scale key {key!r} is unknown; valid keys: {valid}.")
+        if isinstance(key, str):
+            joint = key.partition("_")[0]
+        else:
+            joint = key[0] if isinstance(key, tuple) and key else None
+        toe = (
+            f" The toe ({TOE_JOINT!r}, MTP) joint has no Anderson data and no scale: give its "
+            "limits with Subject(toe_limits=ToeLimits(flexion, extension, per_kg=True)) "
+            "[N·m/kg] (from topp_human.subject.toe import ToeLimits)."
+            if joint in (TOE_JOINT, "mtp")
+            else ""
+        )
+        raise ConfigError(f"Strength scale key {key!r} is unknown; valid keys: {valid}.{toe}")
     return candidate
 
 
