@@ -19,12 +19,20 @@ and z_i = [z_start, z_end, d] the stage's extra variables. The problem:
   the stage's time at its mean acceleration (exact for d = 0, second-order accurate otherwise;
   the TOPP-RA engine's result uses the same).
 
+Assembly (:func:`assemble_socp`): the index arrays, the fixed entries and the cones depend only
+on the structure (the stages' G shapes and ``periodic``) and are built once per structure; each
+solve stacks the G of every run of stages with one shape, scales and gathers the values in CSC
+order and drops their zeros (the same matrix, bit for bit, as an entry-by-entry COO assembly).
+
 Solved with clarabel's own Python API (interior point). The engine shares only the stage rows
 with the TOPP-RA passes; the optimum is global (convex problem), which is what makes it an
 oracle for the TOPP-RA engine's periodic search.
 """
 
 from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
 
 import clarabel
 import numpy as np
@@ -33,7 +41,249 @@ from scipy import sparse
 from ..errors import Certificate, InfeasibleError, SolverError, Verdict
 from .passes import Profile
 
-__all__ = ["solve_socp"]
+__all__ = ["SocpProblem", "assemble_socp", "solve_socp"]
+
+#: Layouts kept (one per structure: the stages' row and column counts and ``periodic``); a
+#: population study meets a handful (one per grid size), a sweep a few more.
+LAYOUT_CACHE_SIZE = 32
+
+
+@dataclass(frozen=True)
+class _Run:
+    """Consecutive stages with the same G shape: stages ``first .. first + count - 1``, each
+    with ``m`` rows over ``w`` = 2 + ``ne`` variables [u_i, b_i, z_i]."""
+
+    first: int
+    count: int
+    m: int
+    w: int
+    slot: int  # position of the run's first G entry in the COO value array
+    row: int  # the run's first row, counted from the first stage row
+
+
+@dataclass(frozen=True)
+class _Layout:
+    """Everything of the step SOCP that depends only on its structure (the stages' G shapes
+    and ``periodic``), built once per structure by :func:`_layout`.
+
+    The constraint matrix is laid out as a dense COO pattern (every G entry, zero or not) in
+    the order of the constraint blocks (equalities, stage rows, c >= 0, the two cone
+    families); ``perm`` puts it in CSC order (columns, then rows ascending), ``indptr`` is
+    that full pattern's column pointer. Each solve fills the values, gathers them by
+    ``perm`` and drops the zeros.
+    """
+
+    n: int
+    nvar: int
+    nrows: int
+    first_row: int  # first stage row (after the equalities)
+    runs: tuple
+    vals: np.ndarray  # COO values with the fixed entries filled, shape (nnz,)
+    rhs: np.ndarray  # right-hand sides with the fixed entries filled, shape (nrows,)
+    eq_u: slice  # COO slots of the -2 Δ_i entries
+    t_rhs: np.ndarray  # rows of the 2 sqrt(2 Δ_i) right-hand sides, shape (n,)
+    perm: np.ndarray  # COO -> CSC order, shape (nnz,)
+    indices: np.ndarray  # CSC row indices of the full pattern, int32, shape (nnz,)
+    indptr: np.ndarray  # CSC column pointer of the full pattern, shape (nvar + 1,)
+    it: np.ndarray  # columns of t_i, shape (n,)
+    zoff: np.ndarray  # first column of z_i, shape (n + 1,)
+    cones: tuple
+
+
+@functools.lru_cache(maxsize=LAYOUT_CACHE_SIZE)
+def _layout(shapes: tuple, periodic: bool) -> _Layout:
+    """The :class:`_Layout` of stages whose G shapes are ``shapes`` (run-length encoded:
+    ``((count, m, w), ...)`` in stage order)."""
+    n = sum(c for c, _, _ in shapes)
+    iu = np.arange(n)
+    ib = n + np.arange(n + 1)
+    ic = 2 * n + 1 + np.arange(n + 1)
+    it = 3 * n + 2 + np.arange(n)
+    ne = np.concatenate([np.full(c, w - 2) for c, _, w in shapes])  # extra variables per stage
+    zoff = 4 * n + 2 + np.concatenate([[0], np.cumsum(ne)])
+    nvar = int(zoff[-1])
+    rows, cols, vals = [], [], []
+    r = 0  # rows so far
+    slot = 0  # entries so far
+
+    def block(row_idx, col_idx, values, nrow):
+        nonlocal r, slot
+        rows.append(r + np.asarray(row_idx))
+        cols.append(np.asarray(col_idx))
+        vals.append(np.broadcast_to(np.asarray(values, dtype=float), len(rows[-1])))
+        r += nrow
+        slot += len(rows[-1])
+
+    k = np.arange(n)
+    # equalities: b_{i+1} - b_i - 2 Δ u_i = 0 (the -2 Δ filled per solve), b_0 - b_N = 0
+    block(
+        np.concatenate([k, k, k]),
+        np.concatenate([ib[1:], ib[:-1], iu]),
+        np.concatenate([np.ones(n), -np.ones(n), np.full(n, np.nan)]),
+        n,
+    )
+    eq_u = slice(2 * n, 3 * n)
+    n_eq = n + 1 if periodic else n
+    if periodic:
+        block([0, 0], [ib[0], ib[n]], [1.0, -1.0], 1)
+    first_row = r
+    runs = []
+    a = 0
+    for count, m, w in shapes:
+        runs.append(_Run(a, count, m, w, slot, r - first_row))
+        st = a + np.arange(count)
+        var = np.concatenate(
+            [iu[st, None], ib[st, None], zoff[st, None] + np.arange(w - 2)], axis=1
+        )  # (count, w)
+        row = (np.arange(count)[:, None] * m + np.arange(m)[None, :])[:, :, None]
+        block(
+            np.broadcast_to(row, (count, m, w)).ravel(),
+            np.broadcast_to(var[:, None, :], (count, m, w)).ravel(),
+            np.nan,
+            count * m,
+        )
+        a += count
+    block(np.arange(n + 1), ic, -1.0, n + 1)  # c_i >= 0
+    n_ineq = r - first_row
+    # c_i^2 <= b_i: (b_i + 1, b_i - 1, 2 c_i) in SOC(3)
+    j = np.arange(n + 1)
+    soc_row = r
+    block(
+        np.concatenate([3 * j, 3 * j + 1, 3 * j + 2]),
+        np.concatenate([ib, ib, ic]),
+        np.concatenate([-np.ones(n + 1), -np.ones(n + 1), -2.0 * np.ones(n + 1)]),
+        3 * (n + 1),
+    )
+    # t_i (c_i + c_{i+1}) >= 2 Δ_i: (t + w, 2 sqrt(2Δ), t - w) in SOC(3), w = c_i + c_{i+1}
+    t_row = r
+    one = np.ones(n)
+    block(
+        np.concatenate([3 * k, 3 * k, 3 * k, 3 * k + 2, 3 * k + 2, 3 * k + 2]),
+        np.concatenate([it, ic[:-1], ic[1:], it, ic[:-1], ic[1:]]),
+        np.concatenate([-one, -one, -one, -one, one, one]),
+        3 * n,
+    )
+    rows, cols = np.concatenate(rows), np.concatenate(cols)
+    perm = np.lexsort((rows, cols))
+    rhs = np.zeros(r)
+    rhs[soc_row : soc_row + 3 * (n + 1)] = np.tile([1.0, -1.0, 0.0], n + 1)
+    cones = (
+        [clarabel.ZeroConeT(n_eq), clarabel.NonnegativeConeT(n_ineq)]
+        + [clarabel.SecondOrderConeT(3) for _ in range(n + 1)]
+        + [clarabel.SecondOrderConeT(3) for _ in range(n)]
+    )
+    indptr = np.zeros(nvar + 1, dtype=np.int64)
+    indptr[1:] = np.cumsum(np.bincount(cols, minlength=nvar))
+    out = _Layout(
+        n=n, nvar=nvar, nrows=r, first_row=first_row, runs=tuple(runs),
+        vals=np.concatenate(vals), rhs=rhs, eq_u=eq_u, t_rhs=t_row + 3 * k + 1, perm=perm,
+        indices=rows[perm].astype(np.int32), indptr=indptr, it=it, zoff=zoff,
+        cones=tuple(cones),
+    )  # fmt: skip
+    for arr in (out.vals, out.rhs, out.t_rhs, out.perm, out.indices, out.indptr, out.it, out.zoff):
+        arr.setflags(write=False)
+    return out
+
+
+@dataclass(frozen=True)
+class SocpProblem:
+    """The step SOCP in clarabel's form: minimise ``q · v`` subject to ``b - A v`` in
+    ``cones`` (see the module docstring for v and the rows).
+
+    Attributes
+    ----------
+    P : scipy.sparse.csc_matrix, shape (V, V)
+        The quadratic cost (zero).
+    q : ndarray, shape (V,)
+        The cost: 1 on every t_i [s], 0 elsewhere.
+    A : scipy.sparse.csc_matrix, shape (R, V)
+        The constraint rows (canonical CSC: rows sorted within each column, no explicit
+        zero); the stage rows are scaled to O(1) by ``1 + sum_j |G_ij|``.
+    b : ndarray, shape (R,)
+        The right-hand sides.
+    cones : list of clarabel cones
+        The zero cone (equalities), the nonnegative cone (the stage rows and c_i >= 0), then
+        N + 1 and N second-order cones of dimension 3.
+    scales : list of ndarray, shape (n_r, m_r)
+        The stage rows' scales [their own units], one array per run of stages with the same
+        G shape (in stage order).
+    first_row : int
+        The first stage row of A.
+    layout : _Layout
+        The structure the problem was filled into (shared by every problem of that
+        structure: read only).
+    """
+
+    P: sparse.csc_matrix
+    q: np.ndarray
+    A: sparse.csc_matrix
+    b: np.ndarray
+    cones: list
+    scales: list
+    first_row: int
+    layout: _Layout
+
+
+def _runs(G) -> tuple:
+    """The G shapes of the stages, run-length encoded: ``((count, m, w), ...)``."""
+    runs = []
+    last, count = None, 0
+    for g in G:
+        shape = g.shape
+        if shape == last:
+            count += 1
+        else:
+            if count:
+                runs.append((count, *last))
+            last, count = shape, 1
+    if count:
+        runs.append((count, *last))
+    return tuple(runs)
+
+
+def assemble_socp(stages, periodic: bool = True) -> SocpProblem:
+    """The step SOCP of the stages (see the module docstring), ready for clarabel.
+
+    The structure (index arrays, fixed values, cones) is built once per structure and kept
+    (:data:`LAYOUT_CACHE_SIZE` of them); each call fills in the values of G, h and Δ.
+
+    Parameters
+    ----------
+    stages : Stages
+        The stage problems (rows in y = [u, x, z_start, z_end, d]).
+    periodic : bool
+        Impose b_0 = b_N.
+
+    Returns
+    -------
+    SocpProblem
+    """
+    lay = _layout(_runs(stages.G), bool(periodic))
+    delta = np.asarray(stages.delta, dtype=float)
+    vals = lay.vals.copy()
+    rhs = lay.rhs.copy()
+    vals[lay.eq_u] = -2.0 * delta
+    rhs[lay.t_rhs] = 2.0 * np.sqrt(2.0 * delta)
+    scales = []
+    for run in lay.runs:
+        stop = run.first + run.count
+        G = np.stack(stages.G[run.first : stop])  # (count, m, w)
+        h = np.stack(stages.h[run.first : stop])  # (count, m)
+        scale = 1.0 + np.abs(G).sum(axis=2)  # rows in N and N·m: scale to O(1)
+        scales.append(scale)
+        vals[run.slot : run.slot + G.size] = (G / scale[:, :, None]).ravel()
+        row = lay.first_row + run.row
+        rhs[row : row + h.size] = (h / scale).ravel()
+    data = vals[lay.perm]
+    keep = data != 0.0
+    kept = np.zeros(data.size + 1, dtype=np.int64)
+    np.cumsum(keep, out=kept[1:])
+    indptr = kept[lay.indptr].astype(np.int32)
+    A = sparse.csc_matrix((data[keep], lay.indices[keep], indptr), shape=(lay.nrows, lay.nvar))
+    q = np.zeros(lay.nvar)
+    q[lay.it] = 1.0
+    P = sparse.csc_matrix((lay.nvar, lay.nvar))
+    return SocpProblem(P, q, A, rhs, list(lay.cones), scales, lay.first_row, lay)
 
 
 def solve_socp(stages, periodic: bool = True, settings: dict | None = None, *, duals: bool = False):
@@ -62,88 +312,7 @@ def solve_socp(stages, periodic: bool = True, settings: dict | None = None, *, d
         the rows (the envelope theorem; clarabel's duals are those of the scaled rows, divided
         here by the row scales).
     """
-    n = len(stages.G)
-    iu = np.arange(n)
-    ib = n + np.arange(n + 1)
-    ic = 2 * n + 1 + np.arange(n + 1)
-    it = 3 * n + 2 + np.arange(n)
-    ne = np.array([G.shape[1] - 2 for G in stages.G])  # extra variables per stage
-    zoff = 4 * n + 2 + np.concatenate([[0], np.cumsum(ne)])
-    nvar = int(zoff[-1])
-
-    rows, cols, vals, rhs = [], [], [], []
-    cones = []
-    r = 0
-
-    def block(row_idx, col_idx, values, b):
-        """Append entries (rows relative to the block) and the block's right-hand sides."""
-        nonlocal r
-        values = np.asarray(values, dtype=float)
-        keep = values != 0.0
-        rows.append(r + np.asarray(row_idx)[keep])
-        cols.append(np.asarray(col_idx)[keep])
-        vals.append(values[keep])
-        rhs.append(np.asarray(b, dtype=float))
-        r += len(b)
-
-    # equalities (zero cone): b_{i+1} - b_i - 2 Δ u_i = 0, and b_0 - b_N = 0
-    k = np.arange(n)
-    block(
-        np.concatenate([k, k, k]),
-        np.concatenate([ib[1:], ib[:-1], iu]),
-        np.concatenate([np.ones(n), -np.ones(n), -2.0 * stages.delta]),
-        np.zeros(n),
-    )
-    n_eq = n
-    if periodic:
-        block([0, 0], [ib[0], ib[n]], [1.0, -1.0], [0.0])
-        n_eq += 1
-    cones.append(clarabel.ZeroConeT(n_eq))
-    # inequalities (nonnegative cone): G y <= h, i.e. h - G y >= 0 (rows scaled to O(1))
-    first_row = r
-    stage_rows, scales = [], []
-    for i in range(n):
-        G, h = stages.G[i], stages.h[i]
-        scale = 1.0 + np.abs(G).sum(axis=1)  # rows in N and N·m: scale to O(1)
-        m = G.shape[0]
-        var = np.concatenate([[iu[i], ib[i]], zoff[i] + np.arange(ne[i])])
-        stage_rows.append(r - first_row + np.arange(m))
-        scales.append(scale)
-        block(
-            np.repeat(np.arange(m), var.size),
-            np.tile(var, m),
-            (G / scale[:, None]).ravel(),
-            h / scale,
-        )
-    block(np.arange(n + 1), ic, -np.ones(n + 1), np.zeros(n + 1))  # c_i >= 0
-    n_ineq = r - first_row
-    cones.append(clarabel.NonnegativeConeT(n_ineq))
-    # c_i^2 <= b_i: (b_i + 1, b_i - 1, 2 c_i) in SOC(3); s = rhs - A v
-    j = np.arange(n + 1)
-    block(
-        np.concatenate([3 * j, 3 * j + 1, 3 * j + 2]),
-        np.concatenate([ib, ib, ic]),
-        np.concatenate([-np.ones(n + 1), -np.ones(n + 1), -2.0 * np.ones(n + 1)]),
-        np.tile([1.0, -1.0, 0.0], n + 1),
-    )
-    cones.extend(clarabel.SecondOrderConeT(3) for _ in range(n + 1))
-    # t_i (c_i + c_{i+1}) >= 2 Δ_i: (t + w, 2 sqrt(2Δ), t - w) in SOC(3), w = c_i + c_{i+1}
-    one = np.ones(n)
-    block(
-        np.concatenate([3 * k, 3 * k, 3 * k, 3 * k + 2, 3 * k + 2, 3 * k + 2]),
-        np.concatenate([it, ic[:-1], ic[1:], it, ic[:-1], ic[1:]]),
-        np.concatenate([-one, -one, -one, -one, one, one]),
-        np.stack([np.zeros(n), 2.0 * np.sqrt(2.0 * stages.delta), np.zeros(n)], axis=1).ravel(),
-    )
-    cones.extend(clarabel.SecondOrderConeT(3) for _ in range(n))
-    rows, cols, vals = np.concatenate(rows), np.concatenate(cols), np.concatenate(vals)
-    rhs = np.concatenate(rhs)
-
-    A = sparse.csc_matrix((vals, (rows, cols)), shape=(r, nvar))
-    b = np.asarray(rhs)
-    q = np.zeros(nvar)
-    q[it] = 1.0
-    P = sparse.csc_matrix((nvar, nvar))
+    prob = assemble_socp(stages, periodic)
     opts = clarabel.DefaultSettings()
     opts.verbose = False
     opts.tol_gap_abs = opts.tol_gap_rel = 1e-10
@@ -151,7 +320,7 @@ def solve_socp(stages, periodic: bool = True, settings: dict | None = None, *, d
     for key, value in (settings or {}).items():
         setattr(opts, key, value)
     try:
-        solver = clarabel.DefaultSolver(P, q, A, b, cones, opts)
+        solver = clarabel.DefaultSolver(prob.P, prob.q, prob.A, prob.b, prob.cones, opts)
         sol = solver.solve()
     except Exception as exc:  # clarabel raises plain exceptions on bad data
         raise SolverError(f"clarabel failed on the step SOCP: {exc}") from exc
@@ -172,11 +341,23 @@ def solve_socp(stages, periodic: bool = True, settings: dict | None = None, *, d
     if sol.status not in (kinds.Solved, kinds.AlmostSolved):
         raise SolverError(f"clarabel did not solve the step SOCP: {status}")
     v = np.asarray(sol.x)
-    x = np.maximum(v[ib], 0.0)
-    u = v[iu]
-    ys = [np.concatenate([[u[i], x[i]], v[zoff[i] : zoff[i] + ne[i]]]) for i in range(n)]
+    lay = prob.layout
+    n = lay.n
+    x = np.maximum(v[n : 2 * n + 1], 0.0)
+    u = v[:n].copy()
+    ys = []
+    for run in lay.runs:
+        stop = run.first + run.count
+        y = np.empty((run.count, run.w))
+        y[:, 0] = u[run.first : stop]
+        y[:, 1] = x[run.first : stop]
+        y[:, 2:] = v[lay.zoff[run.first] : lay.zoff[stop]].reshape(run.count, run.w - 2)
+        ys.extend(y)
     if not duals:
         return Profile(x, u, ys)
-    z = np.asarray(sol.z)[first_row:]
-    lam = [np.maximum(z[idx], 0.0) / sc for idx, sc in zip(stage_rows, scales, strict=True)]
+    z = np.asarray(sol.z)[prob.first_row :]
+    lam = []
+    for run, scale in zip(lay.runs, prob.scales, strict=True):
+        zr = z[run.row : run.row + run.count * run.m].reshape(run.count, run.m)
+        lam.extend(np.maximum(zr, 0.0) / scale)
     return Profile(x, u, ys), lam
