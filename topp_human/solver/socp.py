@@ -44,8 +44,10 @@ from .passes import Profile
 __all__ = ["SocpProblem", "assemble_socp", "solve_socp"]
 
 #: Layouts kept (one per structure: the stages' row and column counts and ``periodic``); a
-#: population study meets a handful (one per grid size), a sweep a few more.
-LAYOUT_CACHE_SIZE = 32
+#: population study meets two (its grid and the grid check's), a solve with its grid-error
+#: check two. A layout holds about 20 bytes per entry of the full pattern (1.0 MB at 203
+#: stages, 7.5 MB at 1600).
+LAYOUT_CACHE_SIZE = 8
 
 
 @dataclass(frozen=True)
