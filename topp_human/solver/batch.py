@@ -273,12 +273,18 @@ class StrengthBatch:
         plain = len(starts)
         first = plain - len(self.anchors) if self.anchors else 0  # the first anchor's start
         starts += [starts[first], SLOW_START * starts[first]]  # the rescues, damped
+        fork = None  # where the first anchor's damped rescue leaves its undamped iteration
         for k, x in enumerate(starts):
-            if k == plain and failed[first].iterations == 1:
-                failed.append(failed[first])  # its first SOCP failed: damping repeats it
-                continue
-            out = self._iterate(person, x, tol, damped=k >= plain)
-            iterations += out.iterations
+            if k == plain:  # the first anchor, damped: its iterates are the undamped ones'
+                if fork is None:  # ... to the end, where no iterate would have been damped
+                    failed.append(failed[first])
+                    continue
+                out, _ = self._iterate(person, fork[1], tol, damped=True, resume=fork)
+            else:
+                out, forked = self._iterate(person, x, tol, damped=k >= plain)
+                if k == first:
+                    fork = forked
+            iterations += out.iterations - (fork[0] if k == plain else 0)
             if out.status == "step":
                 return dataclasses.replace(out, iterations=iterations)
             failed.append(out)
@@ -308,21 +314,32 @@ class StrengthBatch:
             )
         return self._checked(np.interp(self.s, grid, x))
 
-    def _iterate(self, person, x, tol, damped=False):
+    def _iterate(self, person, x, tol, damped=False, resume=None):
         """The tangent iteration of ``person`` from ṡ² = ``x`` (``damped``: an iterate that
-        does not contract starts the next from the midpoint; see the module docstring)."""
+        does not contract starts the next from the midpoint; see the module docstring).
+
+        Returns ``(step, fork)``. ``fork``, of an undamped iteration: ``(it, x, prev)``, its
+        state after iterate ``it`` had it been damped (the first iterate the damping would
+        have changed: ``x`` the midpoint, ``prev`` that iterate's change), or None where
+        damping would have changed none of its iterates (the damped iteration from the same
+        start is then the same iteration: the same SOCPs, the same step or reason). A damped
+        iteration given ``resume`` (such a fork) continues from it: the same iterates as the
+        damped iteration from the start, without solving the first ``it`` SOCPs again;
+        its ``iterations`` count them."""
         periodic = bool(self.problem.periodic)
         settings = {"tol_gap_abs": BATCH_SOCP_TOL, "tol_gap_rel": BATCH_SOCP_TOL,
                     "tol_feas": BATCH_SOCP_TOL}  # fmt: skip
-        prev = None
-        for it in range(1, self.max_iterations + 1):
+        prev, fork, begin = None, None, 1
+        if resume is not None:
+            begin, x, prev = resume[0] + 1, resume[1], resume[2]
+        for it in range(begin, self.max_iterations + 1):
             stages = person.stages(per_phase(person.prepared, x))
             try:
                 prof = solve_socp(stages, periodic, settings)
             except InfeasibleError as exc:
-                return BatchStep("no SOCP step", str(exc), iterations=it)
+                return BatchStep("no SOCP step", str(exc), iterations=it), fork
             except ToppHumanError as exc:
-                return BatchStep("declined", f"SOCP failed: {exc}", iterations=it)
+                return BatchStep("declined", f"SOCP failed: {exc}", iterations=it), fork
             sd_old, sd_new = np.sqrt(x), np.sqrt(np.maximum(prof.x, 0.0))
             change = float(np.max(np.abs(sd_new - sd_old) / np.maximum(sd_new, 1e-12)))
             x = np.maximum(prof.x, 0.0)
@@ -333,26 +350,30 @@ class StrengthBatch:
                 break
             if it >= GIVE_UP_AFTER and change > GIVE_UP_CHANGE:
                 return BatchStep("declined", f"not contracting (change {change:.3g} at "
-                                 f"iterate {it})", iterations=it)  # fmt: skip
-            if damped and prev is not None and change > max(CONTRACTION * prev, DAMPED_ABOVE):
-                x = (0.5 * (sd_old + sd_new)) ** 2  # no contraction: the midpoint in ṡ
+                                 f"iterate {it})", iterations=it), fork  # fmt: skip
+            if prev is not None and change > max(CONTRACTION * prev, DAMPED_ABOVE):
+                mid = (0.5 * (sd_old + sd_new)) ** 2  # no contraction: the midpoint in ṡ
+                if damped:
+                    x = mid
+                elif fork is None and it < self.max_iterations:
+                    fork = (it, mid, change)  # (at the last iterate both stop alike)
             prev = change
         else:
             return BatchStep("declined", f"not converged in {self.max_iterations} iterates "
                              f"(last change {change:.3g})",
-                             iterations=self.max_iterations)  # fmt: skip
+                             iterations=self.max_iterations), fork  # fmt: skip
         done = {"iterations": it}
         if not np.all(x > 0.0):
-            return BatchStep("declined", "ṡ = 0 at some grid point", **done)
+            return BatchStep("declined", "ṡ = 0 at some grid point", **done), fork
         prof, defect = consistent(stages, prof, person.backend)
         if defect > 1e-6:
             return BatchStep("declined", f"inconsistent stage (defect {defect:.3g})",
-                             **done)  # fmt: skip
+                             **done), fork  # fmt: skip
         viol = float(grid_torque_violation(stages, prof, person.strength_family).max(initial=0.0))
         if viol > ITERATE_TOL:
             return BatchStep("declined", f"violation {viol:.3g} of the true limits",
-                             **done)  # fmt: skip
-        return _step_of(stages, prof, person.path.step_length, done)
+                             **done), fork  # fmt: skip
+        return _step_of(stages, prof, person.path.step_length, done), fork
 
     def prove_none(self, strength):
         """The proof that ``strength`` has no step, or None when the proof does not close.
