@@ -11,6 +11,9 @@ point's, and 1e-6 leaves room for the SOCP's own tolerance (1e-9) and the climb'
 
 from __future__ import annotations
 
+import dataclasses
+import itertools
+
 import numpy as np
 import pytest
 
@@ -205,3 +208,70 @@ def test_own_calibration_beyond_the_scale_range_is_a_clear_error():
     assert float(str(info.value).split("factor of ")[1].split()[0]) > 50
     # the default calibration builds the same person
     assert P.person_strength("female", "18-25", params).calibration
+
+
+def _assert_same_step(a, b, label):
+    """Every field of two BatchSteps equal, the arrays to the last bit."""
+    for f in dataclasses.fields(BatchStep):
+        x, y = getattr(a, f.name), getattr(b, f.name)
+        if isinstance(x, np.ndarray) or isinstance(y, np.ndarray):
+            np.testing.assert_array_equal(x, y, err_msg=f"{label}: {f.name}")
+        else:
+            assert x == y, (label, f.name, x, y)
+
+
+def test_the_damped_rescue_reuses_the_undamped_iterates():
+    """The first anchor's damped rescue continues its undamped iteration from the first
+    iterate the damping changes (``fork``): oracle, the damped iteration from the first
+    anchor run from scratch (the iteration before the reuse). Both solve the same SOCPs in the
+    same order, so the steps are the same to the last bit (speeds and ṡ² compared exactly),
+    and so are the reasons; where no iterate would have been damped (no fork) the damped
+    iteration is the undamped one. Young men 1, 5, 8, 9, 15 on the test grid, strong and weak:
+    both cases occur. The starts: the anchor and a quarter of its ṡ² (any start will do: the
+    claim is the iteration's, not the start's); measured, forks for 6 of the 10 (people 9, 15
+    from the anchor; 5, 8, 9, 15 from the slower start), the others without one."""
+    group = ("male", "18-25")
+    _, batch = _batch(*group)
+    tol = OPTIONS["tol"]
+    forks = plain = 0
+    for i, c in itertools.product((1, 5, 8, 9, 15), (1.0, 0.25)):
+        person = batch.variant(P.person_strength(*group, P.draw(*group, i), **BODY))
+        undamped, fork = batch._iterate(person, c * batch.anchor, tol)
+        scratch, _ = batch._iterate(person, c * batch.anchor, tol, damped=True)
+        if fork is None:
+            reused = undamped
+            plain += 1
+        else:
+            assert 1 <= fork[0] < batch.max_iterations
+            reused, _ = batch._iterate(person, fork[1], tol, damped=True, resume=fork)
+            forks += 1
+        _assert_same_step(reused, scratch, (i, c))
+    assert forks >= 1 and plain >= 1, (forks, plain)
+
+
+def test_the_grid_check_beyond_max_n_grid_keeps_the_finest_estimate():
+    """With the next check grid beyond ``max_n_grid`` the full solve returns its finest
+    result with an estimate (the error above the tolerance, a warning); the population's fast
+    path returns the same step and estimate (it fell back to the full solve before). Oracle:
+    topp_human.solve of the same person and options: the speed to 1e-6 (each within 1e-6 of
+    the fixed point's), the grid error to 1e-5 (measured 5.4e-6 of 4.2e-4: the check grid's
+    fast step is 4.1e-6 slower than the full solve's there, the same on main before this
+    change; the estimate is 4/3 of the speeds' relative difference). The smallest tolerance (1e-5) is below
+    the estimate on the default grid (100 stages; asserted below), so that step is refined
+    once (its check of 203 stages becomes the step) and the next check (409 stages) exceeds
+    max_n_grid = 300: the result is the 100 stages' step with its estimate."""
+    group = ("male", "18-25")
+    options = {"grid_tolerance": 1e-5, "max_n_grid": 300, "tol": OPTIONS["tol"]}
+    subject = topp_human.Subject(**BODY, sex=group[0], age_group=group[1])
+    params = P.draw(*group, 1)
+    task = {"sex": group[0], "age_group": group[1], "index": 1, "parameters": params,
+            "body": BODY, "calibration": "young", "options": options, "fast": True}  # fmt: skip
+    rec = P.solve_person(task)
+    assert rec["solved by"] == "fast path", rec["reason"]
+    strength = P.person_strength(*group, params, calibration="young", **BODY)
+    full = topp_human.solve(P.with_strength(subject, strength), **options, explain=False)
+    assert full.settings["grid_status"].startswith("the check grid of 409 stages exceeds")
+    assert len(full.s) - 1 == 100  # the default grid's result, with the estimate of 203
+    assert rec["speed [m/s]"] == pytest.approx(full.average_speed, rel=1e-6)
+    assert rec["grid error [-]"] == pytest.approx(full.grid_error, abs=1e-5)
+    assert rec["grid error [-]"] > options["grid_tolerance"]

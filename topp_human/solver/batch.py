@@ -27,9 +27,12 @@ anchor (the caller's start without one) and from its ṡ² times :data:`SLOW_STA
 iteration an iterate that does not contract (its change above :data:`CONTRACTION` times the
 one before, and above :data:`DAMPED_ABOVE`) starts the next from the midpoint in ṡ of its
 start and its result (the rescues come last because the midpoint also slows some iterations
-that converge undamped). An iteration still changing by more than :data:`GIVE_UP_CHANGE` at
-iterate :data:`GIVE_UP_AFTER` is left for the next start. None of this moves the fixed point:
-the stopping test compares an SOCP's result with its own start, whatever that start was.
+that converge undamped; the first anchor's damped rescue repeats its undamped iteration up
+to the first iterate the midpoint changes, so it continues from there, and where no iterate
+would be changed it is not run again). An iteration still changing by more than
+:data:`GIVE_UP_CHANGE` at iterate :data:`GIVE_UP_AFTER` is left for the next start. None of
+this moves the fixed point: the stopping test compares an SOCP's result with its own start,
+whatever that start was.
 
 Every row is given to each SOCP. (Leaving out the rows far from binding at the last
 iterate, and putting back those the solution violated, cost 1.7 times as much per strength on

@@ -53,10 +53,12 @@ step accepted only if it meets the person's true limits at every grid point). It
 estimated as the full solve estimates it: from the fast path on the full solve's check grid
 (:func:`~topp_human.solver.grid.check_grid`, 2 m + 1 stages per phase of m). At the fixed
 point both iterations reach the same step (docs/theory.md; ``tests/test_batch.py`` checks the
-speed against :func:`topp_human.solve` of the same person to 1e-6). Otherwise (no step, a
-violation, no convergence, a grid error above ``grid_tolerance``) the person gets the full
-:func:`topp_human.solve` (of :func:`with_strength`), whose status then tells a step, a proven
-"infeasible" and a "no step found" apart. Where the fast path's SOCP has no step, the full
+speed against :func:`topp_human.solve` of the same person to 1e-6); a grid error above
+``grid_tolerance`` is refined as the full solve refines it, and where the next check grid would
+exceed ``max_n_grid`` the finest step with an estimate is kept, as the full solve keeps it.
+Otherwise (no step, a violation, no convergence, a grid check without a step) the person gets
+the full :func:`topp_human.solve` (of :func:`with_strength`), whose status then tells a step, a
+proven "infeasible" and a "no step found" apart. Where the fast path's SOCP has no step, the full
 solve's proof is tried first on the shared problem (the **fast proof**, :meth:`StrengthBatch.
 prove_none <topp_human.solver.batch.StrengthBatch.prove_none>`: the velocity-envelope
 relaxation of the person's limits, without the full solve's static solve and start); when it
@@ -573,8 +575,11 @@ def _fast_grid_check(fast, task, tmpl, strength, tol):
     :func:`topp_human.solver.grid.grid_error`. Above ``grid_tolerance`` with the default
     grid, the check's step becomes the step and its own check grid the next check, while the
     check has at most ``max_n_grid`` stages; with ``n_grid`` given, the step keeps its error
-    (as the full solve: no refinement). Returns ``(step, error)``; ``(None, None)`` where the
-    full solve is to decide (a check without a step, a check grid beyond ``max_n_grid``); with
+    (as the full solve: no refinement). Returns ``(step, error)``: where the next check grid
+    has more than ``max_n_grid`` stages, the finest step whose error was estimated, with that
+    error (above the tolerance), as the full solve returns it (``_refine`` in
+    :mod:`topp_human.api`); ``(None, None)`` where the full solve is to decide (a check
+    without a step, or no estimate at all: the first check grid beyond ``max_n_grid``); with
     ``grid_tolerance = None``: ``(fast, None)``."""
 
     options = task["options"]
@@ -584,11 +589,16 @@ def _fast_grid_check(fast, task, tmpl, strength, tol):
     cap = options.get("max_n_grid", MAX_N_GRID)
     path = tmpl.batch.problem.path
     n, stages = options.get("n_grid") or DEFAULT_N_GRID, tmpl.batch.n_stages
+    best = (None, None)  # the finest step with an estimate, and its estimate
     while True:
         finer_grid = check_grid(path, n)
         fine = sum(finer_grid.values())
         if fine > cap:
-            return None, None  # the full solve reports why there is no estimate
+            if best[0] is not None:
+                logger.info("population fast path: grid error %.3g > %g on %d stages, the "
+                            "check grid of %d stages exceeds max_n_grid = %d", best[1],
+                            tolerance, best[0].grid.size - 1, fine, cap)  # fmt: skip
+            return best  # without one, the full solve reports why there is none
         finer = _template(task["body"], task["sex"], task["age_group"],
                           {**options, "n_grid": finer_grid})  # fmt: skip
         check = finer.fast(strength, tol, start=fast)  # from the step on the coarser grid
@@ -597,6 +607,7 @@ def _fast_grid_check(fast, task, tmpl, strength, tol):
                         check.reason)  # fmt: skip
             return None, None
         error = grid_error(fast.speed, check.speed, ratio=fine / stages)
+        best = (fast, error)
         if error <= tolerance or options.get("n_grid") is not None:
             return fast, error
         logger.info("population fast path: grid error %.3g > %g on %d stages, refined",
