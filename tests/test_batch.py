@@ -12,10 +12,13 @@ point's, and 1e-6 leaves room for the SOCP's own tolerance (1e-9) and the climb'
 from __future__ import annotations
 
 import dataclasses
+import functools
 import itertools
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import topp_human
 from topp_human.errors import ConfigError, InfeasibleError
@@ -249,6 +252,28 @@ def test_the_damped_rescue_reuses_the_undamped_iterates():
     assert forks >= 1 and plain >= 1, (forks, plain)
 
 
+@functools.cache
+def _young_men_batch():
+    return _batch("male", "18-25")[1]
+
+
+@settings(max_examples=12, deadline=None)
+@given(i=st.integers(0, 30), c=st.floats(0.1, 1.5))
+def test_the_reuse_holds_from_any_start(i, c):
+    """The same claim as above from any start (c times the anchor's ṡ², c in [0.1, 1.5]) and
+    any of young men 0..30: the reused damped iteration is the damped one from scratch, bit
+    for bit (the claim is about the iteration, so any start is a fair test case)."""
+    batch = _young_men_batch()
+    person = batch.variant(P.person_strength("male", "18-25", P.draw("male", "18-25", i), **BODY))
+    undamped, fork = batch._iterate(person, c * batch.anchor, OPTIONS["tol"])
+    scratch, _ = batch._iterate(person, c * batch.anchor, OPTIONS["tol"], damped=True)
+    if fork is None:
+        reused = undamped
+    else:
+        reused, _ = batch._iterate(person, fork[1], OPTIONS["tol"], damped=True, resume=fork)
+    _assert_same_step(reused, scratch, (i, c))
+
+
 def test_the_grid_check_beyond_max_n_grid_keeps_the_finest_estimate():
     """With the next check grid beyond ``max_n_grid`` the full solve returns its finest
     result with an estimate (the error above the tolerance, a warning); the population's fast
@@ -256,10 +281,10 @@ def test_the_grid_check_beyond_max_n_grid_keeps_the_finest_estimate():
     topp_human.solve of the same person and options: the speed to 1e-6 (each within 1e-6 of
     the fixed point's), the grid error to 1e-5 (measured 5.4e-6 of 4.2e-4: the check grid's
     fast step is 4.1e-6 slower than the full solve's there, the same on main before this
-    change; the estimate is 4/3 of the speeds' relative difference). The smallest tolerance (1e-5) is below
-    the estimate on the default grid (100 stages; asserted below), so that step is refined
-    once (its check of 203 stages becomes the step) and the next check (409 stages) exceeds
-    max_n_grid = 300: the result is the 100 stages' step with its estimate."""
+    change; the estimate is 4/3 of the speeds' relative difference). The smallest tolerance
+    (1e-5) is below the estimate on the default grid (100 stages; asserted below), so that
+    step is refined once (its check of 203 stages becomes the step) and the next check (409
+    stages) exceeds max_n_grid = 300: the result is the 100 stages' step with its estimate."""
     group = ("male", "18-25")
     options = {"grid_tolerance": 1e-5, "max_n_grid": 300, "tol": OPTIONS["tol"]}
     subject = topp_human.Subject(**BODY, sex=group[0], age_group=group[1])
