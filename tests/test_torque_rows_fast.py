@@ -272,12 +272,9 @@ def test_largest_excess_by_blocks_equals_the_whole_arrays(monkeypatch, block):
 
 
 @settings(max_examples=60, deadline=None)
-@given(st.integers(1, 14), st.integers(0, 2**31 - 1), st.booleans(), st.booleans())
-def test_inner_lines_equal_the_lines_computed_at_every_point(n, seed, check, with_kinks):
-    """_inner_lines (chords and their excess at the points where L > R only) equals the
-    computation with chords at every point, bit for bit, on bumpy limits (many points with
-    L > R), anchors at and inside the window, with and without kinks and the check."""
-    rng = np.random.default_rng(seed)
+def _inner_args(n, rng, with_kinks, check):
+    """The arguments of ``_inner_lines`` for n points: bumpy limits (many points with L > R),
+    anchors at and inside the window, kinks or not."""
     limits_at = _bumpy(n, rng)
     s_lo = rng.uniform(0.0, 2.0, n) * (rng.random(n) < 0.7)
     s_hi = s_lo + rng.uniform(0.01, 3.0, n)
@@ -286,7 +283,15 @@ def test_inner_lines_equal_the_lines_computed_at_every_point(n, seed, check, wit
     values = (lo_a[:, 0], hi_a[:, 0])
     tangents = (rng.normal(size=n), rng.normal(size=n))
     kinks = rng.uniform(0.0, 5.0, (n, 2)) if with_kinks else None
-    args = (limits_at, s_lo, s_a, s_hi, values, tangents, kinks, check)
+    return (limits_at, s_lo, s_a, s_hi, values, tangents, kinks, check)
+
+
+@given(st.integers(1, 14), st.integers(0, 2**31 - 1), st.booleans(), st.booleans())
+def test_inner_lines_equal_the_lines_computed_at_every_point(n, seed, check, with_kinks):
+    """_inner_lines (chords and their excess at the points where L > R only) equals the
+    computation with chords at every point, bit for bit, on bumpy limits (many points with
+    L > R), anchors at and inside the window, with and without kinks and the check."""
+    args = _inner_args(n, np.random.default_rng(seed), with_kinks, check)
     with np.errstate(invalid="ignore", divide="ignore"):
         got, want = _inner_lines(*args), _old_inner_lines(*args)
     for g, w in zip(got, want, strict=True):
@@ -304,16 +309,7 @@ def test_inner_lines_by_blocks_equal_one_call(monkeypatch, block, check):
     n = 2600 if block is None else 40
     if block is not None:
         monkeypatch.setattr(module, "INNER_BLOCK", block)
-    rng = np.random.default_rng(17 + n)
-    limits_at = _bumpy(n, rng)
-    s_lo = rng.uniform(0.0, 2.0, n) * (rng.random(n) < 0.7)
-    s_hi = s_lo + rng.uniform(0.01, 3.0, n)
-    s_a = s_lo + rng.uniform(0.0, 1.0, n) * (s_hi - s_lo) * (rng.random(n) < 0.7)
-    lo_a, hi_a = limits_at(s_a[:, None], None)
-    values = (lo_a[:, 0], hi_a[:, 0])
-    tangents = (rng.normal(size=n), rng.normal(size=n))
-    kinks = rng.uniform(0.0, 5.0, (n, 2))
-    args = (limits_at, s_lo, s_a, s_hi, values, tangents, kinks, check)
+    args = _inner_args(n, np.random.default_rng(17 + n), True, check)
     with np.errstate(invalid="ignore", divide="ignore"):
         got, want = _inner_lines_by_blocks(*args), _old_inner_lines(*args)
     for g, w in zip(got, want, strict=True):

@@ -32,6 +32,7 @@ oracle for the TOPP-RA engine's periodic search.
 from __future__ import annotations
 
 import functools
+import itertools
 from dataclasses import dataclass
 
 import clarabel
@@ -228,19 +229,7 @@ class SocpProblem:
 
 def _runs(G) -> tuple:
     """The G shapes of the stages, run-length encoded: ``((count, m, w), ...)``."""
-    runs = []
-    last, count = None, 0
-    for g in G:
-        shape = g.shape
-        if shape == last:
-            count += 1
-        else:
-            if count:
-                runs.append((count, *last))
-            last, count = shape, 1
-    if count:
-        runs.append((count, *last))
-    return tuple(runs)
+    return tuple((len(list(run)), *shape) for shape, run in itertools.groupby(g.shape for g in G))
 
 
 def assemble_socp(stages, periodic: bool = True) -> SocpProblem:

@@ -722,6 +722,8 @@ def _closing_heartbeat_plugin():
 
 
 HEARTBEAT_RACE = "Failed to communicate with scheduler during heartbeat."
+#: the worker states (``distributed.core.Status`` names) in which the heartbeat race is dropped
+CLOSING = frozenset({"closing", "closing_gracefully", "closed"})
 
 
 class _ClosingHeartbeat(logging.Filter):
@@ -740,10 +742,6 @@ class _ClosingHeartbeat(logging.Filter):
         return worker is not None and worker.status.name not in CLOSING
 
 
-#: the worker states (``distributed.core.Status`` names) in which the heartbeat race is dropped
-CLOSING = frozenset({"closing", "closing_gracefully", "closed"})
-
-
 class ClosingHeartbeatFilter:
     """A Dask worker plugin, installed on the LocalClusters made here (never on a user's
     cluster): it silences one known race of ``distributed``'s shutdown, and nothing else.
@@ -756,15 +754,12 @@ class ClosingHeartbeatFilter:
     the worker runs, the message (a scheduler that does not answer) is still logged.
 
     The filter stays on the logger through the worker's close (``Worker.close`` removes its
-    plugins before it closes the pool, so the plugin's teardown must not remove it); the
-    worker process ends with the worker.
+    plugins before it closes the pool, so there is no teardown that removes it: WorkerPlugin's
+    own does nothing); the worker process ends with the worker.
     """
 
     def setup(self, worker) -> None:
         logging.getLogger("distributed.worker").addFilter(_ClosingHeartbeat(worker))
-
-    def teardown(self, worker) -> None:  # the filter must outlive the plugin (see above)
-        return None
 
 
 def run(

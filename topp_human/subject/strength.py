@@ -78,18 +78,14 @@ LIMIT_JOINTS = (*JOINTS, TOE_JOINT)
 
 def _parse_scale_key(key) -> tuple[str, str]:
     valid = ", ".join(f"({j!r}, {a!r}) or '{j}_{a}'" for j, a in ACTION_KEYS)
+    joint = candidate = None
     if isinstance(key, str):
         joint, sep, action = key.partition("_")
         candidate = (joint, action) if sep else None
-    elif isinstance(key, tuple) and len(key) == 2:
-        candidate = key
-    else:
-        candidate = None
+    elif isinstance(key, tuple) and key:
+        joint = key[0]
+        candidate = key if len(key) == 2 else None
     if candidate not in ACTION_KEYS:
-        if isinstance(key, str):
-            joint = key.partition("_")[0]
-        else:
-            joint = key[0] if isinstance(key, tuple) and key else None
         toe = (
             f" The toe ({TOE_JOINT!r}, MTP) joint has no Anderson data and no scale: give its "
             "limits with Subject(toe_limits=ToeLimits(flexion, extension, per_kg=True)) "
