@@ -126,6 +126,7 @@ CHECK_MODULES = [
     "test_docs_pages_a",
     "test_docs_pages_b",
     "test_docs_pages_c",
+    "test_warm_check",
 ]
 
 WHY = frozenset({"literature", "input", "timing", "history", "identifier", "illustration"})

@@ -316,30 +316,43 @@ def _refine(subject, options: SolveOptions, result, t0):
     points) is built only when the check becomes the result, so that every returned result
     is re-checked and no discarded one is built. A check that becomes the result and fails
     its re-check ends the refinement at the result before it (with its estimate).
+
+    A check's fixed point may be its warm start (the step of the window around the coarser
+    step), with no climb iteration, where the coarser climb's observed rate estimates the
+    next change below ``options.tol``
+    (:func:`~topp_human.solver.fixed_point.warm_change_estimate`; the Result's
+    ``settings["check_change_estimate"]``). A check whose estimate is above
+    ``options.grid_tolerance`` (it decides a refinement, or becomes the result) is climbed to
+    its fixed point first (:meth:`~topp_human.solver.strategies.PendingStep.converged`), so
+    a result is always a climb's.
     """
     tol, cap = options.grid_tolerance, options.max_n_grid
     check_options = options.replace(explain=False, callback=None)
     n = result.settings["n_grid"]
     speeds = [(total_stages(phase_stages(result.path, n)), result.average_speed)]
     error, status = None, None
-    best = None  # (n, result, error): the finest result with an estimate
+    best = None  # (n, result, error, check estimate): the finest result with an estimate
     while True:
         finer = check_grid(result.path, n)
         if total_stages(finer) > cap:
             status = f"the check grid of {total_stages(finer)} stages exceeds max_n_grid = {cap}"
             break
+        ratio = total_stages(finer) / speeds[-1][0]
         try:  # the check's step and speed; its Result only if it becomes the result
-            # the result's subject: the same one, without building the default again
-            check = fixed_point_step(result.subject, check_options, finer, warm=result)
-            check_speed = check.average_speed
+            # the result's subject: the same one, without building the default again; its
+            # warm start stands for its fixed point where the estimate allows (quick)
+            check = fixed_point_step(result.subject, check_options, finer, warm=result, quick=True)
+            error = grid_error(result.average_speed, check.average_speed, ratio=ratio)
+            if error > tol and check.early is not None:  # it decides: climb to the end
+                check = check.converged()
+                error = grid_error(result.average_speed, check.average_speed, ratio=ratio)
         except ToppHumanError as exc:
             status = _check_failed(finer, exc)
             break
-        speeds.append((total_stages(finer), check_speed))
-        ratio = speeds[-1][0] / speeds[-2][0]
-        error = grid_error(result.average_speed, check_speed, ratio=ratio)
+        speeds.append((total_stages(finer), check.average_speed))
+        estimate = check.settings.get("warm_change_estimate")
         logger.info("grid error at n_grid = %s: %.3g (tolerance %g)", n, error, tol)
-        best = (n, result, error)
+        best = (n, result, error, estimate)
         if error <= tol:
             break
         if options.n_grid is not None:
@@ -351,8 +364,9 @@ def _refine(subject, options: SolveOptions, result, t0):
             status = _check_failed(finer, exc)
             break
         n, result, error = finer, check, None
+    estimate = None
     if best is not None:  # the finest result with an estimate (not a later one without)
-        n, result, error = best
+        n, result, error, estimate = best
     converged = error is not None and error <= tol
     if not converged:
         est = "not estimated" if error is None else f"estimated at {100 * error:.2g} %"
@@ -366,6 +380,7 @@ def _refine(subject, options: SolveOptions, result, t0):
         "grid_tolerance": tol,
         "max_n_grid": cap,
         "grid_status": "converged" if converged else status,
+        "check_change_estimate": estimate,
     }
     timings = {**result.timings, "grid_error": time.perf_counter() - t0 - result.solve_time}
     return dataclasses.replace(

@@ -96,8 +96,12 @@ class Result:
     settings : dict
         The options of the solve (friction, torque model, grid, solver, engine, ...), and
         ``fixed_point``, ``iterate_speeds`` (the speeds of the fixed point's accepted iterates
-        [m/s], non-decreasing for ``"restriction"``), ``secant_fallbacks`` (``"tangent"``) and,
-        for ``torque_limits="constant"``, ``constant_box`` (joint to (tau_min, tau_max) [N·m]).
+        [m/s], non-decreasing for ``"restriction"``), ``climb_changes`` (``"restriction"``:
+        max |Δṡ|/ṡ of each accepted iterate [-]), ``secant_fallbacks`` (``"tangent"``),
+        ``check_change_estimate`` (the grid-error check's estimated fixed-point change [-]
+        where its warm start stood for its fixed point, else None: :func:`topp_human.solve`)
+        and, for ``torque_limits="constant"``, ``constant_box`` (joint to (tau_min, tau_max)
+        [N·m]).
     timings : dict
         Wall time [s] spent on the path (``path``), the dynamics and constraint rows of all
         fixed-point iterations (``assembly``), the TOPP-RA passes or SOCP solves (``passes``)

@@ -23,11 +23,16 @@ bounds are exact at x^k), so the next iterate exists, is a step, and is at least
 3. Stop when ``max |Δṡ| / ṡ < tol``, or when superlinear convergence puts the next change
    below it.
 
+A grid-error check starts from the window around the coarser solve's step (its warm start);
+it may take that start as its fixed point without climbing when the coarser climb's observed
+quadratic rate puts the next change below the tolerance (:func:`warm_change_estimate`).
+
 See ``docs/theory.md`` ("The velocity fixed point") for the guarantee and its proof.
 """
 
 from __future__ import annotations
 
+import itertools
 import logging
 import math
 from dataclasses import dataclass
@@ -47,6 +52,7 @@ __all__ = [
     "StepProblem",
     "climb",
     "feasible_start",
+    "warm_change_estimate",
     "grid_torque_violation",
     "grid_violation",
     "relative_violations",
@@ -103,6 +109,10 @@ SAME_TIME = 1e-9
 #: to a controllable set that is nearly a point, and a step is reproduced only to about 1e-5
 #: in ṡ².)
 STALLED = 1e-5
+#: A grid-error check takes its warm start as its fixed point only where the coarser climb
+#: has at least this many accepted iterates with a falling change, whose rates
+#: change_{k+1} / change_k² give the estimate (:func:`warm_change_estimate`).
+WARM_RATE_PAIRS = 1
 #: How many times one climb iteration may be redone with narrower windows before the climb
 #: stops at its last verified step.
 MAX_REDOS = 6
@@ -408,6 +418,51 @@ def feasible_start(problem, candidates, rescue=False):
     return None, tried
 
 
+def warm_change_estimate(changes, start_x, anchor, top) -> float | None:
+    """The estimated change of the next climb iteration from a warm start, or None.
+
+    A grid-error check's warm start is the step of the window ``[0, top]`` with its lines
+    anchored at ``anchor`` (the coarser grid's step interpolated), that is one climb
+    iteration from ``anchor``; its change is ``c0 = max |Δṡ| / ṡ`` between the two. The lines
+    are exact at their anchor and inner around it, so the climb's map is a Newton-type
+    iteration: near the fixed point the change falls quadratically, ``c_{k+1} ≈ C c_k²``.
+    The coarser climb (same subject, path and limits, another grid) shows ``C``: the largest
+    ratio ``c_{k+1} / c_k²`` over its iterates whose change fell. The next change from the
+    start is then estimated at ``C c0²``.
+
+    Like the climb's own superlinear stop (:data:`SUPERLINEAR`), this is an estimate from the
+    observed rate, not a bound. Measured on the reference cases of issue 20
+    (``tests/data/make_perf_reference.py``): estimates 1e-7 to 5e-7 where the next change is
+    1.5e-9 to 1.8e-8 (docs/benchmarks.md, "Issue 20, seventh step").
+
+    Parameters
+    ----------
+    changes : sequence of float
+        The coarser climb's changes [-] (:func:`climb`), in order.
+    start_x, anchor, top : ndarray, shape (N + 1,)
+        The warm start's ṡ², the window's anchor and top [1/s²].
+
+    Returns
+    -------
+    float or None
+        The estimate [-]; None where it cannot be made: fewer than :data:`WARM_RATE_PAIRS`
+        falling changes, a start at its window's top somewhere (the window, not the
+        limits, stopped it there), or a start or anchor that is not positive.
+    """
+    start_x = np.asarray(start_x, dtype=float)
+    anchor = np.asarray(anchor, dtype=float)
+    if np.any(start_x <= 0.0) or np.any(anchor <= 0.0):
+        return None
+    if np.any(start_x >= np.asarray(top, dtype=float) * (1.0 - 1e-6)):
+        return None
+    rates = [b / a**2 for a, b in itertools.pairwise(changes) if 0.0 < b < a]
+    if len(rates) < WARM_RATE_PAIRS:
+        return None
+    sd = np.sqrt(start_x)
+    c0 = float(np.max(np.abs(sd - np.sqrt(anchor)) / sd))
+    return max(rates) * c0**2
+
+
 def climb(problem, start, tol, max_iterations, callback=None):
     """Climb from a verified step to the fixed point through verified steps.
 
@@ -423,11 +478,16 @@ def climb(problem, start, tol, max_iterations, callback=None):
     stalled : int or None
         The iteration at which no step passed the re-check after :data:`MAX_REDOS` redos (the
         climb stopped there, not at ``max_iterations``), or None.
+    changes : list of float
+        The change max |Δṡ|/ṡ [-] of every accepted iterate, in order (one per entry of
+        ``history`` after the first): the climb's observed rate of convergence, which
+        :func:`contraction_estimate` reads.
     """
     state = start
     n = state.x.size
     rho = np.full(n, RHO_START)
     history = [step_time(state.stages, state.x)]
+    changes = []
     if callback is not None:
         callback(Iterate(0, state.stages, state.profile, history[-1], state.violation))
     change = math.inf
@@ -462,7 +522,7 @@ def climb(problem, start, tol, max_iterations, callback=None):
             rho = np.where(bad, np.maximum(rho / RHO_GROW, RHO_MIN), rho)
         else:
             logger.warning("climb iteration %d: no verified step after %d redos", it, MAX_REDOS)
-            return state, history, False, solves, it
+            return state, history, False, solves, it, changes
         sd_old, sd_new = np.sqrt(x), np.sqrt(new.x)
         rel = (sd_new - sd_old) / np.maximum(sd_new, 1e-12)
         # a fall inside the window's slack below the iterate is rounding, not progress
@@ -478,10 +538,11 @@ def climb(problem, start, tol, max_iterations, callback=None):
             # STALLED: the fixed point is reached up to the passes' rounding.
             if change < tol or t_new <= history[-1] * (1.0 + max(STALLED, slack)):
                 if settled(problem, state):
-                    return state, history, True, solves, None
+                    return state, history, True, solves, None, changes
             rho = np.maximum(rho / RHO_GROW, RHO_MIN)
             continue
         history.append(t_new)
+        changes.append(change)
         slack = max(slack / 10.0, LOWER_SLACK)
         top = new.x >= hi * (1.0 - 1e-6)
         step = np.sqrt(np.maximum(new.x, 0.0) / np.maximum(x, 1e-300)) - 1.0
@@ -494,7 +555,7 @@ def climb(problem, start, tol, max_iterations, callback=None):
         if callback is not None:
             callback(Iterate(it, st, prof, history[-1], state.violation))
         if change < tol and settled(problem, state):
-            return state, history, True, solves, None
+            return state, history, True, solves, None, changes
         # superlinear convergence observed (no window reached, the change fell by more than
         # SUPERLINEAR): the next change is estimated at change² / previous change
         if (
@@ -505,6 +566,6 @@ def climb(problem, start, tol, max_iterations, callback=None):
             and settled(problem, state)
         ):
             logger.info("climb: next change estimated at %.3g < tol", change**2 / prev_change)
-            return state, history, True, solves, None
+            return state, history, True, solves, None, changes
         prev_change = change
-    return state, history, False, solves, None
+    return state, history, False, solves, None, changes

@@ -35,8 +35,10 @@ from .fixed_point import (
     envelope_candidates,
     feasible_start,
     per_phase,
+    settled,
     static_candidates,
     step_time,
+    warm_change_estimate,
 )
 from .options import SolveOptions
 from .passes import continuous_accelerations
@@ -223,7 +225,7 @@ def restriction_fixed_point(problem, torque_limits, tol, max_iterations, callbac
     """The default fixed point, returning ``(stages, profile, K, solves, info)``: a climb
     through verified steps; ``stages`` have the tangents at the step (exact there). See
     :func:`_climb_to_fixed_point` for the algorithm."""
-    _, prof, K, solves, info = _climb_to_fixed_point(
+    _, prof, K, solves, info, _ = _climb_to_fixed_point(
         problem, torque_limits, tol, max_iterations, callback, warm
     )
     return tangent_stages(problem, prof), prof, K, solves, info
@@ -236,10 +238,12 @@ def tangent_stages(problem, profile):
     return problem.stages(per_phase(problem.prepared, np.asarray(profile.x, dtype=float)))
 
 
-def _climb_to_fixed_point(problem, torque_limits, tol, max_iterations, callback, warm=None):
+def _climb_to_fixed_point(
+    problem, torque_limits, tol, max_iterations, callback, warm=None, quick=False
+):
     """:func:`restriction_fixed_point` returning the climb's last stages (restricted rows)
     instead of the tangent stages (a grid-error check needs its step's speed only,
-    :func:`fixed_point_step`).
+    :func:`fixed_point_step`), and an :class:`_Early` (or None).
 
     The default fixed point: a climb through verified steps (see
     :mod:`topp_human.solver.fixed_point`), with the velocity envelope
@@ -247,7 +251,11 @@ def _climb_to_fixed_point(problem, torque_limits, tol, max_iterations, callback,
 
     0. With ``warm`` (the Result of the same problem on another grid: the grid-error check's
        coarser solve), the first start is tried on the window around its profile
-       (:func:`warm_candidates`); with a verified step there, step 1 is skipped.
+       (:func:`warm_candidates`); with a verified step there, step 1 is skipped. With
+       ``quick`` too, that start is the step returned, without step 3, where the warm
+       result's climb puts the next change below ``tol``
+       (:func:`~topp_human.solver.fixed_point.warm_change_estimate`); the :class:`_Early`
+       returned with it lets :meth:`PendingStep.converged` climb on from it.
     1. The static solve gives the shape of a first start window; the first start is tried on
        it (:func:`~topp_human.solver.fixed_point.feasible_start`).
     2. Without a start, the velocity envelope decides: no step there is a proof
@@ -261,10 +269,18 @@ def _climb_to_fixed_point(problem, torque_limits, tol, max_iterations, callback,
     static_exc = None
     start = None
     if warm is not None:  # a solve on another grid: its profile gives the first window
-        start, tried = feasible_start(problem, warm_candidates(problem, warm))
+        window = list(warm_candidates(problem, warm))
+        start, tried = feasible_start(problem, window)
         solves += tried
         if start is None:
             logger.info("the warm start window has no verified step; starting from static")
+        elif quick:
+            early = _accept_warm(problem, start, window[0], warm, tol)
+            if early is not None:
+                early = replace(
+                    early, solves=solves, max_iterations=max_iterations, callback=callback
+                )
+                return start.stages, start.profile, start.K, solves, early.info(length), early
     shape = None
     if start is None:
         try:
@@ -301,7 +317,14 @@ def _climb_to_fixed_point(problem, torque_limits, tol, max_iterations, callback,
                 upper_bound=length / step_time(st_e, prof_e.x),
             )
             raise NoStep(with_verdict(verdict)) from static_exc
-    state, history, converged, climbed, stalled = climb(
+    return (*_climb_from(problem, start, solves, tol, max_iterations, callback), None)
+
+
+def _climb_from(problem, start, solves, tol, max_iterations, callback):
+    """Step 3 of :func:`_climb_to_fixed_point`: the climb from the verified ``start``, after
+    ``solves`` solves, to ``(stages, profile, K, solves, info)``."""
+    length = problem.steps * problem.path.step_length  # the periodic unit's [m]
+    state, history, converged, climbed, stalled, changes = climb(
         problem, start, tol, max_iterations, callback
     )
     solves += climbed
@@ -323,8 +346,50 @@ def _climb_to_fixed_point(problem, torque_limits, tol, max_iterations, callback,
         "fixed_point": "restriction",
         "secant_fallbacks": 0,
         "iterate_speeds": tuple(length / t for t in history),
+        "climb_changes": tuple(changes),
     }
     return state.stages, state.profile, state.K, solves, info
+
+
+@dataclass(frozen=True)
+class _Early:
+    """A grid-error check's warm start taken as its fixed point by the estimate
+    (:func:`_accept_warm`): what :meth:`PendingStep.converged` needs to climb on from it."""
+
+    start: object  # the verified warm start (fixed_point._State)
+    estimate: float  # the estimated next change [-]
+    tol: float
+    solves: int = 0
+    max_iterations: int = 0
+    callback: object = None
+
+    def info(self, length) -> dict:
+        """The settings' fixed-point entries of the accepted start (``length`` [m]: the
+        periodic unit's)."""
+        return {
+            "fixed_point": "restriction",
+            "secant_fallbacks": 0,
+            "iterate_speeds": (length / step_time(self.start.stages, self.start.x),),
+            "climb_changes": (),
+            "warm_change_estimate": self.estimate,
+        }
+
+
+def _accept_warm(problem, start, window, warm, tol):
+    """An :class:`_Early` for the verified warm ``start`` of ``window`` (``(label, lo, hi,
+    anchor)``) when the warm Result's climb puts its next change below ``tol``
+    (:func:`~topp_human.solver.fixed_point.warm_change_estimate`) and it meets every family
+    the climb cannot restrict (:func:`~topp_human.solver.fixed_point.settled`); else None."""
+    changes = warm.settings.get("climb_changes", ())
+    _, _, hi, anchor = window
+    est = warm_change_estimate(changes, start.x, anchor, hi)
+    if est is None or not est < tol:
+        logger.info("warm start: next change estimated at %s; climbing", est)
+        return None
+    if not settled(problem, start):
+        return None
+    logger.info("warm start taken as the fixed point: next change estimated at %.3g", est)
+    return _Early(start=start, estimate=float(est), tol=tol)
 
 
 def _settings(problem, options: SolveOptions, n_grid, info) -> dict:
@@ -413,6 +478,11 @@ class PendingStep:
     settings : dict
     elapsed : float
         Wall time of the solve so far [s].
+    early : object or None
+        Set when the step is a grid-error check's warm start taken as the fixed point by the
+        estimate (:func:`fixed_point_step` with ``quick``): its speed is then within the
+        estimated change (``settings["warm_change_estimate"]``, below ``tol``) of the fixed
+        point's; :meth:`converged` climbs on. None for a step the climb ended.
     """
 
     problem: object
@@ -423,6 +493,7 @@ class PendingStep:
     iterations: int
     settings: dict
     elapsed: float
+    early: object = None
 
     @property
     def s(self) -> np.ndarray:
@@ -448,9 +519,36 @@ class PendingStep:
         <topp_human.Result.average_speed>`)."""
         return self.problem.path.step_length / self.step_time
 
+    def converged(self) -> PendingStep:
+        """This step climbed to the fixed point from its accepted warm start (:attr:`early`):
+        the same climb, from the same start, as a solve without ``quick``, so the same step
+        to the last bit; ``self`` when the climb already ended it."""
+        if self.early is None:
+            return self
+        t0 = time.perf_counter()
+        early = self.early
+        stages, prof, K, solves, info = _climb_from(
+            self.problem, early.start, early.solves, early.tol, early.max_iterations,
+            early.callback,
+        )  # fmt: skip
+        settings = {k: v for k, v in self.settings.items() if k != "warm_change_estimate"}
+        return replace(
+            self,
+            stages=stages,
+            profile=prof,
+            controllable=K,
+            iterations=solves,
+            settings={**settings, **info},
+            elapsed=self.elapsed + time.perf_counter() - t0,
+            early=None,
+        )
+
     def finish(self) -> StepSolution:
         """The :class:`StepSolution` of this step: its tangent stages (where the fixed point
-        left them to build) and its continuous s̈ and forces."""
+        left them to build) and its continuous s̈ and forces. A step accepted by the
+        estimate (:attr:`early`) is climbed to the fixed point first (:meth:`converged`)."""
+        if self.early is not None:
+            return self.converged().finish()
         t0 = time.perf_counter()
         problem = self.problem
         stages = tangent_stages(problem, self.profile) if self.retangent else self.stages
@@ -474,11 +572,18 @@ class PendingStep:
         )
 
 
-def fixed_point_step(subject, options: SolveOptions, n_grid, warm=None) -> PendingStep:
+def fixed_point_step(subject, options: SolveOptions, n_grid, warm=None, quick=False) -> PendingStep:
     """The velocity fixed point's step on ``n_grid`` stages (:func:`solve_step` before
     :meth:`PendingStep.finish`): what a grid-error check needs for its speed.
 
-    Parameters and exceptions as :func:`solve_step`.
+    Parameters and exceptions as :func:`solve_step`, and
+
+    quick : bool
+        With ``warm``: the warm start may stand for the fixed point without a climb
+        iteration, where the warm result's climb estimates its next change below
+        ``options.tol`` (:func:`~topp_human.solver.fixed_point.warm_change_estimate`). The
+        PendingStep then has :attr:`PendingStep.early` set; :meth:`PendingStep.converged`
+        climbs on from it (to the step a solve without ``quick`` returns, bit for bit).
 
     Returns
     -------
@@ -499,12 +604,14 @@ def fixed_point_step(subject, options: SolveOptions, n_grid, warm=None) -> Pendi
         problem.strength_family = family.with_box(box)
         extra["constant_box"] = MappingProxyType(dict(box))
     velocity_dependent = options.velocity_dependent
-    retangent = False
+    retangent, early = False, None
     if not problem.depends_on_velocity:
         stages, prof, K, iterations = exact_model(problem, torque_limits, velocity_dependent)
     else:
         strategy = FIXED_POINTS[options.fixed_point]
-        stages, prof, K, iterations, info, retangent = strategy(problem, options, warm)
+        stages, prof, K, iterations, info, retangent, early = strategy(
+            problem, options, warm, quick
+        )
     return PendingStep(
         problem=problem,
         stages=stages,
@@ -514,32 +621,36 @@ def fixed_point_step(subject, options: SolveOptions, n_grid, warm=None) -> Pendi
         iterations=iterations,
         settings=_settings(problem, options, n_grid, {**info, **extra}),
         elapsed=time.perf_counter() - t0,
+        early=early,
     )
 
 
-def _restriction(problem, options: SolveOptions, warm=None):
+def _restriction(problem, options: SolveOptions, warm=None, quick=False):
     """:func:`restriction_fixed_point` with the options of a solve (the tangent stages left
-    to :meth:`PendingStep.finish`)."""
-    found = _climb_to_fixed_point(
+    to :meth:`PendingStep.finish`; ``quick``: see :func:`_climb_to_fixed_point`)."""
+    *found, early = _climb_to_fixed_point(
         problem,
         options.torque_limits,
         options.tol,
         options.max_iterations,
         options.callback,
         warm,
+        quick,
     )
-    return (*found, True)
+    return (*found, True, early)
 
 
-def _tangent(problem, options: SolveOptions, warm=None):
-    """:func:`tangent_fixed_point` with the options of a solve (``warm`` is not used)."""
+def _tangent(problem, options: SolveOptions, warm=None, quick=False):
+    """:func:`tangent_fixed_point` with the options of a solve (``warm`` and ``quick`` are
+    not used)."""
     found = tangent_fixed_point(problem, options.torque_limits, options.tol, options.max_iterations)
-    return (*found, False)
+    return (*found, False, None)
 
 
 #: The velocity fixed points by name (:attr:`SolveOptions.fixed_point`):
-#: ``strategy(problem, options, warm) -> (stages, profile, K, solves, info, retangent)``
-#: (``retangent``: the Result's stages are the tangents at the profile,
-#: :func:`tangent_stages`, not ``stages``; see :class:`PendingStep`). Its keys are
+#: ``strategy(problem, options, warm, quick) -> (stages, profile, K, solves, info,
+#: retangent, early)`` (``retangent``: the Result's stages are the tangents at the profile,
+#: :func:`tangent_stages`, not ``stages``; ``early``: an :class:`_Early` when ``quick`` let
+#: a warm start stand for the fixed point, else None; see :class:`PendingStep`). Its keys are
 #: :data:`~topp_human.solver.options.FIXED_POINTS` (a test checks).
 FIXED_POINTS = MappingProxyType({"restriction": _restriction, "tangent": _tangent})
