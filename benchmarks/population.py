@@ -17,6 +17,12 @@ Run from the repository root (a few minutes on 2 cores)::
    12 % speed differences of that re-run.)
 2. :func:`topp_human.studies.population` on a LocalCluster with 1 and 2 workers: people per
    second, with and without the cluster's start and the workers' first (template) solves.
+
+``python benchmarks/population.py modes N [SEX,AGE]`` times instead the study's two ways of
+solving a person, each in a fresh process of its own as a study's worker runs it (every person
+once, in order, by :func:`topp_human.studies.monte_carlo.solve_person`): ``fast=False`` (the
+study's default since 2026-12-24, :func:`topp_human.solve` per person) and ``fast=True`` (the
+shared problem's fast path first); it prints the median and mean per person of each.
 """
 
 from __future__ import annotations
@@ -116,5 +122,44 @@ def main(n: int = 40) -> None:
         )
 
 
+_MODE = r"""
+import json, statistics, sys, time
+from topp_human.studies import monte_carlo as P
+fast, n, group = sys.argv[1] == "fast", int(sys.argv[2]), tuple(sys.argv[3].split(","))
+def task(i):
+    return {"sex": group[0], "age_group": group[1], "index": i, "parameters": P.draw(*group, i),
+            "body": {"mass": 70.0, "height": 1.7}, "calibration": "young", "options": {},
+            "fast": fast}
+P.solve_person(task(0))  # the worker's first solve (imports; with fast, its shared problem)
+walls = []
+for i in range(n):
+    t0 = time.perf_counter()
+    P.solve_person(task(i))
+    walls.append(time.perf_counter() - t0)
+print(json.dumps(walls))
+"""
+
+
+def modes(n: int, group: str = "male,18-25") -> None:
+    """The study's two ways of solving a person, each in its own process (module docstring)."""
+    import json
+    import statistics
+    import subprocess
+
+    print(f"# {n} people of {group}, each solved once by solve_person (its own process per mode)")
+    for mode in ("full", "fast"):
+        out = subprocess.run(
+            [sys.executable, "-c", _MODE, mode, str(n), group],
+            capture_output=True, text=True, check=True,
+        )  # fmt: skip
+        walls = json.loads(out.stdout.strip().splitlines()[-1])
+        label = "fast=False (topp_human.solve)" if mode == "full" else "fast=True (fast path)"
+        print(f"{label}: median {statistics.median(walls):.3f} s, mean "
+              f"{statistics.mean(walls):.3f} s per person")  # fmt: skip
+
+
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 40)
+    if sys.argv[1:2] == ["modes"]:
+        modes(int(sys.argv[2]) if len(sys.argv) > 2 else 40, *sys.argv[3:4])
+    else:
+        main(int(sys.argv[1]) if len(sys.argv) > 1 else 40)

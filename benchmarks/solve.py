@@ -209,9 +209,11 @@ COMPARE_CASES = {
     "one grid, 1600 stages": (dict(grid_tolerance=None, n_grid=1600), 1600),
     "socp, one grid, 100 stages": (dict(engine="socp", grid_tolerance=None), 100),
 }
-#: People of ``compare``'s population case (young men, the default body and options, the
-#: study's default calibration ``"young"``, the population module's fast path with its grid
-#: check, as ``benchmarks/population.py``; until 2026-12-24 this case used ``"own"``).
+#: People of ``compare``'s population cases (young men, the default body and options, the
+#: study's default calibration ``"young"``; until 2026-12-24 these used ``"own"``): one case
+#: with each tree's default way of solving a person (``monte_carlo.run``'s ``fast``: the full
+#: solve since 2026-12-24, the fast path before), one with the fast path and its grid check
+#: (as ``benchmarks/population.py``).
 COMPARE_PEOPLE = 6
 
 _WORKER = r"""
@@ -223,13 +225,17 @@ try:
     from topp_human.studies import monte_carlo as P
 except ImportError:  # a BASE from before the studies package
     from topp_human import population as P
+import inspect
 import solve as bench
 path = th.step_path()
-def person(i):
+DEFAULT_FAST = inspect.signature(P.run).parameters["fast"].default
+TEMPLATES = {}
+def person(i, fast):
     group = ("male", "18-25")
     return {"sex": group[0], "age_group": group[1], "index": i,
             "parameters": P.draw(*group, i), "body": {"mass": 70.0, "height": 1.7},
-            "calibration": "young", "options": {}, "fast": True}
+            "calibration": "young", "options": {},
+            "fast": DEFAULT_FAST if fast is None else fast}
 for line in sys.stdin:
     cmd = json.loads(line)
     if cmd["what"] == "solve":
@@ -240,10 +246,12 @@ for line in sys.stdin:
                "checks": [v for _, v in r.grid_speeds],
                "base": bench._toppra_baseline(path, cmd["n"]), "file": th.__file__}
     else:  # population: every person once, per-person times
+        # each population case keeps its own templates (its anchors), as its own study would
+        P._TEMPLATES = TEMPLATES.setdefault(bool(cmd["fast"]), {})
         walls, speeds = [], []
         for i in range(cmd["people"]):
             t0 = time.perf_counter()
-            rec = P.solve_person(person(i))
+            rec = P.solve_person(person(i, cmd["fast"]))
             walls.append(time.perf_counter() - t0)
             speeds.append(rec["speed [m/s]"])
         out = {"walls": walls, "speeds": speeds}
@@ -280,7 +288,10 @@ def _compare(base: str, only=(), people: int = COMPARE_PEOPLE) -> str:
         return json.loads(w.stdout.readline())
 
     cmds = {k: {"what": "solve", "kw": kw, "n": n} for k, (kw, n) in COMPARE_CASES.items()}
-    cmds["population, per person (fast path)"] = {"what": "people", "people": people}
+    cmds["population, per person (the study's default)"] = {
+        "what": "people", "people": people, "fast": None,
+    }  # fmt: skip
+    cmds["population, per person (fast path)"] = {"what": "people", "people": people, "fast": True}
     if only:
         cmds = {k: v for k, v in cmds.items() if any(o in k for o in only)}
     runs = {(k, t): [] for k in cmds for t in trees}
@@ -297,9 +308,9 @@ def _compare(base: str, only=(), people: int = COMPARE_PEOPLE) -> str:
         w.wait()
     lines = [
         "| case | before: median [s] | min [s] | after: median [s] | min [s] "
-        "| ratio before / after | toppra seidel pass [s] | after / toppra "
-        "| largest relative change of a speed |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| ratio before / after | mean before / after [s] | toppra seidel pass [s] "
+        "| after / toppra | largest relative change of a speed |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for k, cmd in cmds.items():
         b, a = runs[k, "before"], runs[k, "after"]
@@ -318,7 +329,8 @@ def _compare(base: str, only=(), people: int = COMPARE_PEOPLE) -> str:
             tail = "- | -"
         change = max((abs(x / y - 1) for x, y in pairs), default=float("nan"))
         mb, ma = statistics.median(wb), statistics.median(wa)
-        cells = f"{mb:.3f} | {min(wb):.3f} | {ma:.3f} | {min(wa):.3f} | {mb / ma:.2f}"
+        means = f"{statistics.mean(wb):.3f} / {statistics.mean(wa):.3f}"
+        cells = f"{mb:.3f} | {min(wb):.3f} | {ma:.3f} | {min(wa):.3f} | {mb / ma:.2f} | {means}"
         lines.append(f"| {k} | {cells} | {tail} | {change:.1e} |")
     table = "\n".join(lines)
     print(table, file=sys.stderr, flush=True)
@@ -335,8 +347,9 @@ interleaved in one run after a warm-up of each (one worker process per tree). Th
 default is `solve()` as it stands (`grid_tolerance=1e-3`: 100 stages, then the grid-error check
 on 200); "one grid" is `grid_tolerance=None`. "after / toppra": the median over one bare toppra
 seidel pass on the same path and number of stages (the same workers). Population: the
-population module's per-person solve (`solve_person`, fast path and its grid check) for
-{COMPARE_PEOPLE} young men, every person timed. The last column compares every speed of the
+population module's per-person solve (`solve_person`) for {COMPARE_PEOPLE} young men, every
+person timed, as each tree's study solves a person by default, and by the fast path with its
+grid check. The last column compares every speed of the
 two trees, the grid-error checks' included.
 
 {table}

@@ -224,3 +224,33 @@ def test_population_cli_is_quiet_and_summarises(tmp_path):
     assert lines[head + 2].split()[:3] == ["male", "18-25", "2"]
     png = (tmp_path / "figures" / "population.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_the_default_solves_every_person_as_topp_human_solve():
+    """The study's default (``fast=False``): every record is :func:`topp_human.solve` of that
+    person, solved here on its own (the group's subject with the drawn, calibrated strength),
+    to the last bit; the fast path's shared problem is never built."""
+    import topp_human as th
+
+    P._TEMPLATES.clear()  # this process's templates (the LocalCluster's worker has its own)
+    table = studies.population("male", "18-25", n=3, n_workers=1, progress=False, **OPTIONS)
+    assert [r["solved by"] for r in table.records] == ["full solve"] * 3
+    for r in table.records:
+        drawn = P.draw("male", "18-25", r["person"])
+        strength = P.person_strength("male", "18-25", drawn)
+        subject = P.with_strength(th.Subject(sex="male", age_group="18-25"), strength)
+        try:
+            res = th.solve(subject, explain=False, **OPTIONS)
+        except th.InfeasibleError as exc:
+            assert r["status"] == ("infeasible" if exc.proven else "no step found")
+            continue
+        assert r["status"] == "ok"
+        assert r["speed [m/s]"] == res.average_speed
+        assert r["step time [s]"] == res.step_time
+        assert r["grid error [-]"] == res.grid_error
+    # in this process too: solve_person without the fast path builds no shared problem
+    task = {"sex": "male", "age_group": "18-25", "index": 0, "parameters": drawn,
+            "body": {"mass": 70.0, "height": 1.7}, "calibration": "young",
+            "options": OPTIONS, "fast": False}  # fmt: skip
+    assert P.solve_person(task)["solved by"] == "full solve"
+    assert all(t._batch is None for t in P._TEMPLATES.values())

@@ -43,10 +43,17 @@ Each person is identified by (sex, age group, index) and drawn from its own rand
 
 Speed: variants that differ only in strength
 ---------------------------------------------
-:func:`solve_person` reuses, per worker process, one :class:`~topp_human.solver.batch.
-StrengthBatch` per body, group and solve options (the shared step problem: the step path, the
-grid, the phases' dynamics and elimination, the contact rows' constraint) anchored at the step
-of the group's mean subject. A person is then first solved by the **fast path**
+By default (``fast=False``, since 2026-12-24) every person is solved by :func:`topp_human.solve`
+(of :func:`with_strength`): the verified solve, re-checked between grid points, the same record
+as a solve of that person alone. On the current default model it is also the faster one: median
+0.25 s per person against 0.47-0.56 s for the fast path below, measured side by side on 12 young
+men (docs/benchmarks.md, "Issue 20, seventh step").
+
+With ``fast=True``, :func:`solve_person` reuses, per worker process, one
+:class:`~topp_human.solver.batch.StrengthBatch` per body, group and solve options (the shared
+step problem: the step path, the grid, the phases' dynamics and elimination, the contact rows'
+constraint) anchored at the step of the group's mean subject, built on the first person that
+asks for it. A person is then first solved by the **fast path**
 (:meth:`StrengthBatch.solve <topp_human.solver.batch.StrengthBatch.solve>`: the tangent
 iteration of the velocity fixed point by the whole-step SOCP, started at the mean's step, its
 step accepted only if it meets the person's true limits at every grid point). Its grid error is
@@ -435,19 +442,33 @@ def _fast_supported(options: dict) -> bool:
 
 
 class _Template:
-    """The shared step problem of one body, group and solve options (a
+    """The group's subject of one body, group and solve options, and, built on the first use
+    of the fast path (:attr:`batch`), the shared step problem (a
     :class:`~topp_human.solver.batch.StrengthBatch`) anchored at the group mean's step."""
 
     def __init__(self, body: dict, sex: str, age_group: str, options: dict):
         self.subject = Subject(**body, sex=sex, age_group=age_group)
         self.options = dict(options)
-        self.batch = None
-        if not _fast_supported(options):
-            return
+        self._batch = None
+        self._built = False
+
+    @property
+    def batch(self):
+        """The shared :class:`~topp_human.solver.batch.StrengthBatch` (built on first access:
+        the problem and the group mean's solve), or None where the fast path does not cover
+        the options."""
+        if not self._built:
+            self._built = True
+            if _fast_supported(self.options):
+                self._build()
+        return self._batch
+
+    def _build(self) -> None:
+        options = self.options
         n_grid = options.get("n_grid") or DEFAULT_N_GRID
         # the anchor on the shared problem's own grid (no refinement moves it)
         fixed = {**options, "explain": False, "n_grid": n_grid, "grid_tolerance": None}
-        self.batch = StrengthBatch(build_problem(self.subject, SolveOptions(**fixed), n_grid))
+        self._batch = StrengthBatch(build_problem(self.subject, SolveOptions(**fixed), n_grid))
         try:
             mean = solve(self.subject, **fixed)
         except ToppHumanError as exc:
@@ -468,8 +489,9 @@ class _Template:
 
     def remember(self, result) -> None:
         """Use a full solve's step on this grid as an anchor (the first, while there is none;
-        else a further start, :meth:`~topp_human.solver.batch.StrengthBatch.add_anchor`)."""
-        if self.batch is None:
+        else a further start, :meth:`~topp_human.solver.batch.StrengthBatch.add_anchor`); a
+        template whose fast path was never used keeps nothing."""
+        if self._batch is None:
             return
         x = np.asarray(result.sdot, dtype=float) ** 2
         s = np.asarray(result.s, dtype=float)
@@ -765,7 +787,7 @@ class ClosingHeartbeatFilter:
 def run(
     sex, age_group, n: int, seed: int = 0, out=None, scheduler=None, *, subject=None,
     n_workers: int | None = None, progress=None, truncation: float = TRUNCATION,
-    passive: bool = False, calibration: str = "young", fast: bool = True, **solve_options,
+    passive: bool = False, calibration: str = "young", fast: bool = False, **solve_options,
 ):  # fmt: skip
     """The population study (:func:`topp_human.studies.population` documents the arguments).
 
@@ -921,7 +943,9 @@ def population(
         limits; default :meth:`Subject.default`), ``n_workers``, ``progress`` (a bar of the
         solves done; None: when stderr is a terminal), ``truncation`` (SDs, default 2),
         ``passive`` (also draw the passive parameters, default False), ``calibration``
-        (``"young"``, ``"own"``, ``"group"`` or ``"none"``), ``fast`` (the fast path, default True).
+        (``"young"``, ``"own"``, ``"group"`` or ``"none"``), ``fast`` (default False: every
+        person by :func:`topp_human.solve`; True: the shared problem's SOCP fast path first,
+        slower on the current default model, see :mod:`topp_human.studies.monte_carlo`).
 
     Returns
     -------
@@ -931,8 +955,9 @@ def population(
         parameters (``"<joint>_<action> <param> [<unit>]"``), the result columns of the other
         studies (``status``: ``"ok"``, ``"infeasible"`` (proven), ``"no step found"`` (not
         proven) or the error's class name, with its message in ``reason``; ``change [%]`` is
-        not filled), ``solve time [s]`` and ``solved by`` (``"fast path"`` or ``"full
-        solve"``). A solve that fails is a row, never an exception.
+        not filled), ``solve time [s]`` and ``solved by`` (``"full solve"``; with
+        ``fast``, also ``"fast path"`` or ``"fast proof"``). A solve that fails is a row,
+        never an exception.
 
     Examples
     --------
