@@ -27,12 +27,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
 
 import topp_human as th
 from topp_human.api import solve_options
-from topp_human.solver.fixed_point import feasible_start, warm_change_estimate
+from topp_human.solver.fixed_point import WARM_SAFETY, feasible_start, warm_change_estimate
 from topp_human.solver.grid import check_grid
 from topp_human.solver.strategies import fixed_point_step, warm_candidates
 
@@ -127,7 +127,7 @@ def test_an_accepted_start_is_within_its_estimate_of_the_climbs_fixed_point(chec
         assert quick.average_speed == full.average_speed
         return
     est = quick.settings["warm_change_estimate"]
-    assert est < TOL
+    assert WARM_SAFETY * est < TOL
     climbed = quick.converged()
     # the climb's next change from the accepted start: below the estimate
     next_change = climbed.settings["climb_changes"][0]
@@ -164,7 +164,7 @@ def test_a_warm_result_without_a_climb_record_is_not_accepted():
 def test_the_default_solve_records_its_checks_estimate():
     r = th.solve()
     est = r.settings["check_change_estimate"]
-    assert est is not None and 0.0 < est < TOL
+    assert est is not None and 0.0 < WARM_SAFETY * est < TOL
     assert r.settings["climb_changes"][-1] < TOL  # the result's own climb ended below tol
 
 
@@ -241,3 +241,46 @@ def test_theory_page_figures():
     figures["move_min"], figures["move_max"] = _e(min(moves), 1), _e(max(moves), 1)
     text = THEORY_FIGURES.format(**figures)
     assert text in page_text("docs/theory.md"), text
+
+
+@settings(
+    max_examples=6,
+    deadline=None,
+    derandomize=True,
+    phases=(Phase.generate,),  # no shrinking: each example is three solves
+    suppress_health_check=[HealthCheck.too_slow],
+)
+@given(
+    sex=st.sampled_from(["male", "female"]),
+    age=st.sampled_from(["18-25", "55-65", ">65"]),
+    mass=st.floats(55.0, 90.0),
+    height=st.floats(1.55, 1.90),
+    step_ratio=st.floats(0.30, 0.36),
+)
+def test_on_drawn_subjects_an_accepted_start_is_within_its_estimate(
+    sex, age, mass, height, step_ratio
+):
+    """Drawn people at D_s = r H: wherever the start is accepted, the climb from it moves by
+    less than WARM_SAFETY times the estimate, and the check's speed by less than tol (the
+    issue's 1e-6 bound)."""
+    subject = th.Subject(mass=mass, height=height, sex=sex, age_group=age)
+    options = th.SolveOptions(grid_tolerance=None, explain=False, step_length=step_ratio * height)
+    try:
+        coarse = solve_options(subject, options)
+    except th.InfeasibleError:  # no step for this draw: no check
+        return
+    finer = check_grid(coarse.path, coarse.settings["n_grid"])
+    quick = fixed_point_step(coarse.subject, options, finer, warm=coarse, quick=True)
+    full = fixed_point_step(coarse.subject, options, finer, warm=coarse)
+    climbed = quick.converged()
+    assert climbed.average_speed == full.average_speed  # the climb from the same start
+    if quick.early is None:
+        assert quick.average_speed == full.average_speed
+        return
+    est = quick.settings["warm_change_estimate"]
+    assert WARM_SAFETY * est < TOL  # the rule
+    # the estimate is not a bound (benchmarks/warm_check.py: up to 1.36 times it); the rule's
+    # premise is that the factor covers it, and the issue's bound that the speed moves < 1e-6
+    next_change = climbed.settings["climb_changes"][0]
+    assert next_change <= WARM_SAFETY * est
+    assert abs(quick.average_speed / full.average_speed - 1.0) < TOL

@@ -319,9 +319,9 @@ def _refine(subject, options: SolveOptions, result, t0):
 
     A check's fixed point may be its warm start (the step of the window around the coarser
     step), with no climb iteration, where the coarser climb's observed rate estimates the
-    next change below ``options.tol``
+    next change below ``options.tol`` by a factor 2
     (:func:`~topp_human.solver.fixed_point.warm_change_estimate`; the Result's
-    ``settings["check_change_estimate"]``). A check whose estimate is above
+    ``settings["check_change_estimate"]``). A check whose grid-error estimate is above
     ``options.grid_tolerance`` (it decides a refinement, or becomes the result) is climbed to
     its fixed point first (:meth:`~topp_human.solver.strategies.PendingStep.converged`), so
     a result is always a climb's.

@@ -25,7 +25,8 @@ bounds are exact at x^k), so the next iterate exists, is a step, and is at least
 
 A grid-error check starts from the window around the coarser solve's step (its warm start);
 it may take that start as its fixed point without climbing when the coarser climb's observed
-quadratic rate puts the next change below the tolerance (:func:`warm_change_estimate`).
+quadratic rate puts the next change below half the tolerance (:func:`warm_change_estimate`,
+:data:`WARM_SAFETY`).
 
 See ``docs/theory.md`` ("The velocity fixed point") for the guarantee and its proof.
 """
@@ -53,6 +54,7 @@ __all__ = [
     "climb",
     "feasible_start",
     "warm_change_estimate",
+    "WARM_SAFETY",
     "grid_torque_violation",
     "grid_violation",
     "relative_violations",
@@ -113,6 +115,10 @@ STALLED = 1e-5
 #: has at least this many accepted iterates with a falling change, whose rates
 #: change_{k+1} / change_k² give the estimate (:func:`warm_change_estimate`).
 WARM_RATE_PAIRS = 1
+#: ... and only where the estimate times this is below ``tol``: the estimate is not a bound.
+#: On 22 drawn people (``python benchmarks/warm_check.py``) the true next change was 0.004 to
+#: 1.36 times the estimate.
+WARM_SAFETY = 2.0
 #: How many times one climb iteration may be redone with narrower windows before the climb
 #: stops at its last verified step.
 MAX_REDOS = 6
@@ -433,7 +439,8 @@ def warm_change_estimate(changes, start_x, anchor, top) -> float | None:
     Like the climb's own superlinear stop (:data:`SUPERLINEAR`), this is an estimate from the
     observed rate, not a bound. Measured on the reference cases of issue 20
     (``tests/data/make_perf_reference.py``): estimates 1e-7 to 5e-7 where the next change is
-    1.5e-9 to 1.8e-8 (docs/benchmarks.md, "Issue 20, seventh step").
+    1.5e-9 to 1.8e-8; on 22 drawn people the next change was 0.004 to 1.36 times the estimate
+    (``benchmarks/warm_check.py``), hence the factor :data:`WARM_SAFETY` on its use.
 
     Parameters
     ----------

@@ -31,6 +31,7 @@ from .assembly import step_clock
 from .diagnosis import bottleneck_error, envelope_proof, model_name, with_verdict
 from .fixed_point import (
     RHO_START,
+    WARM_SAFETY,
     climb,
     envelope_candidates,
     feasible_start,
@@ -253,7 +254,7 @@ def _climb_to_fixed_point(
        coarser solve), the first start is tried on the window around its profile
        (:func:`warm_candidates`); with a verified step there, step 1 is skipped. With
        ``quick`` too, that start is the step returned, without step 3, where the warm
-       result's climb puts the next change below ``tol``
+       result's climb puts the next change below ``tol / WARM_SAFETY``
        (:func:`~topp_human.solver.fixed_point.warm_change_estimate`); the :class:`_Early`
        returned with it lets :meth:`PendingStep.converged` climb on from it.
     1. The static solve gives the shape of a first start window; the first start is tried on
@@ -377,13 +378,14 @@ class _Early:
 
 def _accept_warm(problem, start, window, warm, tol):
     """An :class:`_Early` for the verified warm ``start`` of ``window`` (``(label, lo, hi,
-    anchor)``) when the warm Result's climb puts its next change below ``tol``
+    anchor)``) when the warm Result's climb puts its next change below ``tol`` by the factor
+    :data:`~topp_human.solver.fixed_point.WARM_SAFETY`
     (:func:`~topp_human.solver.fixed_point.warm_change_estimate`) and it meets every family
     the climb cannot restrict (:func:`~topp_human.solver.fixed_point.settled`); else None."""
     changes = warm.settings.get("climb_changes", ())
     _, _, hi, anchor = window
     est = warm_change_estimate(changes, start.x, anchor, hi)
-    if est is None or not est < tol:
+    if est is None or not WARM_SAFETY * est < tol:
         logger.info("warm start: next change estimated at %s; climbing", est)
         return None
     if not settled(problem, start):
@@ -581,7 +583,8 @@ def fixed_point_step(subject, options: SolveOptions, n_grid, warm=None, quick=Fa
     quick : bool
         With ``warm``: the warm start may stand for the fixed point without a climb
         iteration, where the warm result's climb estimates its next change below
-        ``options.tol`` (:func:`~topp_human.solver.fixed_point.warm_change_estimate`). The
+        ``options.tol / WARM_SAFETY``
+        (:func:`~topp_human.solver.fixed_point.warm_change_estimate`). The
         PendingStep then has :attr:`PendingStep.early` set; :meth:`PendingStep.converged`
         climbs on from it (to the step a solve without ``quick`` returns, bit for bit).
 

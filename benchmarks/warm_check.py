@@ -1,0 +1,80 @@
+"""The grid-error check's warm-start estimate against the climb's true next change.
+
+Run from the repository root (about a minute on 2 cores)::
+
+    python benchmarks/warm_check.py [N]
+
+For N people drawn with a fixed seed (sex and age group in turn, mass 55-90 kg, height
+1.55-1.90 m, step length 0.30-0.36 of the height; the default options on the default grid):
+the coarse solve, then its check (:func:`topp_human.solver.strategies.fixed_point_step` with
+``quick``) and, where the warm start is taken as the check's fixed point, one more climb from
+it (:meth:`~topp_human.solver.strategies.PendingStep.converged`). Printed per person: the
+estimate (:func:`topp_human.solver.fixed_point.warm_change_estimate`), the true next change,
+their ratio and how far the check's speed moves; then the range of the ratios, which
+:data:`topp_human.solver.fixed_point.WARM_SAFETY` must cover. A person whose estimate is above
+``tol / WARM_SAFETY`` is still solved here with its estimate (``quick`` refuses it, so the
+estimate is computed from the warm start directly).
+"""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+
+
+def main(n: int = 24, seed: int = 5) -> None:
+    import topp_human as th
+    from topp_human.api import solve_options
+    from topp_human.solver.fixed_point import (
+        WARM_SAFETY,
+        feasible_start,
+        step_time,
+        warm_change_estimate,
+    )
+    from topp_human.solver.grid import check_grid
+    from topp_human.solver.strategies import fixed_point_step, warm_candidates
+
+    rng = np.random.default_rng(seed)
+    ratios, moves = [], []
+    print("| person | sex | age group | estimate | next change | ratio | speed moves by |")
+    print("|---|---|---|---|---|---|---|")
+    for k in range(n):
+        sex, age = ("male", "female")[k % 2], ("18-25", "55-65", ">65")[(k // 2) % 3]
+        mass, height, r = rng.uniform(55, 90), rng.uniform(1.55, 1.9), rng.uniform(0.3, 0.36)
+        subject = th.Subject(mass=mass, height=height, sex=sex, age_group=age)
+        options = th.SolveOptions(grid_tolerance=None, explain=False, step_length=r * height)
+        try:
+            coarse = solve_options(subject, options)
+        except th.InfeasibleError:
+            print(f"| {k} | {sex} | {age} | no step | | | |")
+            continue
+        finer = check_grid(coarse.path, coarse.settings["n_grid"])
+        full = fixed_point_step(coarse.subject, options, finer, warm=coarse)
+        window = list(warm_candidates(full.problem, coarse))
+        start, _ = feasible_start(full.problem, window)
+        if start is None:
+            print(f"| {k} | {sex} | {age} | no warm start | | | |")
+            continue
+        _, _, hi, anchor = window[0]
+        est = warm_change_estimate(coarse.settings["climb_changes"], start.x, anchor, hi)
+        if est is None:
+            print(f"| {k} | {sex} | {age} | none | | | |")
+            continue
+        # the climb from the warm start: the full check's first accepted change
+        nxt = full.settings["climb_changes"][0]
+        length = coarse.path.step_length * full.problem.steps  # the periodic unit's [m]
+        move = abs(length / step_time(start.stages, start.x) / full.average_speed - 1.0)
+        ratios.append(nxt / est)
+        moves.append(move)
+        print(f"| {k} | {sex} | {age} | {est:.2e} | {nxt:.2e} | {nxt / est:.3f} | {move:.2e} |")
+    print()
+    print(
+        f"{len(ratios)} people with an estimate: next change / estimate from "
+        f"{min(ratios):.3f} to {max(ratios):.2f} (WARM_SAFETY = {WARM_SAFETY:g}); the check's "
+        f"speed moves by at most {max(moves):.1e}"
+    )
+
+
+if __name__ == "__main__":
+    main(int(sys.argv[1]) if len(sys.argv) > 1 else 24)
