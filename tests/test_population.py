@@ -253,4 +253,4 @@ def test_the_default_solves_every_person_as_topp_human_solve():
             "body": {"mass": 70.0, "height": 1.7}, "calibration": "young",
             "options": OPTIONS, "fast": False}  # fmt: skip
     assert P.solve_person(task)["solved by"] == "full solve"
-    assert all(t._batch is None for t in P._TEMPLATES.values())
+    assert all("batch" not in t.__dict__ for t in P._TEMPLATES.values())  # never built

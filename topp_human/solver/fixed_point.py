@@ -111,11 +111,8 @@ SAME_TIME = 1e-9
 #: to a controllable set that is nearly a point, and a step is reproduced only to about 1e-5
 #: in ṡ².)
 STALLED = 1e-5
-#: A grid-error check takes its warm start as its fixed point only where the coarser climb
-#: has at least this many accepted iterates with a falling change, whose rates
-#: change_{k+1} / change_k² give the estimate (:func:`warm_change_estimate`).
-WARM_RATE_PAIRS = 1
-#: ... and only where the estimate times this is below ``tol``: the estimate is not a bound.
+#: A grid-error check takes its warm start as its fixed point only where its estimated next
+#: change (:func:`warm_change_estimate`) times this is below ``tol``: the estimate is not a bound.
 #: On 22 drawn people (``python benchmarks/warm_check.py``) the true next change was 0.004 to
 #: 1.36 times the estimate.
 WARM_SAFETY = 2.0
@@ -452,8 +449,8 @@ def warm_change_estimate(changes, start_x, anchor, top) -> float | None:
     Returns
     -------
     float or None
-        The estimate [-]; None where it cannot be made: fewer than :data:`WARM_RATE_PAIRS`
-        falling changes, a start at its window's top somewhere (the window, not the
+        The estimate [-]; None where it cannot be made: no falling change in ``changes``
+        (no rate observed), a start at its window's top somewhere (the window, not the
         limits, stopped it there), or a start or anchor that is not positive.
     """
     start_x = np.asarray(start_x, dtype=float)
@@ -463,7 +460,7 @@ def warm_change_estimate(changes, start_x, anchor, top) -> float | None:
     if np.any(start_x >= np.asarray(top, dtype=float) * (1.0 - 1e-6)):
         return None
     rates = [b / a**2 for a, b in itertools.pairwise(changes) if 0.0 < b < a]
-    if len(rates) < WARM_RATE_PAIRS:
+    if not rates:
         return None
     sd = np.sqrt(start_x)
     c0 = float(np.max(np.abs(sd - np.sqrt(anchor)) / sd))
@@ -488,7 +485,7 @@ def climb(problem, start, tol, max_iterations, callback=None):
     changes : list of float
         The change max |Δṡ|/ṡ [-] of every accepted iterate, in order (one per entry of
         ``history`` after the first): the climb's observed rate of convergence, which
-        :func:`contraction_estimate` reads.
+        :func:`warm_change_estimate` reads.
     """
     state = start
     n = state.x.size

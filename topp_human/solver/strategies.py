@@ -275,13 +275,9 @@ def _climb_to_fixed_point(
         solves += tried
         if start is None:
             logger.info("the warm start window has no verified step; starting from static")
-        elif quick:
-            early = _accept_warm(problem, start, window[0], warm, tol)
-            if early is not None:
-                early = replace(
-                    early, solves=solves, max_iterations=max_iterations, callback=callback
-                )
-                return start.stages, start.profile, start.K, solves, early.info(length), early
+        elif quick and (est := _warm_estimate(problem, start, window[0], warm, tol)):
+            early = _Early(start, est, tol, solves, max_iterations, callback)
+            return start.stages, start.profile, start.K, solves, early.info(length), early
     shape = None
     if start is None:
         try:
@@ -355,14 +351,14 @@ def _climb_from(problem, start, solves, tol, max_iterations, callback):
 @dataclass(frozen=True)
 class _Early:
     """A grid-error check's warm start taken as its fixed point by the estimate
-    (:func:`_accept_warm`): what :meth:`PendingStep.converged` needs to climb on from it."""
+    (:func:`_warm_estimate`): what :meth:`PendingStep.converged` needs to climb on from it."""
 
     start: object  # the verified warm start (fixed_point._State)
     estimate: float  # the estimated next change [-]
     tol: float
-    solves: int = 0
-    max_iterations: int = 0
-    callback: object = None
+    solves: int  # solves so far
+    max_iterations: int
+    callback: object
 
     def info(self, length) -> dict:
         """The settings' fixed-point entries of the accepted start (``length`` [m]: the
@@ -376,22 +372,21 @@ class _Early:
         }
 
 
-def _accept_warm(problem, start, window, warm, tol):
-    """An :class:`_Early` for the verified warm ``start`` of ``window`` (``(label, lo, hi,
-    anchor)``) when the warm Result's climb puts its next change below ``tol`` by the factor
+def _warm_estimate(problem, start, window, warm, tol) -> float | None:
+    """The estimated next change [-] of the verified warm ``start`` of ``window`` (``(label,
+    lo, hi, anchor)``) where it lets the start stand for the fixed point: the warm Result's
+    climb puts it below ``tol`` by the factor
     :data:`~topp_human.solver.fixed_point.WARM_SAFETY`
-    (:func:`~topp_human.solver.fixed_point.warm_change_estimate`) and it meets every family
-    the climb cannot restrict (:func:`~topp_human.solver.fixed_point.settled`); else None."""
-    changes = warm.settings.get("climb_changes", ())
+    (:func:`~topp_human.solver.fixed_point.warm_change_estimate`), and the start meets every
+    family the climb cannot restrict (:func:`~topp_human.solver.fixed_point.settled`); else
+    None."""
     _, _, hi, anchor = window
-    est = warm_change_estimate(changes, start.x, anchor, hi)
-    if est is None or not WARM_SAFETY * est < tol:
+    est = warm_change_estimate(warm.settings.get("climb_changes", ()), start.x, anchor, hi)
+    if est is None or not WARM_SAFETY * est < tol or not settled(problem, start):
         logger.info("warm start: next change estimated at %s; climbing", est)
         return None
-    if not settled(problem, start):
-        return None
     logger.info("warm start taken as the fixed point: next change estimated at %.3g", est)
-    return _Early(start=start, estimate=float(est), tol=tol)
+    return float(est)
 
 
 def _settings(problem, options: SolveOptions, n_grid, info) -> dict:
@@ -482,9 +477,10 @@ class PendingStep:
         Wall time of the solve so far [s].
     early : object or None
         Set when the step is a grid-error check's warm start taken as the fixed point by the
-        estimate (:func:`fixed_point_step` with ``quick``): its speed is then within the
-        estimated change (``settings["warm_change_estimate"]``, below ``tol``) of the fixed
-        point's; :meth:`converged` climbs on. None for a step the climb ended.
+        estimate (:func:`fixed_point_step` with ``quick``): its speed is then within about
+        the estimated change (``settings["warm_change_estimate"]``, below ``tol /
+        WARM_SAFETY``) of the fixed point's; :meth:`converged` climbs on. None for a step the
+        climb ended.
     """
 
     problem: object

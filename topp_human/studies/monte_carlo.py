@@ -46,8 +46,9 @@ Speed: variants that differ only in strength
 By default (``fast=False``, since 2026-12-24) every person is solved by :func:`topp_human.solve`
 (of :func:`with_strength`): the verified solve, re-checked between grid points, the same record
 as a solve of that person alone. On the current default model it is also the faster one: median
-0.25 s per person against 0.47-0.56 s for the fast path below, measured side by side on 12 young
-men (docs/benchmarks.md, "Issue 20, seventh step").
+0.304 s and mean 0.361 s per person against 0.356 s and 0.715 s for the fast path below, 40 young
+men, each way in its own process (``python benchmarks/population.py modes 40``;
+docs/tutorials/population.md, "Speed").
 
 With ``fast=True``, :func:`solve_person` reuses, per worker process, one
 :class:`~topp_human.solver.batch.StrengthBatch` per body, group and solve options (the shared
@@ -80,6 +81,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import functools
 import hashlib
 import json
 import logging
@@ -449,32 +451,26 @@ class _Template:
     def __init__(self, body: dict, sex: str, age_group: str, options: dict):
         self.subject = Subject(**body, sex=sex, age_group=age_group)
         self.options = dict(options)
-        self._batch = None
-        self._built = False
 
-    @property
+    @functools.cached_property
     def batch(self):
         """The shared :class:`~topp_human.solver.batch.StrengthBatch` (built on first access:
         the problem and the group mean's solve), or None where the fast path does not cover
         the options."""
-        if not self._built:
-            self._built = True
-            if _fast_supported(self.options):
-                self._build()
-        return self._batch
-
-    def _build(self) -> None:
         options = self.options
+        if not _fast_supported(options):
+            return None
         n_grid = options.get("n_grid") or DEFAULT_N_GRID
         # the anchor on the shared problem's own grid (no refinement moves it)
         fixed = {**options, "explain": False, "n_grid": n_grid, "grid_tolerance": None}
-        self._batch = StrengthBatch(build_problem(self.subject, SolveOptions(**fixed), n_grid))
+        batch = StrengthBatch(build_problem(self.subject, SolveOptions(**fixed), n_grid))
         try:
             mean = solve(self.subject, **fixed)
         except ToppHumanError as exc:
             logger.info("population: the group mean has no step (%s); no anchor yet", exc)
         else:
-            self.remember(mean)
+            _remember(batch, mean)
+        return batch
 
     def fast(self, strength, tol: float, start=None) -> BatchStep:
         """The fast path's :class:`~topp_human.solver.batch.BatchStep` of a strength (from
@@ -488,15 +484,21 @@ class _Template:
         return None if self.batch is None else self.batch.prove_none(strength)
 
     def remember(self, result) -> None:
-        """Use a full solve's step on this grid as an anchor (the first, while there is none;
-        else a further start, :meth:`~topp_human.solver.batch.StrengthBatch.add_anchor`); a
-        template whose fast path was never used keeps nothing."""
-        if self._batch is None:
-            return
-        x = np.asarray(result.sdot, dtype=float) ** 2
-        s = np.asarray(result.s, dtype=float)
-        if x.size == self.batch.n_points and np.allclose(s, self.batch.s) and np.all(x > 0.0):
-            self.batch.add_anchor(x)
+        """Use a full solve's step on this grid as an anchor of the shared problem
+        (:func:`_remember`); a template whose fast path was never used (:attr:`batch` not
+        built) keeps nothing."""
+        batch = self.__dict__.get("batch")  # cached_property's slot: not built, not built now
+        if batch is not None:
+            _remember(batch, result)
+
+
+def _remember(batch, result) -> None:
+    """A full solve's step on ``batch``'s grid as its anchor (the first, while there is none;
+    else a further start, :meth:`~topp_human.solver.batch.StrengthBatch.add_anchor`)."""
+    x = np.asarray(result.sdot, dtype=float) ** 2
+    s = np.asarray(result.s, dtype=float)
+    if x.size == batch.n_points and np.allclose(s, batch.s) and np.all(x > 0.0):
+        batch.add_anchor(x)
 
 
 def _template(body: dict, sex: str, age_group: str, options: dict) -> _Template:
