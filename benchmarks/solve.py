@@ -5,6 +5,7 @@ Run from a clone (after the README's install)::
     python benchmarks/solve.py [BASE]         # prints the tables and writes docs/benchmarks.md
     python benchmarks/solve.py fixed-points   # only the two fixed points, printed
     python benchmarks/solve.py grid-error     # only the cost of the grid-error estimate
+    python benchmarks/solve.py kept           # a body's later solves (its phases kept) and first
     python benchmarks/solve.py compare BASE   # this tree against another checkout, side by side
     python benchmarks/solve.py compare BASE population people=20   # only the cases so named
 
@@ -193,6 +194,48 @@ def _grid_error_table() -> str:
         f"(relative). A check on the doubled grid (the estimate before its check grid had "
         f"2m + 1 stages per phase) would add the solve on 200 stages, {doubled:.3f} s "
         f"({100 * doubled / off:.0f} %)."
+    )
+    table = "\n".join(lines)
+    print(table, file=sys.stderr, flush=True)
+    return table
+
+
+#: Timed rounds of ``kept`` (each: both ways once).
+KEPT_REPEATS = 11
+
+
+def _kept_table() -> str:
+    """The default solve with the phases of its body kept (every later solve of one body) and
+    with them cleared before each solve (a body's first solve in a process, its path already
+    fitted: the solve as it was before the phases were kept), interleaved."""
+    from topp_human.solver import assembly
+
+    walls = {"phases kept (a later solve of the body)": [], "phases cleared (its first solve)": []}
+    speeds = {}
+    th.solve(**CASE)
+    for _ in range(KEPT_REPEATS):
+        for name in walls:
+            if name.startswith("phases cleared"):
+                assembly._PREPARED.clear()
+            t0 = time.perf_counter()
+            r = th.solve(**CASE)
+            walls[name].append(time.perf_counter() - t0)
+            speeds[name] = r.average_speed
+    lines = [
+        "| solve | median solve [s] | min [s] | max [s] | speed [m/s] |",
+        "|---|---|---|---|---|",
+    ]
+    for name, w in walls.items():
+        lines.append(
+            f"| {name} | {statistics.median(w):.3f} | {min(w):.3f} | {max(w):.3f} | "
+            f"{speeds[name]!r} |"
+        )
+    kept, cleared = (statistics.median(w) for w in walls.values())
+    lines.append("")
+    lines.append(
+        f"Keeping the phases saves {cleared - kept:.3f} s ({100 * (1 - kept / cleared):.0f} %) "
+        f"of a later solve of the body; the speeds are equal: "
+        f"{len(set(speeds.values())) == 1}."
     )
     table = "\n".join(lines)
     print(table, file=sys.stderr, flush=True)
@@ -413,6 +456,9 @@ def main() -> int:
         return 0
     if sys.argv[1:] == ["grid-error"]:
         print(_grid_error_table())
+        return 0
+    if sys.argv[1:] == ["kept"]:
+        print(_kept_table())
         return 0
     if len(sys.argv) > 2:
         sys.exit(f"unexpected arguments {sys.argv[2:]} (see --help).")

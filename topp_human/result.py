@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import logging
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from types import MappingProxyType
 
 import numpy as np
@@ -676,8 +676,32 @@ def _dense_dynamics(ph, model, path, ss, j0, n_theta):
 
     The first and last points of each stage are its grid points, whose dynamics the phase
     has (``ph.dyn``, ``ph.elim``: the same formulas at the same s, to the rounding of
-    ``s_j + Δ_j``); only the interior points are evaluated here.
+    ``s_j + Δ_j``); only the interior points are evaluated here. They depend on the phase's
+    body, path and points alone, so they are kept on ``ph`` (shared by the solves of one
+    body, :func:`~topp_human.solver.assembly.prepare_phases`), read-only, by the points.
     """
+    kept = ph.__dict__.setdefault("_dense_dynamics", {})
+    key = (np.asarray(ss, dtype=float).tobytes(), np.asarray(j0).tobytes(), int(n_theta))
+    hit = kept.get(key)
+    if hit is None:
+        hit = _evaluate_dense(ph, model, path, ss, j0, n_theta)
+        for part in hit:
+            for f in fields(part):
+                value = getattr(part, f.name)
+                if isinstance(value, np.ndarray):
+                    value.setflags(write=False)
+        while len(kept) >= DENSE_KEPT:
+            kept.pop(next(iter(kept)))
+        kept[key] = hit
+    return hit
+
+
+#: How many point sets :func:`_dense_dynamics` keeps per phase (oldest dropped first) [-].
+DENSE_KEPT = 4
+
+
+def _evaluate_dense(ph, model, path, ss, j0, n_theta):
+    """:func:`_dense_dynamics`, evaluated."""
     grid = np.zeros((j0.size, n_theta), dtype=int)
     grid[:, 0], grid[:, -1] = j0, j0 + 1
     interior = np.zeros((j0.size, n_theta), dtype=bool)

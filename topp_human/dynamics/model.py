@@ -303,6 +303,11 @@ class PlanarHumanModel:
         foot = _get(subject, "foot", "subject")
         return cls(segments, foot, gravity=gravity)
 
+    def parameters_key(self) -> tuple:
+        """The model's parameters as a hashable tuple: the links' (in :data:`LINKS` order),
+        the foot's and gravity. Two models with equal keys compute the same numbers."""
+        return (tuple(self._links[n] for n in LINKS), self._foot, self._g)
+
     def _body_of(self, link: str) -> tuple[str, tuple[float, float]]:
         """Origin of ``link`` expressed as a body point of its parent."""
         return PARENT[link], self._child_offset[link]

@@ -718,6 +718,7 @@ def step_path(
         subject, pattern, step_length, rear_toe=rear_toe, hip_reference=hip_reference,
         fit_options=fit_options,
     )  # fmt: skip
+    path.cache_key = key  # what the path depends on besides its subject's segments
     _PATH_CACHE[key] = path
     if len(_PATH_CACHE) > PATH_CACHE_SIZE:
         _PATH_CACHE.popitem(last=False)

@@ -25,7 +25,8 @@ square and ``w = A^{-1}(a u + b x + c)``; in DSP (11 equations, 13 unknowns),
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections import OrderedDict
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -43,6 +44,7 @@ __all__ = [
     "eliminate",
     "make_grid",
     "prepare_phases",
+    "PREPARED_CACHE_SIZE",
     "step_clock",
 ]
 
@@ -121,6 +123,13 @@ class PhaseGrid:
     def __post_init__(self):
         if not self.label:
             object.__setattr__(self, "label", self.name)
+
+    def __getstate__(self):
+        """Pickled without what is kept on it for later use (the re-check's dense dynamics,
+        :func:`topp_human.result._dense_dynamics`; rebuilt on use)."""
+        state = self.__dict__.copy()
+        state.pop("_dense_dynamics", None)
+        return state
 
     def dynamics(self, model, path, s):
         """The phase's dynamics at other points ``s`` of the periodic unit (shape (M,))."""
@@ -202,7 +211,11 @@ def prepare_phases(model, path, grids, *, steps: int = 1, locked=()) -> list:
     """Dynamics and elimination of every phase on its grid (independent of the limits).
 
     The fixed point of the velocity-dependent limits reuses them: only the constraint rows
-    change between its iterations.
+    change between its iterations. They are also kept for later problems of the same body,
+    path and grid (:data:`PREPARED_CACHE_SIZE` problems, keyed by :func:`_prepared_key`; a
+    path not made by :func:`~topp_human.path.step_path` is not kept), their arrays
+    read-only: the same PhaseGrid objects are returned, and every number computed from them
+    is the one a fresh evaluation gives (``tests/test_kept_phases.py``).
 
     Parameters
     ----------
@@ -223,13 +236,56 @@ def prepare_phases(model, path, grids, *, steps: int = 1, locked=()) -> list:
     """
 
     locked = tuple(locked)
+    key = _prepared_key(model, path, grids, steps, locked)
+    kept = _PREPARED.get(key) if key is not None else None
+    if kept is not None:
+        _PREPARED.move_to_end(key)
+        return list(kept)
     out = []
     for src, offset, suffix in step_sources(path, steps):
         for (name, _, _), s in zip(path.phases, grids, strict=True):
             dyn = phase_dynamics(model, src, name, s, locked)
             out.append(PhaseGrid(name, s + offset, dyn, eliminate(dyn), src, offset,
                                  name + suffix, locked))  # fmt: skip
+    if key is not None:
+        for ph in out:  # shared by later problems: no one may write into them
+            for part in (ph, ph.dyn, ph.elim):
+                for f in fields(part):
+                    value = getattr(part, f.name)
+                    if isinstance(value, np.ndarray):
+                        value.setflags(write=False)
+        _PREPARED[key] = tuple(out)
+        if len(_PREPARED) > PREPARED_CACHE_SIZE:
+            _PREPARED.popitem(last=False)
     return out
+
+
+#: How many problems' phases :func:`prepare_phases` keeps (oldest dropped first) [-]: the
+#: dynamics and elimination depend on the body, the path and the grid only, so the solves of
+#: one body (a population's people differ in strength alone; an ablation changes the
+#: constraints) share them. A problem on 100 stages keeps about 1 MB.
+PREPARED_CACHE_SIZE = 8
+
+_PREPARED: OrderedDict = OrderedDict()
+
+
+def _prepared_key(model, path, grids, steps, locked):
+    """What :func:`prepare_phases`' result depends on, hashable, or None where it is not known
+    (a path not made by :func:`~topp_human.path.step_path`, whose key it records): the
+    path's key and its subject's segments (its fit depends on them), the model's parameters,
+    the grids, ``steps`` and ``locked``."""
+    path_key = getattr(path, "cache_key", None)
+    subject = getattr(path, "subject", None)
+    if path_key is None or subject is None:
+        return None
+    segments = tuple(sorted(subject.segments.items()))
+    grid_bytes = tuple(np.asarray(g, dtype=float).tobytes() for g in grids)
+    key = (path_key, segments, model.parameters_key(), grid_bytes, int(steps), locked)
+    try:
+        hash(key)
+    except TypeError:
+        return None
+    return key
 
 
 def build_stages(model, path, grids, constraints, x_ref=None, prepared=None) -> Stages:

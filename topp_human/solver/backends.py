@@ -671,6 +671,17 @@ class LPSolver:
             return second
         check = _run(self._confirm, c, G, h)
         logger.debug("%s: %s; HiGHS: %s", backend.name, res.message, check.status.value)
+        if check.status is LPStatus.FAILED:
+            third = _third_opinion(c, G, h)
+            if third is not None:
+                return LPResult(
+                    LPStatus.OPTIMAL,
+                    third.y,
+                    third.solver,
+                    f"{backend.name} reported {res.status.value} ({res.message}); HiGHS: "
+                    f"{check.status.value} {check.message}; {third.solver}'s optimum meets "
+                    "the rows",
+                )
         return LPResult(
             check.status,
             check.y,
@@ -678,6 +689,35 @@ class LPSolver:
             f"{backend.name} reported {res.status.value} ({res.message}); HiGHS: "
             f"{check.status.value} {check.message}".rstrip(),
         )
+
+
+#: The back end asked where the stage LP's back end and HiGHS give no verdict
+#: (:func:`_third_opinion`): an interior-point method, unlike both of them.
+THIRD_OPINION = "clarabel"
+
+
+def _third_opinion(c, G, h):
+    """:data:`THIRD_OPINION`'s OPTIMAL result where its point meets the rows (to
+    :data:`FEASIBILITY_FACTOR` times its accuracy), else None (not installed, no optimum, or a
+    point outside the rows: no verdict, as before).
+
+    Seen once (a 1.94 m, 74 kg young man at friction 1.1, a forward step of double support):
+    DAQP reported the LP infeasible and HiGHS's three methods stopped with an unknown status,
+    on an LP that HiGHS solves once its rows are scaled to unit size, to the objective
+    clarabel finds (to 1e-11 relative; ``tests/test_backend_third_opinion.py``).
+    """
+    if THIRD_OPINION not in available_backends():
+        return None
+    backend = get_backend(THIRD_OPINION)
+    try:
+        res = _run(backend, c, G, h)
+    except SolverError:
+        return None
+    if res.status is not LPStatus.OPTIMAL:
+        return None
+    if not meets_rows(G, h, res.y, FEASIBILITY_FACTOR * backend.accuracy):
+        return None
+    return res
 
 
 def _second_try(backend, c, G, h):
