@@ -201,7 +201,7 @@ def _grid_error_table() -> str:
 
 
 #: Timed rounds of ``kept`` (each: both ways once).
-KEPT_REPEATS = 11
+KEPT_REPEATS = 21
 
 
 def _kept_table() -> str:
