@@ -118,6 +118,13 @@ def _groups_table() -> str:
 FIXED_POINT_REPEATS = 11
 
 
+def _emit(lines) -> str:
+    """The table of ``lines``, printed to stderr as it is made (a long run shows progress)."""
+    table = "\n".join(lines)
+    print(table, file=sys.stderr, flush=True)
+    return table
+
+
 def _interleaved(variants: dict, repeats: int) -> tuple[dict, dict]:
     """Time the default solve with each variant's keywords, interleaved (one warm-up each) so
     that every variant sees the same load: (wall times per variant [s], last result)."""
@@ -159,9 +166,7 @@ def _fixed_points_table() -> str:
         f"median ratio restriction / tangent "
         f"{statistics.median(walls['restriction']) / statistics.median(walls['tangent']):.2f}."
     )
-    table = "\n".join(lines)
-    print(table, file=sys.stderr, flush=True)
-    return table
+    return _emit(lines)
 
 
 def _grid_error_table() -> str:
@@ -195,9 +200,7 @@ def _grid_error_table() -> str:
         f"2m + 1 stages per phase) would add the solve on 200 stages, {doubled:.3f} s "
         f"({100 * doubled / off:.0f} %)."
     )
-    table = "\n".join(lines)
-    print(table, file=sys.stderr, flush=True)
-    return table
+    return _emit(lines)
 
 
 #: Timed rounds of ``kept`` (each: both ways once).
@@ -237,9 +240,7 @@ def _kept_table() -> str:
         f"of a later solve of the body; the speeds are equal: "
         f"{len(set(speeds.values())) == 1}."
     )
-    table = "\n".join(lines)
-    print(table, file=sys.stderr, flush=True)
-    return table
+    return _emit(lines)
 
 
 #: Timed rounds of ``compare`` (each round: every configuration once per tree).
@@ -375,9 +376,7 @@ def _compare(base: str, only=(), people: int = COMPARE_PEOPLE) -> str:
         means = f"{statistics.mean(wb):.3f} / {statistics.mean(wa):.3f}"
         cells = f"{mb:.3f} | {min(wb):.3f} | {ma:.3f} | {min(wa):.3f} | {mb / ma:.2f} | {means}"
         lines.append(f"| {k} | {cells} | {tail} | {change:.1e} |")
-    table = "\n".join(lines)
-    print(table, file=sys.stderr, flush=True)
-    return table
+    return _emit(lines)
 
 
 def _compare_section(table: str, base: str) -> str:
