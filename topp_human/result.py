@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import logging
 import time
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 
 import numpy as np
@@ -15,7 +15,7 @@ from .dynamics.conventions import joint_angles as _joint_angles
 from .errors import SolverError, VerificationError
 from .glossary import label
 from .report import write_report
-from .solver.assembly import eliminate, end_accelerations, step_clock
+from .solver.assembly import eliminate, end_accelerations, freeze_arrays, step_clock
 from .solver.backends import LP_BOX
 from .solver.passes import LPBackend, stage_mvc, stage_rows_to, u_range
 from .subject import LINKS
@@ -685,11 +685,7 @@ def _dense_dynamics(ph, model, path, ss, j0, n_theta):
     hit = kept.get(key)
     if hit is None:
         hit = _evaluate_dense(ph, model, path, ss, j0, n_theta)
-        for part in hit:
-            for f in fields(part):
-                value = getattr(part, f.name)
-                if isinstance(value, np.ndarray):
-                    value.setflags(write=False)
+        freeze_arrays(*hit)
         while len(kept) >= DENSE_KEPT:
             kept.pop(next(iter(kept)))
         kept[key] = hit

@@ -196,6 +196,11 @@ class StepPath:
     knots : tuple
         Points inside the phases where the path is less smooth: none (the corrections are
         polynomials in the gait phase), kept for the grid builder.
+    cache_key : tuple
+        Set by :func:`step_path`: what the path depends on besides its subject's segments
+        (the key of its cache; the phases' dynamics are kept by it too,
+        :func:`~topp_human.solver.assembly.prepare_phases`). Absent on a path built
+        otherwise.
     """
 
     def __init__(

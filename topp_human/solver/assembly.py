@@ -42,6 +42,7 @@ __all__ = [
     "Stages",
     "build_stages",
     "eliminate",
+    "freeze_arrays",
     "make_grid",
     "prepare_phases",
     "PREPARED_CACHE_SIZE",
@@ -249,11 +250,7 @@ def prepare_phases(model, path, grids, *, steps: int = 1, locked=()) -> list:
                                  name + suffix, locked))  # fmt: skip
     if key is not None:
         for ph in out:  # shared by later problems: no one may write into them
-            for part in (ph, ph.dyn, ph.elim):
-                for f in fields(part):
-                    value = getattr(part, f.name)
-                    if isinstance(value, np.ndarray):
-                        value.setflags(write=False)
+            freeze_arrays(ph, ph.dyn, ph.elim)
         _PREPARED[key] = tuple(out)
         if len(_PREPARED) > PREPARED_CACHE_SIZE:
             _PREPARED.popitem(last=False)
@@ -278,14 +275,19 @@ def _prepared_key(model, path, grids, steps, locked):
     subject = getattr(path, "subject", None)
     if path_key is None or subject is None:
         return None
-    segments = tuple(sorted(subject.segments.items()))
+    segments = tuple(sorted(subject.segments.items()))  # frozen Segments: hashable
     grid_bytes = tuple(np.asarray(g, dtype=float).tobytes() for g in grids)
-    key = (path_key, segments, model.parameters_key(), grid_bytes, int(steps), locked)
-    try:
-        hash(key)
-    except TypeError:
-        return None
-    return key
+    return (path_key, segments, model.parameters_key(), grid_bytes, int(steps), locked)
+
+
+def freeze_arrays(*parts) -> None:
+    """Make the ndarray fields of the dataclasses ``parts`` read-only (in place): objects
+    kept for later solves, which no one may write into."""
+    for part in parts:
+        for f in fields(part):
+            value = getattr(part, f.name)
+            if isinstance(value, np.ndarray):
+                value.setflags(write=False)
 
 
 def build_stages(model, path, grids, constraints, x_ref=None, prepared=None) -> Stages:
