@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 
 import topp_human as th
+from topp_human.path.fit import POLISH_TOLERANCE
 
 DATA = Path(__file__).with_name("data")
 sys.path.insert(0, str(DATA))
@@ -27,6 +28,13 @@ from make_perf_reference import cases  # noqa: E402
 REFERENCE = json.loads((DATA / "perf_reference.json").read_text())["cases"]
 #: The issue's bound on the change of speeds, step times and profiles (relative) [-].
 RTOL = 1e-6
+#: The grid points s [-] follow the phase boundaries, parameters of the path fit, which
+#: least squares stops at the relative tolerance POLISH_TOLERANCE (1e-10); other rounding
+#: stops it at other iterates within that: on an AVX-512 machine with numpy's own kernels (not
+#: the suite's, tests/conftest.py) the grid points of five cases moved by up to 6.0e-11 from
+#: the stored ones (asked to 1e-12 until 2026-12-24). Ten times the fit's tolerance, far below
+#: any effect on a speed.
+S_ATOL = 10 * POLISH_TOLERANCE
 CASES = cases()
 
 
@@ -56,5 +64,5 @@ def test_results_equal_the_stored_reference(name):
     np.testing.assert_allclose(
         [v for _, v in r.grid_speeds], [v for _, v in ref["grid_speeds"]], rtol=RTOL
     )
-    np.testing.assert_allclose(r.s, ref["s"], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(r.s, ref["s"], rtol=0, atol=S_ATOL)
     np.testing.assert_allclose(r.sdot, ref["sdot"], rtol=RTOL)
