@@ -33,7 +33,7 @@ from scipy.optimize import linprog
 
 from ..constraints.window import WINDOW_CAP
 from ..dynamics.conventions import JOINT_ANGLE_JACOBIAN, JOINTS, joint_angles
-from ..errors import Bottleneck, Certificate, InfeasibleError, NoStep, Verdict
+from ..errors import Bottleneck, Certificate, ConfigError, InfeasibleError, NoStep, Verdict
 from .backends import LP_BOX
 from .fixed_point import per_phase, step_time, windows
 from .options import SolveOptions
@@ -73,12 +73,17 @@ class SpeedBounds:
         [1/s²], from the relaxation's controllable and reachable sets.
     rounds : int
         Tightening rounds taken.
+    settled : bool
+        Whether the last round moved no window end by more than :data:`TIGHTEN_RTOL` (the
+        tightening stopped there; :func:`speed_bounds` continued from these bounds adds no
+        round).
     """
 
-    def __init__(self, lb, ub, rounds):
+    def __init__(self, lb, ub, rounds, settled=False):
         self.lb = np.asarray(lb, dtype=float)
         self.ub = np.asarray(ub, dtype=float)
         self.rounds = int(rounds)
+        self.settled = bool(settled)
 
 
 #: Smallest share of the largest dual multiplier for a row to be named in a conflict.
@@ -235,7 +240,7 @@ def reachable_sets(stages, start, K, backend):
     return R, None
 
 
-def speed_bounds(problem, periodic=True, rounds=TIGHTEN_ROUNDS):
+def speed_bounds(problem, periodic=True, rounds=TIGHTEN_ROUNDS, start=None):
     """Windows of ṡ² that contain every step meeting Anderson's limits (bound tightening).
 
     Round 0 bounds each limit over all velocities (concentric factor <= 1, the eccentric
@@ -253,7 +258,12 @@ def speed_bounds(problem, periodic=True, rounds=TIGHTEN_ROUNDS):
     periodic : bool
         Whether the steps are periodic (ṡ(0) = ṡ(1)).
     rounds : int
-        Largest number of rounds.
+        Largest number of rounds (counted from the first, ``start``'s included).
+    start : SpeedBounds, optional
+        Bounds of an earlier call on the same problem with fewer ``rounds``: the tightening
+        goes on from them, to the same bounds (bit for bit) and the same proof as one call
+        with ``rounds`` (a round depends on the windows before it only). Returned as they
+        are when they had settled or already took ``rounds``.
 
     Returns
     -------
@@ -268,10 +278,18 @@ def speed_bounds(problem, periodic=True, rounds=TIGHTEN_ROUNDS):
         ``certificate`` is a ``"bound tightening"`` one.
     """
     n = sum(ph.s.size for ph in problem.prepared) - len(problem.prepared) + 1
-    lb = np.zeros(n)
-    ub = np.full(n, math.inf)
-    done = 0
-    for r in range(rounds):
+    if start is None:
+        lb, ub, done = np.zeros(n), np.full(n, math.inf), 0
+    else:
+        if start.lb.shape != (n,) or start.ub.shape != (n,):
+            raise ConfigError(
+                f"speed_bounds: start bounds of {start.lb.size} grid points given for a problem "
+                f"of {n}; continue from bounds of the same problem"
+            )
+        if start.settled or start.rounds >= rounds:
+            return start
+        lb, ub, done = start.lb, start.ub, start.rounds
+    for r in range(done, rounds):
         ref = windows(problem.prepared, lb, ub, kind="outer")
         stages = problem.stages(ref)
         K, fail = backward_sets(stages, (lb[-1], min(ub[-1], WINDOW_CAP)), problem.backend)
@@ -325,7 +343,7 @@ def speed_bounds(problem, periodic=True, rounds=TIGHTEN_ROUNDS):
         done = r + 1
         logger.info("speed bounds round %d: windows moved by %.3g (in ṡ)", r, moved)
         if moved < TIGHTEN_RTOL:
-            break
+            return SpeedBounds(lb, ub, done, settled=True)
     return SpeedBounds(lb, ub, done)
 
 

@@ -48,7 +48,19 @@ from .relaxation import constant_box, solve_envelope, speed_bounds
 
 logger = logging.getLogger(__name__)
 
+#: Where the static solve's first start window has no verified step, the velocity envelope's
+#: bound tightening (:func:`~topp_human.solver.relaxation.speed_bounds`) runs this many rounds
+#: first, then the static shape's second window is tried, and only without a step there the
+#: tightening goes on (to the same bounds) to the envelope's solve and its windows. The
+#: envelope's proofs that no step exists came in rounds 0 to 2 on 78 drawn people of five
+#: groups (29 of them with an envelope), its bounds of a step took 5 or 6 rounds; the second
+#: window had a step in place of the whole envelope for the young men of issue 20 (see
+#: ``docs/benchmarks.md``, issue 20's tenth step). None: the whole envelope first, then the
+#: second window among its others (the order until 2026-12-24).
+EARLY_ENVELOPE_ROUNDS = 3
+
 __all__ = [
+    "EARLY_ENVELOPE_ROUNDS",
     "FIXED_POINTS",
     "PendingStep",
     "StepSolution",
@@ -259,7 +271,10 @@ def _climb_to_fixed_point(
        returned with it lets :meth:`PendingStep.converged` climb on from it.
     1. The static solve gives the shape of a first start window; the first start is tried on
        it (:func:`~topp_human.solver.fixed_point.feasible_start`).
-    2. Without a start, the velocity envelope decides: no step there is a proof
+    2. Without a start, :data:`EARLY_ENVELOPE_ROUNDS` rounds of the velocity envelope's bound
+       tightening run (an empty window there is a proof), then the static shape's second
+       window is tried; without a step there either, the tightening goes on from those rounds
+       and the velocity envelope decides: no step there is a proof
        (``proven = True``); else its fastest step and its speed bounds give further start
        windows (and the static shape more), with the SOCP to rescue the periodic search.
     3. From the start, :func:`~topp_human.solver.fixed_point.climb` climbs to the fixed point.
@@ -290,11 +305,20 @@ def _climb_to_fixed_point(
             solves += 1
     if start is None:
         try:
-            st_e, prof_e, _, _, bounds = solve_envelope(problem)
+            bounds = None
+            if shape is not None and EARLY_ENVELOPE_ROUNDS is not None:
+                # the early rounds (where the proofs came), then the static second window
+                bounds = speed_bounds(problem, problem.periodic, rounds=EARLY_ENVELOPE_ROUNDS)
+                start, tried = feasible_start(problem, list(static_candidates(shape))[1:2])
+                solves += tried
+            if start is None:  # the tightening goes on from the early rounds' bounds
+                bounds = speed_bounds(problem, problem.periodic, start=bounds)
+                st_e, prof_e, _, _, bounds = solve_envelope(problem, bounds=bounds)
         except NoStep as exc:
             if not exc.verdict.proven:
                 raise
             raise NoStep(envelope_proof(exc.verdict, problem, torque_limits)) from exc
+    if start is None:
         candidates = list(envelope_candidates(prof_e.x, bounds.lb, bounds.ub))
         if shape is not None:
             candidates += list(static_candidates(shape))[1:]
