@@ -53,10 +53,10 @@ logger = logging.getLogger(__name__)
 #: first, then the static shape's second window is tried, and only without a step there the
 #: tightening goes on (to the same bounds) to the envelope's solve and its windows. The
 #: envelope's proofs that no step exists came in rounds 0 to 2 on 78 drawn people of five
-#: groups (29 of them with an envelope), its bounds of a step took 5 or 6 rounds; the second
-#: window had a step in place of the whole envelope for the young men of issue 20 (see
-#: ``docs/benchmarks.md``, issue 20's tenth step). None: the whole envelope first, then the
-#: second window among its others (the order until 2026-12-24).
+#: groups (29 of them with an envelope), its bounds of a step took 5 or 6 rounds; what a step
+#: in the second window saves is measured in ``docs/benchmarks.md`` (issue 20's tenth step,
+#: ``python benchmarks/envelope_order.py``). None: the whole envelope first, then the second
+#: window among its others (the order until 2026-12-24).
 EARLY_ENVELOPE_ROUNDS = 3
 
 __all__ = [
