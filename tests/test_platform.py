@@ -24,9 +24,12 @@ def test_numpy_runs_no_kernel_above_avx2():
     if KERNELS == "caller":
         pytest.skip("NPY_DISABLE_CPU_FEATURES was set by the caller (its own kernels asked)")
     assert KERNELS == "pinned", "numpy was imported before tests/conftest.py could pin its kernels"
+    # numpy's dispatch targets above AVX2 (a disabled one reads False; the AVX512F-style
+    # feature flags stay True, they are no targets of numpy 2's dispatch)
     active = sorted(f for f in ("X86_V4", "AVX512_SKX", "AVX512_ICL", "AVX512_SPR")
                     if FEATURES.get(f))  # fmt: skip
     assert not active, (
         f"numpy {np.__version__} runs its {', '.join(active)} kernels although tests/conftest.py "
-        "disabled them: numpy was imported before conftest.py set NPY_DISABLE_CPU_FEATURES"
+        "disabled them before its import: numpy may name its targets otherwise now (update "
+        "conftest.ABOVE_AVX2)"
     )
