@@ -20,6 +20,7 @@ Oracles:
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import itertools
 import sys
@@ -32,7 +33,16 @@ from hypothesis import strategies as st
 
 import topp_human as th
 from topp_human.api import solve_options
-from topp_human.solver.fixed_point import WARM_SAFETY, feasible_start, warm_change_estimate
+from topp_human.solver.fixed_point import (
+    BINDING_TOL,
+    WARM_GAP,
+    WARM_SAFETY,
+    binding_gap,
+    feasible_start,
+    per_phase,
+    step_time,
+    warm_change_estimate,
+)
 from topp_human.solver.grid import check_grid
 from topp_human.solver.strategies import fixed_point_step, warm_candidates
 
@@ -284,3 +294,88 @@ def test_on_drawn_subjects_an_accepted_start_is_within_its_estimate(
     next_change = climbed.settings["climb_changes"][0]
     assert next_change <= WARM_SAFETY * est
     assert abs(quick.average_speed / full.average_speed - 1.0) < TOL
+
+
+# --- a start that a chord holds back (the binding rows' gap, fixed_point.binding_gap) -------
+
+#: Person 59 of ``python benchmarks/warm_check.py 60`` (seed 5): a woman over 65, 70.52 kg,
+#: 1.6415 m, at D_s = 0.3028 H. Her warm start passed the estimate (2 C c0² = 1.4e-7 < tol)
+#: but a chord of the wide window [0, x_w (1.1)²], below the true limit at its anchor, bound
+#: it: the check's fixed point lies 1.4e-4 further in ṡ and 3.7e-5 higher in speed.
+HELD_BACK = dict(mass=70.5222506808189, height=1.6415034940673052, sex="female", age_group=">65")
+HELD_BACK_RATIO = 0.30280149692231545  # D_s / H
+
+
+@functools.cache
+def _held_back():
+    subject = th.Subject(**HELD_BACK)
+    length = HELD_BACK_RATIO * HELD_BACK["height"]
+    options = th.SolveOptions(grid_tolerance=None, explain=False, step_length=length)
+    coarse = solve_options(subject, options)
+    finer = check_grid(coarse.path, coarse.settings["n_grid"])
+    quick = fixed_point_step(coarse.subject, options, finer, warm=coarse, quick=True)
+    full = fixed_point_step(coarse.subject, options, finer, warm=coarse)
+    window = list(warm_candidates(full.problem, coarse))
+    start, _ = feasible_start(full.problem, window)
+    return subject, length, coarse, quick, full, window[0], start
+
+
+def test_a_start_that_a_chord_holds_back_is_climbed():
+    subject, length, coarse, quick, full, window, start = _held_back()
+    _, _, hi, anchor = window
+    est = warm_change_estimate(coarse.settings["climb_changes"], start.x, anchor, hi)
+    assert WARM_SAFETY * est < TOL  # the estimate alone would take the start
+    assert binding_gap(full.problem, start) > 100 * WARM_GAP  # measured 1.9e-3
+    # the start's own speed is far from the check's fixed point (what it would have returned)
+    unit = full.problem.steps * coarse.path.step_length
+    start_speed = unit / step_time(start.stages, start.x)
+    assert abs(start_speed / full.average_speed - 1.0) > 10 * TOL  # measured 3.7e-5
+    # refused: the check climbs, the same climb as without quick
+    assert quick.early is None
+    assert quick.average_speed == full.average_speed
+    r = th.solve(subject, step_length=length, explain=False)
+    assert r.settings["check_change_estimate"] is None
+    assert r.grid_speeds[1][1] == full.average_speed
+
+
+def _gap_row_by_row(problem, state):
+    """binding_gap's number computed stage by stage, rows matched by their labels in a dict
+    (an independent writing of the same definition, for the oracle below)."""
+    tangent = problem.stages(per_phase(problem.prepared, state.x))
+    worst = 0.0
+    for i in range(len(state.stages.G)):
+        p = int(state.stages.phase_index[i])
+        names, names_t = list(state.stages.names[p]), list(tangent.names[p])
+        assert len(set(names_t)) == len(names_t)  # (labels unique: a dict matches them)
+        where = {n: j for j, n in enumerate(names)}
+        pairs = [(where[n], j) for j, n in enumerate(names_t) if n in where]
+        m, m_t = len(names), len(names_t)
+        rows = [a for a, _ in pairs] + [m + a for a, _ in pairs]
+        rows_t = [b for _, b in pairs] + [m_t + b for _, b in pairs]
+        y = np.asarray(state.profile.y[i], dtype=float)
+        G, h = state.stages.G[i][rows], state.stages.h[i][rows]
+        Gt, ht = tangent.G[i][rows_t], tangent.h[i][rows_t]
+        for g, hh, gt, hht in zip(G, h, Gt, ht, strict=True):
+            size = abs(hh) + float(np.abs(g) @ np.abs(y)) + 1e-300
+            slack = (hh - float(g @ y)) / size
+            if slack <= BINDING_TOL:
+                worst = max(worst, (hht - float(gt @ y)) / size - slack)
+    return worst
+
+
+@pytest.mark.parametrize("case", ["default", "held back"])
+def test_binding_gap_row_by_row_and_zero_on_the_true_rows(case):
+    if case == "default":
+        coarse, quick, full = _coarse_and_checks("default")
+        problem, start = full.problem, quick.early.start
+    else:
+        *_, full, _, start = _held_back()
+        problem = full.problem
+    gap = binding_gap(problem, start)
+    # the same number written row by row (einsum against dot products: rounding of the sums
+    # of about ten products of numbers near 1, relative to the rows' sizes: 1e-14)
+    assert abs(gap - _gap_row_by_row(problem, start)) <= 1e-12
+    assert gap <= WARM_GAP if case == "default" else gap > WARM_GAP
+    # the step put into its own tangent rows: every matched row is the same, so 0 exactly
+    tangent = problem.stages(per_phase(problem.prepared, start.x))
+    assert binding_gap(problem, dataclasses.replace(start, stages=tangent)) == 0.0

@@ -321,10 +321,12 @@ def _refine(subject, options: SolveOptions, result, t0):
     step), with no climb iteration, where the coarser climb's observed rate estimates the
     next change below ``options.tol`` by a factor 2
     (:func:`~topp_human.solver.fixed_point.warm_change_estimate`; the Result's
-    ``settings["check_change_estimate"]``). A check whose grid-error estimate is above
-    ``options.grid_tolerance`` (it decides a refinement, or becomes the result) is climbed to
-    its fixed point first (:meth:`~topp_human.solver.strategies.PendingStep.converged`), so
-    a result is always a climb's.
+    ``settings["check_change_estimate"]``) and the rows that bind the start lie on the true
+    limits there (:func:`~topp_human.solver.fixed_point.binding_gap`). A check whose
+    grid-error estimate is above ``options.grid_tolerance`` (it decides a refinement, or
+    becomes the result) is climbed to its fixed point first
+    (:meth:`~topp_human.solver.strategies.PendingStep.converged`), so a result is always a
+    climb's.
     """
     tol, cap = options.grid_tolerance, options.max_n_grid
     check_options = options.replace(explain=False, callback=None)

@@ -26,7 +26,8 @@ bounds are exact at x^k), so the next iterate exists, is a step, and is at least
 A grid-error check starts from the window around the coarser solve's step (its warm start);
 it may take that start as its fixed point without climbing when the coarser climb's observed
 quadratic rate puts the next change below half the tolerance (:func:`warm_change_estimate`,
-:data:`WARM_SAFETY`).
+:data:`WARM_SAFETY`) and the rows that bind the start lie on the true limits there
+(:func:`binding_gap`, :data:`WARM_GAP`).
 
 See ``docs/theory.md`` ("The velocity fixed point") for the guarantee and its proof.
 """
@@ -54,7 +55,9 @@ __all__ = [
     "climb",
     "feasible_start",
     "warm_change_estimate",
+    "WARM_GAP",
     "WARM_SAFETY",
+    "binding_gap",
     "grid_torque_violation",
     "grid_violation",
     "relative_violations",
@@ -116,6 +119,16 @@ STALLED = 1e-5
 #: On 22 drawn people (``python benchmarks/warm_check.py``) the true next change was 0.004 to
 #: 1.36 times the estimate.
 WARM_SAFETY = 2.0
+#: ... and only where every row that binds it lies within this of the true limits there,
+#: relative to the row's size (:func:`binding_gap`) [-]: the estimate assumes lines exact at
+#: their anchor, which the wide window's chords are not. On 60 drawn people
+#: (``python benchmarks/warm_check.py 60``) the 48 starts taken had gaps of 2.6e-8 to
+#: 1.8e-6; the one start that missed its fixed point by 3.7e-5 in speed had 1.9e-3.
+WARM_GAP = 1e-5
+#: A stage row binds a step where its slack is at most this, relative to the row's size
+#: ``|h| + |G| |y|`` [-] (the rows hold to ROW_TOL, 1e-9 of their scale; the LPs to about
+#: 1e-9 too).
+BINDING_TOL = 1e-7
 #: How many times one climb iteration may be redone with narrower windows before the climb
 #: stops at its last verified step.
 MAX_REDOS = 6
@@ -344,6 +357,74 @@ def settled(problem, state) -> bool:
     worst = float(grid_violation(state.stages, state.profile, late).max(initial=0.0))
     logger.info("climb: the families met at the fixed point only are violated by %.3g", worst)
     return worst <= ITERATE_TOL
+
+
+def binding_gap(problem, state) -> float:
+    """How far the rows that bind a verified step lie inside the true limits there [-].
+
+    The step's stages hold the restricted rows (lines inside the limits over their windows).
+    The same step is put into the rows of the true limits at its own ṡ² (the tangents, exact
+    at x), row by row (rows matched by phase and name; the windows' own bounds have no
+    counterpart). For each row that binds the step (its restricted slack at most
+    :data:`BINDING_TOL` of the row's size ``|h| + |G| |y|``), the gap is its true slack less
+    its restricted slack, relative to that size: where a line lies on the true limit at the
+    step the gap is 0 to the line's curvature (a line exact at its anchor near the step);
+    where a chord below the limit stops the step, the gap is how much further the true limit
+    would let it go. Rows of families that do not depend on ṡ are the same in both, gap 0.
+
+    Parameters
+    ----------
+    problem : StepProblem
+    state : _State
+        A verified step (its stages the restricted ones it was solved on).
+
+    Returns
+    -------
+    float
+        The largest gap over the binding rows [-] (0 where none binds).
+    """
+    st = state.stages
+    tangent = problem.stages(per_phase(problem.prepared, state.x))
+    worst = 0.0
+    for p in range(len(st.phases)):
+        idx = np.flatnonzero(st.phase_index == p)
+        if idx.size == 0:
+            continue
+        rows_r, rows_t = _matched_rows(st.names[p], tangent.names[p])
+        G = np.stack([st.G[i] for i in idx])[:, rows_r]  # (S, r, n)
+        h = np.stack([st.h[i] for i in idx])[:, rows_r]
+        Gt = np.stack([tangent.G[i] for i in idx])[:, rows_t]
+        ht = np.stack([tangent.h[i] for i in idx])[:, rows_t]
+        y = np.stack([np.asarray(state.profile.y[i], dtype=float) for i in idx])  # (S, n)
+        size = np.abs(h) + np.einsum("srn,sn->sr", np.abs(G), np.abs(y)) + 1e-300
+        slack = (h - np.einsum("srn,sn->sr", G, y)) / size
+        slack_true = (ht - np.einsum("srn,sn->sr", Gt, y)) / size
+        binds = slack <= BINDING_TOL
+        if np.any(binds):
+            worst = max(worst, float(np.max((slack_true - slack)[binds])))
+    return worst
+
+
+def _matched_rows(names, names_true):
+    """Indices into the stage rows ``[start rows, end rows, x >= 0]`` of two row layouts (row
+    labels ``names`` and ``names_true`` per point) of the rows they share, start and end, in
+    the same order: ``(rows, rows_true)``, arrays of int. A label that repeats is matched
+    occurrence by occurrence."""
+
+    def keyed(labels):
+        seen: dict = {}
+        out = []
+        for label in labels:
+            seen[label] = seen.get(label, -1) + 1
+            out.append((label, seen[label]))
+        return out
+
+    where = {key: j for j, key in enumerate(keyed(names))}
+    pairs = [(where[key], j) for j, key in enumerate(keyed(names_true)) if key in where]
+    m, m_t = len(names), len(names_true)
+    a = np.array([i for i, _ in pairs], dtype=int)
+    b = np.array([j for _, j in pairs], dtype=int)
+    return np.concatenate([a, m + a]), np.concatenate([b, m_t + b])
 
 
 def static_candidates(shape, anchors=START_ANCHORS, tops=START_TOPS):

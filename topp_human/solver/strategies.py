@@ -31,7 +31,9 @@ from .assembly import step_clock
 from .diagnosis import bottleneck_error, envelope_proof, model_name, with_verdict
 from .fixed_point import (
     RHO_START,
+    WARM_GAP,
     WARM_SAFETY,
+    binding_gap,
     climb,
     envelope_candidates,
     feasible_start,
@@ -267,7 +269,9 @@ def _climb_to_fixed_point(
        (:func:`warm_candidates`); with a verified step there, step 1 is skipped. With
        ``quick`` too, that start is the step returned, without step 3, where the warm
        result's climb puts the next change below ``tol / WARM_SAFETY``
-       (:func:`~topp_human.solver.fixed_point.warm_change_estimate`); the :class:`_Early`
+       (:func:`~topp_human.solver.fixed_point.warm_change_estimate`) and the rows that bind
+       it lie on the true limits there (:func:`~topp_human.solver.fixed_point.binding_gap`
+       at most ``WARM_GAP``); the :class:`_Early`
        returned with it lets :meth:`PendingStep.converged` climb on from it.
     1. The static solve gives the shape of a first start window; the first start is tried on
        it (:func:`~topp_human.solver.fixed_point.feasible_start`).
@@ -401,13 +405,20 @@ def _warm_estimate(problem, start, window, warm, tol) -> float | None:
     lo, hi, anchor)``) where it lets the start stand for the fixed point: the warm Result's
     climb puts it below ``tol`` by the factor
     :data:`~topp_human.solver.fixed_point.WARM_SAFETY`
-    (:func:`~topp_human.solver.fixed_point.warm_change_estimate`), and the start meets every
-    family the climb cannot restrict (:func:`~topp_human.solver.fixed_point.settled`); else
-    None."""
+    (:func:`~topp_human.solver.fixed_point.warm_change_estimate`), the start meets every
+    family the climb cannot restrict (:func:`~topp_human.solver.fixed_point.settled`), and
+    every row that binds it lies within :data:`~topp_human.solver.fixed_point.WARM_GAP` of
+    the true limits there (:func:`~topp_human.solver.fixed_point.binding_gap`: no chord of
+    the wide window holds it back); else None."""
     _, _, hi, anchor = window
     est = warm_change_estimate(warm.settings.get("climb_changes", ()), start.x, anchor, hi)
     if est is None or not WARM_SAFETY * est < tol or not settled(problem, start):
         logger.info("warm start: next change estimated at %s; climbing", est)
+        return None
+    gap = binding_gap(problem, start)
+    if gap > WARM_GAP:
+        logger.info("warm start: a row that binds it lies %.3g inside the true limits (above "
+                    "%g); climbing", gap, WARM_GAP)  # fmt: skip
         return None
     logger.info("warm start taken as the fixed point: next change estimated at %.3g", est)
     return float(est)
@@ -604,7 +615,9 @@ def fixed_point_step(subject, options: SolveOptions, n_grid, warm=None, quick=Fa
         With ``warm``: the warm start may stand for the fixed point without a climb
         iteration, where the warm result's climb estimates its next change below
         ``options.tol / WARM_SAFETY``
-        (:func:`~topp_human.solver.fixed_point.warm_change_estimate`). The
+        (:func:`~topp_human.solver.fixed_point.warm_change_estimate`) and the rows that
+        bind it lie on the true limits there
+        (:func:`~topp_human.solver.fixed_point.binding_gap`). The
         PendingStep then has :attr:`PendingStep.early` set; :meth:`PendingStep.converged`
         climbs on from it (to the step a solve without ``quick`` returns, bit for bit).
 
