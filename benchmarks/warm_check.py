@@ -14,7 +14,7 @@ their ratio, how far the check's speed moves, and the largest gap between the tr
 the rows that bind the warm start (:func:`topp_human.solver.fixed_point.binding_gap`), with
 whether the rule takes the start as the fixed point (estimate times
 :data:`~topp_human.solver.fixed_point.WARM_SAFETY` below ``tol`` and gap at most
-:data:`~topp_human.solver.fixed_point.WARM_GAP`). Then the range of the ratios and of the
+:data:`~topp_human.solver.fixed_point.BINDING_GAP`). Then the range of the ratios and of the
 moves, over all people with an estimate and over those the rule accepts. A person whose
 estimate is above ``tol / WARM_SAFETY`` is still solved here with its estimate (``quick``
 refuses it, so the estimate is computed from the warm start directly).
@@ -31,7 +31,7 @@ def main(n: int = 24, seed: int = 5) -> None:
     import topp_human as th
     from topp_human.api import solve_options
     from topp_human.solver.fixed_point import (
-        WARM_GAP,
+        BINDING_GAP,
         WARM_SAFETY,
         binding_gap,
         feasible_start,
@@ -74,7 +74,7 @@ def main(n: int = 24, seed: int = 5) -> None:
         length = coarse.path.step_length * full.problem.steps  # the periodic unit's [m]
         move = abs(length / step_time(start.stages, start.x) / full.average_speed - 1.0)
         gap = binding_gap(full.problem, start)
-        taken = WARM_SAFETY * est < tol and gap <= WARM_GAP
+        taken = WARM_SAFETY * est < tol and gap <= BINDING_GAP
         ratios.append(nxt / est)
         moves.append(move)
         if taken:
@@ -89,7 +89,7 @@ def main(n: int = 24, seed: int = 5) -> None:
     )
     if kept:
         print(
-            f"{len(kept)} taken as the fixed point (WARM_GAP = {WARM_GAP:g}): next change / "
+            f"{len(kept)} taken as the fixed point (BINDING_GAP = {BINDING_GAP:g}): next change / "
             f"estimate from {min(r for r, _, _ in kept):.3f} to {max(r for r, _, _ in kept):.2f}, "
             f"the speed moves by at most {max(m for _, m, _ in kept):.1e}, binding gaps "
             f"{min(g for _, _, g in kept):.1e} to {max(g for _, _, g in kept):.1e}"

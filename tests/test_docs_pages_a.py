@@ -584,8 +584,9 @@ def _rel(a, b):
 
 @pytest.mark.slow
 def test_population_benchmark_outliers_are_the_pages():
-    """The benchmark reports persons 9 and 13 (their speeds: the Figures below)."""
-    assert [o[0] for o in _bench_outliers()] == [9, 13]
+    """The benchmark reports person 13 (his speeds: the Figures below); person 9, reported
+    until the climb's superlinear stop was corrected, agrees to 2.5e-9."""
+    assert [o[0] for o in _bench_outliers()] == [13]
 
 
 @pytest.mark.slow
@@ -619,38 +620,31 @@ def test_population_benchmark_records_are_fresh():
 
 
 BENCH_FIGURES = [
-    Figure(PO, "ok by fast path ({1.6892379170282286}) against", lambda: _outlier(9)[1],
-           tol=1e-9, slow=True),
-    Figure(PO, "against the full solve's ok ({1.6892219652968778})", lambda: _outlier(9)[2],
-           tol=1e-9, slow=True),
     Figure(PO, "ok by fast path ({1.6926407743583642}) against", lambda: _outlier(13)[1],
            tol=1e-9, slow=True),
     Figure(PO, "against the full solve's ok ({1.6926424777575475})", lambda: _outlier(13)[2],
            tol=1e-9, slow=True),
     Figure(PO, "agree on step or no step for all {16} people", _bench_agree, slow=True),
-    Figure(PO, "but for persons 9 ({9.4e-6}) and 13", lambda: _rel(*_outlier(9)[1:]),
+    Figure(PO, "but for person 13 ({1.0e-6}). Person 13's", lambda: _rel(*_outlier(13)[1:]),
            tol=0.05e-6, slow=True),
-    Figure(PO, "and 13 ({1.0e-6}). Person 9's", lambda: _rel(*_outlier(13)[1:]), tol=0.05e-6,
+    Figure(PO, "It now climbs on to {1.6892379} m/s", lambda: _population_bench()[9][4],
            slow=True),
-    Figure(PO, "while still {9.4e-6} below the fixed point",
-           lambda: 1 - _outlier(9)[2] / _tight(9), tol=0.05e-6, slow=True),
-    Figure(PO, "(with `tol = 1e-8` it gives {1.6892379} m/s)", lambda: _tight(9), slow=True),
-    Figure(PO, "and the fast path stops {2.5e-9} below that",
-           lambda: 1 - _outlier(9)[1] / _tight(9), tol=0.05e-9, slow=True),
+    Figure(PO, "It now climbs on to {1.6892379} m/s, as with `tol = 1e-8`", lambda: _tight(9),
+           slow=True),
+    Figure(PO, "and the fast path is {2.5e-9} below that.",
+           lambda: 1 - _population_bench()[9][2] / _tight(9), tol=0.05e-9, slow=True),
     Figure(PO, "Person 13's is the fast path's: {1.0e-6} below the full solve",
            lambda: 1 - _outlier(13)[1] / _tight(13), tol=0.05e-6, slow=True),
     Figure(PO, "{3} of 16 go on to the full solve: the grid",
            lambda: _bench_counts(1, "full solve"), slow=True),
-    Figure(ST, "agree on step or no step for {16} of 16 and on the speed to 9.4e-6",
+    Figure(ST, "agree on step or no step for {16} of 16 and on the speed to 1.0e-6",
            _bench_agree, slow=True),
-    Figure(ST, "agree on step or no step for 16 of {16} and on the speed to 9.4e-6",
+    Figure(ST, "agree on step or no step for 16 of {16} and on the speed to 1.0e-6",
            lambda: len(_population_bench()), slow=True),
-    Figure(ST, "for 16 of 16 and on the speed to {9.4e-6} (re-run", lambda: max(_bench_diffs()),
+    Figure(ST, "for 16 of 16 and on the speed to {1.0e-6} (re-run", lambda: max(_bench_diffs()),
            tol=0.05e-6, slow=True),
-    Figure(ST, "stopping at `tol = 1e-6` {9.4e-6} short of the fixed point",
-           lambda: 1 - _outlier(9)[2] / _tight(9), tol=0.05e-6, slow=True),
-    Figure(ST, "the fast path is {2.5e-9} (person 9) and", lambda: 1 - _outlier(9)[1] / _tight(9),
-           tol=0.05e-9, slow=True),
+    Figure(ST, "the fast path is {2.5e-9} (person 9) and",
+           lambda: 1 - _population_bench()[9][2] / _tight(9), tol=0.05e-9, slow=True),
     Figure(ST, "(person 9) and {1.0e-6} (person 13) below",
            lambda: 1 - _outlier(13)[1] / _tight(13), tol=0.05e-6, slow=True),
     Figure(ST, "{3} of the 16 go on to the full solve", lambda: _bench_counts(1, "full solve"),
@@ -830,11 +824,10 @@ CLAIMS = [
     (PO, BENCH_TEXT),
     (
         PO,
-        "largest relative speed difference fast vs full: 9.44e-06; step / no step agree for 16 "
+        "largest relative speed difference fast vs full: 1.01e-06; step / no step agree for 16 "
         "of 16",
     ),
     # test_population_benchmark_outliers_are_the_pages
-    (PO, "person 9: ok by fast path"),
     (PO, "person 13: ok by fast path"),
     # test_ranking_over_the_step
     (RE, "toe joint and toe tip rank 1st and 2nd"),

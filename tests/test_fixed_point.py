@@ -289,3 +289,37 @@ def test_relaxations_are_ordered_for_every_group():
         x = result.sdot**2
         assert np.all(x >= env.lb * (1 - 1e-6) - 1e-9) and np.all(x <= env.ub * (1 + 1e-6))
     assert found >= 2  # the young groups walk at this step length
+
+
+def _population_young_man(index):
+    """The population study's young man ``index`` (the default body, calibration "young")."""
+    from topp_human.studies import monte_carlo as P
+
+    strength = P.person_strength(
+        "male", "18-25", P.draw("male", "18-25", index), mass=70.0, height=1.70, calibration="young"
+    )
+    return P.with_strength(th.Subject(mass=70.0, height=1.70, sex="male", age_group="18-25"),
+                           strength)  # fmt: skip
+
+
+def test_a_superlinear_stop_needs_the_rows_that_bind_the_iterate_on_the_true_limits(monkeypatch):
+    """The population's young man 9: his sixth change (1.7e-4) fell 500 times below the fifth
+    (0.085), so change² / previous change (3.4e-7) put the next below tol, but a chord to the
+    far window top of that iteration bound it (gap 1.1e-5): the next change was 1.1e-5 and the
+    climb stopped 9.5e-6 below its fixed point in speed. The oracle is the climb without the
+    superlinear stop (only max |Δṡ|/ṡ < tol ends it): the same iterates, so the same speed."""
+    from topp_human.solver import fixed_point as F
+
+    subject = _population_young_man(9)
+    kw = dict(explain=False, grid_tolerance=None)
+    r = th.solve(subject, **kw)
+    monkeypatch.setattr(F, "SUPERLINEAR", 0.0)  # no early stop: the tol stop alone
+    to_tol = th.solve(subject, **kw)
+    assert r.average_speed == to_tol.average_speed
+    assert r.settings["climb_changes"] == to_tol.settings["climb_changes"]
+    assert r.settings["climb_changes"][-1] < 1e-6  # it ended on the tol stop
+    monkeypatch.undo()
+    monkeypatch.setattr(F, "BINDING_GAP", np.inf)  # the stop as it was before the gap
+    early = th.solve(subject, **kw)
+    assert len(early.settings["climb_changes"]) < len(r.settings["climb_changes"])
+    assert early.average_speed < r.average_speed * (1.0 - 5e-6)  # measured 9.5e-6 below

@@ -34,8 +34,8 @@ from hypothesis import strategies as st
 import topp_human as th
 from topp_human.api import solve_options
 from topp_human.solver.fixed_point import (
+    BINDING_GAP,
     BINDING_TOL,
-    WARM_GAP,
     WARM_SAFETY,
     binding_gap,
     feasible_start,
@@ -325,7 +325,7 @@ def test_a_start_that_a_chord_holds_back_is_climbed():
     _, _, hi, anchor = window
     est = warm_change_estimate(coarse.settings["climb_changes"], start.x, anchor, hi)
     assert WARM_SAFETY * est < TOL  # the estimate alone would take the start
-    assert binding_gap(full.problem, start) > 100 * WARM_GAP  # measured 1.9e-3
+    assert binding_gap(full.problem, start) > 100 * BINDING_GAP  # measured 1.9e-3
     # the start's own speed is far from the check's fixed point (what it would have returned)
     unit = full.problem.steps * coarse.path.step_length
     start_speed = unit / step_time(start.stages, start.x)
@@ -375,7 +375,7 @@ def test_binding_gap_row_by_row_and_zero_on_the_true_rows(case):
     # the same number written row by row (einsum against dot products: rounding of the sums
     # of about ten products of numbers near 1, relative to the rows' sizes: 1e-14)
     assert abs(gap - _gap_row_by_row(problem, start)) <= 1e-12
-    assert gap <= WARM_GAP if case == "default" else gap > WARM_GAP
+    assert gap <= BINDING_GAP if case == "default" else gap > BINDING_GAP
     # the step put into its own tangent rows: every matched row is the same, so 0 exactly
     tangent = problem.stages(per_phase(problem.prepared, start.x))
     assert binding_gap(problem, dataclasses.replace(start, stages=tangent)) == 0.0

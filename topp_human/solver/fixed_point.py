@@ -21,13 +21,13 @@ bounds are exact at x^k), so the next iterate exists, is a step, and is at least
    elsewhere it shrinks with the last change, so the lines tend to the tangents and the climb
    to the fixed point of the tangent iteration.
 3. Stop when ``max |Δṡ| / ṡ < tol``, or when superlinear convergence puts the next change
-   below it.
+   below it and the rows that bind the iterate lie on the true limits (:func:`binding_gap`).
 
 A grid-error check starts from the window around the coarser solve's step (its warm start);
 it may take that start as its fixed point without climbing when the coarser climb's observed
 quadratic rate puts the next change below half the tolerance (:func:`warm_change_estimate`,
 :data:`WARM_SAFETY`) and the rows that bind the start lie on the true limits there
-(:func:`binding_gap`, :data:`WARM_GAP`).
+(:func:`binding_gap`, :data:`BINDING_GAP`).
 
 See ``docs/theory.md`` ("The velocity fixed point") for the guarantee and its proof.
 """
@@ -55,7 +55,7 @@ __all__ = [
     "climb",
     "feasible_start",
     "warm_change_estimate",
-    "WARM_GAP",
+    "BINDING_GAP",
     "WARM_SAFETY",
     "binding_gap",
     "grid_torque_violation",
@@ -103,7 +103,8 @@ RHO_MIN, RHO_MAX = 1e-5, 3.0
 RHO_GROW = 4.0
 #: The climb stops early when the last change fell below this fraction of the one before
 #: (superlinear convergence) and the next change, estimated as change² / previous change,
-#: is below the tolerance.
+#: is below the tolerance (and the rows that bind the iterate lie on the true limits:
+#: :data:`BINDING_GAP`).
 SUPERLINEAR = 0.05
 #: Step times equal to within this (relative) count as equal: an iterate slower by no
 #: more is accepted (the LP rows hold to ~1e-9).
@@ -119,12 +120,16 @@ STALLED = 1e-5
 #: On 22 drawn people (``python benchmarks/warm_check.py``) the true next change was 0.004 to
 #: 1.36 times the estimate.
 WARM_SAFETY = 2.0
-#: ... and only where every row that binds it lies within this of the true limits there,
-#: relative to the row's size (:func:`binding_gap`) [-]: the estimate assumes lines exact at
-#: their anchor, which the wide window's chords are not. On 60 drawn people
-#: (``python benchmarks/warm_check.py 60``) the 48 starts taken had gaps of 2.6e-8 to
-#: 1.8e-6; the one start that missed its fixed point by 3.7e-5 in speed had 1.9e-3.
-WARM_GAP = 1e-5
+#: Both estimates of a next change (the climb's superlinear stop, a check's warm start) hold
+#: only where every row that binds the step lies within this of the true limits there,
+#: relative to the row's size (:func:`binding_gap`) [-]: they assume lines exact at their
+#: anchor, and a chord below the limit (a wide window's, or one to a far window top) that
+#: stops the step holds it back by about its gap. Measured with numpy's AVX2 kernels:
+#: the 48 warm starts taken on 60 drawn people (``python benchmarks/warm_check.py 60``) had
+#: gaps of 2.6e-8 to 1.8e-6, the superlinear stops of 78 people drawn by the population
+#: study up to 2.0e-6; the warm start that missed its fixed point by 3.7e-5 in speed had
+#: 1.9e-3, the superlinear stop that missed it by 9.5e-6 (a young man) 1.1e-5.
+BINDING_GAP = 5e-6
 #: A stage row binds a step where its slack is at most this, relative to the row's size
 #: ``|h| + |G| |y|`` [-] (the rows hold to ROW_TOL, 1e-9 of their scale; the LPs to about
 #: 1e-9 too).
@@ -650,7 +655,13 @@ def climb(problem, start, tol, max_iterations, callback=None):
             and change**2 / prev_change < tol
             and settled(problem, state)
         ):
-            logger.info("climb: next change estimated at %.3g < tol", change**2 / prev_change)
-            return state, history, True, solves, None, changes
+            # the estimate assumes lines exact at their anchor: a chord to a far window top
+            # that binds the iterate holds it back (a young man: 9.5e-6 in speed, BINDING_GAP)
+            gap = binding_gap(problem, state)
+            if gap <= BINDING_GAP:
+                logger.info("climb: next change estimated at %.3g < tol", change**2 / prev_change)
+                return state, history, True, solves, None, changes
+            logger.info("climb: a row that binds the iterate lies %.3g inside the true limits "
+                        "(above %g); climbing on", gap, BINDING_GAP)  # fmt: skip
         prev_change = change
     return state, history, False, solves, None, changes

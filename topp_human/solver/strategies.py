@@ -30,8 +30,8 @@ from ..errors import ConvergenceError, NoStep, Verdict
 from .assembly import step_clock
 from .diagnosis import bottleneck_error, envelope_proof, model_name, with_verdict
 from .fixed_point import (
+    BINDING_GAP,
     RHO_START,
-    WARM_GAP,
     WARM_SAFETY,
     binding_gap,
     climb,
@@ -271,7 +271,7 @@ def _climb_to_fixed_point(
        result's climb puts the next change below ``tol / WARM_SAFETY``
        (:func:`~topp_human.solver.fixed_point.warm_change_estimate`) and the rows that bind
        it lie on the true limits there (:func:`~topp_human.solver.fixed_point.binding_gap`
-       at most ``WARM_GAP``); the :class:`_Early`
+       at most ``BINDING_GAP``); the :class:`_Early`
        returned with it lets :meth:`PendingStep.converged` climb on from it.
     1. The static solve gives the shape of a first start window; the first start is tried on
        it (:func:`~topp_human.solver.fixed_point.feasible_start`).
@@ -407,7 +407,7 @@ def _warm_estimate(problem, start, window, warm, tol) -> float | None:
     :data:`~topp_human.solver.fixed_point.WARM_SAFETY`
     (:func:`~topp_human.solver.fixed_point.warm_change_estimate`), the start meets every
     family the climb cannot restrict (:func:`~topp_human.solver.fixed_point.settled`), and
-    every row that binds it lies within :data:`~topp_human.solver.fixed_point.WARM_GAP` of
+    every row that binds it lies within :data:`~topp_human.solver.fixed_point.BINDING_GAP` of
     the true limits there (:func:`~topp_human.solver.fixed_point.binding_gap`: no chord of
     the wide window holds it back); else None."""
     _, _, hi, anchor = window
@@ -416,9 +416,9 @@ def _warm_estimate(problem, start, window, warm, tol) -> float | None:
         logger.info("warm start: next change estimated at %s; climbing", est)
         return None
     gap = binding_gap(problem, start)
-    if gap > WARM_GAP:
+    if gap > BINDING_GAP:
         logger.info("warm start: a row that binds it lies %.3g inside the true limits (above "
-                    "%g); climbing", gap, WARM_GAP)  # fmt: skip
+                    "%g); climbing", gap, BINDING_GAP)  # fmt: skip
         return None
     logger.info("warm start taken as the fixed point: next change estimated at %.3g", est)
     return float(est)
