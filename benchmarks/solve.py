@@ -399,7 +399,12 @@ two trees, the grid-error checks' included.
 
 
 #: Headings of the page's sections that record earlier before/after runs: a fresh run keeps them.
-HISTORY_HEADINGS = ("## Issue 20", "## Before and after issue 20")
+HISTORY_HEADINGS = (
+    "## Issue 20",
+    "## Before and after issue 20",
+    "## Two estimates corrected",
+    "## The climb's three stops audited",
+)
 
 
 def _with_history(doc: str, old: str) -> str:

@@ -41,6 +41,16 @@ def test_a_rewrite_keeps_every_history_section_of_the_page(bench):
             assert block.rstrip("\n") in out
 
 
+def test_every_section_of_the_page_is_a_record_or_one_the_script_writes(bench):
+    """A section that is neither a history record nor one of the script's own would be lost by
+    the next rewrite (two records of 2026-12-24 were, until their headings were listed)."""
+    old = (ROOT / "docs" / "benchmarks.md").read_text(encoding="utf-8")
+    script = SCRIPT.read_text(encoding="utf-8").splitlines()
+    headings = [line for line in old.splitlines() if line.startswith("## ")]
+    lost = [h for h in headings if not h.startswith(bench.HISTORY_HEADINGS) and h not in script]
+    assert not lost, f"sections a rewrite by benchmarks/solve.py would drop: {lost}"
+
+
 def test_a_page_without_history_is_written_as_it_is(bench):
     assert bench._with_history(FRESH, "") == FRESH
     assert bench._with_history(FRESH, "# Benchmarks\n\n## The groups\n\nold\n") == FRESH
