@@ -31,7 +31,7 @@ from __future__ import annotations
 import logging
 import sys
 
-import numpy as np
+from warm_check import drawn_people
 
 
 class _Records(logging.Handler):
@@ -98,13 +98,8 @@ def main(n: int = 13) -> None:
 
     try:
         attempt("default", th.solve, explain=False)
-        rng = np.random.default_rng(5)
-        for k in range(n):
-            sex, age = ("male", "female")[k % 2], ("18-25", "55-65", ">65")[(k // 2) % 3]
-            mass, height = rng.uniform(55, 90), rng.uniform(1.55, 1.9)
-            r = rng.uniform(0.3, 0.36)
-            subject = th.Subject(mass=mass, height=height, sex=sex, age_group=age)
-            options = th.SolveOptions(explain=False, step_length=r * height)
+        for k, sex, age, subject, length in drawn_people(n):
+            options = th.SolveOptions(explain=False, step_length=length)
             attempt(f"drawn {k} ({sex}, {age})", solve_options, subject, options)
         means = th.Subject(strength_calibration="none")
         point = th.Subject(foot=th.FootGeometry(heel_depth=0.0, ball_depth=0.0))

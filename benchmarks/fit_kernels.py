@@ -5,8 +5,9 @@ about 3 minutes)::
 
     python benchmarks/fit_kernels.py [--tight]
 
-One drawn person (``tests/test_warm_check.py``'s ``HELD_BACK``: a woman over 65, 70.52 kg,
-1.6415 m, D_s = 0.3028 H; her body and step length have no shipped fit) is solved in four
+Person 59 of ``warm_check.py``'s draw (``tests/test_warm_check.py``'s ``HELD_BACK``: a woman
+over 65, 70.52 kg, 1.6415 m, D_s = 0.3028 H; her body and step length have no shipped fit) is
+solved in four
 processes: with numpy's own kernels and with its AVX2 kernels
 (``NPY_DISABLE_CPU_FEATURES``), each on its own path fit and on the other's (the fit's
 parameters passed between the processes). Printed: the speeds of the four, the two fits'
@@ -34,6 +35,9 @@ from topp_human.api import solve_options
 from topp_human.path.fit import FitResult
 sp = importlib.import_module("topp_human.path.step_path")
 mode, path, tol = sys.argv[1], sys.argv[2], float(sys.argv[3])
+sys.path.insert(0, sys.argv[4])
+from warm_check import drawn_people
+*_, subject, length = list(drawn_people(60))[59]
 fit_path = sp.fit_path
 if mode == "load":
     with open(path) as f:
@@ -46,10 +50,8 @@ else:
         fit.out = fit_path(model, options, *a, **k)
         return fit.out
     sp.fit_path = fit
-body = dict(mass=70.5222506808189, height=1.6415034940673052, sex="female", age_group=">65")
-options = th.SolveOptions(grid_tolerance=None, explain=False,
-                          step_length=0.30280149692231545 * body["height"])
-speed = solve_options(th.Subject(**body), options).average_speed
+options = th.SolveOptions(grid_tolerance=None, explain=False, step_length=length)
+speed = solve_options(subject, options).average_speed
 if mode == "save":
     with open(path, "w") as f:
         json.dump({"p": fit.out.parameters.tolist(), "cost": fit.out.cost,
@@ -64,7 +66,7 @@ def _run(kernels: str, mode: str, path: str, tol: float) -> float:
     if kernels == "AVX2":
         env["NPY_DISABLE_CPU_FEATURES"] = AVX2
     out = subprocess.run(
-        [sys.executable, "-c", _WORKER, mode, path, str(tol)],
+        [sys.executable, "-c", _WORKER, mode, path, str(tol), os.path.dirname(__file__)],
         env=env, capture_output=True, text=True, check=True,
     )  # fmt: skip
     return json.loads(out.stdout.strip().splitlines()[-1])["speed"]

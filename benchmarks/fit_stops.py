@@ -19,7 +19,7 @@ import dataclasses
 import importlib
 import sys
 
-import numpy as np
+from warm_check import drawn_people
 
 
 def main(n: int = 8, seed: int = 5) -> None:
@@ -39,18 +39,13 @@ def main(n: int = 8, seed: int = 5) -> None:
         return out
 
     sp.fit_path = fit
-    rng = np.random.default_rng(seed)
     rows = []
     print("| person | sex | age group | default fit: cost, evaluations, stop | speed [m/s] "
           "| run on at 1e-10: cost, evaluations | speed [m/s] | cost lower by [-] | speed "
           "changes by [-] |\n|---|---|---|---|---|---|---|---|---|")  # fmt: skip
     try:
-        for k in range(n):
-            sex, age = ("male", "female")[k % 2], ("18-25", "55-65", ">65")[(k // 2) % 3]
-            mass, height = rng.uniform(55, 90), rng.uniform(1.55, 1.9)
-            r = rng.uniform(0.3, 0.36)
-            subject = th.Subject(mass=mass, height=height, sex=sex, age_group=age)
-            options = th.SolveOptions(grid_tolerance=None, explain=False, step_length=r * height)
+        for k, sex, age, subject, length in drawn_people(n, seed):
+            options = th.SolveOptions(grid_tolerance=None, explain=False, step_length=length)
             cells = []
             for t in (None, 1e-10):
                 tol[0] = t

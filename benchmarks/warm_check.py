@@ -27,6 +27,25 @@ import sys
 import numpy as np
 
 
+def drawn_people(n: int, seed: int = 5):
+    """The people this benchmark draws (and ``climb_stops.py``, ``fit_stops.py`` and
+    ``fit_kernels.py`` with it): sex and age group in turn, mass 55-90 kg, height 1.55-1.90 m,
+    step length 0.30-0.36 of the height.
+
+    Yields
+    ------
+    k, sex, age_group, subject, step_length
+        The person's number, group, :class:`~topp_human.Subject` and step length [m].
+    """
+    import topp_human as th
+
+    rng = np.random.default_rng(seed)
+    for k in range(n):
+        sex, age = ("male", "female")[k % 2], ("18-25", "55-65", ">65")[(k // 2) % 3]
+        mass, height, r = rng.uniform(55, 90), rng.uniform(1.55, 1.9), rng.uniform(0.3, 0.36)
+        yield k, sex, age, th.Subject(mass=mass, height=height, sex=sex, age_group=age), r * height
+
+
 def main(n: int = 24, seed: int = 5) -> None:
     import topp_human as th
     from topp_human.api import solve_options
@@ -41,17 +60,13 @@ def main(n: int = 24, seed: int = 5) -> None:
     from topp_human.solver.grid import check_grid
     from topp_human.solver.strategies import fixed_point_step, warm_candidates
 
-    rng = np.random.default_rng(seed)
     ratios, moves, kept = [], [], []
     tol = 1e-6  # SolveOptions.tol's default [-]
     print("| person | sex | age group | estimate | next change | ratio | speed moves by "
           "| binding gap | taken as the fixed point |")  # fmt: skip
     print("|---|---|---|---|---|---|---|---|---|")
-    for k in range(n):
-        sex, age = ("male", "female")[k % 2], ("18-25", "55-65", ">65")[(k // 2) % 3]
-        mass, height, r = rng.uniform(55, 90), rng.uniform(1.55, 1.9), rng.uniform(0.3, 0.36)
-        subject = th.Subject(mass=mass, height=height, sex=sex, age_group=age)
-        options = th.SolveOptions(grid_tolerance=None, explain=False, step_length=r * height)
+    for k, sex, age, subject, length in drawn_people(n, seed):
+        options = th.SolveOptions(grid_tolerance=None, explain=False, step_length=length)
         try:
             coarse = solve_options(subject, options)
         except th.InfeasibleError:
