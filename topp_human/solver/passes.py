@@ -49,6 +49,12 @@ FORWARD_TOL = 1e-7
 #: (the speed windows' stand-in for an infinite end, the same cap).
 X_CAP = WINDOW_CAP
 
+#: A full forward pass completes its polygon steps' stage solutions all at once after the
+#: pass (:func:`_walk`, :func:`_polygon_ys`); False: each as it is taken, as before
+#: 2026-12-25 (the same numbers, bit for bit: ``tests/test_batch_completion.py``; for
+#: ``benchmarks/batch_completion.py``).
+BATCH_COMPLETION = True
+
 
 class LPBackend:
     """The passes' stage LP solver: the optimal y of ``minimise c·y subject to G y <= h``.
@@ -264,8 +270,11 @@ def _polygons(stages, backend):
     polys = stages.__dict__.get("_stage_polygons")
     if polys is None:
         n = len(stages.G)
-        polys = stage_polygons(stages.G, [relaxed_h(stages, i) for i in range(n)], stages.delta)
+        padded = {}
+        h = [relaxed_h(stages, i) for i in range(n)]
+        polys = stage_polygons(stages.G, h, stages.delta, padded=padded)
         stages.__dict__["_stage_polygons"] = polys
+        stages.__dict__["_padded_polygons"] = padded
     return polys
 
 
@@ -541,6 +550,193 @@ def _polygon_y(stages, i, poly, u, x):
     return None if span is None else _with_free(stages, i, u, x, d)
 
 
+def _polygon_ys(stages, polys, idx, us, xs):
+    """:func:`_polygon_y` of the stages ``idx`` at their ``(us, xs)``, all at once: the same
+    arrays (the same floating-point operations, element by element), read-only; where the
+    polygons and the free rows do not settle a stage with the common case (an end's level
+    that misses its polygon, a z interval empty by more than rounding) :func:`_polygon_y`
+    decides it alone (its y, or None: the caller's LP).
+
+    Parameters
+    ----------
+    stages : Stages
+    polys : list of StagePolygon or None
+        The stages' polygons (:func:`_polygons`); ``polys[i]`` is not None for i in idx.
+    idx : list of int
+        The stages.
+    us, xs : list of float
+        Each stage's u and x [1/s²].
+
+    Returns
+    -------
+    list of ndarray or None
+        Per stage ``[u, x, d]`` (no free component) or ``[u, x, z_start, z_end, d]``.
+    """
+    out = [None] * len(idx)
+    arrays = _polygon_arrays(stages, polys)
+    for k, group in ((0, arrays["k0"]), (1, arrays["k1"])):
+        sel = [j for j, i in enumerate(idx) if i in group["row"]]
+        if not sel:
+            continue
+        rows = np.array([group["row"][idx[j]] for j in sel])
+        u = np.array([us[j] for j in sel])
+        x = np.array([xs[j] for j in sel])
+        d, ok = _d_batch(group, rows, u, x)
+        if k == 0:
+            Y = np.stack([u, x, d], axis=1)
+        elif group["free"] is None:  # stage by stage
+            ok[:] = False
+            Y = np.zeros((u.size, 5))
+        else:
+            zs, ok_z = zip(*(_z_batch(end, rows, u, x, d) for end in group["free"]), strict=True)
+            ok = ok & group["has_free"][rows] & ok_z[0] & ok_z[1]
+            Y = np.stack([u, x, zs[0], zs[1], d], axis=1)
+        Y.setflags(write=False)
+        for r, j in enumerate(sel):
+            out[j] = (
+                Y[r]
+                if ok[r]
+                else _read_only(_polygon_y(stages, idx[j], polys[idx[j]], us[j], xs[j]))
+            )
+    for j, i in enumerate(idx):  # a stage of neither kind: stage by stage
+        if i not in arrays["k0"]["row"] and i not in arrays["k1"]["row"]:
+            out[j] = _read_only(_polygon_y(stages, i, polys[i], us[j], xs[j]))
+    return out
+
+
+def _read_only(y):
+    """``y`` made read-only (None stays None)."""
+    if y is not None:
+        y.setflags(write=False)
+    return y
+
+
+def _polygon_arrays(stages, polys):
+    """The stages' polygons as arrays, per number of free components (0 or 1), kept on
+    ``stages``: the end polygons' vertices (``px``, ``py``, shape (S, V)) as
+    :func:`~topp_human.solver.projection.stage_polygons` computed them (padded by repeating
+    the last vertex), the next vertex of each (``pxn``, ``pyn``, the first after the last),
+    Δ, the row of each stage, and (one free component) the free rows (:func:`_free_arrays`).
+    Each repeated vertex adds its own value again and a zero-length edge, which no level
+    crosses: each polygon's slices are those of its distinct vertices
+    (:attr:`StagePolygon.start`, ``end``), the same numbers."""
+    arrays = stages.__dict__.get("_polygon_arrays")
+    if arrays is not None:
+        return arrays
+    padded = stages.__dict__.get("_padded_polygons", {})
+    arrays = {}
+    for k in (0, 1):
+        parts = padded.get(k, [])
+        idx = [i for part in parts for i in part[0]]
+        group = {"row": {i: r for r, i in enumerate(idx)}}
+        if idx:
+            group["delta"] = np.array([polys[i].delta for i in idx])
+            for side in (1, 2):  # start, end
+                V = max(part[side].shape[1] for part in parts)
+                Q = np.concatenate([_repeat_last(part[side], V) for part in parts])
+                px, py = Q[:, :, 0], Q[:, :, 1]
+                group[("start", "end")[side - 1]] = (px, py, _successor(px), _successor(py))
+            if k == 1:
+                group["has_free"], group["free"] = _free_arrays(stages, idx)
+        arrays[f"k{k}"] = group
+    stages.__dict__["_polygon_arrays"] = arrays
+    return arrays
+
+
+def _repeat_last(Q, V):
+    """Padded polygons ``Q`` (S, n, 2) padded further to V vertices by their last one."""
+    if Q.shape[1] == V:
+        return Q
+    return np.concatenate([Q, np.repeat(Q[:, -1:], V - Q.shape[1], axis=1)], axis=1)
+
+
+def _successor(v):
+    """Each vertex's successor along axis 1, the first after the last, shape as ``v``."""
+    return np.concatenate((v[:, 1:], v[:, :1]), axis=1)
+
+
+def _free_arrays(stages, idx):
+    """The rows of :func:`_free_rows` of the stages ``idx`` (one free component per end) as
+    arrays: ``(has_free, ends)``, where ``has_free``, shape (S,), is where
+    :func:`_free_rows` is not None, and per end ``((rows, up), (rows, dn))``: the rows
+    ``(g, h, a_u, a_x, a_d)`` of that end's block, shape (S, R, 5) (h relaxed), with the
+    masks, shape (S, R), of those that bound its component above (g > 0) and below (g < 0).
+    Stages of more than one shape: ``ends`` is None (each is completed on its own)."""
+    shapes = {stages.G[i].shape for i in idx}
+    if len(shapes) != 1:  # (the one phase on the toe has one shape)
+        return np.zeros(len(idx), dtype=bool), None
+    ((rows_n, _),) = shapes
+    G = np.stack([stages.G[i] for i in idx])  # (S, 2m + 1, 5)
+    h = np.stack([relaxed_h(stages, i) for i in idx])
+    m = (rows_n - 1) // 2
+    has_free = np.ones(len(idx), dtype=bool)
+    ends = []
+    for col, rows in ((2, slice(0, m)), (3, slice(m, 2 * m))):
+        g = G[:, rows, col]
+        free = free_mask(G[:, rows, 0], G[:, rows, 1], g)
+        sel = np.stack([g, h[:, rows], G[:, rows, 0], G[:, rows, 1], G[:, rows, 4]], axis=2)
+        up, dn = free & (g > 0.0), free & (g < 0.0)
+        has_free &= up.any(axis=1) & dn.any(axis=1)
+        ends.append(((sel, up), (sel, dn)))
+    return has_free, ends
+
+
+def _slices(polygon, rows, level, slack):
+    """:func:`~topp_human.solver.projection._slice` of the polygons ``rows`` of a padded
+    ``polygon`` (:func:`_polygon_arrays`) at each row's ``level`` with its ``slack``:
+    ``(lo, hi)``, shape (S,) each, and where the line meets the polygon (lo <= hi)."""
+    px, py, pxn, pyn = (a[rows] for a in polygon)
+    level, slack = level[:, None], slack[:, None]
+    on = np.abs(py - level) <= slack
+    cross = ((py < level) & (level < pyn)) | ((pyn < level) & (level < py))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        v = px + (level - py) / (pyn - py) * (pxn - px)
+    lo = np.minimum(
+        np.where(on, px, math.inf).min(axis=1), np.where(cross, v, math.inf).min(axis=1)
+    )
+    hi = np.maximum(
+        np.where(on, px, -math.inf).max(axis=1), np.where(cross, v, -math.inf).max(axis=1)
+    )
+    return lo, hi, lo <= hi
+
+
+def _d_batch(group, rows, u, x):
+    """d of :func:`_polygon_y` from the end polygons (:meth:`StagePolygon.d_range`, then the
+    admitted value closest to 0, or the middle of an interval empty by rounding), and where
+    both ends' levels meet their polygons."""
+    w = x + 2.0 * group["delta"][rows] * u
+    a_lo, a_hi, ok_a = _slices(group["start"], rows, x, POLY_TOL * (1.0 + np.abs(x)))
+    b_lo, b_hi, ok_b = _slices(group["end"], rows, w, POLY_TOL * (1.0 + np.abs(w)))
+    with np.errstate(invalid="ignore"):  # (inf - inf where a level misses: not ok)
+        p, q = u - a_hi, b_lo - u
+        s0 = np.where(q > p, q, p)  # max(p, q)
+        p, q = u - a_lo, b_hi - u
+        s1 = np.where(q < p, q, p)  # min(p, q)
+        m = np.where(s0 > 0.0, s0, 0.0)  # max(0.0, s0)
+        d = np.where(s0 <= s1, np.where(s1 < m, s1, m), 0.5 * ((0.0 + s0) + s1))
+    return d, ok_a & ok_b
+
+
+def _z_batch(end, rows, u, x, d):
+    """One end's free component of :func:`_with_free` at each stage's (u, x, d), and where it
+    is settled (its interval not empty by more than rounding)."""
+    (up, real_up), (dn, real_dn) = end
+    up, real_up, dn, real_dn = up[rows], real_up[rows], dn[rows], real_dn[rows]
+    u, x, d = u[:, None], x[:, None], d[:, None]
+
+    def bound(r):
+        g, h, au, ax, ad = (r[:, :, c] for c in range(5))
+        return (h - au * u - ax * x - ad * d) / g
+
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):  # (not ok there)
+        hi = np.where(real_up, bound(up), math.inf).min(axis=1)
+        lo = np.where(real_dn, bound(dn), -math.inf).max(axis=1)
+        m = np.where(lo > 0.0, lo, 0.0)  # max(0.0, lo)
+        near = lo - hi <= POLY_TOL * (1.0 + np.abs(lo) + np.abs(hi))
+        z = np.where(lo <= hi, np.where(hi < m, hi, m), 0.5 * (lo + hi))
+    return z, (lo <= hi) | near
+
+
 def _lp_step(stages, i, x, k_next, backend, smallest):
     """The forward step by the stage LP at fixed x: (u, y) or None."""
     cache = _stage_cache(stages, i)
@@ -592,13 +788,20 @@ def _walk(stages, x0, K, backend, smallest, full):
     """:func:`forward_pass`'s states, means and stage solutions ``(x, u, ys)``; with
     ``full=False`` the stage solutions are not all computed (the entries are None where a
     polygon gave u alone: :func:`_forward_step`), for the periodic search, which reads the
-    states only."""
+    states only.
+
+    A full pass takes its steps as the search does (u alone where a polygon gives it), then
+    the missing stage solutions of all those steps at once (:func:`_polygon_ys`, the numbers
+    :func:`_polygon_y` gives stage by stage). Where they cannot be recovered from a polygon,
+    the full step there takes the stage LP, whose u may differ: the pass is then run on from
+    that stage with each step completed as it is taken (the states before it are the same
+    either way), so the pass is the one that completes every step as it goes."""
     n = len(stages.G)
     # states, means and sets as Python floats (the same float64 numbers as arrays would hold,
     # with the same operations), the arrays built at the end
     x = [0.0] * (n + 1)
     u = [0.0] * n
-    ys = []
+    ys = [None] * n
     x[0] = float(x0)
     Kl = np.asarray(K, dtype=float).tolist()
     deltas = _deltas(stages)
@@ -606,19 +809,20 @@ def _walk(stages, x0, K, backend, smallest, full):
     name = getattr(backend, "name", None)  # (a back end without a name: no memo)
     polys = _polygons(stages, backend) if any(G.shape[1] != 2 for G in stages.G) else None
 
-    def _step(i, xi):
+    def _step(i, xi, deferred):
         # a forward step depends on (stage, x, K_{i+1}, direction, back end) alone, and the
         # periodic search's passes from nearby starts meet on the same clamped states after a
         # few stages: each distinct step is solved once per stages (the same answer); a step
-        # kept without its y (a search's) gets it on its first full use
+        # kept without its y (a search's) gets it on its first full use (deferred: after the
+        # pass, with the others)
         k_next = Kl[i + 1]
         if name is None:
             return _step_at(stages, polys, i, xi, k_next, backend, smallest, full)
         key = (i, xi, k_next[0], k_next[1], smallest, name)
         res = memo.get(key, False)
         if res is False:
-            res = _step_at(stages, polys, i, xi, k_next, backend, smallest, full)
-        elif full and res is not None and res[1] is None:
+            res = _step_at(stages, polys, i, xi, k_next, backend, smallest, full and not deferred)
+        elif full and not deferred and res is not None and res[1] is None:
             res = _complete_step(stages, i, xi, k_next, backend, smallest, res[0])
         else:
             return res
@@ -627,30 +831,50 @@ def _walk(stages, x0, K, backend, smallest, full):
         memo[key] = res
         return res
 
-    for i in range(n):
-        xi = x[i]
-        res = _step(i, xi)
-        if res is None:
-            # rounding at a tight controllable bound: retry from marginally lower states (at
-            # the upper bound of K_i) or higher ones (at its lower bound, where the
-            # smallest-s̈ pass runs), staying inside K_i
-            lo, hi = Kl[i]
-            sign = 1.0 if xi - lo < hi - xi else -1.0
-            for shrink in (1e-9, 1e-7, 1e-5):
-                xs = min(max(xi * (1.0 + sign * shrink), lo), hi)
-                res = _step(i, xs)
-                if res is not None:
-                    x[i] = xi = xs
-                    break
+    def _run(start, deferred):
+        # the pass from stage ``start`` on; returns the (stage, state before any retry) of
+        # the steps whose y is left to complete (deferred only)
+        pending = []
+        for i in range(start, n):
+            xi = x0i = x[i]
+            res = _step(i, xi, deferred)
             if res is None:
-                raise InfeasibleError(
-                    f"forward pass stuck at stage {i} (s = {stages.s[i]:.4f}, x = {xi:.6g})"
-                )
-        ui, y = res
-        ui = u[i] = float(ui)
-        ys.append(y)
-        k_next = Kl[i + 1]
-        x[i + 1] = min(max(xi + 2.0 * deltas[i] * ui, k_next[0]), k_next[1])
+                # rounding at a tight controllable bound: retry from marginally lower states
+                # (at the upper bound of K_i) or higher ones (at its lower bound, where the
+                # smallest-s̈ pass runs), staying inside K_i
+                lo, hi = Kl[i]
+                sign = 1.0 if xi - lo < hi - xi else -1.0
+                for shrink in (1e-9, 1e-7, 1e-5):
+                    xs = min(max(xi * (1.0 + sign * shrink), lo), hi)
+                    res = _step(i, xs, deferred)
+                    if res is not None:
+                        x[i] = xi = xs
+                        break
+                if res is None:
+                    raise InfeasibleError(
+                        f"forward pass stuck at stage {i} (s = {stages.s[i]:.4f}, x = {xi:.6g})"
+                    )
+            ui, y = res
+            ui = u[i] = float(ui)
+            ys[i] = y
+            if deferred and y is None:
+                pending.append((i, x0i))
+            k_next = Kl[i + 1]
+            x[i + 1] = min(max(xi + 2.0 * deltas[i] * ui, k_next[0]), k_next[1])
+        return pending
+
+    pending = _run(0, full and name is not None and BATCH_COMPLETION)
+    if pending:
+        idx = [i for i, _ in pending]
+        done = _polygon_ys(stages, polys, idx, [u[i] for i in idx], [x[i] for i in idx])
+        for (i, x_before), y in zip(pending, done, strict=True):
+            if y is None:  # the LP's step here: on from this stage as the full pass goes
+                x[i] = x_before
+                _run(i, False)
+                break
+            k_next = Kl[i + 1]
+            memo[(i, x[i], k_next[0], k_next[1], smallest, name)] = (u[i], y)
+            ys[i] = y
     return np.array(x), np.array(u), ys
 
 

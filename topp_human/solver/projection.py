@@ -601,7 +601,7 @@ def eliminate_free(a, c, g, b):
     )
 
 
-def stage_polygons(G_list, h_list, delta) -> list:
+def stage_polygons(G_list, h_list, delta, padded=None) -> list:
     """The :class:`StagePolygon` of every projectable stage (None for the others).
 
     Parameters
@@ -612,6 +612,13 @@ def stage_polygons(G_list, h_list, delta) -> list:
         Their right-hand sides, relaxed as the passes relax them.
     delta : ndarray, shape (N,)
         Stage widths [-].
+    padded : dict, optional
+        Filled, when given, with the end polygons as arrays, per number of free components k:
+        ``padded[k]`` a list (one entry per group of stages of one shape) of ``(stages,
+        start, end)``, the stages (indices) that have a polygon and their end polygons'
+        vertices, shape (S, V, 2) each, counter-clockwise and padded by repeating a polygon's
+        last vertex (repeated vertices included: the vertices of :attr:`StagePolygon.start`
+        and ``end`` with each repeat, which adds a zero-length edge and its own value again).
 
     Returns
     -------
@@ -671,11 +678,13 @@ def stage_polygons(G_list, h_list, delta) -> list:
         qs, at_s = _distinct_vertices(Qs)
         qe, at_e = _distinct_vertices(Qe)
         dls, pl = dl.tolist(), pts.tolist()
+        made = []
         for j, i in enumerate(idx[keep].tolist()):
             a, b = bounds[j], bounds[j + 1]
             P = _hull(pl[a:b]) if b > a else None
             if P is None:
                 continue
+            made.append(j)
             pu, px = zip(*P, strict=True)
             start = qs[at_s[j] : at_s[j + 1]]  # the polygon's vertices, as [s̈, ṡ²]
             end = qe[at_e[j] : at_e[j + 1]]
@@ -687,5 +696,8 @@ def stage_polygons(G_list, h_list, delta) -> list:
                 tuple(zip(*end, strict=True)),
                 k,
             )
+        if padded is not None and made:
+            stages = idx[keep][made].tolist()
+            padded.setdefault(k, []).append((stages, Qs[made], Qe[made]))
     logger.debug("projected %d of %d stages onto (s̈, ṡ²)", sum(p is not None for p in out), N)
     return out
