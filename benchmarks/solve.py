@@ -12,7 +12,8 @@ Run from a clone (after the README's install)::
 ``compare BASE`` times this tree against the checkout at BASE (for example main in a temporary
 worktree: ``git worktree add --detach /tmp/base main``) in one run: one worker process per tree,
 both warmed up, then every configuration solved by each worker in turn (interleaved, so that
-both see the same load of a shared machine); it prints medians, minima and the ratio
+both see the same load of a shared machine; which worker goes first alternates, round by round
+and configuration by configuration); it prints medians, minima and the ratio
 before / after, and the ratio to a bare toppra seidel pass measured by the same workers. With
 BASE, the full run puts that table in docs/benchmarks.md too.
 
@@ -243,8 +244,10 @@ def _kept_table() -> str:
     return _emit(lines)
 
 
-#: Timed rounds of ``compare`` (each round: every configuration once per tree).
-COMPARE_REPEATS = 5
+#: Timed rounds of ``compare`` (each round: every configuration once per tree; which tree
+#: solves a configuration first alternates from round to round, so an even number of rounds
+#: gives each tree the first turn equally often).
+COMPARE_REPEATS = 6
 #: ``compare``'s configurations: name -> (solve keywords, stages for the toppra baseline).
 COMPARE_CASES = {
     "default (verified: 100 + check on 200)": ({}, 100),
@@ -342,9 +345,12 @@ def _compare(base: str, only=(), people: int = COMPARE_PEOPLE) -> str:
     for cmd in cmds.values():  # warm-up (and the population's templates)
         for t in trees:
             ask(t, cmd)
-    for _ in range(COMPARE_REPEATS):
-        for k, cmd in cmds.items():
-            for t in trees:
+    for r in range(COMPARE_REPEATS):
+        for c, (k, cmd) in enumerate(cmds.items()):
+            # the first turn alternates: "before" always going first gave ratios of 1.04 and
+            # 1.07 on the default with the same tree on both sides (a worker that has waited
+            # while the other solved may start colder)
+            for t in list(trees)[:: 1 if (r + c) % 2 == 0 else -1]:
                 runs[k, t].append(ask(t, cmd))
                 print(f"{k} {t}", file=sys.stderr, flush=True)
     for w in workers.values():
