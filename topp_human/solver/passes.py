@@ -325,17 +325,10 @@ def _free_rows(stages, i):
         return cache[i]
     shape = stages.G[i].shape
     idx = [j for j in range(len(stages.G)) if stages.G[j].shape == shape]
-    G = np.stack([stages.G[j] for j in idx])  # (S, 2m + 1, 5)
-    h = np.stack([relaxed_h(stages, j) for j in idx])
-    m = (shape[0] - 1) // 2
     ends = []
-    for col, rows in ((2, slice(0, m)), (3, slice(m, 2 * m))):
-        g = G[:, rows, col]
-        free = free_mask(G[:, rows, 0], G[:, rows, 1], g)
-        sel = np.stack([g, h[:, rows], G[:, rows, 0], G[:, rows, 1], G[:, rows, 4]], axis=2)
-        some = np.flatnonzero(free.any(axis=0))  # the rows that carry z at some stage
-        sel, g, free = sel[:, some], g[:, some], free[:, some]
-        ends.append((sel.tolist(), (free & (g > 0.0)).tolist(), (free & (g < 0.0)).tolist()))
+    for sel, up, dn in _free_arrays(stages, idx)[1]:
+        some = np.flatnonzero((up | dn).any(axis=0))  # the rows that carry z at some stage
+        ends.append((sel[:, some].tolist(), up[:, some].tolist(), dn[:, some].tolist()))
     for n, j in enumerate(idx):
         out = []
         for sel, up, dn in ends:
@@ -561,7 +554,8 @@ def _polygon_ys(stages, polys, idx, us, xs):
     ----------
     stages : Stages
     polys : list of StagePolygon or None
-        The stages' polygons (:func:`_polygons`); ``polys[i]`` is not None for i in idx.
+        The stages' polygons (:func:`_polygons`, which keeps their arrays on ``stages``);
+        ``polys[i]`` is not None for i in idx.
     idx : list of int
         The stages.
     us, xs : list of float
@@ -573,8 +567,8 @@ def _polygon_ys(stages, polys, idx, us, xs):
         Per stage ``[u, x, d]`` (no free component) or ``[u, x, z_start, z_end, d]``.
     """
     out = [None] * len(idx)
-    arrays = _polygon_arrays(stages, polys)
-    for k, group in ((0, arrays["k0"]), (1, arrays["k1"])):
+    settled = set()
+    for group in _polygon_groups(stages):
         sel = [j for j, i in enumerate(idx) if i in group["row"]]
         if not sel:
             continue
@@ -582,24 +576,19 @@ def _polygon_ys(stages, polys, idx, us, xs):
         u = np.array([us[j] for j in sel])
         x = np.array([xs[j] for j in sel])
         d, ok = _d_batch(group, rows, u, x)
-        if k == 0:
+        if group["k"] == 0:
             Y = np.stack([u, x, d], axis=1)
-        elif group["free"] is None:  # stage by stage
-            ok[:] = False
-            Y = np.zeros((u.size, 5))
         else:
             zs, ok_z = zip(*(_z_batch(end, rows, u, x, d) for end in group["free"]), strict=True)
             ok = ok & group["has_free"][rows] & ok_z[0] & ok_z[1]
             Y = np.stack([u, x, zs[0], zs[1], d], axis=1)
         Y.setflags(write=False)
         for r, j in enumerate(sel):
-            out[j] = (
-                Y[r]
-                if ok[r]
-                else _read_only(_polygon_y(stages, idx[j], polys[idx[j]], us[j], xs[j]))
-            )
-    for j, i in enumerate(idx):  # a stage of neither kind: stage by stage
-        if i not in arrays["k0"]["row"] and i not in arrays["k1"]["row"]:
+            if ok[r]:
+                out[j] = Y[r]
+                settled.add(j)
+    for j, i in enumerate(idx):  # the others (a level that misses, no polygon arrays): alone
+        if j not in settled:
             out[j] = _read_only(_polygon_y(stages, i, polys[i], us[j], xs[j]))
     return out
 
@@ -611,64 +600,35 @@ def _read_only(y):
     return y
 
 
-def _polygon_arrays(stages, polys):
-    """The stages' polygons as arrays, per number of free components (0 or 1), kept on
-    ``stages``: the end polygons' vertices (``px``, ``py``, shape (S, V)) as
-    :func:`~topp_human.solver.projection.stage_polygons` computed them (padded by repeating
-    the last vertex), the next vertex of each (``pxn``, ``pyn``, the first after the last),
-    Δ, the row of each stage, and (one free component) the free rows (:func:`_free_arrays`).
-    Each repeated vertex adds its own value again and a zero-length edge, which no level
-    crosses: each polygon's slices are those of its distinct vertices
-    (:attr:`StagePolygon.start`, ``end``), the same numbers."""
-    arrays = stages.__dict__.get("_polygon_arrays")
-    if arrays is not None:
-        return arrays
-    padded = stages.__dict__.get("_padded_polygons", {})
-    arrays = {}
-    for k in (0, 1):
-        parts = padded.get(k, [])
-        idx = [i for part in parts for i in part[0]]
-        group = {"row": {i: r for r, i in enumerate(idx)}}
-        if idx:
-            group["delta"] = np.array([polys[i].delta for i in idx])
-            for side in (1, 2):  # start, end
-                V = max(part[side].shape[1] for part in parts)
-                Q = np.concatenate([_repeat_last(part[side], V) for part in parts])
-                px, py = Q[:, :, 0], Q[:, :, 1]
-                group[("start", "end")[side - 1]] = (px, py, _successor(px), _successor(py))
-            if k == 1:
-                group["has_free"], group["free"] = _free_arrays(stages, idx)
-        arrays[f"k{k}"] = group
-    stages.__dict__["_polygon_arrays"] = arrays
-    return arrays
-
-
-def _repeat_last(Q, V):
-    """Padded polygons ``Q`` (S, n, 2) padded further to V vertices by their last one."""
-    if Q.shape[1] == V:
-        return Q
-    return np.concatenate([Q, np.repeat(Q[:, -1:], V - Q.shape[1], axis=1)], axis=1)
-
-
-def _successor(v):
-    """Each vertex's successor along axis 1, the first after the last, shape as ``v``."""
-    return np.concatenate((v[:, 1:], v[:, :1]), axis=1)
+def _polygon_groups(stages):
+    """The groups of :func:`_polygon_ys`, kept on ``stages``: per group of stages of one
+    shape that have polygons (``stage_polygons``' ``padded``), the stages, the row of each,
+    its Δ and its end polygons as arrays, and with one free component per end
+    (``k = 1``) the free rows (:func:`_free_arrays`)."""
+    groups = stages.__dict__.get("_polygon_groups")
+    if groups is None:
+        groups = []
+        for k, parts in stages.__dict__.get("_padded_polygons", {}).items():
+            for idx, delta, start, end in parts:
+                group = {"k": k, "row": {i: r for r, i in enumerate(idx)}, "delta": delta,
+                         "start": start, "end": end}  # fmt: skip
+                if k == 1:
+                    group["has_free"], group["free"] = _free_arrays(stages, idx)
+                groups.append(group)
+        stages.__dict__["_polygon_groups"] = groups
+    return groups
 
 
 def _free_arrays(stages, idx):
-    """The rows of :func:`_free_rows` of the stages ``idx`` (one free component per end) as
-    arrays: ``(has_free, ends)``, where ``has_free``, shape (S,), is where
-    :func:`_free_rows` is not None, and per end ``((rows, up), (rows, dn))``: the rows
-    ``(g, h, a_u, a_x, a_d)`` of that end's block, shape (S, R, 5) (h relaxed), with the
-    masks, shape (S, R), of those that bound its component above (g > 0) and below (g < 0).
-    Stages of more than one shape: ``ends`` is None (each is completed on its own)."""
-    shapes = {stages.G[i].shape for i in idx}
-    if len(shapes) != 1:  # (the one phase on the toe has one shape)
-        return np.zeros(len(idx), dtype=bool), None
-    ((rows_n, _),) = shapes
+    """The rows of the stages ``idx`` (one shape, one free component per end) that carry the
+    free components: ``(has_free, ends)``, where ``has_free``, shape (S,), is where each
+    end's component is bounded on both sides by its rows, and per end ``(rows, up, dn)``: the
+    rows ``(g, h, a_u, a_x, a_d)`` of that end's block, shape (S, R, 5) (h relaxed), and the
+    masks, shape (S, R), of those that carry it (:func:`free_mask`) with g > 0 (bound it
+    above) and g < 0 (below). :func:`_free_rows` is these, stage by stage."""
     G = np.stack([stages.G[i] for i in idx])  # (S, 2m + 1, 5)
     h = np.stack([relaxed_h(stages, i) for i in idx])
-    m = (rows_n - 1) // 2
+    m = (G.shape[1] - 1) // 2
     has_free = np.ones(len(idx), dtype=bool)
     ends = []
     for col, rows in ((2, slice(0, m)), (3, slice(m, 2 * m))):
@@ -677,13 +637,13 @@ def _free_arrays(stages, idx):
         sel = np.stack([g, h[:, rows], G[:, rows, 0], G[:, rows, 1], G[:, rows, 4]], axis=2)
         up, dn = free & (g > 0.0), free & (g < 0.0)
         has_free &= up.any(axis=1) & dn.any(axis=1)
-        ends.append(((sel, up), (sel, dn)))
+        ends.append((sel, up, dn))
     return has_free, ends
 
 
 def _slices(polygon, rows, level, slack):
     """:func:`~topp_human.solver.projection._slice` of the polygons ``rows`` of a padded
-    ``polygon`` (:func:`_polygon_arrays`) at each row's ``level`` with its ``slack``:
+    ``polygon`` (:func:`_polygon_groups`) at each row's ``level`` with its ``slack``:
     ``(lo, hi)``, shape (S,) each, and where the line meets the polygon (lo <= hi)."""
     px, py, pxn, pyn = (a[rows] for a in polygon)
     level, slack = level[:, None], slack[:, None]
@@ -720,17 +680,13 @@ def _d_batch(group, rows, u, x):
 def _z_batch(end, rows, u, x, d):
     """One end's free component of :func:`_with_free` at each stage's (u, x, d), and where it
     is settled (its interval not empty by more than rounding)."""
-    (up, real_up), (dn, real_dn) = end
-    up, real_up, dn, real_dn = up[rows], real_up[rows], dn[rows], real_dn[rows]
+    sel, up, dn = (a[rows] for a in end)
+    g, h, au, ax, ad = (sel[:, :, c] for c in range(5))
     u, x, d = u[:, None], x[:, None], d[:, None]
-
-    def bound(r):
-        g, h, au, ax, ad = (r[:, :, c] for c in range(5))
-        return (h - au * u - ax * x - ad * d) / g
-
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):  # (not ok there)
-        hi = np.where(real_up, bound(up), math.inf).min(axis=1)
-        lo = np.where(real_dn, bound(dn), -math.inf).max(axis=1)
+        bound = (h - au * u - ax * x - ad * d) / g
+        hi = np.where(up, bound, math.inf).min(axis=1)
+        lo = np.where(dn, bound, -math.inf).max(axis=1)
         m = np.where(lo > 0.0, lo, 0.0)  # max(0.0, lo)
         near = lo - hi <= POLY_TOL * (1.0 + np.abs(lo) + np.abs(hi))
         z = np.where(lo <= hi, np.where(hi < m, hi, m), 0.5 * (lo + hi))

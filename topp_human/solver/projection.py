@@ -615,10 +615,12 @@ def stage_polygons(G_list, h_list, delta, padded=None) -> list:
     padded : dict, optional
         Filled, when given, with the end polygons as arrays, per number of free components k:
         ``padded[k]`` a list (one entry per group of stages of one shape) of ``(stages,
-        start, end)``, the stages (indices) that have a polygon and their end polygons'
-        vertices, shape (S, V, 2) each, counter-clockwise and padded by repeating a polygon's
-        last vertex (repeated vertices included: the vertices of :attr:`StagePolygon.start`
-        and ``end`` with each repeat, which adds a zero-length edge and its own value again).
+        delta, start, end)``: the stages (indices) that have a polygon, their Δ, and each end
+        polygon's ``(px, py, pxn, pyn)``, shape (S, V) each: the vertices counter-clockwise,
+        padded by repeating a polygon's last vertex, and each one's successor (the first after
+        the last). Repeats included, these are the vertices of :attr:`StagePolygon.start` and
+        ``end``: a repeat adds a zero-length edge, which no level crosses, and its own value
+        again, so the slices of the arrays are those of the polygon.
 
     Returns
     -------
@@ -697,7 +699,8 @@ def stage_polygons(G_list, h_list, delta, padded=None) -> list:
                 k,
             )
         if padded is not None and made:
-            stages = idx[keep][made].tolist()
-            padded.setdefault(k, []).append((stages, Qs[made], Qe[made]))
+            ends = [(Q[:, :, 0], Q[:, :, 1], _next(Q[:, :, 0]), _next(Q[:, :, 1]))
+                    for Q in (Qs[made], Qe[made])]  # fmt: skip
+            padded.setdefault(k, []).append((idx[keep][made].tolist(), dl[made], *ends))
     logger.debug("projected %d of %d stages onto (s̈, ṡ²)", sum(p is not None for p in out), N)
     return out
