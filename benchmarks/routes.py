@@ -3,8 +3,9 @@
 Run from the repository root (about two minutes on 2 cores)::
 
     python benchmarks/routes.py [ROUNDS]
+    python benchmarks/routes.py cached [PROCESSES]   # Table 5 alone (default 7 processes)
 
-Prints four tables (medians over ROUNDS solves, default 15, after a warm-up):
+Prints five tables (medians over ROUNDS solves, default 15, after a warm-up):
 
 1. **Parts**: the default verified solve (:func:`topp_human.solve` of the default subject)
    split into its stage-problem solves (the static solve, the start, each climb iteration,
@@ -23,6 +24,11 @@ Prints four tables (medians over ROUNDS solves, default 15, after a warm-up):
    floating-point operations in the same order, on the calls of one default solve: bit for
    bit against numpy, and its time against numpy's. Skipped with a message when numba is not
    installed (``pip install numba``); numba is not a dependency of topp_human.
+5. **numba's disk cache**: what numba costs a new process, as a command-line solve would pay
+   it: the import, Table 4's kernel compiled (the first process, an empty cache) or loaded
+   from the cache (the later ones) and called once, and the same kernel again through a second
+   dispatcher (what each further kernel costs once numba is running), each process fresh,
+   ``NUMBA_CACHE_DIR`` a new folder. Skipped like Table 4.
 
 The routes change no result: the threads and the collector leave every operation as it is,
 and the kernel is checked bit for bit; the speeds are compared and printed.
@@ -219,6 +225,39 @@ def collector(subject, rounds: int) -> None:
         print(f"| {k} | {_median_ms(v)} | {100 * statistics.median(v) / on:.0f} % |")
 
 
+def limits_kernel(tab, sd, side, out):
+    """:class:`~topp_human.constraints.torque._AlongSpeed`'s operations, entry by entry, for
+    numba (Tables 4 and 5): one side's limits (``side`` 0: tau_min, 1: tau_max) of the rows
+    ``tab`` (shape (R, 8), one side's table) at ṡ = ``sd`` (shape (R, M)), written to ``out``
+    (shape (R, M)) [N·m]."""
+    n_rows, n_sd = sd.shape
+    clamp = False
+    boost = False
+    for r in range(n_rows):
+        clamp = clamp or np.isfinite(tab[r, 3])
+        boost = boost or tab[r, 4] != 0.0
+    for r in range(n_rows):
+        a, b, c, hold, c6, k, p, sp = tab[r, 0], tab[r, 1], tab[r, 2], tab[r, 3], \
+            tab[r, 4], tab[r, 5], tab[r, 6], tab[r, 7]  # fmt: skip
+        for j in range(n_sd):
+            u = sp * sd[r, j]
+            if clamp:
+                u = min(u, hold)
+            num = b * u
+            num += a
+            den = c * u
+            den += a
+            if num > 0.0:
+                num = num / den
+            num = max(num, 0.0)
+            if boost:
+                f = c6 * u
+                f += 1.0
+                num *= f
+            num *= k
+            out[r, j] = p - num if side == 0 else num + p
+
+
 def compiled(subject, rounds: int) -> None:
     """Table 4: the torque limits along ṡ as a numba kernel, on the calls of one solve."""
     try:
@@ -242,34 +281,7 @@ def compiled(subject, rounds: int) -> None:
     finally:
         T._AlongSpeed.__call__ = numpy_call
 
-    @numba.njit(cache=False)
-    def side_kernel(tab, sd, side, out):  # _AlongSpeed.__call__'s operations, per entry
-        n_rows, n_sd = sd.shape
-        clamp = False
-        boost = False
-        for r in range(n_rows):
-            clamp = clamp or np.isfinite(tab[r, 3])
-            boost = boost or tab[r, 4] != 0.0
-        for r in range(n_rows):
-            a, b, c, hold, c6, k, p, sp = tab[r, 0], tab[r, 1], tab[r, 2], tab[r, 3], \
-                tab[r, 4], tab[r, 5], tab[r, 6], tab[r, 7]  # fmt: skip
-            for j in range(n_sd):
-                u = sp * sd[r, j]
-                if clamp:
-                    u = min(u, hold)
-                num = b * u
-                num += a
-                den = c * u
-                den += a
-                if num > 0.0:
-                    num = num / den
-                num = max(num, 0.0)
-                if boost:
-                    f = c6 * u
-                    f += 1.0
-                    num *= f
-                num *= k
-                out[r, j] = p - num if side == 0 else num + p
+    side_kernel = numba.njit(cache=False)(limits_kernel)
 
     def kernel_call(self, sd, rows, which=None):
         got = [None, None]
@@ -308,6 +320,66 @@ def compiled(subject, rounds: int) -> None:
               f"{0 if k.startswith('numpy') else differ} of {compared} |")  # fmt: skip
 
 
+_CACHED = r"""
+import json, sys, time
+import numpy as np
+t0 = time.perf_counter()
+import numba
+t1 = time.perf_counter()
+sys.path.insert(0, sys.argv[1])
+import routes
+kernel = numba.njit(cache=True)(routes.limits_kernel)
+tab = np.zeros((2, 8))
+sd = np.ones((2, 3))
+out = np.empty((2, 3))
+kernel(tab, sd, 0, out)
+t2 = time.perf_counter()
+again = numba.njit(cache=True)(routes.limits_kernel)  # a second dispatcher: a further kernel
+again(tab, sd, 0, out)
+t3 = time.perf_counter()
+print(json.dumps([t1 - t0, t2 - t1, t3 - t2]))
+"""
+
+
+def cached(processes: int) -> None:
+    """Table 5: what numba costs a new process with its disk cache: the import, and the
+    kernel of Table 4 compiled (the first process, an empty cache) or loaded from the cache
+    (the others), each in a fresh process with ``NUMBA_CACHE_DIR`` a new folder."""
+    import json
+    import os
+    import subprocess
+    import tempfile
+
+    try:
+        import numba
+    except ImportError:
+        print("\nTable 5 skipped: numba is not installed (`pip install numba` to measure it).")
+        return
+    here = os.path.dirname(os.path.abspath(__file__))
+    rows = []
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        for _ in range(processes):
+            t0 = time.perf_counter()
+            out = subprocess.run([sys.executable, "-c", _CACHED, here], env=env, check=True,
+                                 capture_output=True, text=True).stdout  # fmt: skip
+            rows.append((*json.loads(out), time.perf_counter() - t0))
+        files = sum(len(f) for _, _, f in os.walk(cache))
+    first, later = rows[0], rows[1:]
+    print(
+        f"\nTable 5. numba {numba.__version__} in a new process, with its disk cache "
+        f"({processes} processes in turn; the cache held {files} files after them)\n"
+    )
+    print("| process | import numba [s] | the kernel compiled or loaded, and called once [s] "
+          "| the same kernel again by a second dispatcher [s] | whole process [s] |")  # fmt: skip
+    print("|---|---|---|---|---|")
+    cells = " | ".join(f"{v:.3f}" for v in first)
+    print(f"| first (empty cache: compiled) | {cells} |")
+    if later:
+        cells = " | ".join(f"{statistics.median(r[j] for r in later):.3f}" for j in range(4))
+        print(f"| later (from the cache), median of {len(later)} | {cells} |")
+
+
 def main(rounds: int = 15) -> None:
     import topp_human as th
 
@@ -316,7 +388,11 @@ def main(rounds: int = 15) -> None:
     threads(subject, rounds)
     collector(subject, rounds)
     compiled(subject, rounds)
+    cached(7)
 
 
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 15)
+    if sys.argv[1:2] == ["cached"]:
+        cached(int(sys.argv[2]) if len(sys.argv) > 2 else 7)
+    else:
+        main(int(sys.argv[1]) if len(sys.argv) > 1 else 15)
