@@ -73,15 +73,13 @@ class Clock:
     """Exclusive time per kind: each second goes to the innermost wrapped call running."""
 
     def __init__(self):
-        self.spent = dict.fromkeys(KINDS, 0.0)
-        self.counts = {"stage sets": 0, "stage-problem solves": 0}
         self._stack = []  # [kind, start, time of wrapped calls inside]
         self._saved = []
+        self.reset()
 
     def wrap(self, kind, fn):
         def wrapper(*args, **kwargs):
-            if kind == "stage rows":
-                self.counts["stage sets"] += 1
+            self.calls[kind] += 1
             self._stack.append([kind, time.perf_counter(), 0.0])
             try:
                 return fn(*args, **kwargs)
@@ -114,8 +112,8 @@ class Clock:
                         setattr(m, name, new)
         solve = problem.StepProblem.solve
 
-        def counted(*args, **kwargs):
-            self.counts["stage-problem solves"] += 1
+        def counted(*args, **kwargs):  # counted, not timed (its time is the kinds')
+            self.calls["stage-problem solves"] += 1
             return solve(*args, **kwargs)
 
         self._saved.append((problem.StepProblem, "solve", solve))
@@ -128,7 +126,13 @@ class Clock:
 
     def reset(self):
         self.spent = dict.fromkeys(KINDS, 0.0)
-        self.counts = dict.fromkeys(self.counts, 0)
+        self.calls = dict.fromkeys((*KINDS, "stage-problem solves"), 0)
+
+    @property
+    def counts(self) -> dict:
+        """The stage sets (calls of ``build_stages``) and stage-problem solves so far."""
+        return {"stage sets": self.calls["stage rows"],
+                "stage-problem solves": self.calls["stage-problem solves"]}  # fmt: skip
 
 
 def _people(n):

@@ -342,9 +342,10 @@ print(json.dumps([t1 - t0, t2 - t1, t3 - t2]))
 
 
 def cached(processes: int) -> None:
-    """Table 5: what numba costs a new process with its disk cache: the import, and the
-    kernel of Table 4 compiled (the first process, an empty cache) or loaded from the cache
-    (the others), each in a fresh process with ``NUMBA_CACHE_DIR`` a new folder."""
+    """Table 5: what numba costs a new process with its disk cache: the import, the kernel of
+    Table 4 compiled (the first process, an empty cache) or loaded from the cache (the others)
+    and called once, and the same kernel through a second dispatcher (a further kernel), each
+    in a fresh process with ``NUMBA_CACHE_DIR`` a new folder."""
     import json
     import os
     import subprocess
