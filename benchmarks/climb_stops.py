@@ -5,12 +5,15 @@ Run from the repository root (about ten minutes on 2 cores)::
     python benchmarks/climb_stops.py [N]
 
 The climb (:func:`topp_human.solver.fixed_point.climb`) ends a converged climb by one of three
-rules: the change max |Δṡ|/ṡ of an accepted iterate below ``tol`` (``tol``), the superlinear
-estimate of the next change below ``tol`` (``superlinear``, :data:`~topp_human.solver.
-fixed_point.SUPERLINEAR`), or an iterate no faster than the last accepted one to within
-:data:`~topp_human.solver.fixed_point.STALLED` (``stalled``). Each rule assumes that nothing
-but the true limits holds the step back. Here every converged climb of the solves below is
-followed by
+rules: the change max |Δṡ|/ṡ of an iterate below ``tol`` (``tol`` where the iterate was
+accepted; ``tol, slower iterate`` where it was slower than the last accepted step, which the
+climb returns instead), the superlinear estimate of the next change below ``tol``
+(``superlinear``, :data:`~topp_human.solver.fixed_point.SUPERLINEAR`), or an iterate no faster
+than the last accepted one to within :data:`~topp_human.solver.fixed_point.STALLED`, its
+change at least ``tol`` (``stalled``). Each rule assumes that nothing but the true limits
+holds the step back; the two last test it
+(:data:`~topp_human.solver.fixed_point.BINDING_GAP`). Here every converged climb of the solves
+below is followed by
 
 - the gap of the rows that bind its last step (:func:`~topp_human.solver.fixed_point.
   binding_gap`: how much further the true limits would let a binding row go [-]), and
@@ -23,7 +26,7 @@ The solves: the default subject; ``N`` people drawn as ``benchmarks/warm_check.p
 (:func:`topp_human.studies.monte_carlo.solve_person`, its default: the full solve, calibration
 ``"young"``). Printed: one row per converged climb, then per rule the number of stops and the
 largest gap and move. The stop's rule is read from the climb's log (its superlinear message,
-and whether its last solved iterate was the one it returned).
+whether its last solved iterate was the one it returned, and that iterate's change).
 """
 
 from __future__ import annotations
@@ -70,7 +73,9 @@ def main(n: int = 13) -> None:
         if any(r.msg.startswith("climb: next change estimated") for r in records.records):
             rule = "superlinear"
         elif solved and solved[-1].args[1] != history[-1]:
-            rule = "stalled"  # the last solved iterate was slower and not taken
+            # the last solved iterate was slower and not taken: its change below tol (the tol
+            # rule) or not (the stalled stop)
+            rule = "tol, slower iterate" if solved[-1].args[2] < tol else "stalled"
         else:
             rule = "tol"
         gap = fp.binding_gap(problem, state)
@@ -132,7 +137,7 @@ def main(n: int = 13) -> None:
         strategies.climb = climb
         log.removeHandler(records)
     print("\n| rule | stops | largest binding gap | largest move |\n|---|---|---|---|")
-    for rule in ("tol", "superlinear", "stalled"):
+    for rule in ("tol", "tol, slower iterate", "superlinear", "stalled"):
         sel = [row for row in rows if row[0] == rule]
         if sel:
             gap, move = max(g for _, g, _ in sel), max(abs(m) for _, _, m in sel)

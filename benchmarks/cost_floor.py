@@ -3,6 +3,7 @@
 Run from the repository root (under a minute on 2 cores)::
 
     python benchmarks/cost_floor.py [ROUNDS] [PEOPLE]
+    python benchmarks/cost_floor.py nearest [ROUNDS] [PEOPLE]   # the cases nearest the targets
 
 Two cases: the default verified solve (:func:`topp_human.solve` of the default subject,
 ROUNDS solves, default 15) and a population person (PEOPLE young men of the population's draws,
@@ -33,6 +34,16 @@ still cost if the kinds above it took no time at all, against the targets (20 ba
 passes; 0.03 s a person).
 
 Only wrappers are added; the speeds printed are those of the unwrapped solve, checked equal.
+
+``nearest``: what the targets' ratio looks like per stage set, and which cases meet it. Each
+configuration (the default verified solve; one grid of 100 stages with the velocity-dependent
+limits; the same with the limits at rest, ``velocity_dependent=False``, and with the isometric
+ones, which need no fixed point; those two on 400 and 1600 stages too) is solved ROUNDS times
+(default 7), interleaved with a bare toppra pass on its grid after each solve, unwrapped; the
+stage sets of each are counted in one further solve with the counting wrappers. Then PEOPLE
+young men (default 6) solved as above, with the velocity-dependent limits and with the limits
+at rest. It prints each case's median, its ratio to the toppra pass (against the target of 20)
+and that ratio per stage set.
 """
 
 from __future__ import annotations
@@ -243,9 +254,102 @@ def main(rounds: int = 15, people: int = 10) -> None:
     print(f"\nspeeds unchanged by the wrappers: default {plain[0][3]!r} m/s")
 
 
+#: ``nearest``'s configurations: name -> (solve keywords, stages of its toppra pass).
+NEAREST = {
+    "default (verified: 100 + check on 200)": ({}, 100),
+    "one grid, 100 stages": (dict(grid_tolerance=None), 100),
+    "limits at rest, one grid, 100 stages": (
+        dict(grid_tolerance=None, velocity_dependent=False), 100),
+    "isometric limits, one grid, 100 stages": (
+        dict(grid_tolerance=None, torque_limits="isometric"), 100),
+    "limits at rest, one grid, 400 stages": (
+        dict(grid_tolerance=None, velocity_dependent=False, n_grid=400), 400),
+    "isometric limits, one grid, 400 stages": (
+        dict(grid_tolerance=None, torque_limits="isometric", n_grid=400), 400),
+    "limits at rest, one grid, 1600 stages": (
+        dict(grid_tolerance=None, velocity_dependent=False, n_grid=1600), 1600),
+    "isometric limits, one grid, 1600 stages": (
+        dict(grid_tolerance=None, torque_limits="isometric", n_grid=1600), 1600),
+}  # fmt: skip
+
+
+def _count(clock, subject, kw):
+    """The stage sets of one solve (with the counting wrappers) and its speed."""
+    import topp_human as th
+
+    clock.reset()
+    clock.install()
+    try:
+        speed = th.solve(subject, **kw).average_speed
+    except th.ToppHumanError:
+        speed = None
+    finally:
+        clock.uninstall()
+    return clock.counts["stage sets"], speed
+
+
+def nearest(rounds: int = 7, people: int = 6) -> None:
+    """The configurations of :data:`NEAREST` against the 20 toppra passes, and people with
+    and without velocity-dependent limits against 0.03 s (module docstring)."""
+    import topp_human as th
+
+    path = th.step_path()
+    clock = Clock()
+    walls = {name: [] for name in NEAREST}
+    passes = {name: [] for name in NEAREST}
+    sets, speeds = {}, {}
+    for name, (kw, n) in NEAREST.items():  # warm-up, and the stage sets counted
+        th.solve(**kw)
+        bench._toppra_baseline(path, n)
+        sets[name], speeds[name] = _count(clock, None, kw)
+    for _ in range(rounds):
+        for name, (kw, n) in NEAREST.items():
+            t0 = time.perf_counter()
+            speed = th.solve(**kw).average_speed
+            walls[name].append(time.perf_counter() - t0)
+            passes[name].append(bench._toppra_baseline(path, n))
+            assert speed == speeds[name], f"{name}: the wrappers changed the speed"
+    print(f"# issue 20's ratio target per stage set ({time.strftime('%Y-%m-%d')}); each "
+          f"configuration {rounds} times, a toppra pass on its grid after each solve")  # fmt: skip
+    print("\n| configuration | stage sets | median solve [ms] | toppra pass [ms] | ratio "
+          "(target ≤ 20) | ratio per stage set | speed [m/s] |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|")
+    for name in NEAREST:
+        wall, base = statistics.median(walls[name]), statistics.median(passes[name])
+        ratio = wall / base
+        print(f"| {name} | {sets[name]} | {1e3 * wall:.1f} | {1e3 * base:.2f} | {ratio:.1f} "
+              f"| {ratio / sets[name]:.1f} | {speeds[name]:.4f} |")  # fmt: skip
+    subjects = list(_people(people))
+    cases = {"Anderson limits (the study's)": {}, "limits at rest": dict(velocity_dependent=False)}
+    print(f"\n| a population person ({people} young men) | stage sets: median (range) | "
+          "median [ms] | min [ms] | max [ms] | over 0.03 s | people with a step |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|")
+    for label, kw in cases.items():
+        counted = [_count(clock, subject, dict(kw, explain=False)) for subject in subjects]
+        times = []
+        for _ in range(2):
+            for subject, (_, speed) in zip(subjects, counted, strict=True):
+                t0 = time.perf_counter()
+                try:
+                    got = th.solve(subject, explain=False, **kw).average_speed
+                except th.ToppHumanError:
+                    got = None
+                times.append(time.perf_counter() - t0)
+                assert got == speed, f"{label}: the wrappers changed a speed"
+        med = statistics.median(times)
+        n_sets = [c[0] for c in counted]
+        print(f"| {label} | {statistics.median(n_sets):g} ({min(n_sets)}-{max(n_sets)}) | "
+              f"{1e3 * med:.1f} | "
+              f"{1e3 * min(times):.1f} | {1e3 * max(times):.1f} | {med / 0.03:.1f}× | "
+              f"{sum(c[1] is not None for c in counted)} of {people} |")  # fmt: skip
+
+
 def _ms(rows) -> str:
     return f"{1e3 * statistics.median(r[0] for r in rows):.1f}"
 
 
 if __name__ == "__main__":
-    main(*(int(a) for a in sys.argv[1:3]))
+    if sys.argv[1:2] == ["nearest"]:
+        nearest(*(int(a) for a in sys.argv[2:4]))
+    else:
+        main(*(int(a) for a in sys.argv[1:3]))

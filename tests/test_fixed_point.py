@@ -302,6 +302,41 @@ def _population_young_man(index):
                            strength)  # fmt: skip
 
 
+def test_a_stalled_stop_needs_the_rows_that_bind_the_step_on_the_true_limits(monkeypatch, caplog):
+    """The stalled stop (an iterate no faster than the last accepted step, to within STALLED,
+    its change above tol) assumes, like the superlinear stop, that only the true limits hold
+    the step back: where a row that binds it lies further inside them than BINDING_GAP, the
+    climb goes on. Forced here on the default step (100 stages, no grid check): with
+    SAME_TIME = -1 no iterate is ever accepted and with STALLED = 1 every one is a stall, so
+    the climb's first iterate stalls at the start. With the gap allowed (BINDING_GAP = inf)
+    the climb stops there, converged, at the start (no change recorded); with a gap of 1,
+    above BINDING_GAP, it climbs on, asks for the gap of the same step only once, and ends
+    without converging (ConvergenceError)."""
+    import logging
+
+    from topp_human.solver import fixed_point as F
+
+    kw = dict(explain=False, grid_tolerance=None, **PATH)  # the default step, 100 stages
+    monkeypatch.setattr(F, "SAME_TIME", -1.0)
+    monkeypatch.setattr(F, "STALLED", 1.0)
+    monkeypatch.setattr(F, "BINDING_GAP", np.inf)
+    stopped = th.solve(**kw, max_iterations=3)
+    assert stopped.settings["climb_changes"] == ()  # stopped at the start, on its first stall
+    monkeypatch.setattr(F, "BINDING_GAP", 5e-6)
+    asked = []
+
+    def held_back(problem, state):
+        asked.append(state)
+        return 1.0
+
+    monkeypatch.setattr(F, "binding_gap", held_back)
+    with caplog.at_level(logging.INFO, logger=F.__name__):
+        with pytest.raises(th.ConvergenceError):
+            th.solve(**kw, max_iterations=3)
+    assert len(asked) == 1  # one accepted step (the start): its gap asked for once
+    assert sum("stalled, but a row that binds" in r.getMessage() for r in caplog.records) == 3
+
+
 def test_a_superlinear_stop_needs_the_rows_that_bind_the_iterate_on_the_true_limits(monkeypatch):
     """The population's young man 9: his sixth change (1.7e-4) fell 500 times below the fifth
     (0.085), so change² / previous change (3.4e-7) put the next below tol, but a chord to the

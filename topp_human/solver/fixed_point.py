@@ -21,7 +21,9 @@ bounds are exact at x^k), so the next iterate exists, is a step, and is at least
    elsewhere it shrinks with the last change, so the lines tend to the tangents and the climb
    to the fixed point of the tangent iteration.
 3. Stop when ``max |Δṡ| / ṡ < tol``, or when superlinear convergence puts the next change
-   below it and the rows that bind the iterate lie on the true limits (:func:`binding_gap`).
+   below it, or when an iterate is no faster than the last accepted step (to within
+   :data:`STALLED`); the two last only where the rows that bind the step lie on the true
+   limits (:func:`binding_gap`).
 
 A grid-error check starts from the window around the coarser solve's step (its warm start);
 it may take that start as its fixed point without climbing when the coarser climb's observed
@@ -110,7 +112,8 @@ SUPERLINEAR = 0.05
 #: more is accepted (the LP rows hold to ~1e-9).
 SAME_TIME = 1e-9
 #: An iterate slower than the last accepted one by at most this (relative; or by the current
-#: slack, if larger) ends the climb there: no further progress is possible beyond the passes'
+#: slack, if larger) ends the climb there, where the rows that bind the accepted step lie on
+#: the true limits (:data:`BINDING_GAP`): no further progress is possible beyond the passes'
 #: rounding. (Where a bottleneck pins ṡ² at the maximum velocity curve, the forward pass clips
 #: to a controllable set that is nearly a point, and a step is reproduced only to about 1e-5
 #: in ṡ².)
@@ -584,6 +587,7 @@ def climb(problem, start, tol, max_iterations, callback=None):
     prev_change = None
     slack = LOWER_SLACK
     solves = 0
+    stall_gap = None  # binding_gap of the accepted step, where a stall asked for it
     for it in range(1, max_iterations + 1):
         x = state.x
         for _ in range(MAX_REDOS + 1):
@@ -625,14 +629,28 @@ def climb(problem, start, tol, max_iterations, callback=None):
             # slower (the windows start a slack below the iterate, and the SOCP rescue
             # minimises time rather than taking the pointwise-highest profile): keep the
             # faster step, so the accepted speeds never decrease. Slower by less than
-            # STALLED: the fixed point is reached up to the passes' rounding.
-            if change < tol or t_new <= history[-1] * (1.0 + max(STALLED, slack)):
-                if settled(problem, state):
+            # STALLED: the fixed point is reached up to the passes' rounding, where the rows
+            # that bind the last accepted step lie on the true limits (a chord below a limit
+            # that binds it could hold back every iterate as well: BINDING_GAP)
+            stalled = change >= tol and t_new <= history[-1] * (1.0 + max(STALLED, slack))
+            if (change < tol or stalled) and settled(problem, state):
+                if not stalled:
                     return state, history, True, solves, None, changes
+                if stall_gap is None:  # once per accepted step
+                    stall_gap = binding_gap(problem, state)
+                if stall_gap <= BINDING_GAP:
+                    return state, history, True, solves, None, changes
+                logger.info(
+                    "climb: stalled, but a row that binds the step lies %.3g inside the true "
+                    "limits (above %g); climbing on",
+                    stall_gap,
+                    BINDING_GAP,
+                )
             rho = np.maximum(rho / RHO_GROW, RHO_MIN)
             continue
         history.append(t_new)
         changes.append(change)
+        stall_gap = None
         slack = max(slack / 10.0, LOWER_SLACK)
         top = new.x >= hi * (1.0 - 1e-6)
         step = np.sqrt(np.maximum(new.x, 0.0) / np.maximum(x, 1e-300)) - 1.0
