@@ -1,6 +1,6 @@
 """What issue 20's two open targets leave each kind of work, measured on today's solve.
 
-Run from the repository root (under a minute on 2 cores)::
+Run from the repository root (under a minute on 2 cores; ``nearest`` a few minutes)::
 
     python benchmarks/cost_floor.py [ROUNDS] [PEOPLE]
     python benchmarks/cost_floor.py nearest [ROUNDS] [PEOPLE]   # the cases nearest the targets
@@ -40,10 +40,10 @@ configuration (the default verified solve; one grid of 100 stages with the veloc
 limits; the same with the limits at rest, ``velocity_dependent=False``, and with the isometric
 ones, which need no fixed point; those two on 400 and 1600 stages too) is solved ROUNDS times
 (default 7), interleaved with a bare toppra pass on its grid after each solve, unwrapped; the
-stage sets of each are counted in one further solve with the counting wrappers. Then PEOPLE
-young men (default 6) solved as above, with the velocity-dependent limits and with the limits
-at rest. It prints each case's median, its ratio to the toppra pass (against the target of 20)
-and that ratio per stage set.
+stage sets of each are counted in one further solve with the counting wrappers. Then the
+first PEOPLE young men (default 6), each solved twice as the main mode solves a person, with
+the velocity-dependent limits and with the limits at rest. It prints each case's median, its
+ratio to the toppra pass (against the target of 20) and that ratio per stage set.
 """
 
 from __future__ import annotations
@@ -158,15 +158,15 @@ def _people(n):
         yield P.with_strength(th.Subject(**body, sex=group[0], age_group=group[1]), strength)
 
 
-def _solve(clock, subject):
+def _solve(clock, subject, **kw):
     """One solve: ``(wall time, the kinds' times, the counts, the speed)`` (speed None: no
-    step)."""
+    step); ``kw``: :func:`topp_human.solve`'s keywords (``explain=False`` unless given)."""
     import topp_human as th
 
     clock.reset()
     t0 = time.perf_counter()
     try:
-        speed = th.solve(subject, explain=False).average_speed
+        speed = th.solve(subject, **{"explain": False, **kw}).average_speed
     except th.ToppHumanError:
         speed = None
     return time.perf_counter() - t0, dict(clock.spent), dict(clock.counts), speed
@@ -273,19 +273,14 @@ NEAREST = {
 }  # fmt: skip
 
 
-def _count(clock, subject, kw):
-    """The stage sets of one solve (with the counting wrappers) and its speed."""
-    import topp_human as th
-
-    clock.reset()
+def _count(clock, subject, **kw):
+    """The stage sets of one :func:`_solve` with the wrappers, and its speed."""
     clock.install()
     try:
-        speed = th.solve(subject, **kw).average_speed
-    except th.ToppHumanError:
-        speed = None
+        _, _, counts, speed = _solve(clock, subject, **kw)
     finally:
         clock.uninstall()
-    return clock.counts["stage sets"], speed
+    return counts["stage sets"], speed
 
 
 def nearest(rounds: int = 7, people: int = 6) -> None:
@@ -301,12 +296,11 @@ def nearest(rounds: int = 7, people: int = 6) -> None:
     for name, (kw, n) in NEAREST.items():  # warm-up, and the stage sets counted
         th.solve(**kw)
         bench._toppra_baseline(path, n)
-        sets[name], speeds[name] = _count(clock, None, kw)
+        sets[name], speeds[name] = _count(clock, None, explain=True, **kw)
     for _ in range(rounds):
         for name, (kw, n) in NEAREST.items():
-            t0 = time.perf_counter()
-            speed = th.solve(**kw).average_speed
-            walls[name].append(time.perf_counter() - t0)
+            wall, _, _, speed = _solve(clock, None, explain=True, **kw)  # as solve.py's
+            walls[name].append(wall)
             passes[name].append(bench._toppra_baseline(path, n))
             assert speed == speeds[name], f"{name}: the wrappers changed the speed"
     print(f"# issue 20's ratio target per stage set ({time.strftime('%Y-%m-%d')}); each "
@@ -325,16 +319,12 @@ def nearest(rounds: int = 7, people: int = 6) -> None:
           "median [ms] | min [ms] | max [ms] | over 0.03 s | people with a step |")  # fmt: skip
     print("|---|---|---|---|---|---|---|")
     for label, kw in cases.items():
-        counted = [_count(clock, subject, dict(kw, explain=False)) for subject in subjects]
+        counted = [_count(clock, subject, **kw) for subject in subjects]
         times = []
         for _ in range(2):
             for subject, (_, speed) in zip(subjects, counted, strict=True):
-                t0 = time.perf_counter()
-                try:
-                    got = th.solve(subject, explain=False, **kw).average_speed
-                except th.ToppHumanError:
-                    got = None
-                times.append(time.perf_counter() - t0)
+                wall, _, _, got = _solve(clock, subject, **kw)
+                times.append(wall)
                 assert got == speed, f"{label}: the wrappers changed a speed"
         med = statistics.median(times)
         n_sets = [c[0] for c in counted]
