@@ -172,6 +172,15 @@ def _solve(clock, subject, **kw):
     return time.perf_counter() - t0, dict(clock.spent), dict(clock.counts), speed
 
 
+def _wrapped(clock, subject, **kw):
+    """:func:`_solve` with the wrappers installed for that solve only."""
+    clock.install()
+    try:
+        return _solve(clock, subject, **kw)
+    finally:
+        clock.uninstall()
+
+
 def _measure(clock, subjects, between=None):
     """Each subject solved twice in turn, plain and with the wrappers (installed for that
     solve only), so that both see the same load: ``(plain, wrapped)`` lists of
@@ -179,11 +188,7 @@ def _measure(clock, subjects, between=None):
     plain, wrapped = [], []
     for subject in subjects:
         plain.append(_solve(clock, subject))
-        clock.install()
-        try:
-            wrapped.append(_solve(clock, subject))
-        finally:
-            clock.uninstall()
+        wrapped.append(_wrapped(clock, subject))
         if between is not None:
             between()
     return plain, wrapped
@@ -275,11 +280,7 @@ NEAREST = {
 
 def _count(clock, subject, **kw):
     """The stage sets of one :func:`_solve` with the wrappers, and its speed."""
-    clock.install()
-    try:
-        _, _, counts, speed = _solve(clock, subject, **kw)
-    finally:
-        clock.uninstall()
+    _, _, counts, speed = _wrapped(clock, subject, **kw)
     return counts["stage sets"], speed
 
 

@@ -310,7 +310,7 @@ def test_a_stalled_stop_needs_the_rows_that_bind_the_step_on_the_true_limits(mon
     SAME_TIME = -1 no iterate is ever accepted and with STALLED = 1 every one is a stall, so
     the climb's first iterate stalls at the start. With the gap allowed (BINDING_GAP = inf)
     the climb stops there, converged, at the start (no change recorded); with a gap of 1,
-    above BINDING_GAP, it climbs on, asks for the gap of the same step only once, and ends
+    above BINDING_GAP, it climbs on, asks for the gap of the start at every stall, and ends
     without converging (ConvergenceError)."""
     import logging
 
@@ -333,8 +333,10 @@ def test_a_stalled_stop_needs_the_rows_that_bind_the_step_on_the_true_limits(mon
     with caplog.at_level(logging.INFO, logger=F.__name__):
         with pytest.raises(th.ConvergenceError):
             th.solve(**kw, max_iterations=3)
-    assert len(asked) == 1  # one accepted step (the start): its gap asked for once
-    assert sum("stalled, but a row that binds" in r.getMessage() for r in caplog.records) == 3
+    assert len(asked) == 3  # one stall per iteration, every one at the start
+    assert all(state is asked[0] for state in asked)
+    refused = [r for r in caplog.records if r.getMessage().startswith("climb (stalled): a row")]
+    assert len(refused) == 3
 
 
 def test_a_superlinear_stop_needs_the_rows_that_bind_the_iterate_on_the_true_limits(monkeypatch):

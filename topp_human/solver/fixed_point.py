@@ -60,6 +60,7 @@ __all__ = [
     "BINDING_GAP",
     "WARM_SAFETY",
     "binding_gap",
+    "held_by_true_limits",
     "grid_torque_violation",
     "grid_violation",
     "relative_violations",
@@ -413,6 +414,19 @@ def binding_gap(problem, state) -> float:
     return worst
 
 
+def held_by_true_limits(problem, state, what: str) -> bool:
+    """Whether every row that binds a verified step lies within :data:`BINDING_GAP` of the
+    true limits there (:func:`binding_gap`), as the estimates that end a climb early assume
+    (the superlinear and stalled stops, a check's warm start: a chord below a limit that binds
+    the step would hold it back unseen). Logs the gap where not; ``what`` names the estimate.
+    """
+    gap = binding_gap(problem, state)
+    if gap > BINDING_GAP:
+        logger.info("%s: a row that binds the step lies %.3g inside the true limits (above "
+                    "%g); climbing on", what, gap, BINDING_GAP)  # fmt: skip
+    return gap <= BINDING_GAP
+
+
 def _matched_rows(names, names_true):
     """Indices into the stage rows ``[start rows, end rows, x >= 0]`` of two row layouts (row
     labels ``names`` and ``names_true`` per point) of the rows they share, start and end, in
@@ -587,7 +601,6 @@ def climb(problem, start, tol, max_iterations, callback=None):
     prev_change = None
     slack = LOWER_SLACK
     solves = 0
-    stall_gap = None  # binding_gap of the accepted step, where a stall asked for it
     for it in range(1, max_iterations + 1):
         x = state.x
         for _ in range(MAX_REDOS + 1):
@@ -633,24 +646,16 @@ def climb(problem, start, tol, max_iterations, callback=None):
             # that bind the last accepted step lie on the true limits (a chord below a limit
             # that binds it could hold back every iterate as well: BINDING_GAP)
             stalled = change >= tol and t_new <= history[-1] * (1.0 + max(STALLED, slack))
-            if (change < tol or stalled) and settled(problem, state):
-                if not stalled:
-                    return state, history, True, solves, None, changes
-                if stall_gap is None:  # once per accepted step
-                    stall_gap = binding_gap(problem, state)
-                if stall_gap <= BINDING_GAP:
-                    return state, history, True, solves, None, changes
-                logger.info(
-                    "climb: stalled, but a row that binds the step lies %.3g inside the true "
-                    "limits (above %g); climbing on",
-                    stall_gap,
-                    BINDING_GAP,
-                )
+            if (
+                (change < tol or stalled)
+                and settled(problem, state)
+                and (not stalled or held_by_true_limits(problem, state, "climb (stalled)"))
+            ):
+                return state, history, True, solves, None, changes
             rho = np.maximum(rho / RHO_GROW, RHO_MIN)
             continue
         history.append(t_new)
         changes.append(change)
-        stall_gap = None
         slack = max(slack / 10.0, LOWER_SLACK)
         top = new.x >= hi * (1.0 - 1e-6)
         step = np.sqrt(np.maximum(new.x, 0.0) / np.maximum(x, 1e-300)) - 1.0
@@ -675,11 +680,8 @@ def climb(problem, start, tol, max_iterations, callback=None):
         ):
             # the estimate assumes lines exact at their anchor: a chord to a far window top
             # that binds the iterate holds it back (a young man: 9.5e-6 in speed, BINDING_GAP)
-            gap = binding_gap(problem, state)
-            if gap <= BINDING_GAP:
+            if held_by_true_limits(problem, state, "climb (superlinear)"):
                 logger.info("climb: next change estimated at %.3g < tol", change**2 / prev_change)
                 return state, history, True, solves, None, changes
-            logger.info("climb: a row that binds the iterate lies %.3g inside the true limits "
-                        "(above %g); climbing on", gap, BINDING_GAP)  # fmt: skip
         prev_change = change
     return state, history, False, solves, None, changes

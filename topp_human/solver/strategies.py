@@ -30,13 +30,12 @@ from ..errors import ConvergenceError, NoStep, Verdict
 from .assembly import step_clock
 from .diagnosis import bottleneck_error, envelope_proof, model_name, with_verdict
 from .fixed_point import (
-    BINDING_GAP,
     RHO_START,
     WARM_SAFETY,
-    binding_gap,
     climb,
     envelope_candidates,
     feasible_start,
+    held_by_true_limits,
     per_phase,
     settled,
     static_candidates,
@@ -408,17 +407,14 @@ def _warm_estimate(problem, start, window, warm, tol) -> float | None:
     (:func:`~topp_human.solver.fixed_point.warm_change_estimate`), the start meets every
     family the climb cannot restrict (:func:`~topp_human.solver.fixed_point.settled`), and
     every row that binds it lies within :data:`~topp_human.solver.fixed_point.BINDING_GAP` of
-    the true limits there (:func:`~topp_human.solver.fixed_point.binding_gap`: no chord of
-    the wide window holds it back); else None."""
+    the true limits there (:func:`~topp_human.solver.fixed_point.held_by_true_limits`: no
+    chord of the wide window holds it back); else None."""
     _, _, hi, anchor = window
     est = warm_change_estimate(warm.settings.get("climb_changes", ()), start.x, anchor, hi)
     if est is None or not WARM_SAFETY * est < tol or not settled(problem, start):
         logger.info("warm start: next change estimated at %s; climbing", est)
         return None
-    gap = binding_gap(problem, start)
-    if gap > BINDING_GAP:
-        logger.info("warm start: a row that binds it lies %.3g inside the true limits (above "
-                    "%g); climbing", gap, BINDING_GAP)  # fmt: skip
+    if not held_by_true_limits(problem, start, "warm start"):
         return None
     logger.info("warm start taken as the fixed point: next change estimated at %.3g", est)
     return float(est)
