@@ -255,6 +255,15 @@ COMPARE_CASES = {
     "one grid, 400 stages": (dict(grid_tolerance=None, n_grid=400), 400),
     "one grid, 1600 stages": (dict(grid_tolerance=None, n_grid=1600), 1600),
     "socp, one grid, 100 stages": (dict(engine="socp", grid_tolerance=None), 100),
+    # the one-stage-set solves nearest issue 20's ratio target (``cost_floor.py nearest``)
+    "limits at rest, one grid, 1600 stages": (
+        dict(grid_tolerance=None, velocity_dependent=False, n_grid=1600),
+        1600,
+    ),
+    "isometric limits, one grid, 1600 stages": (
+        dict(grid_tolerance=None, torque_limits="isometric", n_grid=1600),
+        1600,
+    ),
 }
 #: People of ``compare``'s population cases (young men, the default body and options, the
 #: study's default calibration ``"young"``; until 2026-12-24 these used ``"own"``): one case

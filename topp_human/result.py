@@ -767,7 +767,14 @@ def _best_distribution(dyn, elim, constraints, u, x):
     box), with ``A_n = C_w N_z / scale`` and ``b_n = (d - C_x x - C_w w_p) / scale``. With one
     free component, whose minimum is a V (:func:`_min_max_1d`), it is solved for all points at
     once; elsewhere (several components, or a minimum that is flat, unbounded or at the box)
-    by the stage LP back end, point by point.
+    by the stage LP back end, point by point. There the back end's own optimum is taken
+    unconfirmed where its z meets every row (``A_n z <= b_n`` in floating point): z is then a
+    distribution under which no row is violated, which is the answer whatever the LP's exact
+    optimum, so the confirmation could only return the same zeros. Elsewhere the LP is solved
+    confirmed (:meth:`~topp_human.solver.passes.LPBackend.solve`). On fine grids DAQP's
+    optimum often misses the row of t by up to 7e-7 (relative) at a degenerate vertex, each
+    such LP then confirmed by HiGHS at about 1.5 ms: 153 of 763 LPs of an isometric solve on
+    1600 stages, every one of them with a z that meets every row.
 
     Returns, per constraint family, the family's largest relative violation (>= 0) at that
     distribution, shape (N,).
@@ -790,8 +797,12 @@ def _best_distribution(dyn, elim, constraints, u, x):
     c[-1] = 1.0
     for n in np.flatnonzero(np.isnan(z[:, 0])):  # the rest: the LP, point by point
         G = np.hstack([A[n], -np.ones((A.shape[1], 1))])
-        y = backend.solve(c, G, b[n])
-        viol[n] = np.inf if y is None else np.maximum(A[n] @ y[:k] - b[n], 0.0)
+        y = backend.unconfirmed(c, G, b[n])
+        excess = None if y is None else A[n] @ y[:k] - b[n]
+        if excess is None or excess.max() > 0.0:  # no certificate: the confirmed LP
+            y = backend.solve(c, G, b[n])  # the optimum, or None (infeasible)
+            excess = None if y is None else A[n] @ y[:k] - b[n]
+        viol[n] = np.inf if excess is None else np.maximum(excess, 0.0)
     families = {cons.family: np.zeros(u.size) for cons in constraints}
     for f in families:
         sel = family_of == f

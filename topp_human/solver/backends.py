@@ -603,6 +603,29 @@ class LPSolver:
             return None
         raise SolverError(f"stage LP: {res.solver} gave no verdict ({res.message})")
 
+    def unconfirmed(self, c, G, h):
+        """The back end's own optimal y (shape (n,), read-only), or None: no check of the
+        point against its rows, no second try, no HiGHS confirmation.
+
+        For callers that check the point themselves and take it only where it certifies what
+        they need (:func:`topp_human.result._best_distribution`: a force distribution that
+        meets every row); anywhere else, :meth:`solve_point` or :meth:`solve`. Arrays as for
+        :meth:`solve_point` (float64, G writable). None where the back end reports anything
+        but an optimum, or raises.
+        """
+        backend = self._pair if G.shape[1] == 2 else self._large
+        if type(backend) is DAQPBackend:
+            flag, y = backend.solve_raw(c, G, h)
+            if flag <= 0:
+                return None
+        else:
+            res = _optimal_or_none(backend, c, G, h)
+            if res is None:
+                return None
+            y = np.array(res.y, dtype=float)
+        y.setflags(write=False)
+        return y
+
     def solve(self, c, G, h) -> LPResult:
         """Minimise c·y subject to G·y ≤ h and |y_j| ≤ :data:`LP_BOX`.
 
@@ -709,15 +732,20 @@ def _third_opinion(c, G, h):
     if THIRD_OPINION not in available_backends():
         return None
     backend = get_backend(THIRD_OPINION)
+    res = _optimal_or_none(backend, c, G, h)
+    if res is None or not meets_rows(G, h, res.y, FEASIBILITY_FACTOR * backend.accuracy):
+        return None
+    return res
+
+
+def _optimal_or_none(backend, c, G, h):
+    """``backend``'s result where it is OPTIMAL, else None (another status, or the back end
+    raised: :class:`SolverError` from :func:`_run`)."""
     try:
         res = _run(backend, c, G, h)
     except SolverError:
         return None
-    if res.status is not LPStatus.OPTIMAL:
-        return None
-    if not meets_rows(G, h, res.y, FEASIBILITY_FACTOR * backend.accuracy):
-        return None
-    return res
+    return res if res.status is LPStatus.OPTIMAL else None
 
 
 def _second_try(backend, c, G, h):

@@ -130,6 +130,11 @@ class LPBackend:
             return None
         raise SolverError(f"stage LP: {res.solver} gave no verdict ({res.message})")
 
+    def unconfirmed(self, c, G, h):
+        """The back end's own optimum, unchecked (see
+        :meth:`~topp_human.solver.backends.LPSolver.unconfirmed`): y, shape (n,), or None."""
+        return self._solver.unconfirmed(c, G, h)
+
 
 def _solve_stage_lp(backend, c, G, h):
     """``backend.solve(c, G, h)`` for the passes' own stage LPs (c, G, h float64 arrays of
