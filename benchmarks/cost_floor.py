@@ -259,23 +259,23 @@ def main(rounds: int = 15, people: int = 10) -> None:
     print(f"\nspeeds unchanged by the wrappers: default {plain[0][3]!r} m/s")
 
 
-#: ``nearest``'s configurations: name -> (solve keywords, stages of its toppra pass).
+#: ``nearest``'s configurations: name -> (solve keywords, stages of its toppra pass): the
+#: first two of ``solve.py compare``'s cases, then the solves with one stage set (limits that
+#: do not depend on the velocity) on 100, 400 and 1600 stages (the last two also ``compare``'s).
 NEAREST = {
-    "default (verified: 100 + check on 200)": ({}, 100),
-    "one grid, 100 stages": (dict(grid_tolerance=None), 100),
-    "limits at rest, one grid, 100 stages": (
-        dict(grid_tolerance=None, velocity_dependent=False), 100),
-    "isometric limits, one grid, 100 stages": (
-        dict(grid_tolerance=None, torque_limits="isometric"), 100),
-    "limits at rest, one grid, 400 stages": (
-        dict(grid_tolerance=None, velocity_dependent=False, n_grid=400), 400),
-    "isometric limits, one grid, 400 stages": (
-        dict(grid_tolerance=None, torque_limits="isometric", n_grid=400), 400),
-    "limits at rest, one grid, 1600 stages": (
-        dict(grid_tolerance=None, velocity_dependent=False, n_grid=1600), 1600),
-    "isometric limits, one grid, 1600 stages": (
-        dict(grid_tolerance=None, torque_limits="isometric", n_grid=1600), 1600),
-}  # fmt: skip
+    **{k: bench.COMPARE_CASES[k] for k in list(bench.COMPARE_CASES)[:2]},
+    **{
+        f"{name}, one grid, {n} stages": (
+            dict(grid_tolerance=None, **limits, **({} if n == 100 else {"n_grid": n})),
+            n,
+        )
+        for n in (100, 400, 1600)
+        for name, limits in (
+            ("limits at rest", dict(velocity_dependent=False)),
+            ("isometric limits", dict(torque_limits="isometric")),
+        )
+    },
+}
 
 
 def _count(clock, subject, **kw):

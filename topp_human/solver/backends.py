@@ -613,7 +613,7 @@ class LPSolver:
         :meth:`solve_point` (float64, G writable). None where the back end reports anything
         but an optimum, or raises.
         """
-        backend = self._pair if G.shape[1] == 2 else self._large
+        backend = self.backend_for(G.shape[1])
         if type(backend) is DAQPBackend:
             flag, y = backend.solve_raw(c, G, h)
             if flag <= 0:
