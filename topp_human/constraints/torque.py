@@ -7,6 +7,7 @@ from types import MappingProxyType
 
 import numpy as np
 
+from .. import kernels
 from ..dynamics.conventions import JOINT_ANGLE_JACOBIAN, JOINTS
 from ..dynamics.conventions import joint_angles as _joint_angles
 from ..errors import ConfigError
@@ -14,6 +15,9 @@ from ..subject.strength import ACTIONS, EXTENSION_ACTION, FLEXION_ACTION, isomet
 from .base import PathConstraint, Rows, Secant, SpeedWindow, reference_points
 
 __all__ = ["TorqueLimits", "TORQUE_MODELS", "TOE_MODELS", "INNER_SAMPLES", "constant_envelope"]
+
+#: The compiled kernels, or None where their twins run (:mod:`topp_human.kernels`).
+_KERNELS = kernels.compiled()
 
 #: Names of the torque-limit models.
 TORQUE_MODELS = ("anderson2007", "isometric", "constant")
@@ -386,7 +390,18 @@ class _AlongSpeed:
     def __call__(self, sd, rows, which=None):
         """``(tau_min, tau_max)`` at ṡ = ``sd`` (shape (R', M), finite and >= 0: the inner
         lines' samples are, their windows' tops capped at 1e6) of the points ``rows``
-        (indices; None: all), only ``which`` (0 or 1) if given (the other None) [N·m]."""
+        (indices; None: all), only ``which`` (0 or 1) if given (the other None) [N·m]: by
+        the compiled kernel where it runs (:mod:`topp_human.kernels`), else by
+        :meth:`_call_python`, the same numbers."""
+        if _KERNELS is None or sd.ndim != 2 or sd.dtype != np.float64:
+            return self._call_python(sd, rows, which)
+        out = [None, None]
+        for side in (0, 1) if which is None else (which,):
+            out[side] = _KERNELS.along_speed(self.tables[side], rows, sd, side)
+        return out[0], out[1]
+
+    def _call_python(self, sd, rows, which=None):
+        """:meth:`__call__` in numpy: the twin of the compiled kernel (its oracle)."""
         out = [None, None]
         speed = None
         for side in (0, 1) if which is None else (which,):

@@ -49,6 +49,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import kernels
 from .backends import LP_BOX
 
 logger = logging.getLogger(__name__)
@@ -135,36 +136,7 @@ class StagePolygon:
         w_lo, w_hi : float
             The (already relaxed) band on the next state [1/s²].
         """
-        two_d = 2.0 * self.delta
-        us, xs = self.u, self.x
-        n = len(us)
-        lo, hi = math.inf, -math.inf
-        ws = [xs[j] + two_d * us[j] for j in range(n)]
-        for j in range(n):
-            wj, xj = ws[j], xs[j]
-            if w_lo <= wj <= w_hi:
-                if xj < lo:
-                    lo = xj
-                if xj > hi:
-                    hi = xj
-            k = j + 1 if j + 1 < n else 0
-            wk = ws[k]
-            if wj == wk:
-                continue
-            for level in (w_lo, w_hi):
-                # the edge crosses the level strictly between its ends: decided by the ends,
-                # not by t, which rounds to 0 or 1 when the level is within an ulp of an end
-                # (the crossing is then that end, to rounding; a test of 0 < t < 1 dropped it)
-                if wj < level < wk or wk < level < wj:
-                    t = min(max((level - wj) / (wk - wj), 0.0), 1.0)
-                    xt = xj + t * (xs[k] - xj)
-                    if xt < lo:
-                        lo = xt
-                    if xt > hi:
-                        hi = xt
-        if lo > hi:
-            return None
-        return lo, hi
+        return _x_range(self.u, self.x, 2.0 * self.delta, w_lo, w_hi)
 
     def u_range(self, x: float):
         """(min, max) of u over ``S`` at this x, or None when the line misses ``S``.
@@ -195,7 +167,41 @@ class StagePolygon:
         return max(u - a[1], b[0] - u), min(u - a[0], b[1] - u)
 
 
-def _slice(px, py, level, slack=0.0):
+def _x_range_python(us, xs, two_d, w_lo, w_hi):
+    """:meth:`StagePolygon.x_range` of the polygon with vertices ``us``, ``xs`` (u, x) and
+    ``two_d`` = 2Δ: the pure-Python twin of the compiled kernel (the oracle, and the fallback
+    where the kernels are not built; :mod:`topp_human.kernels`)."""
+    n = len(us)
+    lo, hi = math.inf, -math.inf
+    ws = [xs[j] + two_d * us[j] for j in range(n)]
+    for j in range(n):
+        wj, xj = ws[j], xs[j]
+        if w_lo <= wj <= w_hi:
+            if xj < lo:
+                lo = xj
+            if xj > hi:
+                hi = xj
+        k = j + 1 if j + 1 < n else 0
+        wk = ws[k]
+        if wj == wk:
+            continue
+        for level in (w_lo, w_hi):
+            # the edge crosses the level strictly between its ends: decided by the ends,
+            # not by t, which rounds to 0 or 1 when the level is within an ulp of an end
+            # (the crossing is then that end, to rounding; a test of 0 < t < 1 dropped it)
+            if wj < level < wk or wk < level < wj:
+                t = min(max((level - wj) / (wk - wj), 0.0), 1.0)
+                xt = xj + t * (xs[k] - xj)
+                if xt < lo:
+                    lo = xt
+                if xt > hi:
+                    hi = xt
+    if lo > hi:
+        return None
+    return lo, hi
+
+
+def _slice_python(px, py, level, slack=0.0):
     """(min, max) of the first coordinate of a convex polygon (vertex lists px, py) on the line
     second coordinate = level, or None when the line misses it; vertices within ``slack`` of
     the line count as on it."""
@@ -383,24 +389,25 @@ def _zero_full(zero):
     return np.concatenate([zero, np.zeros((zero.shape[0], 4), dtype=bool)], axis=1)
 
 
-def _hull(P):
+def _hull_python(P):
     """Vertices of the convex hull of points P (a sequence of (x, y)) counter-clockwise, a
     list of tuples without collinear or repeated points (a repeated point makes a zero cross
     product, so it goes with the collinear ones); None when fewer than three remain (no
-    area)."""
+    area). The pure-Python twin of the compiled kernel (:mod:`topp_human.kernels`; ``_hull`` is
+    the one that runs)."""
     pts = sorted(map(tuple, P))
     # (sorted by the first coordinate: its largest magnitude is at an end)
     size = 1.0 + max(abs(pts[0][0]), abs(pts[-1][0]), max(abs(p[1]) for p in pts))
     eps_area = MERGE_TOL * size * size
-    lower = _chain(pts, eps_area)
+    lower = _chain_python(pts, eps_area)
     pts.reverse()
-    hull = lower[:-1] + _chain(pts, eps_area)[:-1]
+    hull = lower[:-1] + _chain_python(pts, eps_area)[:-1]
     if len(hull) < 3:
         return None
     return hull
 
 
-def _chain(points, eps_area):
+def _chain_python(points, eps_area):
     """The monotone chain of :func:`_hull` over sorted points (tuples (x, y)): the points
     kept, each turn left by more than ``eps_area`` (twice the triangle's area)."""
     out = []
@@ -419,6 +426,18 @@ def _chain(points, eps_area):
         push(p)
         n += 1
     return out
+
+
+_KERNELS = kernels.compiled()
+# the polygon queries and the hull: the compiled kernels (topp_human.compiled_kernels) where
+# built, else their twins above (topp_human.kernels: the same numbers bit for bit)
+_x_range = _x_range_python if _KERNELS is None else _KERNELS.x_range
+_slice = _slice_python if _KERNELS is None else _KERNELS.slice_range
+
+
+def _hull(P):
+    """:func:`_hull_python` by the implementation that runs (:mod:`topp_human.kernels`)."""
+    return _hull_python(P) if _KERNELS is None else _KERNELS.hull(P, MERGE_TOL)
 
 
 def _padded(polys, V):

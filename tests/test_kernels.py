@@ -1,0 +1,390 @@
+"""The compiled kernels (``topp_human/compiled_kernels.pyx``) against their pure-Python twins, bit
+for bit.
+
+Oracles:
+
+- the twins (``projection._x_range_python``, ``_slice_python``, ``_hull_python``;
+  ``torque._AlongSpeed._call_python``), the code that ran before the kernels were compiled:
+  every answer of a kernel must be the same floats (compared by their bytes, so even the sign
+  of a zero counts), the same None, the same error;
+- whole solves run in a fresh process with ``TOPP_HUMAN_KERNELS=python`` (the twins alone)
+  against the same solves here (the compiled kernels): speeds, step times, every re-check
+  figure, the torques, contact forces and profiles, the same bytes.
+
+The inputs are chosen where the two could part: levels exactly at a vertex and one ulp either
+side of it (the crossing tests' strict inequalities), horizontal edges and repeated vertices
+(points on a small integer grid), collinear points, slacks of 0 and of the passes' size, and
+tiny clouds far from the origin (the hull's merge tolerance); for the torque limits, the
+tables of a real solve and random ones with every branch of the velocity factor (clamped or
+not, lengthening or not, a numerator at or below 0), at ṡ = 0 and on the inner lines' samples.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import struct
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import topp_human as th
+from topp_human import kernels as choice
+from topp_human.constraints import torque
+from topp_human.errors import ConfigError
+from topp_human.solver import projection
+
+ROOT = Path(__file__).resolve().parents[1]
+
+kernels = pytest.importorskip(
+    "topp_human.compiled_kernels",
+    reason="the compiled kernels are not built (test_kernels_are_built says why)",
+)
+
+
+def _bits(v):
+    """A value's exact bits: floats by their bytes (so -0.0 != 0.0), sequences element by
+    element, None as itself."""
+    if v is None:
+        return None
+    if isinstance(v, float):
+        return struct.pack("<d", v)
+    return tuple(_bits(x) for x in v)
+
+
+def test_kernels_are_built():
+    """The tree under test runs the compiled kernels: the README's install (``pip install -e
+    ".[dev]"``) builds them in place. Skipped only where the twins are asked for."""
+    if os.environ.get("TOPP_HUMAN_KERNELS") == "python":
+        pytest.skip("TOPP_HUMAN_KERNELS=python: the pure-Python twins are under test")
+    assert choice.KERNELS == "compiled", (
+        "the compiled kernels are not built in this tree: install it as the README says "
+        '(pip install -e ".[dev]", with a C compiler)'
+    )
+    assert projection._x_range is kernels.x_range
+    assert projection._slice is kernels.slice_range
+    assert torque._KERNELS is choice.compiled()
+    assert torque._KERNELS.along_speed is kernels.along_speed
+
+
+def _points(rng, n, kind):
+    if kind == "normal":
+        return rng.normal(0.0, 3.0, (n, 2))
+    if kind == "grid":  # horizontal and vertical edges, repeats, collinear points
+        return rng.integers(-2, 3, (n, 2)).astype(float) / 2.0
+    if kind == "line":
+        t = rng.normal(0.0, 1.0, n)
+        return np.stack([t, 2.0 * t + 1.0], axis=1)
+    if kind == "repeats":
+        return rng.normal(0.0, 1.0, (3, 2))[rng.integers(0, 3, n)]
+    return 1e3 + rng.normal(0.0, 1e-9, (n, 2))  # "tiny": the merge tolerance decides
+
+
+KINDS = ["normal", "grid", "line", "repeats", "tiny"]
+
+
+@settings(max_examples=300, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), n=st.integers(1, 30), kind=st.sampled_from(KINDS))
+def test_hull_is_its_twin(seed, n, kind):
+    """The same list of the same tuples (or None) on every kind of cloud."""
+    pl = _points(np.random.default_rng(seed), n, kind).tolist()
+    got = kernels.hull(pl, projection.MERGE_TOL)
+    want = projection._hull_python(pl)
+    assert _bits(got) == _bits(want)
+
+
+def test_hull_of_no_points_raises_as_its_twin():
+    with pytest.raises(IndexError):
+        projection._hull_python([])
+    with pytest.raises(IndexError):
+        kernels.hull([], projection.MERGE_TOL)
+
+
+def _levels(rng, values, m):
+    """Levels at the values themselves, one ulp either side, and random ones across and
+    beyond their range."""
+    values = np.asarray(values, dtype=float)
+    lo, hi = float(values.min()), float(values.max())
+    pick = values[rng.integers(0, values.size, m)]
+    out = list(pick) + list(np.nextafter(pick, np.inf)) + list(np.nextafter(pick, -np.inf))
+    out += list(rng.uniform(lo - 0.2 * (hi - lo) - 1e-3, hi + 0.2 * (hi - lo) + 1e-3, m))
+    return [float(v) for v in out]
+
+
+def _polygon(seed, n, kind):
+    """A convex polygon counter-clockwise (the twin hull of n points), as (u, x) tuples; with
+    ``kind`` "grid", a polygon with repeated and level vertices padded in (the passes' padded
+    polygons repeat a vertex)."""
+    rng = np.random.default_rng(seed)
+    hull = projection._hull_python(_points(rng, n, kind).tolist())
+    if hull is None:
+        return None, rng
+    if kind == "grid" and len(hull) > 3:
+        j = int(rng.integers(0, len(hull)))
+        hull = hull[: j + 1] + [hull[j]] + hull[j + 1 :]
+    u, x = zip(*hull, strict=True)
+    return (u, x), rng
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    seed=st.integers(0, 2**31 - 1),
+    n=st.integers(3, 16),
+    kind=st.sampled_from(["normal", "grid", "tiny"]),
+    delta=st.sampled_from([0.0, 0.005, 0.02, 0.5]),
+)
+def test_x_range_is_its_twin(seed, n, kind, delta):
+    """Bands whose ends sit at a vertex's next state, an ulp off it, or anywhere: the same
+    (min, max) or None."""
+    poly, rng = _polygon(seed, n, kind)
+    if poly is None:
+        return
+    u, x = poly
+    two_d = 2.0 * delta
+    w = [xi + two_d * ui for ui, xi in zip(u, x, strict=True)]
+    levels = _levels(rng, w, 6)
+    for _ in range(12):
+        a, b = sorted(rng.choice(levels, 2))
+        got = kernels.x_range(u, x, two_d, float(a), float(b))
+        want = projection._x_range_python(u, x, two_d, float(a), float(b))
+        assert _bits(got) == _bits(want), (u, x, two_d, a, b)
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    seed=st.integers(0, 2**31 - 1),
+    n=st.integers(3, 16),
+    kind=st.sampled_from(["normal", "grid", "tiny"]),
+    slack=st.sampled_from([0.0, 1e-9, 0.25]),
+)
+def test_slice_is_its_twin(seed, n, kind, slack):
+    """Lines through a vertex, an ulp off it, or anywhere, with and without slack: the same
+    (min, max) or None, and the polygon as lists as well as tuples."""
+    poly, rng = _polygon(seed, n, kind)
+    if poly is None:
+        return
+    px, py = poly
+    for level in _levels(rng, py, 6):
+        want = projection._slice_python(px, py, level, slack)
+        assert _bits(kernels.slice_range(px, py, level, slack)) == _bits(want)
+        assert _bits(kernels.slice_range(list(px), list(py), level, slack)) == _bits(want)
+
+
+def test_the_passes_queries_on_a_solve_are_the_twins(monkeypatch):
+    """Every stage polygon of the default solve (both kinds of single support, every stage
+    set of its climb and check), asked what the passes ask it: x over bands at and around
+    its own vertices' next states, u at and around its vertices' x, and d through its end
+    polygons: the same answers from the kernels and the twins."""
+    from topp_human.solver import passes
+
+    made = []
+    original = passes.stage_polygons
+
+    def recording(*args, **kwargs):
+        out = original(*args, **kwargs)
+        made.extend(p for p in out if p is not None)
+        return out
+
+    monkeypatch.setattr(passes, "stage_polygons", recording)
+    th.solve()
+    assert len(made) > 500
+    rng = np.random.default_rng(3)
+    asked = 0
+    for poly in made[:: max(1, len(made) // 400)]:
+        two_d = 2.0 * poly.delta
+        w = [xi + two_d * ui for ui, xi in zip(poly.u, poly.x, strict=True)]
+        for a in _levels(rng, w, 2):
+            b = float(rng.choice(_levels(rng, w, 1)))
+            lo, hi = min(a, b), max(a, b)
+            got = kernels.x_range(poly.u, poly.x, two_d, lo, hi)
+            assert _bits(got) == _bits(projection._x_range_python(poly.u, poly.x, two_d, lo, hi))
+            asked += 1
+        for px, py in (poly.start, poly.end, (poly.u, poly.x)):
+            for level in _levels(rng, py, 2):
+                slack = projection.POLY_TOL * (1.0 + abs(level))
+                got = kernels.slice_range(px, py, level, slack)
+                assert _bits(got) == _bits(projection._slice_python(px, py, level, slack))
+                asked += 1
+    assert asked > 10000
+
+
+def test_bad_kernel_choice_is_a_config_error(monkeypatch):
+    built = choice._BUILT  # (whatever TOPP_HUMAN_KERNELS chose for this process)
+    monkeypatch.setenv("TOPP_HUMAN_KERNELS", "fast")
+    with pytest.raises(ConfigError, match=r"TOPP_HUMAN_KERNELS='fast'.*'compiled'.*'python'"):
+        choice._choose(built, None)
+    monkeypatch.setenv("TOPP_HUMAN_KERNELS", "python")
+    assert choice._choose(built, None) is None
+    monkeypatch.setenv("TOPP_HUMAN_KERNELS", "compiled")
+    assert choice._choose(built, None) is built
+
+
+def test_compiled_asked_for_but_not_built_is_a_config_error(monkeypatch):
+    """``TOPP_HUMAN_KERNELS=compiled`` where the module cannot be imported: an error that
+    says how to build it, not the twins in silence."""
+    missing = ImportError("No module named 'topp_human.compiled_kernels'")
+    monkeypatch.setenv("TOPP_HUMAN_KERNELS", "compiled")
+    with pytest.raises(ConfigError, match=r"not built \(No module named.*pip install -e"):
+        choice._choose(None, missing)
+    monkeypatch.delenv("TOPP_HUMAN_KERNELS")
+    assert choice._choose(None, missing) is None  # unset: the twins, logged
+
+
+#: The solves compared across the two implementations: the default (both single supports
+#: projected, the climb and its check), the flat rear toe, the isometric limits on 400 stages
+#: and a woman (other limits, another path).
+SOLVES = {
+    "default": {},
+    "flat rear toe": {"rear_toe": "flat"},
+    "isometric, 400 stages": {"torque_limits": "isometric", "n_grid": 400,
+                              "grid_tolerance": None},
+    "woman": {"sex": "female"},
+}  # fmt: skip
+
+_DIGEST = r"""
+import json, struct, sys
+import numpy as np
+import topp_human as th
+from topp_human import kernels
+
+def digest(r):
+    arrays = [r.sdot, r.sddot, r.t, *r.torques.values(), *r.contact_forces.values()]
+    return {
+        "speed": r.average_speed.hex(),
+        "step_time": r.step_time.hex(),
+        "verify": {k: float(v).hex() for k, v in r.verify().items()},
+        "verify8": {k: float(v).hex() for k, v in r.verify(8).items()},
+        "arrays": [np.asarray(a, dtype=float).tobytes().hex() for a in arrays],
+    }
+
+out = {"kernels": kernels.KERNELS}
+for name, kw in json.loads(sys.argv[1]).items():
+    kw = dict(kw)
+    sex = kw.pop("sex", None)
+    subject = th.Subject(sex=sex) if sex else None
+    out[name] = digest(th.solve(subject, **kw))
+print(json.dumps(out))
+"""
+
+
+def _digests(kernel_choice):
+    env = dict(os.environ, TOPP_HUMAN_KERNELS=kernel_choice)
+    proc = subprocess.run(
+        [sys.executable, "-c", _DIGEST, json.dumps(SOLVES)],
+        cwd=ROOT, env=env, capture_output=True, text=True, timeout=600, check=False,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def test_whole_solves_are_the_same_with_either_implementation():
+    """Four solves by the twins alone and by the compiled kernels, each in its own fresh
+    process: every figure the same bytes."""
+    python, compiled = _digests("python"), _digests("compiled")
+    assert python.pop("kernels") == "python" and compiled.pop("kernels") == "compiled"
+    for name in SOLVES:
+        assert python[name] == compiled[name], name
+    assert math.isfinite(float.fromhex(compiled["default"]["speed"]))
+
+
+# ---- the torque limits along ṡ ------------------------------------------------------------
+
+
+def _call_both(limits, sd, rows, which):
+    got = limits(sd, rows, which)
+    want = limits._call_python(sd, rows, which)
+    for g, w in zip(got, want, strict=True):
+        if w is None:
+            assert g is None
+        else:
+            assert g.dtype == w.dtype and g.shape == w.shape
+            assert g.tobytes() == w.tobytes()
+
+
+def test_torque_limits_of_a_solve_are_their_twins(monkeypatch):
+    """Every ``_AlongSpeed`` of the default solve's torque lines, called as the inner lines
+    call it and on more: all points and subsets of them, one side and both, at ṡ = 0, on
+    the windows' samples and on random ṡ up to the samples' cap (1e6)."""
+    made = []
+    original = torque._AlongSpeed.__init__
+
+    def recording(self, *args, **kwargs):
+        original(self, *args, **kwargs)
+        made.append(self)
+
+    monkeypatch.setattr(torque._AlongSpeed, "__init__", recording)
+    th.solve()
+    assert len(made) >= 3  # (one per phase of each setup of the torque lines)
+    rng = np.random.default_rng(5)
+    for limits in made:
+        R = limits.tables[0].shape[0]
+        for sd in (np.zeros((R, 3)), rng.uniform(0.0, 12.0, (R, 16)),
+                   rng.uniform(0.0, 1e6, (R, 2)), np.full((R, 1), 3.7)):  # fmt: skip
+            for which in (None, 0, 1):
+                _call_both(limits, sd, None, which)
+            rows = np.flatnonzero(rng.random(R) < 0.3)
+            _call_both(limits, sd[rows], rows, None)
+            _call_both(limits, sd[rows][:, ::-1], rows, 1)  # a strided ṡ
+
+
+@settings(max_examples=200, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), R=st.integers(1, 12), M=st.integers(1, 20))
+def test_random_torque_tables_are_their_twins(seed, R, M):
+    """Random tables with every branch: plateau speeds finite or infinite, C6 zero or not
+    (a point that lengthens or not), numerators that go to or below zero (b < 0), speeds 0,
+    and a selection of rows with repeats."""
+    rng = np.random.default_rng(seed)
+
+    class Par:  # the StackedParameters columns _AlongSpeed reads
+        def __init__(self):
+            C4 = rng.uniform(0.05, 1.0, (R, 1))
+            self.C4 = C4
+            self.C5 = C4 * rng.uniform(0.2, 6.0, (R, 1))  # C5 < 3 C4 too: b < 0
+            self.hold = np.where(rng.random((R, 1)) < 0.5, rng.uniform(0.5, 20.0, (R, 1)),
+                                 np.inf)  # fmt: skip
+            self.C6 = np.where(rng.random((R, 1)) < 0.5, rng.uniform(0.0, 2.0, (R, 1)), 0.0)
+
+    dtheta = rng.normal(0.0, 1.0, R) * (rng.random(R) < 0.8)  # some exactly 0
+    limits = torque._AlongSpeed(
+        Par(), Par(), rng.normal(0.0, 5.0, R), rng.uniform(0.0, 300.0, R),
+        rng.uniform(0.0, 300.0, R), dtheta,
+    )  # fmt: skip
+    sd = rng.uniform(0.0, 15.0, (R, M)) * (rng.random((R, M)) < 0.9)
+    for which in (None, 0, 1):
+        _call_both(limits, sd, None, which)
+    rows = rng.integers(0, R, max(1, R // 2))
+    _call_both(limits, sd[rows], rows, None)
+
+
+def test_torque_kernel_refuses_rows_outside_its_table():
+    """A row index outside the table, or ṡ rows that do not match the points: an error, as
+    the twin's numpy indexing and broadcasting give one (no read outside the table)."""
+    limits = torque._AlongSpeed(*_tiny_parameters(), np.zeros(2), np.ones(2), np.ones(2),
+                                np.ones(2))  # fmt: skip
+    table = limits.tables[0]
+    with pytest.raises(IndexError, match="row 2 of a table of 2"):
+        kernels.along_speed(table, np.array([2]), np.ones((1, 3)), 0)
+    with pytest.raises(IndexError, match="row -1 of a table of 2"):
+        kernels.along_speed(table, np.array([-1]), np.ones((1, 3)), 0)
+    with pytest.raises(IndexError):
+        limits._call_python(np.ones((1, 3)), np.array([2]))
+    with pytest.raises(ValueError, match="3 rows of sdot for 2 points"):
+        kernels.along_speed(table, None, np.ones((3, 3)), 0)
+    with pytest.raises(ValueError):
+        limits._call_python(np.ones((3, 3)), None)
+
+
+def _tiny_parameters():
+    class Par:
+        C4 = np.full((2, 1), 0.2)
+        C5 = np.full((2, 1), 0.9)
+        hold = np.full((2, 1), np.inf)
+        C6 = np.zeros((2, 1))
+
+    return Par(), Par()
