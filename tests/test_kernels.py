@@ -374,6 +374,8 @@ def test_torque_kernel_refuses_rows_outside_its_table():
         kernels.along_speed(table, np.array([-1]), np.ones((1, 3)), 0)
     with pytest.raises(IndexError):
         limits._call_python(np.ones((1, 3)), np.array([2]))
+    with pytest.raises(TypeError, match="row indices, not bool values"):
+        kernels.along_speed(table, np.array([True, False]), np.ones((1, 3)), 0)
     with pytest.raises(ValueError, match="3 rows of sdot for 2 points"):
         kernels.along_speed(table, None, np.ones((3, 3)), 0)
     with pytest.raises(ValueError):

@@ -163,7 +163,10 @@ def along_speed(const double[:, ::1] table, object rows, const double[:, :] sd, 
     cdef bint clamp = False, lengthens = False
     cdef double a, b, c, hold, c6, k, p, sp, u, num, den
     if rows is not None:
-        idx = np.asarray(rows, dtype=np.intp)
+        rows = np.asarray(rows)
+        if rows.dtype.kind not in "iu":  # (a mask would select, not index, in the twin)
+            raise TypeError(f"along_speed: row indices, not {rows.dtype} values")
+        idx = rows.astype(np.intp, copy=False)
         for i in range(idx.shape[0]):
             if idx[i] < 0 or idx[i] >= n_rows:
                 raise IndexError(f"along_speed: row {idx[i]} of a table of {n_rows}")
