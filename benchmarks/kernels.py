@@ -54,14 +54,11 @@ def _use(compiled: bool) -> None:
     """Run the compiled kernels (True) or their twins (False) from now on."""
     from topp_human import kernels
     from topp_human.constraints import torque
-    from topp_human.solver import projection as P
+    from topp_human.solver import projection
 
-    built = kernels.compiled()
-    use = built if compiled else None
-    P._KERNELS = use
-    P._x_range = P._x_range_python if use is None else use.x_range
-    P._slice = P._slice_python if use is None else use.slice_range
-    torque._KERNELS = use
+    use = kernels.compiled() if compiled else None
+    projection._bind(use)
+    torque._bind(use)
 
 
 def _people(n):

@@ -94,9 +94,9 @@ def slice_range(object px, object py, double level, double slack=0.0):
     return lo, hi
 
 
-def chain(list points, double eps_area):
-    """The monotone chain of ``_hull`` over sorted points (tuples (x, y)): the points kept
-    (the same tuple objects), each turn left by more than ``eps_area``: ``_chain``."""
+cdef list _chain(list points, double eps_area):
+    """The monotone chain of ``hull`` over sorted points (tuples (x, y)): the points kept
+    (the same tuple objects), each turn left by more than ``eps_area``: ``_chain_python``."""
     cdef list out = []
     cdef Py_ssize_t n = 0
     cdef double ox, oy, qx, qy, px, py
@@ -145,9 +145,9 @@ def hull(object P, double merge_tol):
         size = cur
     size = 1.0 + size
     eps_area = merge_tol * size * size
-    cdef list lower = chain(pts, eps_area)
+    cdef list lower = _chain(pts, eps_area)
     pts.reverse()
-    cdef list out = lower[:-1] + chain(pts, eps_area)[:-1]
+    cdef list out = lower[:-1] + _chain(pts, eps_area)[:-1]
     if len(out) < 3:
         return None
     return out

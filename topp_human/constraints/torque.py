@@ -16,8 +16,16 @@ from .base import PathConstraint, Rows, Secant, SpeedWindow, reference_points
 
 __all__ = ["TorqueLimits", "TORQUE_MODELS", "TOE_MODELS", "INNER_SAMPLES", "constant_envelope"]
 
-#: The compiled kernels, or None where their twins run (:mod:`topp_human.kernels`).
+#: The compiled kernels, or None where their twins run (:mod:`topp_human.kernels`; :func:`_bind`).
 _KERNELS = kernels.compiled()
+
+
+def _bind(compiled) -> None:
+    """Run the compiled kernels ``compiled`` (:func:`topp_human.kernels.compiled`), or the
+    twin :meth:`_AlongSpeed._call_python` where it is None."""
+    global _KERNELS
+    _KERNELS = compiled
+
 
 #: Names of the torque-limit models.
 TORQUE_MODELS = ("anderson2007", "isometric", "constant")

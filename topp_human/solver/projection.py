@@ -46,6 +46,7 @@ from __future__ import annotations
 import logging
 import math
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 
@@ -394,7 +395,7 @@ def _hull_python(P):
     list of tuples without collinear or repeated points (a repeated point makes a zero cross
     product, so it goes with the collinear ones); None when fewer than three remain (no
     area). The pure-Python twin of the compiled kernel (:mod:`topp_human.kernels`; ``_hull`` is
-    the one that runs)."""
+    the one that runs, :func:`_bind`)."""
     pts = sorted(map(tuple, P))
     # (sorted by the first coordinate: its largest magnitude is at an end)
     size = 1.0 + max(abs(pts[0][0]), abs(pts[-1][0]), max(abs(p[1]) for p in pts))
@@ -428,16 +429,18 @@ def _chain_python(points, eps_area):
     return out
 
 
-_KERNELS = kernels.compiled()
-# the polygon queries and the hull: the compiled kernels (topp_human.compiled_kernels) where
-# built, else their twins above (topp_human.kernels: the same numbers bit for bit)
-_x_range = _x_range_python if _KERNELS is None else _KERNELS.x_range
-_slice = _slice_python if _KERNELS is None else _KERNELS.slice_range
+def _bind(compiled) -> None:
+    """Run the compiled kernels ``compiled`` (:func:`topp_human.kernels.compiled`), or their
+    twins above where it is None: the polygon queries and the hull, bound once (at import)."""
+    global _x_range, _slice, _hull
+    if compiled is None:
+        _x_range, _slice, _hull = _x_range_python, _slice_python, _hull_python
+    else:
+        _x_range, _slice = compiled.x_range, compiled.slice_range
+        _hull = partial(compiled.hull, merge_tol=MERGE_TOL)
 
 
-def _hull(P):
-    """:func:`_hull_python` by the implementation that runs (:mod:`topp_human.kernels`)."""
-    return _hull_python(P) if _KERNELS is None else _KERNELS.hull(P, MERGE_TOL)
+_bind(kernels.compiled())
 
 
 def _padded(polys, V):
