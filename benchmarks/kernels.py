@@ -3,6 +3,7 @@
 Run from the repository root, after the README's install (a few minutes on 2 cores)::
 
     python benchmarks/kernels.py [ROUNDS] [PEOPLE]
+    python benchmarks/kernels.py step [ROUNDS] [PEOPLE]   # the 14th step's kernels alone
     python benchmarks/kernels.py floor [PEOPLE]    # DAQP's own share of a population person
     python benchmarks/kernels.py instructions      # instruction counts (valgrind; ~15 min)
 
@@ -15,6 +16,10 @@ population's draws, default 6, each solved as the study solves a person). ROUNDS
 9. Printed: the median and minimum of each implementation, their ratio, the medians' ratio to
 a bare toppra seidel pass on the case's grid (``solve.py``'s baseline, measured in the same
 run), and whether every speed and step time is the same float both ways.
+
+``step``: the same rounds, the compiled kernels all against the compiled kernels without the
+fourteenth step's two (the point polygons' row segments and the stage polygons' section points,
+whose twins run instead): that step's own gain, measured side by side.
 
 ``floor``: what the population target leaves the rest of a person's solve while the stage LPs
 stay DAQP's (their answers are the results). Every DAQP call of the first PEOPLE young men's
@@ -50,15 +55,24 @@ CASES = {
 }
 
 
-def _use(compiled: bool) -> None:
-    """Run the compiled kernels (True) or their twins (False) from now on."""
+def _use(compiled: bool, versus: str = "twins") -> None:
+    """Run the compiled kernels (True) or, with ``versus`` "twins", their twins (False) from
+    now on; with ``versus`` "step", False is the compiled kernels but the fourteenth step's
+    (:data:`STEP`), whose twins run."""
     from topp_human import kernels
     from topp_human.constraints import torque
     from topp_human.solver import projection
 
-    use = kernels.compiled() if compiled else None
+    use = kernels.compiled() if compiled or versus == "step" else None
     projection._bind(use)
     torque._bind(use)
+    if not compiled and versus == "step":
+        for name, twin in STEP.items():
+            setattr(projection, name, getattr(projection, twin))
+
+
+#: The fourteenth step's kernels: the binding in ``projection`` and the twin it replaces.
+STEP = {"_segments": "_segments_python", "_section_points": "_section_points_python"}
 
 
 def _people(n):
@@ -72,7 +86,7 @@ def _people(n):
     ]  # fmt: skip
 
 
-def main(rounds: int = 9, people: int = 6) -> None:
+def main(rounds: int = 9, people: int = 6, versus: str = "twins") -> None:
     import topp_human as th
     from topp_human import kernels
     from topp_human.studies import monte_carlo as M
@@ -86,7 +100,7 @@ def main(rounds: int = 9, people: int = 6) -> None:
     crowd = _people(people)
 
     def run(name, compiled):
-        _use(compiled)
+        _use(compiled, versus)
         if name == "population":
             out = []
             for rec in crowd:
@@ -117,9 +131,11 @@ def main(rounds: int = 9, people: int = 6) -> None:
             if n in CASES:
                 passes[n].append(bench._toppra_baseline(path, CASES[n][1]))
     _use(True)
+    other = "twins" if versus == "twins" else "without the step's kernels"
     lines = [
-        "| case | compiled: median [ms] | min [ms] | twins: median [ms] | min [ms] | "
-        "twins / compiled | compiled / toppra pass | twins / toppra pass | the same floats |",
+        f"| case | compiled: median [ms] | min [ms] | {other}: median [ms] | min [ms] | "
+        f"{other} / compiled | compiled / toppra pass | {other} / toppra pass "
+        "| the same floats |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for n in names:
@@ -242,5 +258,7 @@ if __name__ == "__main__":
         instructions()
     elif sys.argv[1:2] == ["_counted"]:
         _counted(sys.argv[2], int(sys.argv[3]))
+    elif sys.argv[1:2] == ["step"]:
+        main(*[int(a) for a in sys.argv[2:4]], versus="step")
     else:
         main(*[int(a) for a in sys.argv[1:3]])

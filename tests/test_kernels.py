@@ -3,10 +3,14 @@ for bit.
 
 Oracles:
 
-- the twins (``projection._x_range_python``, ``_slice_python``, ``_hull_python``;
-  ``torque._AlongSpeed._call_python``), the code that ran before the kernels were compiled:
-  every answer of a kernel must be the same floats (compared by their bytes, so even the sign
-  of a zero counts), the same None, the same error;
+- the twins (``projection._x_range_python``, ``_slice_python``, ``_hull_python``,
+  ``_segments_python``, ``_section_points_python``; ``torque._AlongSpeed._call_python``), the
+  code that ran before the kernels were compiled: every answer of a kernel must be the same
+  floats (compared by their bytes, so even the sign of a zero counts), the same None, the same
+  error; the one exception is the rows' segments, whose ends are numpy's ``min`` and ``max``
+  over a row: where the extreme is a zero met with both signs (or a NaN), numpy's choice
+  depends on its SIMD lanes, so there the sign of that zero (the NaN's payload) may differ,
+  and with it the sign of a zero coordinate of a polygon's vertex;
 - whole solves run in a fresh process with ``TOPP_HUMAN_KERNELS=python`` (the twins alone)
   against the same solves here (the compiled kernels): speeds, step times, every re-check
   figure, the torques, contact forces and profiles, the same bytes.
@@ -69,6 +73,8 @@ def test_kernels_are_built():
     )
     assert projection._x_range is kernels.x_range
     assert projection._slice is kernels.slice_range
+    assert projection._segments.func is kernels.line_segments
+    assert projection._section_points is kernels.section_points
     assert torque._KERNELS is choice.compiled()
     assert torque._KERNELS.along_speed is kernels.along_speed
 
@@ -212,6 +218,157 @@ def test_the_passes_queries_on_a_solve_are_the_twins(monkeypatch):
                 assert _bits(got) == _bits(projection._slice_python(px, py, level, slack))
                 asked += 1
     assert asked > 10000
+
+
+def _unit_rows(rng, E, r, kind):
+    """Rows A, C, B of E polygons of r rows each, (A, C) unit normals, as the polygons'
+    segments take them (views with a stride, as ``_point_polygons`` passes them): "normal"
+    random ones; "grid" normals and right-hand sides on a small grid (parallel, opposite and
+    repeated rows, right-hand sides of 0, so ties and zeros of both signs); "special" a grid
+    with infinite and NaN right-hand sides mixed in."""
+    if kind == "normal":
+        R = rng.normal(0.0, 1.0, (E, r, 3))
+    else:
+        R = rng.integers(-2, 3, (E, r, 3)).astype(float)
+        R[..., 2] *= rng.choice([1.0, -1.0], (E, r))  # zeros of both signs among the b
+    n = np.hypot(R[..., 0], R[..., 1])
+    n = np.where(n == 0.0, 1.0, n)
+    R[..., 0] /= n
+    R[..., 1] /= n
+    if kind == "special":
+        R[..., 2] = np.where(
+            rng.random((E, r)) < 0.1, rng.choice([np.inf, -np.inf, np.nan], (E, r)), R[..., 2]
+        )
+    return R[..., 0], R[..., 1], R[..., 2]
+
+
+def _same_but_zero_signs(got, want):
+    """The same float64 arrays bit for bit, except that where both hold a zero its sign may
+    differ, and where both hold a NaN its payload: numpy's ``min`` and ``max`` over a row
+    return, among equal zeros of both signs (or among NaNs), the one its SIMD lanes meet
+    first, which depends on the machine's vector width; the kernel, the first in the row's
+    order."""
+    assert got.shape == want.shape and got.dtype == want.dtype
+    assert np.array_equal(np.isnan(got), np.isnan(want))
+    same = ((got == 0.0) & (want == 0.0)) | np.isnan(got)
+    g, w = np.where(same, 0.0, got), np.where(same, 0.0, want)
+    assert g.tobytes() == w.tobytes()
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    seed=st.integers(0, 2**31 - 1),
+    E=st.integers(1, 8),
+    r=st.integers(1, 24),
+    kind=st.sampled_from(["normal", "grid", "special"]),
+)
+def test_line_segments_are_their_twin(seed, E, r, kind):
+    """Each row's segment: the same ends (NaN where the twin's is NaN) and the same parallel
+    flags, on random rows and on grid rows full of ties, parallel rows and zeros."""
+    A, C, B = _unit_rows(np.random.default_rng(seed), E, r, kind)
+    with np.errstate(invalid="ignore"):  # (NaN and infinite right-hand sides)
+        want = projection._segments_python(A, C, B, projection.POLY_TOL)
+    got = kernels.line_segments(A, C, B, projection.POLY_TOL, projection.PARALLEL_TOL)
+    _same_but_zero_signs(got[0], want[0])
+    _same_but_zero_signs(got[1], want[1])
+    assert got[2].dtype == want[2].dtype and np.array_equal(got[2], want[2])
+
+
+@settings(max_examples=300, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), E=st.integers(1, 6), r=st.integers(3, 14))
+def test_point_polygons_are_the_same_with_either_segments(seed, E, r):
+    """The polygons of grid rows (half-integer coefficients, zeros of both signs) from the
+    kernel's segments and from the twin's: the same vertices, flags and edges, bit for bit but
+    for the sign of a zero coordinate (a segment's zero end, above, reaches a vertex where the
+    row's ``b a`` is a zero too), which numpy alone leaves to the machine as well."""
+    rng = np.random.default_rng(seed)
+    a, c, b = (np.round(rng.normal(0.0, 2.0, (E, r))) / 2.0 for _ in range(3))
+    b = np.abs(b) * rng.choice([1.0, -1.0], (E, r), p=[0.9, 0.1])
+    tol = projection.POLY_TOL
+    compiled = projection._segments
+    try:
+        projection._segments = projection._segments_python
+        want = projection._point_polygons(a, c, b, tol)
+    finally:
+        projection._segments = compiled
+    got = projection._point_polygons(a, c, b, tol)
+    _same_but_zero_signs(got[0], want[0])
+    for g, w in zip(got[1:], want[1:], strict=True):
+        assert g.dtype == w.dtype and np.array_equal(g, w)
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    seed=st.integers(0, 2**31 - 1),
+    S=st.integers(1, 10),
+    n=st.integers(3, 12),
+    kind=st.sampled_from(["normal", "grid", "tiny"]),
+    delta=st.sampled_from([0.0, 0.005, 0.5]),
+)
+def test_section_points_are_their_twin(seed, S, n, kind, delta):
+    """The stages and points of padded end polygons (the padding repeats a vertex; "grid"
+    polygons have level edges, so sections at a vertex exactly and zero denominators): the
+    same bytes, in the same order."""
+    rng = np.random.default_rng(seed)
+    polys = []
+    for _ in range(20 * S):
+        hull = projection._hull_python(_points(rng, n, kind).tolist())
+        if hull is not None:
+            polys.append(np.asarray(hull))
+        if len(polys) == 2 * S:
+            break
+    if len(polys) < 2 * S:
+        return  # (clouds without an area: nothing to cut)
+    Q = projection._padded(polys, max(p.shape[0] for p in polys))
+    dl = np.full(S, delta) * rng.uniform(0.5, 1.5, S)
+    got = kernels.section_points(Q[:S], Q[S:], dl)
+    want = projection._section_points_python(Q[:S], Q[S:], dl)
+    for g, w in zip(got, want, strict=True):
+        assert g.dtype == w.dtype and g.shape == w.shape and g.tobytes() == w.tobytes()
+
+
+def test_polygons_of_a_solve_are_the_twins(monkeypatch):
+    """Every point polygon's rows and every pair of end polygons the default solve projects
+    (all its stage sets): the kernels' segments (up to the sign of a zero end, above) and
+    polygons, and its section points, the twins' bytes."""
+    rows, ends = [], []
+    segments, section = projection._segments, projection._section_points
+
+    def seg(A, C, B, tol):
+        rows.append((A.copy(), C.copy(), B.copy(), tol))
+        return segments(A, C, B, tol)
+
+    def sec(Qs, Qe, delta):
+        ends.append((Qs.copy(), Qe.copy(), delta.copy()))
+        return section(Qs, Qe, delta)
+
+    monkeypatch.setattr(projection, "_segments", seg)
+    monkeypatch.setattr(projection, "_section_points", sec)
+    th.solve()
+    monkeypatch.undo()
+    assert len(rows) > 20 and len(ends) > 10
+    for A, C, B, tol in rows:
+        got = kernels.line_segments(A, C, B, tol, projection.PARALLEL_TOL)
+        want = projection._segments_python(A, C, B, tol)
+        _same_but_zero_signs(got[0], want[0])
+        _same_but_zero_signs(got[1], want[1])
+        assert np.array_equal(got[2], want[2])
+    for Qs, Qe, delta in ends:
+        got = kernels.section_points(Qs, Qe, delta)
+        want = projection._section_points_python(Qs, Qe, delta)
+        for g, w in zip(got, want, strict=True):
+            assert g.dtype == w.dtype and g.tobytes() == w.tobytes()
+
+
+def test_polygon_kernels_refuse_mismatched_shapes():
+    A = np.zeros((2, 3))
+    with pytest.raises(ValueError, match="different shapes"):
+        kernels.line_segments(A, np.zeros((2, 4)), A, 1e-9, 1e-12)
+    Q = np.zeros((2, 3, 2))
+    with pytest.raises(ValueError, match="different shapes"):
+        kernels.section_points(Q, np.zeros((2, 4, 2)), np.zeros(2))
+    with pytest.raises(ValueError, match="one delta per stage"):
+        kernels.section_points(Q, Q, np.zeros(3))
 
 
 def test_bad_kernel_choice_is_a_config_error(monkeypatch):

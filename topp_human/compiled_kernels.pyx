@@ -1,13 +1,15 @@
 # cython: language_level=3, boundscheck=False, wraparound=False, cdivision=True
 """The compiled kernels (:mod:`topp_human.kernels` chooses whether they run).
 
-- the polygon queries of the passes and the hull of :mod:`topp_human.solver.projection`
-  (twins there: ``_x_range_python``, ``_slice_python``, ``_hull_python``);
+- the polygon queries of the passes, the hull, the rows' segments of the point polygons and
+  the section points of :mod:`topp_human.solver.projection` (twins there: ``_x_range_python``,
+  ``_slice_python``, ``_hull_python``, ``_segments_python``, ``_section_points_python``);
 - the torque limits along ṡ of :mod:`topp_human.constraints.torque` (twin:
   ``_AlongSpeed._call_python``).
 
 Each does the floating-point operations of its twin in the same order on the same IEEE
-doubles, so the answers are the same bit for bit (``tests/test_kernels.py``); the twins are the
+doubles, so the answers are the same bit for bit (``tests/test_kernels.py``; the segments'
+ends up to the sign of a zero, see ``line_segments``); the twins are the
 oracle and the fallback where this module is not built. Python's ``min``/``max`` of two floats
 and numpy's ``minimum``/``maximum`` are written out as the comparisons they make (Python's
 ``max(a, b)`` is ``b`` only where ``b > a``; numpy's ``maximum(a, b)`` is ``a`` where
@@ -15,7 +17,7 @@ and numpy's ``minimum``/``maximum`` are written out as the comparisons they make
 fused multiply-add (``-ffp-contract=off``), which would round once instead of twice.
 """
 
-from libc.math cimport INFINITY, fabs, isfinite, isnan
+from libc.math cimport INFINITY, NAN, fabs, isfinite, isnan
 
 import numpy as np
 
@@ -211,4 +213,162 @@ def along_speed(const double[:, ::1] table, object rows, const double[:, :] sd, 
                 num = num * den
             num = num * k
             o[i, j] = p - num if side == 0 else num + p
+    return out
+
+
+def line_segments(const double[:, :] A, const double[:, :] C, const double[:, :] B,
+                  double tol, double parallel_tol):
+    """Each unit row's line cut by the others: ``projection._line_segments`` (its twin),
+    ``(t_hi, t_lo, par)``, shape (E, r) each, for rows A, C, B of shape (E, r).
+
+    Element by element the twin's operations in its order (``coef = A_i C_j - C_i A_j``,
+    ``rhs = B_j - B_i (A_i A_j + C_i C_j)``, ``q = rhs / coef``), without its (E, r, r)
+    temporaries. The reductions over j are numpy's ``min``, ``max`` and ``any``: a NaN among
+    the values gives NaN (here the first one met); where the extreme is a zero that occurs with
+    both signs, numpy's answer depends on its SIMD lanes (on the machine), this one's on the
+    order of j, so the two can differ there in the sign of that zero (or a NaN's payload)
+    only, as numpy on two machines can (``tests/test_kernels.py``)."""
+    cdef Py_ssize_t E = A.shape[0], r = A.shape[1], e, i, j
+    if C.shape[0] != E or C.shape[1] != r or B.shape[0] != E or B.shape[1] != r:
+        raise ValueError("line_segments: A, C and B of different shapes")
+    t_hi = np.empty((E, r))
+    t_lo = np.empty((E, r))
+    par = np.zeros((E, r), dtype=np.bool_)
+    cdef double[:, ::1] hi = t_hi, lo = t_lo
+    cdef unsigned char[:, ::1] pr = par.view(np.uint8)
+    cdef double ai, ci, bi, aj, cj, coef, dot, rhs, q, mn, mx, bound, nan_hi, nan_lo
+    cdef bint up, dn, mn_nan, mx_nan, parallel
+    cdef double neg_tol = -tol
+    for e in range(E):
+        for i in range(r):
+            ai = A[e, i]
+            ci = C[e, i]
+            bi = B[e, i]
+            bound = neg_tol * (1.0 + fabs(bi))
+            mn = INFINITY
+            mx = -INFINITY
+            mn_nan = mx_nan = parallel = False
+            nan_hi = nan_lo = NAN
+            for j in range(r):
+                aj = A[e, j]
+                cj = C[e, j]
+                coef = ai * cj
+                coef = coef - ci * aj
+                dot = ai * aj
+                dot = dot + ci * cj
+                rhs = B[e, j] - bi * dot
+                up = coef > parallel_tol
+                dn = coef < -parallel_tol
+                if up or dn:
+                    q = rhs / coef
+                    if up:
+                        if isnan(q):
+                            if not mn_nan:
+                                mn_nan, nan_hi = True, q
+                        elif q < mn:
+                            mn = q
+                    else:
+                        if isnan(q):
+                            if not mx_nan:
+                                mx_nan, nan_lo = True, q
+                        elif q > mx:
+                            mx = q
+                elif rhs < bound:
+                    parallel = True
+            hi[e, i] = nan_hi if mn_nan else mn  # (numpy's min and max propagate a NaN)
+            lo[e, i] = nan_lo if mx_nan else mx
+            pr[e, i] = parallel
+    return t_hi, t_lo, par
+
+
+cdef Py_ssize_t _section_pass(const double[:, :, :] Vq, const double[:, :, :] Wq,
+                              const double[:, ::1] psi_v, const double[:, ::1] psi_w,
+                              bint first, Py_ssize_t[::1] ks, double[:, ::1] pts) noexcept:
+    """One of ``_section_points``' two passes (the vertices of Vq against the edges of Wq), its
+    points in numpy's ``nonzero`` order (stage, vertex, edge); returns how many."""
+    cdef Py_ssize_t S = Vq.shape[0], nv = Vq.shape[1], nw = Wq.shape[1]
+    cdef Py_ssize_t k, iv, iw, nx, n = 0
+    cdef double f1, f2, den, t, w0x, w0y, wx, wy, vx, vy
+    for k in range(S):
+        for iv in range(nv):
+            vx = Vq[k, iv, 0]
+            vy = Vq[k, iv, 1]
+            if iv > 0 and vx == Vq[k, iv - 1, 0] and vy == Vq[k, iv - 1, 1]:
+                continue  # a repeat of the vertex before (the padding): the same points again
+            for iw in range(nw):
+                nx = iw + 1 if iw + 1 < nw else 0
+                f1 = psi_w[k, iw] - psi_v[k, iv]
+                f2 = psi_w[k, nx] - psi_v[k, iv]
+                den = f1 - f2
+                if not (((f1 <= 0.0 and f2 >= 0.0) or (f1 >= 0.0 and f2 <= 0.0)) and den != 0.0):
+                    continue
+                t = f1 / den
+                w0x = Wq[k, iw, 0]
+                w0y = Wq[k, iw, 1]
+                wx = w0x + t * (Wq[k, nx, 0] - w0x)
+                wy = w0y + t * (Wq[k, nx, 1] - w0y)
+                ks[n] = k
+                if first:  # p = v, q = w
+                    pts[n, 0] = 0.5 * (vx + wx)
+                    pts[n, 1] = vy
+                else:  # p = w, q = v
+                    pts[n, 0] = 0.5 * (wx + vx)
+                    pts[n, 1] = wy
+                n += 1
+    return n
+
+
+def section_points(const double[:, :, :] Qs, const double[:, :, :] Qe, const double[::1] delta):
+    """The section points of many stages: ``projection._section_points`` (its twin),
+    ``(stage, points)``, shapes (n,) and (n, 2), the same floating-point operations in the
+    same order and the points in the same order (by stage; within one, the start polygon's
+    vertices against the end's edges, then the end's vertices against the start's edges,
+    each in numpy's ``nonzero`` order)."""
+    cdef Py_ssize_t S = Qs.shape[0], V = Qs.shape[1], k, j, n1, n2, a, b, out
+    if Qe.shape[0] != S or Qe.shape[1] != V or Qs.shape[2] != 2 or Qe.shape[2] != 2:
+        raise ValueError("section_points: Qs and Qe of different shapes, or not (S, V, 2)")
+    if delta.shape[0] != S:
+        raise ValueError("section_points: one delta per stage")
+    psi_s_arr = np.empty((S, V))
+    psi_e_arr = np.empty((S, V))
+    cdef double[:, ::1] psi_s = psi_s_arr, psi_e = psi_e_arr
+    cdef double dl
+    for k in range(S):
+        dl = delta[k]
+        for j in range(V):
+            psi_s[k, j] = Qs[k, j, 1] + dl * Qs[k, j, 0]
+            psi_e[k, j] = Qe[k, j, 1] - dl * Qe[k, j, 0]
+    cdef Py_ssize_t cap = S * V * V
+    k1_arr = np.empty(cap, dtype=np.intp)
+    k2_arr = np.empty(cap, dtype=np.intp)
+    p1_arr = np.empty((cap, 2))
+    p2_arr = np.empty((cap, 2))
+    cdef Py_ssize_t[::1] k1 = k1_arr, k2 = k2_arr
+    cdef double[:, ::1] p1 = p1_arr, p2 = p2_arr
+    n1 = _section_pass(Qs, Qe, psi_s, psi_e, True, k1, p1)
+    n2 = _section_pass(Qe, Qs, psi_e, psi_s, False, k2, p2)
+    # numpy's stable sort by stage of the two passes one after the other: per stage, the first
+    # pass's points, then the second's
+    stage_arr = np.empty(n1 + n2, dtype=np.intp)
+    points_arr = np.empty((n1 + n2, 2))
+    cdef Py_ssize_t[::1] st = stage_arr
+    cdef double[:, ::1] pt = points_arr
+    a = b = out = 0
+    for k in range(S):
+        out = _take_stage(k, k1, p1, n1, &a, st, pt, out)
+        out = _take_stage(k, k2, p2, n2, &b, st, pt, out)
+    return stage_arr, points_arr
+
+
+cdef inline Py_ssize_t _take_stage(Py_ssize_t k, Py_ssize_t[::1] ks, double[:, ::1] pts,
+                                   Py_ssize_t n, Py_ssize_t* at, Py_ssize_t[::1] st,
+                                   double[:, ::1] pt, Py_ssize_t out) noexcept:
+    """Copy stage k's run of one pass (``ks``, ``pts`` from ``at[0]`` on) to ``st``, ``pt``
+    from ``out`` on; returns the next ``out``."""
+    while at[0] < n and ks[at[0]] == k:
+        st[out] = k
+        pt[out, 0] = pts[at[0], 0]
+        pt[out, 1] = pts[at[0], 1]
+        at[0] += 1
+        out += 1
     return out

@@ -23,12 +23,24 @@ from types import SimpleNamespace
 from .errors import ConfigError
 
 try:
-    from .compiled_kernels import along_speed, hull, slice_range, x_range
+    from .compiled_kernels import (
+        along_speed,
+        hull,
+        line_segments,
+        section_points,
+        slice_range,
+        x_range,
+    )
 except ImportError as exc:  # not built: an install without a C compiler
     _BUILT, _MISSING = None, exc
 else:
     _BUILT = SimpleNamespace(
-        x_range=x_range, slice_range=slice_range, hull=hull, along_speed=along_speed
+        x_range=x_range,
+        slice_range=slice_range,
+        hull=hull,
+        along_speed=along_speed,
+        line_segments=line_segments,
+        section_points=section_points,
     )
     _MISSING = None
 
@@ -72,5 +84,5 @@ KERNELS = "python" if _CHOSEN is None else "compiled"
 
 def compiled():
     """The compiled kernels that run (attributes ``x_range``, ``slice_range``, ``hull``,
-    ``along_speed``), or None where the twins run."""
+    ``along_speed``, ``line_segments``, ``section_points``), or None where the twins run."""
     return _CHOSEN

@@ -320,13 +320,7 @@ def _point_polygons(a, c, b, tol, edges_only=False):
     R[:, :-4, 2] = -np.where(zero, 1.0, b / safe)
     R[:, -4:] = [[1.0, 0.0, -box], [-1.0, 0.0, -box], [0.0, 1.0, -box], [0.0, -1.0, -box]]
     A, C, B = R[..., 0], R[..., 1], -R[..., 2]  # (E, r)
-    # the (E, r, r) part by blocks of polygons (each polygon's numbers its own: the same as
-    # in one piece), whose temporaries stay in the cache on fine grids
-    t_hi, t_lo, par = np.empty(A.shape), np.empty(A.shape), np.empty(A.shape, dtype=bool)
-    step = max(1, POLY_BLOCK // (A.shape[1] * A.shape[1]))
-    for i in range(0, E, step):
-        part = slice(i, i + step)
-        t_hi[part], t_lo[part], par[part] = _line_segments(A[part], C[part], B[part], tol)
+    t_hi, t_lo, par = _segments(A, C, B, tol)
     line = ~_zero_full(zero) & ~par
     line &= t_lo <= t_hi + tol * (1.0 + np.abs(t_lo) + np.abs(t_hi))
     if edges_only:
@@ -360,6 +354,18 @@ def _point_polygons(a, c, b, tol, edges_only=False):
     big = 1.0 + np.abs(out).max(axis=(1, 2))
     ok &= area > 1e-10 * big * big
     return out, ok, line[:, :-4]
+
+
+def _segments_python(A, C, B, tol):
+    """:func:`_line_segments` of every polygon, by blocks of polygons (each polygon's numbers
+    its own: the same as in one piece), whose (E, r, r) temporaries stay in the cache on fine
+    grids: the twin of the compiled kernel (``_segments`` is the one that runs, :func:`_bind`)."""
+    t_hi, t_lo, par = np.empty(A.shape), np.empty(A.shape), np.empty(A.shape, dtype=bool)
+    step = max(1, POLY_BLOCK // (A.shape[1] * A.shape[1]))
+    for i in range(0, A.shape[0], step):
+        part = slice(i, i + step)
+        t_hi[part], t_lo[part], par[part] = _line_segments(A[part], C[part], B[part], tol)
+    return t_hi, t_lo, par
 
 
 def _line_segments(A, C, B, tol):
@@ -429,20 +435,6 @@ def _chain_python(points, eps_area):
     return out
 
 
-def _bind(compiled) -> None:
-    """Run the compiled kernels ``compiled`` (:func:`topp_human.kernels.compiled`), or their
-    twins above where it is None: the polygon queries and the hull, bound once (at import)."""
-    global _x_range, _slice, _hull
-    if compiled is None:
-        _x_range, _slice, _hull = _x_range_python, _slice_python, _hull_python
-    else:
-        _x_range, _slice = compiled.x_range, compiled.slice_range
-        _hull = partial(compiled.hull, merge_tol=MERGE_TOL)
-
-
-_bind(kernels.compiled())
-
-
 def _padded(polys, V):
     """Polygons (each shape (n_j, 2), n_j <= V) as one array (len, V, 2), each padded by
     repeating its last vertex (zero-length edges, which add no section point)."""
@@ -454,8 +446,9 @@ def _padded(polys, V):
     return out
 
 
-def _section_points(Qs, Qe, delta):
-    """The section points of many stages at once (see the module notes).
+def _section_points_python(Qs, Qe, delta):
+    """The section points of many stages at once (see the module notes): the twin of the
+    compiled kernel (``_section_points`` is the one that runs, :func:`_bind`).
 
     Parameters
     ----------
@@ -726,3 +719,21 @@ def stage_polygons(G_list, h_list, delta, padded=None) -> list:
             padded.setdefault(k, []).append((idx[keep][made].tolist(), dl[made], *ends))
     logger.debug("projected %d of %d stages onto (s̈, ṡ²)", sum(p is not None for p in out), N)
     return out
+
+
+def _bind(compiled) -> None:
+    """Run the compiled kernels ``compiled`` (:func:`topp_human.kernels.compiled`), or their
+    twins above where it is None: the polygon queries, the hull, the rows' segments and the
+    section points, bound once (at import)."""
+    global _x_range, _slice, _hull, _segments, _section_points
+    if compiled is None:
+        _x_range, _slice, _hull = _x_range_python, _slice_python, _hull_python
+        _segments, _section_points = _segments_python, _section_points_python
+    else:
+        _x_range, _slice = compiled.x_range, compiled.slice_range
+        _hull = partial(compiled.hull, merge_tol=MERGE_TOL)
+        _segments = partial(compiled.line_segments, parallel_tol=PARALLEL_TOL)
+        _section_points = compiled.section_points
+
+
+_bind(kernels.compiled())
