@@ -6,6 +6,7 @@ Run from the repository root, after the README's install (a few minutes on 2 cor
     python benchmarks/kernels.py step [ROUNDS] [PEOPLE]   # the 14th step's kernels alone
     python benchmarks/kernels.py floor [PEOPLE]    # DAQP's own share of a population person
     python benchmarks/kernels.py instructions      # instruction counts (valgrind; ~15 min)
+    python benchmarks/kernels.py instructions step # the same, this step's kernels alone
 
 Each round solves every case twice, once with the compiled kernels
 (:mod:`topp_human.compiled_kernels`) and once with their twins (``TOPP_HUMAN_KERNELS=python``'s
@@ -18,8 +19,9 @@ a bare toppra seidel pass on the case's grid (``solve.py``'s baseline, measured 
 run), and whether every speed and step time is the same float both ways.
 
 ``step``: the same rounds, the compiled kernels all against the compiled kernels without the
-fourteenth step's two (the point polygons' row segments and the stage polygons' section points,
-whose twins run instead): that step's own gain, measured side by side.
+fourteenth step's three (:data:`STEP`: the point polygons' row segments and their ends, the
+stage polygons' section points, and their hulls and end polygons as tuples, whose twins run
+instead): that step's own gain, measured side by side.
 
 ``floor``: what the population target leaves the rest of a person's solve while the stage LPs
 stay DAQP's (their answers are the results). Every DAQP call of the first PEOPLE young men's
@@ -33,7 +35,8 @@ valgrind's callgrind (repeatable whatever the machine's load; valgrind must be i
 Each count is a fresh process run under callgrind with ``TOPP_HUMAN_KERNELS`` set: it imports
 the package and solves once to warm up, then N more times; the difference between N and 0
 over N is one solve's count. The default verified solve with N = 2, and young men 1 to 4 of the
-population (person 0 the warm-up) with N = 4.
+population (person 0 the warm-up) with N = 4. ``instructions step`` counts the compiled kernels
+against the same without the fourteenth step's (as ``step`` times them).
 """
 
 from __future__ import annotations
@@ -72,7 +75,11 @@ def _use(compiled: bool, versus: str = "twins") -> None:
 
 
 #: The fourteenth step's kernels: the binding in ``projection`` and the twin it replaces.
-STEP = {"_segments": "_segments_python", "_section_points": "_section_points_python"}
+STEP = {
+    "_ends": "_ends_python",
+    "_section_points": "_section_points_python",
+    "_stage_parts": "_stage_parts_python",
+}
 
 
 def _people(n):
@@ -205,11 +212,14 @@ def floor(people: int = 12, rounds: int = 5) -> None:
     print(f"per LP: {1e6 * sum(per) / sum(counts):.1f} us")
 
 
-def _counted(case: str, n: int) -> None:
-    """The process that ``instructions`` counts: a warm-up solve, then n more."""
+def _counted(case: str, n: int, versus: str = "twins") -> None:
+    """The process that ``instructions`` counts: a warm-up solve, then n more (with ``versus``
+    "step", the compiled kernels without the fourteenth step's)."""
     import topp_human as th
     from topp_human.studies import monte_carlo as M
 
+    if versus == "step":
+        _use(False, "step")
     if case == "default":
         for _ in range(n + 1):
             th.solve()
@@ -218,7 +228,7 @@ def _counted(case: str, n: int) -> None:
             M.solve_person(rec)
 
 
-def instructions() -> None:
+def instructions(versus: str = "twins") -> None:
     import os
     import re
     import subprocess
@@ -227,26 +237,29 @@ def instructions() -> None:
     repeats = {"default": 2, "population": 4}
 
     def count(case, n, choice):
+        kernels = "compiled" if choice == "step" else choice
         proc = subprocess.run(
             ["valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null", sys.executable,
-             here, "_counted", case, str(n)],
-            env={**os.environ, "TOPP_HUMAN_KERNELS": choice}, capture_output=True, text=True,
+             here, "_counted", case, str(n), "step" if choice == "step" else "twins"],
+            env={**os.environ, "TOPP_HUMAN_KERNELS": kernels}, capture_output=True, text=True,
             check=True,
         )  # fmt: skip
         return int(re.search(r"Collected : (\d+)", proc.stderr).group(1))
 
+    other, label_other = ("python", "twins") if versus == "twins" else ("step", "without the step")
     lines = [
-        "| case | twins [10⁹ instructions] | compiled [10⁹ instructions] | twins / compiled |",
+        f"| case | {label_other} [10⁹ instructions] | compiled [10⁹ instructions] "
+        f"| {label_other} / compiled |",
         "|---|---|---|---|",
     ]
     for case, n in repeats.items():
         per = {}
-        for choice in ("python", "compiled"):
+        for choice in (other, "compiled"):
             per[choice] = (count(case, n, choice) - count(case, 0, choice)) / n
         label = "default verified solve" if case == "default" else "population person"
         lines.append(
-            f"| {label} (N = {n}) | {per['python'] / 1e9:.3f} | {per['compiled'] / 1e9:.3f} | "
-            f"{per['python'] / per['compiled']:.2f} |"
+            f"| {label} (N = {n}) | {per[other] / 1e9:.3f} | {per['compiled'] / 1e9:.3f} | "
+            f"{per[other] / per['compiled']:.2f} |"
         )
     print("\n".join(lines))
 
@@ -255,9 +268,9 @@ if __name__ == "__main__":
     if sys.argv[1:2] == ["floor"]:
         floor(*[int(a) for a in sys.argv[2:3]])
     elif sys.argv[1:2] == ["instructions"]:
-        instructions()
+        instructions(*sys.argv[2:3])
     elif sys.argv[1:2] == ["_counted"]:
-        _counted(sys.argv[2], int(sys.argv[3]))
+        _counted(sys.argv[2], int(sys.argv[3]), *sys.argv[4:5])
     elif sys.argv[1:2] == ["step"]:
         main(*[int(a) for a in sys.argv[2:4]], versus="step")
     else:

@@ -4,7 +4,8 @@ for bit.
 Oracles:
 
 - the twins (``projection._x_range_python``, ``_slice_python``, ``_hull_python``,
-  ``_segments_python``, ``_section_points_python``; ``torque._AlongSpeed._call_python``), the
+  ``_ends_python``, ``_section_points_python``, ``_stage_parts_python``;
+  ``torque._AlongSpeed._call_python``), the
   code that ran before the kernels were compiled: every answer of a kernel must be the same
   floats (compared by their bytes, so even the sign of a zero counts), the same None, the same
   error; the one exception is the rows' segments, whose ends are numpy's ``min`` and ``max``
@@ -73,8 +74,9 @@ def test_kernels_are_built():
     )
     assert projection._x_range is kernels.x_range
     assert projection._slice is kernels.slice_range
-    assert projection._segments.func is kernels.line_segments
+    assert projection._ends.func is kernels.segment_ends
     assert projection._section_points is kernels.section_points
+    assert projection._stage_parts.func is kernels.stage_parts
     assert torque._KERNELS is choice.compiled()
     assert torque._KERNELS.along_speed is kernels.along_speed
 
@@ -262,21 +264,30 @@ def _same_but_zero_signs(got, want):
     r=st.integers(1, 24),
     kind=st.sampled_from(["normal", "grid", "special"]),
 )
-def test_line_segments_are_their_twin(seed, E, r, kind):
-    """Each row's segment: the same ends (NaN where the twin's is NaN) and the same parallel
-    flags, on random rows and on grid rows full of ties, parallel rows and zeros."""
-    A, C, B = _unit_rows(np.random.default_rng(seed), E, r, kind)
-    with np.errstate(invalid="ignore"):  # (NaN and infinite right-hand sides)
-        want = projection._segments_python(A, C, B, projection.POLY_TOL)
-    got = kernels.line_segments(A, C, B, projection.POLY_TOL, projection.PARALLEL_TOL)
-    _same_but_zero_signs(got[0], want[0])
-    _same_but_zero_signs(got[1], want[1])
-    assert got[2].dtype == want[2].dtype and np.array_equal(got[2], want[2])
+def test_segment_ends_are_their_twin(seed, E, r, kind):
+    """Which lines meet the polygon, and each segment's far end: the same flags and the same
+    ends (up to the sign of a zero, above), on random rows, on grid rows full of ties,
+    parallel rows and zeros, and on rows with infinite and NaN right-hand sides; some rows
+    marked as no constraint; with and without the ends."""
+    rng = np.random.default_rng(seed)
+    A, C, B = _unit_rows(rng, E, r, kind)
+    zero = rng.random((E, r)) < 0.1
+    for vertices in (True, False):
+        with np.errstate(invalid="ignore"):  # (NaN and infinite right-hand sides)
+            want = projection._ends_python(A, C, B, zero, projection.POLY_TOL, vertices)
+        got = kernels.segment_ends(
+            A, C, B, zero, projection.POLY_TOL, projection.PARALLEL_TOL, vertices
+        )
+        assert got[0].dtype == want[0].dtype and np.array_equal(got[0], want[0])
+        if vertices:
+            _same_but_zero_signs(got[1], want[1])
+        else:
+            assert got[1] is None and want[1] is None
 
 
 @settings(max_examples=300, deadline=None)
 @given(seed=st.integers(0, 2**31 - 1), E=st.integers(1, 6), r=st.integers(3, 14))
-def test_point_polygons_are_the_same_with_either_segments(seed, E, r):
+def test_point_polygons_are_the_same_with_either_ends(seed, E, r):
     """The polygons of grid rows (half-integer coefficients, zeros of both signs) from the
     kernel's segments and from the twin's: the same vertices, flags and edges, bit for bit but
     for the sign of a zero coordinate (a segment's zero end, above, reaches a vertex where the
@@ -285,12 +296,12 @@ def test_point_polygons_are_the_same_with_either_segments(seed, E, r):
     a, c, b = (np.round(rng.normal(0.0, 2.0, (E, r))) / 2.0 for _ in range(3))
     b = np.abs(b) * rng.choice([1.0, -1.0], (E, r), p=[0.9, 0.1])
     tol = projection.POLY_TOL
-    compiled = projection._segments
+    compiled = projection._ends
     try:
-        projection._segments = projection._segments_python
+        projection._ends = projection._ends_python
         want = projection._point_polygons(a, c, b, tol)
     finally:
-        projection._segments = compiled
+        projection._ends = compiled
     got = projection._point_polygons(a, c, b, tol)
     _same_but_zero_signs(got[0], want[0])
     for g, w in zip(got[1:], want[1:], strict=True):
@@ -329,30 +340,31 @@ def test_section_points_are_their_twin(seed, S, n, kind, delta):
 
 def test_polygons_of_a_solve_are_the_twins(monkeypatch):
     """Every point polygon's rows and every pair of end polygons the default solve projects
-    (all its stage sets): the kernels' segments (up to the sign of a zero end, above) and
-    polygons, and its section points, the twins' bytes."""
+    (all its stage sets): the kernels' lines and segment ends (up to the sign of a zero,
+    above), and its section points, the twins' bytes."""
     rows, ends = [], []
-    segments, section = projection._segments, projection._section_points
+    bound, section = projection._ends, projection._section_points
 
-    def seg(A, C, B, tol):
-        rows.append((A.copy(), C.copy(), B.copy(), tol))
-        return segments(A, C, B, tol)
+    def seg(A, C, B, zero, tol, vertices=True):
+        rows.append((A.copy(), C.copy(), B.copy(), zero.copy(), tol, vertices))
+        return bound(A, C, B, zero, tol, vertices=vertices)
 
     def sec(Qs, Qe, delta):
         ends.append((Qs.copy(), Qe.copy(), delta.copy()))
         return section(Qs, Qe, delta)
 
-    monkeypatch.setattr(projection, "_segments", seg)
+    monkeypatch.setattr(projection, "_ends", seg)
     monkeypatch.setattr(projection, "_section_points", sec)
     th.solve()
     monkeypatch.undo()
     assert len(rows) > 20 and len(ends) > 10
-    for A, C, B, tol in rows:
-        got = kernels.line_segments(A, C, B, tol, projection.PARALLEL_TOL)
-        want = projection._segments_python(A, C, B, tol)
-        _same_but_zero_signs(got[0], want[0])
-        _same_but_zero_signs(got[1], want[1])
-        assert np.array_equal(got[2], want[2])
+    assert any(not v for *_, v in rows)  # (the subsets' edges too)
+    for A, C, B, zero, tol, vertices in rows:
+        got = kernels.segment_ends(A, C, B, zero, tol, projection.PARALLEL_TOL, vertices)
+        want = projection._ends_python(A, C, B, zero, tol, vertices)
+        assert np.array_equal(got[0], want[0])
+        if vertices:
+            _same_but_zero_signs(got[1], want[1])
     for Qs, Qe, delta in ends:
         got = kernels.section_points(Qs, Qe, delta)
         want = projection._section_points_python(Qs, Qe, delta)
@@ -360,15 +372,85 @@ def test_polygons_of_a_solve_are_the_twins(monkeypatch):
             assert g.dtype == w.dtype and g.tobytes() == w.tobytes()
 
 
+def _parts_twin(pts, bounds, Qs, Qe, merge_tol=projection.MERGE_TOL):
+    """``projection._stage_parts_python`` with the pure-Python hull (the oracle all through),
+    its merge tolerance ``merge_tol``."""
+    compiled, tol = projection._hull, projection.MERGE_TOL
+    try:
+        projection._hull, projection.MERGE_TOL = projection._hull_python, merge_tol
+        return projection._stage_parts_python(pts, bounds, Qs, Qe)
+    finally:
+        projection._hull, projection.MERGE_TOL = compiled, tol
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    seed=st.integers(0, 2**31 - 1),
+    S=st.integers(1, 8),
+    n=st.integers(0, 40),
+    kind=st.sampled_from([*KINDS, "signed zeros", "nan"]),
+    merge_tol=st.sampled_from([projection.MERGE_TOL, 0.0]),
+)
+def test_stage_parts_are_their_twin(seed, S, n, kind, merge_tol):
+    """Each stage's hull and end polygons from its section points: the same tuples of the same
+    floats (or None), on every kind of cloud: repeated and collinear points, ties in the
+    first coordinate, zeros of both signs (equal in Python's sort, so their input order
+    decides), empty stages, and a stage with a NaN (which goes to ``hull`` itself); with the
+    merge tolerance 0 too, where a collinear turn's area is exactly the tolerance."""
+    rng = np.random.default_rng(seed)
+    base = "grid" if kind in ("signed zeros", "nan") else kind
+    pts = _points(rng, n, base) if n else np.zeros((0, 2))
+    if kind == "signed zeros" and n:
+        pts = pts * rng.choice([1.0, -1.0], pts.shape)  # -0.0 among the zeros
+    if kind == "nan" and n:
+        pts[rng.integers(0, n)] = [np.nan, 0.5]
+    cuts = np.sort(rng.integers(0, n + 1, S - 1)) if S > 1 else np.zeros(0, dtype=int)
+    bounds = np.concatenate([[0], cuts, [n]]).astype(np.intp)
+    V = int(rng.integers(3, 7))
+    Q = rng.integers(-2, 3, (2 * S, V, 2)).astype(float)
+    Q[:, -1] = Q[:, -2]  # padding: a repeated last vertex
+    got = kernels.stage_parts(np.ascontiguousarray(pts), bounds, Q[:S], Q[S:], merge_tol)
+    assert _bits(got) == _bits(_parts_twin(pts, bounds, Q[:S], Q[S:], merge_tol))
+
+
+def test_stage_parts_of_a_solve_are_their_twin(monkeypatch):
+    """Every stage set the default solve projects (its climb's and its check's): each stage's
+    vertices and end polygons, the same bytes from the kernel and the twin."""
+    seen = []
+    bound = projection._stage_parts
+
+    def recording(pts, bounds, Qs, Qe):
+        seen.append((pts.copy(), bounds.copy(), Qs.copy(), Qe.copy()))
+        return bound(pts, bounds, Qs, Qe)
+
+    monkeypatch.setattr(projection, "_stage_parts", recording)
+    th.solve()
+    monkeypatch.undo()
+    assert len(seen) > 10
+    stages = 0
+    for pts, bounds, Qs, Qe in seen:
+        got = kernels.stage_parts(pts, bounds, Qs, Qe, projection.MERGE_TOL)
+        assert _bits(got) == _bits(_parts_twin(pts, bounds, Qs, Qe))
+        stages += sum(p is not None for p in got)
+    assert stages > 500
+
+
 def test_polygon_kernels_refuse_mismatched_shapes():
     A = np.zeros((2, 3))
     with pytest.raises(ValueError, match="different shapes"):
-        kernels.line_segments(A, np.zeros((2, 4)), A, 1e-9, 1e-12)
+        kernels.segment_ends(A, np.zeros((2, 4)), A, A > 0, 1e-9, 1e-12)
+    with pytest.raises(ValueError, match="different shapes"):
+        kernels.segment_ends(A, A, A, np.zeros((2, 2), dtype=bool), 1e-9, 1e-12)
     Q = np.zeros((2, 3, 2))
     with pytest.raises(ValueError, match="different shapes"):
         kernels.section_points(Q, np.zeros((2, 4, 2)), np.zeros(2))
     with pytest.raises(ValueError, match="one delta per stage"):
         kernels.section_points(Q, Q, np.zeros(3))
+    bounds = np.array([0, 2, 5], dtype=np.intp)
+    with pytest.raises(IndexError, match="points 2:5 of 4"):
+        kernels.stage_parts(np.zeros((4, 2)), bounds, Q, Q, 1e-12)
+    with pytest.raises(ValueError, match="fewer end polygons"):
+        kernels.stage_parts(np.zeros((5, 2)), bounds, Q[:1], Q[:1], 1e-12)
 
 
 def test_bad_kernel_choice_is_a_config_error(monkeypatch):

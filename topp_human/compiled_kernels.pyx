@@ -1,15 +1,16 @@
 # cython: language_level=3, boundscheck=False, wraparound=False, cdivision=True
 """The compiled kernels (:mod:`topp_human.kernels` chooses whether they run).
 
-- the polygon queries of the passes, the hull, the rows' segments of the point polygons and
-  the section points of :mod:`topp_human.solver.projection` (twins there: ``_x_range_python``,
-  ``_slice_python``, ``_hull_python``, ``_segments_python``, ``_section_points_python``);
+- the polygon queries of the passes, the hull, the rows' segments of the point polygons,
+  the section points and the stage polygons' parts of :mod:`topp_human.solver.projection`
+  (twins there: ``_x_range_python``, ``_slice_python``, ``_hull_python``, ``_ends_python``,
+  ``_section_points_python``, ``_stage_parts_python``);
 - the torque limits along ṡ of :mod:`topp_human.constraints.torque` (twin:
   ``_AlongSpeed._call_python``).
 
 Each does the floating-point operations of its twin in the same order on the same IEEE
 doubles, so the answers are the same bit for bit (``tests/test_kernels.py``; the segments'
-ends up to the sign of a zero, see ``line_segments``); the twins are the
+ends up to the sign of a zero, see ``_segment``); the twins are the
 oracle and the fallback where this module is not built. Python's ``min``/``max`` of two floats
 and numpy's ``minimum``/``maximum`` are written out as the comparisons they make (Python's
 ``max(a, b)`` is ``b`` only where ``b > a``; numpy's ``maximum(a, b)`` is ``a`` where
@@ -124,12 +125,26 @@ cdef list _chain(list points, double eps_area):
     return out
 
 
+cdef inline double _merge_area(double x_first, double x_last, double y_big,
+                               double merge_tol) noexcept:
+    """The hull's area tolerance ``merge_tol size²``, ``size = 1 + max(|x_first|, |x_last|,
+    y_big)`` (y_big the largest |y|) with Python's ``max``: a later value replaces the current
+    one only where it is larger."""
+    cdef double size = fabs(x_first), v = fabs(x_last)
+    if v > size:
+        size = v
+    if y_big > size:
+        size = y_big
+    size = 1.0 + size
+    return merge_tol * size * size
+
+
 def hull(object P, double merge_tol):
     """Vertices of the convex hull of points P counter-clockwise, a list of tuples, or None
     when fewer than three remain: ``_hull`` (its ``MERGE_TOL`` given as ``merge_tol``)."""
     cdef list pts = sorted(map(tuple, P))
     cdef Py_ssize_t n = len(pts), j
-    cdef double size, v, eps_area
+    cdef double v, eps_area
     if n == 0:  # (Python's twin: an IndexError)
         raise IndexError("hull: no points")
     # max(|x_first|, |x_last|, max(|y| over the points)), with Python's max: a later value
@@ -139,14 +154,8 @@ def hull(object P, double merge_tol):
         v = fabs(<double>(<tuple>pts[j])[1])
         if v > cur:
             cur = v
-    size = fabs(<double>(<tuple>pts[0])[0])
-    v = fabs(<double>(<tuple>pts[n - 1])[0])
-    if v > size:
-        size = v
-    if cur > size:
-        size = cur
-    size = 1.0 + size
-    eps_area = merge_tol * size * size
+    eps_area = _merge_area(<double>(<tuple>pts[0])[0], <double>(<tuple>pts[n - 1])[0], cur,
+                           merge_tol)
     cdef list lower = _chain(pts, eps_area)
     pts.reverse()
     cdef list out = lower[:-1] + _chain(pts, eps_area)[:-1]
@@ -216,69 +225,92 @@ def along_speed(const double[:, ::1] table, object rows, const double[:, :] sd, 
     return out
 
 
-def line_segments(const double[:, :] A, const double[:, :] C, const double[:, :] B,
-                  double tol, double parallel_tol):
-    """Each unit row's line cut by the others: ``projection._line_segments`` (its twin),
-    ``(t_hi, t_lo, par)``, shape (E, r) each, for rows A, C, B of shape (E, r).
-
-    Element by element the twin's operations in its order (``coef = A_i C_j - C_i A_j``,
-    ``rhs = B_j - B_i (A_i A_j + C_i C_j)``, ``q = rhs / coef``), without its (E, r, r)
+cdef inline void _segment(const double[:, :] A, const double[:, :] C, const double[:, :] B,
+                          Py_ssize_t e, Py_ssize_t i, double tol, double parallel_tol,
+                          double* t_hi, double* t_lo, bint* par) noexcept:
+    """Row i's line of polygon e cut by the polygon's other rows: ``projection._line_segments``
+    at (e, i), its operations in its order (``coef = A_i C_j - C_i A_j``,
+    ``rhs = B_j - B_i (A_i A_j + C_i C_j)``, ``q = rhs / coef``) without its (E, r, r)
     temporaries. The reductions over j are numpy's ``min``, ``max`` and ``any``: a NaN among
     the values gives NaN (here the first one met); where the extreme is a zero that occurs with
     both signs, numpy's answer depends on its SIMD lanes (on the machine), this one's on the
     order of j, so the two can differ there in the sign of that zero (or a NaN's payload)
     only, as numpy on two machines can (``tests/test_kernels.py``)."""
-    cdef Py_ssize_t E = A.shape[0], r = A.shape[1], e, i, j
-    if C.shape[0] != E or C.shape[1] != r or B.shape[0] != E or B.shape[1] != r:
-        raise ValueError("line_segments: A, C and B of different shapes")
-    t_hi = np.empty((E, r))
-    t_lo = np.empty((E, r))
-    par = np.zeros((E, r), dtype=np.bool_)
-    cdef double[:, ::1] hi = t_hi, lo = t_lo
-    cdef unsigned char[:, ::1] pr = par.view(np.uint8)
-    cdef double ai, ci, bi, aj, cj, coef, dot, rhs, q, mn, mx, bound, nan_hi, nan_lo
-    cdef bint up, dn, mn_nan, mx_nan, parallel
-    cdef double neg_tol = -tol
+    cdef Py_ssize_t r = A.shape[1], j
+    cdef double ai = A[e, i], ci = C[e, i], bi = B[e, i]
+    cdef double bound = (-tol) * (1.0 + fabs(bi))
+    cdef double aj, cj, coef, dot, rhs, q
+    cdef double mn = INFINITY, mx = -INFINITY, nan_hi = NAN, nan_lo = NAN
+    cdef bint up, dn, mn_nan = False, mx_nan = False, parallel = False
+    for j in range(r):
+        aj = A[e, j]
+        cj = C[e, j]
+        coef = ai * cj
+        coef = coef - ci * aj
+        dot = ai * aj
+        dot = dot + ci * cj
+        rhs = B[e, j] - bi * dot
+        up = coef > parallel_tol
+        dn = coef < -parallel_tol
+        if up or dn:
+            q = rhs / coef
+            if up:
+                if isnan(q):
+                    if not mn_nan:
+                        mn_nan, nan_hi = True, q
+                elif q < mn:
+                    mn = q
+            else:
+                if isnan(q):
+                    if not mx_nan:
+                        mx_nan, nan_lo = True, q
+                elif q > mx:
+                    mx = q
+        elif rhs < bound:
+            parallel = True
+    t_hi[0] = nan_hi if mn_nan else mn  # (numpy's min and max propagate a NaN)
+    t_lo[0] = nan_lo if mx_nan else mx
+    par[0] = parallel
+
+
+def segment_ends(const double[:, :] A, const double[:, :] C, const double[:, :] B,
+                 object zero_rows, double tol, double parallel_tol, bint vertices=True):
+    """Which rows' lines meet the polygon, and the far end of each one's segment:
+    ``projection._ends_python`` (its twin), ``(line, ends)``, shapes (E, r) of bool and
+    (E, r, 2), for unit rows A, C, B of shape (E, r) and ``zero_rows`` (E, r) of bool, the
+    rows that are no constraint. Each row's segment as ``_segment``; then the
+    twin's operations element by element: a line meets the polygon where its row is not zero,
+    no parallel row excludes it and ``t_lo <= t_hi + tol (1 + |t_lo| + |t_hi|)``; its far end
+    is at ``t = t_hi`` (``(t_lo + t_hi) / 2`` where they cross by rounding), 0 off the
+    polygon: ``(B A - t C, B C + t A)``. Without ``vertices``, ``ends`` is None."""
+    cdef Py_ssize_t E = A.shape[0], r = A.shape[1], e, i
+    cdef const unsigned char[:, :] zero = np.asarray(zero_rows, dtype=np.bool_).view(np.uint8)
+    if (C.shape[0] != E or C.shape[1] != r or B.shape[0] != E or B.shape[1] != r
+            or zero.shape[0] != E or zero.shape[1] != r):
+        raise ValueError("segment_ends: A, C, B and zero of different shapes")
+    line_arr = np.zeros((E, r), dtype=np.bool_)
+    cdef unsigned char[:, ::1] line = line_arr.view(np.uint8)
+    ends_arr = np.empty((E, r, 2)) if vertices else None
+    cdef double[:, :, ::1] ends
+    if vertices:
+        ends = ends_arr
+    cdef double hi, lo, t, tt, a, c, b
+    cdef bint par, on
     for e in range(E):
         for i in range(r):
-            ai = A[e, i]
-            ci = C[e, i]
-            bi = B[e, i]
-            bound = neg_tol * (1.0 + fabs(bi))
-            mn = INFINITY
-            mx = -INFINITY
-            mn_nan = mx_nan = parallel = False
-            nan_hi = nan_lo = NAN
-            for j in range(r):
-                aj = A[e, j]
-                cj = C[e, j]
-                coef = ai * cj
-                coef = coef - ci * aj
-                dot = ai * aj
-                dot = dot + ci * cj
-                rhs = B[e, j] - bi * dot
-                up = coef > parallel_tol
-                dn = coef < -parallel_tol
-                if up or dn:
-                    q = rhs / coef
-                    if up:
-                        if isnan(q):
-                            if not mn_nan:
-                                mn_nan, nan_hi = True, q
-                        elif q < mn:
-                            mn = q
-                    else:
-                        if isnan(q):
-                            if not mx_nan:
-                                mx_nan, nan_lo = True, q
-                        elif q > mx:
-                            mx = q
-                elif rhs < bound:
-                    parallel = True
-            hi[e, i] = nan_hi if mn_nan else mn  # (numpy's min and max propagate a NaN)
-            lo[e, i] = nan_lo if mx_nan else mx
-            pr[e, i] = parallel
-    return t_hi, t_lo, par
+            _segment(A, C, B, e, i, tol, parallel_tol, &hi, &lo, &par)
+            on = (not zero[e, i]) and (not par)
+            on = on and lo <= hi + tol * (1.0 + fabs(lo) + fabs(hi))
+            line[e, i] = on
+            if vertices:
+                t = 0.5 * (lo + hi) if lo > hi else hi
+                tt = t if on else 0.0
+                a = A[e, i]
+                c = C[e, i]
+                b = B[e, i]
+                ends[e, i, 0] = b * a - tt * c
+                ends[e, i, 1] = b * c + tt * a
+    return line_arr, ends_arr
 
 
 cdef Py_ssize_t _section_pass(const double[:, :, :] Vq, const double[:, :, :] Wq,
@@ -371,4 +403,160 @@ cdef inline Py_ssize_t _take_stage(Py_ssize_t k, Py_ssize_t[::1] ks, double[:, :
         pt[out, 1] = pts[at[0], 1]
         at[0] += 1
         out += 1
+    return out
+
+
+cdef inline bint _before(const double[:, ::1] p, Py_ssize_t i, Py_ssize_t j) noexcept:
+    """Python's ``tuple(p[i]) < tuple(p[j])`` for points without a NaN: the first coordinate
+    decides unless the two are equal (-0.0 == 0.0), then the second."""
+    if p[i, 0] != p[j, 0]:
+        return p[i, 0] < p[j, 0]
+    return p[i, 1] < p[j, 1]
+
+
+cdef void _merge_sort(const double[:, ::1] p, Py_ssize_t* idx, Py_ssize_t* tmp,
+                      Py_ssize_t n) noexcept:
+    """Sort the indices ``idx[:n]`` of points ``p`` by ``_before``, stably (bottom-up merges):
+    equal points keep their order, so the permutation is ``sorted``'s (any stable sort gives
+    the same one under the same order)."""
+    cdef Py_ssize_t width = 1, lo, mid, hi, i, j, k
+    cdef Py_ssize_t* src = idx
+    cdef Py_ssize_t* dst = tmp
+    cdef Py_ssize_t* swap
+    while width < n:
+        lo = 0
+        while lo < n:
+            mid = min(lo + width, n)
+            hi = min(lo + 2 * width, n)
+            i, j, k = lo, mid, lo
+            while i < mid and j < hi:
+                if _before(p, src[j], src[i]):  # strictly before: ties take the left run's
+                    dst[k] = src[j]
+                    j += 1
+                else:
+                    dst[k] = src[i]
+                    i += 1
+                k += 1
+            while i < mid:
+                dst[k] = src[i]
+                i += 1
+                k += 1
+            while j < hi:
+                dst[k] = src[j]
+                j += 1
+                k += 1
+            lo = hi
+        swap = src
+        src = dst
+        dst = swap
+        width *= 2
+    if src != idx:
+        for i in range(n):
+            idx[i] = src[i]
+
+
+cdef Py_ssize_t _chain_idx(const double[:, ::1] p, Py_ssize_t* pts, Py_ssize_t n,
+                           Py_ssize_t* out, double eps_area) noexcept:
+    """``_chain`` on point indices (``pts[:n]``, sorted): the indices kept, in ``out``;
+    returns how many."""
+    cdef Py_ssize_t m = 0, j
+    cdef double ox, oy, qx, qy, px, py
+    for j in range(n):
+        px = p[pts[j], 0]
+        py = p[pts[j], 1]
+        while m >= 2:
+            ox = p[out[m - 2], 0]
+            oy = p[out[m - 2], 1]
+            qx = p[out[m - 1], 0]
+            qy = p[out[m - 1], 1]
+            if (qx - ox) * (py - oy) - (qy - oy) * (px - ox) <= eps_area:
+                m -= 1
+            else:
+                break
+        out[m] = pts[j]
+        m += 1
+    return m
+
+
+cdef tuple _distinct(const double[:, :, :] Q, Py_ssize_t s):
+    """Polygon s of padded polygons Q (shape (S, V, 2)) without the vertices equal to the one
+    before them: ``(tuple of first coordinates, tuple of second)``."""
+    cdef list xs = [Q[s, 0, 0]], ys = [Q[s, 0, 1]]
+    cdef Py_ssize_t v
+    for v in range(1, Q.shape[1]):
+        if Q[s, v, 0] != Q[s, v - 1, 0] or Q[s, v, 1] != Q[s, v - 1, 1]:
+            xs.append(Q[s, v, 0])
+            ys.append(Q[s, v, 1])
+    return (tuple(xs), tuple(ys))
+
+
+def stage_parts(const double[:, ::1] pts, const Py_ssize_t[::1] bounds,
+                const double[:, :, :] Qs, const double[:, :, :] Qe, double merge_tol):
+    """Each stage's ``(u, x, start, end)`` of a ``StagePolygon`` (None where its hull has no
+    area or it has no points): ``projection._stage_parts_python`` (its twin). Stage j's
+    section points are ``pts[bounds[j]:bounds[j + 1]]``; its hull is ``hull``'s (the points
+    sorted as Python sorts their tuples, then the two monotone chains), its end polygons
+    those of ``Qs[j]``, ``Qe[j]`` without repeated vertices. A stage with a NaN among its
+    points is passed to ``hull`` itself (Python's sort of NaNs is its own)."""
+    cdef Py_ssize_t S = bounds.shape[0] - 1, j, a, b, n, i, nl, nu, m
+    cdef double v, cur, eps_area
+    cdef bint has_nan
+    if Qs.shape[0] < S or Qe.shape[0] < S:
+        raise ValueError("stage_parts: fewer end polygons than stages")
+    cdef list out = []
+    cdef Py_ssize_t cap = pts.shape[0] + 1
+    idx_arr = np.empty(4 * cap, dtype=np.intp)
+    cdef Py_ssize_t[::1] buf = idx_arr
+    cdef Py_ssize_t* idx = &buf[0]
+    cdef Py_ssize_t* tmp = idx + cap
+    cdef Py_ssize_t* lower = tmp + cap
+    cdef Py_ssize_t* upper = lower + cap
+    for j in range(S):
+        a = bounds[j]
+        b = bounds[j + 1]
+        if b <= a:
+            out.append(None)
+            continue
+        if a < 0 or b > pts.shape[0]:
+            raise IndexError(f"stage_parts: points {a}:{b} of {pts.shape[0]}")
+        n = b - a
+        has_nan = False
+        for i in range(n):
+            idx[i] = a + i
+            if isnan(pts[a + i, 0]) or isnan(pts[a + i, 1]):
+                has_nan = True
+        if has_nan:
+            P = hull(np.asarray(pts[a:b]).tolist(), merge_tol)
+            if P is None:
+                out.append(None)
+            else:
+                pu, px = zip(*P)
+                out.append((pu, px, _distinct(Qs, j), _distinct(Qe, j)))
+            continue
+        _merge_sort(pts, idx, tmp, n)
+        # size = 1 + max(|x_first|, |x_last|, max |y|), with Python's max
+        cur = fabs(pts[idx[0], 1])
+        for i in range(1, n):
+            v = fabs(pts[idx[i], 1])
+            if v > cur:
+                cur = v
+        eps_area = _merge_area(pts[idx[0], 0], pts[idx[n - 1], 0], cur, merge_tol)
+        nl = _chain_idx(pts, idx, n, lower, eps_area)
+        for i in range(n // 2):  # pts.reverse()
+            m = idx[i]
+            idx[i] = idx[n - 1 - i]
+            idx[n - 1 - i] = m
+        nu = _chain_idx(pts, idx, n, upper, eps_area)
+        if (nl - 1) + (nu - 1) < 3:
+            out.append(None)
+            continue
+        us = []
+        xs = []
+        for i in range(nl - 1):
+            us.append(pts[lower[i], 0])
+            xs.append(pts[lower[i], 1])
+        for i in range(nu - 1):
+            us.append(pts[upper[i], 0])
+            xs.append(pts[upper[i], 1])
+        out.append((tuple(us), tuple(xs), _distinct(Qs, j), _distinct(Qe, j)))
     return out

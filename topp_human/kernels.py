@@ -26,9 +26,10 @@ try:
     from .compiled_kernels import (
         along_speed,
         hull,
-        line_segments,
         section_points,
+        segment_ends,
         slice_range,
+        stage_parts,
         x_range,
     )
 except ImportError as exc:  # not built: an install without a C compiler
@@ -39,8 +40,9 @@ else:
         slice_range=slice_range,
         hull=hull,
         along_speed=along_speed,
-        line_segments=line_segments,
+        segment_ends=segment_ends,
         section_points=section_points,
+        stage_parts=stage_parts,
     )
     _MISSING = None
 
@@ -84,5 +86,6 @@ KERNELS = "python" if _CHOSEN is None else "compiled"
 
 def compiled():
     """The compiled kernels that run (attributes ``x_range``, ``slice_range``, ``hull``,
-    ``along_speed``, ``line_segments``, ``section_points``), or None where the twins run."""
+    ``along_speed``, ``segment_ends``, ``section_points``,
+    ``stage_parts``), or None where the twins run."""
     return _CHOSEN

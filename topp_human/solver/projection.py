@@ -320,17 +320,9 @@ def _point_polygons(a, c, b, tol, edges_only=False):
     R[:, :-4, 2] = -np.where(zero, 1.0, b / safe)
     R[:, -4:] = [[1.0, 0.0, -box], [-1.0, 0.0, -box], [0.0, 1.0, -box], [0.0, -1.0, -box]]
     A, C, B = R[..., 0], R[..., 1], -R[..., 2]  # (E, r)
-    t_hi, t_lo, par = _segments(A, C, B, tol)
-    line = ~_zero_full(zero) & ~par
-    line &= t_lo <= t_hi + tol * (1.0 + np.abs(t_lo) + np.abs(t_hi))
+    line, Vt = _ends(A, C, B, _zero_full(zero), tol, vertices=not edges_only)
     if edges_only:
         return None, None, line[:, :-4]
-    with np.errstate(invalid="ignore"):  # (lines of zero rows: not used)
-        t_hi = np.where(t_lo > t_hi, 0.5 * (t_lo + t_hi), t_hi)
-    # walking along (-C_i, A_i) is walking counter-clockwise (the normals point out): each
-    # vertex ends one edge, so the segments' far ends are all the vertices
-    tt = np.where(line, t_hi, 0.0)
-    Vt = np.stack([B * A - tt * C, B * C + tt * A], axis=2)  # (E, r, 2)
     feas = line
     mag = np.maximum(np.abs(Vt[..., 0]), np.abs(Vt[..., 1]))
     count = feas.sum(axis=1)
@@ -356,10 +348,28 @@ def _point_polygons(a, c, b, tol, edges_only=False):
     return out, ok, line[:, :-4]
 
 
+def _ends_python(A, C, B, zero, tol, vertices=True):
+    """Which rows' lines meet the polygons, and the far end of each one's segment: ``(line,
+    ends)``, shapes (E, r) of bool and (E, r, 2) (None without ``vertices``), for the unit rows
+    A, C, B, shape (E, r) each, and ``zero`` (E, r) the rows that are no constraint. The twin
+    of the compiled kernel (``_ends`` is the one that runs, :func:`_bind`)."""
+    t_hi, t_lo, par = _segments_python(A, C, B, tol)
+    line = ~zero & ~par
+    line &= t_lo <= t_hi + tol * (1.0 + np.abs(t_lo) + np.abs(t_hi))
+    if not vertices:
+        return line, None
+    with np.errstate(invalid="ignore"):  # (lines of zero rows: not used)
+        t_hi = np.where(t_lo > t_hi, 0.5 * (t_lo + t_hi), t_hi)
+    # walking along (-C_i, A_i) is walking counter-clockwise (the normals point out): each
+    # vertex ends one edge, so the segments' far ends are all the vertices
+    tt = np.where(line, t_hi, 0.0)
+    return line, np.stack([B * A - tt * C, B * C + tt * A], axis=2)  # (E, r, 2)
+
+
 def _segments_python(A, C, B, tol):
     """:func:`_line_segments` of every polygon, by blocks of polygons (each polygon's numbers
     its own: the same as in one piece), whose (E, r, r) temporaries stay in the cache on fine
-    grids: the twin of the compiled kernel (``_segments`` is the one that runs, :func:`_bind`)."""
+    grids."""
     t_hi, t_lo, par = np.empty(A.shape), np.empty(A.shape), np.empty(A.shape, dtype=bool)
     step = max(1, POLY_BLOCK // (A.shape[1] * A.shape[1]))
     for i in range(0, A.shape[0], step):
@@ -508,6 +518,40 @@ def _distinct_vertices(Q):
     first = _first_of_repeats(Q)
     at = np.concatenate([[0], np.cumsum(first.sum(axis=1))])
     return Q[first].tolist(), at.tolist()
+
+
+def _stage_parts_python(pts, bounds, Qs, Qe):
+    """Each stage's ``(u, x, start, end)`` of a :class:`StagePolygon`, or None where its hull
+    has no area (or it has no section points): the twin of the compiled kernel
+    (``_stage_parts`` is the one that runs, :func:`_bind`).
+
+    Parameters
+    ----------
+    pts : ndarray, shape (n, 2)
+        The section points of all stages, by stage (:func:`_section_points`).
+    bounds : ndarray of int, shape (S + 1,)
+        Stage j's points are ``pts[bounds[j]:bounds[j + 1]]``.
+    Qs, Qe : ndarray, shape (S, V, 2)
+        The padded end polygons; each one's vertices are kept without those equal to the one
+        before them (the padding: a repeated vertex adds a zero-length edge and its own value
+        again, so the slices are the same).
+    """
+    bounds = bounds.tolist()
+    qs, at_s = _distinct_vertices(Qs)
+    qe, at_e = _distinct_vertices(Qe)
+    pl = pts.tolist()
+    out = []
+    for j in range(len(bounds) - 1):
+        a, b = bounds[j], bounds[j + 1]
+        P = _hull(pl[a:b]) if b > a else None
+        if P is None:
+            out.append(None)
+            continue
+        pu, px = zip(*P, strict=True)
+        start = qs[at_s[j] : at_s[j + 1]]  # the polygon's vertices, as [s̈, ṡ²]
+        end = qe[at_e[j] : at_e[j + 1]]
+        out.append((pu, px, tuple(zip(*start, strict=True)), tuple(zip(*end, strict=True))))
+    return out
 
 
 def section_hull(Qs, Qe, delta: float):
@@ -689,30 +733,16 @@ def stage_polygons(G_list, h_list, delta, padded=None) -> list:
         Qs, Qe = Q[keep], Q[S + keep]
         dl = delta[idx[keep]]
         which, pts = _section_points(Qs, Qe, dl)
-        bounds = np.searchsorted(which, np.arange(keep.size + 1)).tolist()
-        # the end polygons without their repeated vertices (the padding among them): the
-        # same slices (a repeated vertex adds a zero-length edge and its own value again)
-        qs, at_s = _distinct_vertices(Qs)
-        qe, at_e = _distinct_vertices(Qe)
-        dls, pl = dl.tolist(), pts.tolist()
+        bounds = np.searchsorted(which, np.arange(keep.size + 1))
+        parts = _stage_parts(pts, bounds, Qs, Qe)
+        dls = dl.tolist()
         made = []
-        for j, i in enumerate(idx[keep].tolist()):
-            a, b = bounds[j], bounds[j + 1]
-            P = _hull(pl[a:b]) if b > a else None
-            if P is None:
+        for j, (i, part) in enumerate(zip(idx[keep].tolist(), parts, strict=True)):
+            if part is None:
                 continue
             made.append(j)
-            pu, px = zip(*P, strict=True)
-            start = qs[at_s[j] : at_s[j + 1]]  # the polygon's vertices, as [s̈, ṡ²]
-            end = qe[at_e[j] : at_e[j + 1]]
-            out[i] = StagePolygon(
-                pu,
-                px,
-                dls[j],
-                tuple(zip(*start, strict=True)),
-                tuple(zip(*end, strict=True)),
-                k,
-            )
+            pu, px, start, end = part
+            out[i] = StagePolygon(pu, px, dls[j], start, end, k)
         if padded is not None and made:
             ends = [(Q[:, :, 0], Q[:, :, 1], _next(Q[:, :, 0]), _next(Q[:, :, 1]))
                     for Q in (Qs[made], Qe[made])]  # fmt: skip
@@ -723,16 +753,18 @@ def stage_polygons(G_list, h_list, delta, padded=None) -> list:
 
 def _bind(compiled) -> None:
     """Run the compiled kernels ``compiled`` (:func:`topp_human.kernels.compiled`), or their
-    twins above where it is None: the polygon queries, the hull, the rows' segments and the
-    section points, bound once (at import)."""
-    global _x_range, _slice, _hull, _segments, _section_points
+    twins above where it is None: the polygon queries, the hull, the rows' segments' ends, the
+    section points and the stage polygons' parts, bound once (at import)."""
+    global _x_range, _slice, _hull, _ends, _section_points, _stage_parts
     if compiled is None:
         _x_range, _slice, _hull = _x_range_python, _slice_python, _hull_python
-        _segments, _section_points = _segments_python, _section_points_python
+        _ends, _section_points = _ends_python, _section_points_python
+        _stage_parts = _stage_parts_python
     else:
+        _stage_parts = partial(compiled.stage_parts, merge_tol=MERGE_TOL)
         _x_range, _slice = compiled.x_range, compiled.slice_range
         _hull = partial(compiled.hull, merge_tol=MERGE_TOL)
-        _segments = partial(compiled.line_segments, parallel_tol=PARALLEL_TOL)
+        _ends = partial(compiled.segment_ends, parallel_tol=PARALLEL_TOL)
         _section_points = compiled.section_points
 
 
