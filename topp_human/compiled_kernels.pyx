@@ -315,48 +315,48 @@ def segment_ends(const double[:, :] A, const double[:, :] C, const double[:, :] 
 
 cdef Py_ssize_t _section_pass(const double[:, :, :] Vq, const double[:, :, :] Wq,
                               const double[:, ::1] psi_v, const double[:, ::1] psi_w,
-                              bint first, Py_ssize_t[::1] ks, double[:, ::1] pts) noexcept:
-    """One of ``_section_points``' two passes (the vertices of Vq against the edges of Wq), its
-    points in numpy's ``nonzero`` order (stage, vertex, edge); returns how many."""
-    cdef Py_ssize_t S = Vq.shape[0], nv = Vq.shape[1], nw = Wq.shape[1]
-    cdef Py_ssize_t k, iv, iw, nx, n = 0
+                              Py_ssize_t k, bint first, Py_ssize_t[::1] ks, double[:, ::1] pts,
+                              Py_ssize_t n) noexcept:
+    """One of ``_section_points``' two passes on stage k (the vertices of Vq[k] against the
+    edges of Wq[k]), its points appended from ``n`` on in numpy's ``nonzero`` order (vertex,
+    edge); returns the next ``n``."""
+    cdef Py_ssize_t nv = Vq.shape[1], nw = Wq.shape[1], iv, iw, nx
     cdef double f1, f2, den, t, w0x, w0y, wx, wy, vx, vy
-    for k in range(S):
-        for iv in range(nv):
-            vx = Vq[k, iv, 0]
-            vy = Vq[k, iv, 1]
-            if iv > 0 and vx == Vq[k, iv - 1, 0] and vy == Vq[k, iv - 1, 1]:
-                continue  # a repeat of the vertex before (the padding): the same points again
-            for iw in range(nw):
-                nx = iw + 1 if iw + 1 < nw else 0
-                f1 = psi_w[k, iw] - psi_v[k, iv]
-                f2 = psi_w[k, nx] - psi_v[k, iv]
-                den = f1 - f2
-                if not (((f1 <= 0.0 and f2 >= 0.0) or (f1 >= 0.0 and f2 <= 0.0)) and den != 0.0):
-                    continue
-                t = f1 / den
-                w0x = Wq[k, iw, 0]
-                w0y = Wq[k, iw, 1]
-                wx = w0x + t * (Wq[k, nx, 0] - w0x)
-                wy = w0y + t * (Wq[k, nx, 1] - w0y)
-                ks[n] = k
-                if first:  # p = v, q = w
-                    pts[n, 0] = 0.5 * (vx + wx)
-                    pts[n, 1] = vy
-                else:  # p = w, q = v
-                    pts[n, 0] = 0.5 * (wx + vx)
-                    pts[n, 1] = wy
-                n += 1
+    for iv in range(nv):
+        vx = Vq[k, iv, 0]
+        vy = Vq[k, iv, 1]
+        if iv > 0 and vx == Vq[k, iv - 1, 0] and vy == Vq[k, iv - 1, 1]:
+            continue  # a repeat of the vertex before (the padding): the same points again
+        for iw in range(nw):
+            nx = iw + 1 if iw + 1 < nw else 0
+            f1 = psi_w[k, iw] - psi_v[k, iv]
+            f2 = psi_w[k, nx] - psi_v[k, iv]
+            den = f1 - f2
+            if not (((f1 <= 0.0 and f2 >= 0.0) or (f1 >= 0.0 and f2 <= 0.0)) and den != 0.0):
+                continue
+            t = f1 / den
+            w0x = Wq[k, iw, 0]
+            w0y = Wq[k, iw, 1]
+            wx = w0x + t * (Wq[k, nx, 0] - w0x)
+            wy = w0y + t * (Wq[k, nx, 1] - w0y)
+            ks[n] = k
+            if first:  # p = v, q = w
+                pts[n, 0] = 0.5 * (vx + wx)
+                pts[n, 1] = vy
+            else:  # p = w, q = v
+                pts[n, 0] = 0.5 * (wx + vx)
+                pts[n, 1] = wy
+            n += 1
     return n
 
 
 def section_points(const double[:, :, :] Qs, const double[:, :, :] Qe, const double[::1] delta):
     """The section points of many stages: ``projection._section_points`` (its twin),
     ``(stage, points)``, shapes (n,) and (n, 2), the same floating-point operations in the
-    same order and the points in the same order (by stage; within one, the start polygon's
-    vertices against the end's edges, then the end's vertices against the start's edges,
-    each in numpy's ``nonzero`` order)."""
-    cdef Py_ssize_t S = Qs.shape[0], V = Qs.shape[1], k, j, n1, n2, a, b, out
+    same order and the points in the same order: the twin's stable sort by stage of its two
+    passes, that is stage by stage, the start polygon's vertices against the end's edges, then
+    the end's vertices against the start's edges, each in numpy's ``nonzero`` order."""
+    cdef Py_ssize_t S = Qs.shape[0], V = Qs.shape[1], k, j, n = 0
     if Qe.shape[0] != S or Qe.shape[1] != V or Qs.shape[2] != 2 or Qe.shape[2] != 2:
         raise ValueError("section_points: Qs and Qe of different shapes, or not (S, V, 2)")
     if delta.shape[0] != S:
@@ -370,40 +370,15 @@ def section_points(const double[:, :, :] Qs, const double[:, :, :] Qe, const dou
         for j in range(V):
             psi_s[k, j] = Qs[k, j, 1] + dl * Qs[k, j, 0]
             psi_e[k, j] = Qe[k, j, 1] - dl * Qe[k, j, 0]
-    cdef Py_ssize_t cap = S * V * V
-    k1_arr = np.empty(cap, dtype=np.intp)
-    k2_arr = np.empty(cap, dtype=np.intp)
-    p1_arr = np.empty((cap, 2))
-    p2_arr = np.empty((cap, 2))
-    cdef Py_ssize_t[::1] k1 = k1_arr, k2 = k2_arr
-    cdef double[:, ::1] p1 = p1_arr, p2 = p2_arr
-    n1 = _section_pass(Qs, Qe, psi_s, psi_e, True, k1, p1)
-    n2 = _section_pass(Qe, Qs, psi_e, psi_s, False, k2, p2)
-    # numpy's stable sort by stage of the two passes one after the other: per stage, the first
-    # pass's points, then the second's
-    stage_arr = np.empty(n1 + n2, dtype=np.intp)
-    points_arr = np.empty((n1 + n2, 2))
+    cdef Py_ssize_t cap = 2 * S * V * V  # (each pass: at most V x V points a stage)
+    stage_arr = np.empty(cap, dtype=np.intp)
+    points_arr = np.empty((cap, 2))
     cdef Py_ssize_t[::1] st = stage_arr
     cdef double[:, ::1] pt = points_arr
-    a = b = out = 0
     for k in range(S):
-        out = _take_stage(k, k1, p1, n1, &a, st, pt, out)
-        out = _take_stage(k, k2, p2, n2, &b, st, pt, out)
-    return stage_arr, points_arr
-
-
-cdef inline Py_ssize_t _take_stage(Py_ssize_t k, Py_ssize_t[::1] ks, double[:, ::1] pts,
-                                   Py_ssize_t n, Py_ssize_t* at, Py_ssize_t[::1] st,
-                                   double[:, ::1] pt, Py_ssize_t out) noexcept:
-    """Copy stage k's run of one pass (``ks``, ``pts`` from ``at[0]`` on) to ``st``, ``pt``
-    from ``out`` on; returns the next ``out``."""
-    while at[0] < n and ks[at[0]] == k:
-        st[out] = k
-        pt[out, 0] = pts[at[0], 0]
-        pt[out, 1] = pts[at[0], 1]
-        at[0] += 1
-        out += 1
-    return out
+        n = _section_pass(Qs, Qe, psi_s, psi_e, k, True, st, pt, n)
+        n = _section_pass(Qe, Qs, psi_e, psi_s, k, False, st, pt, n)
+    return stage_arr[:n].copy(), points_arr[:n].copy()
 
 
 cdef inline bint _before(const double[:, ::1] p, Py_ssize_t i, Py_ssize_t j) noexcept:

@@ -22,33 +22,30 @@ from types import SimpleNamespace
 
 from .errors import ConfigError
 
+#: The kernels of :mod:`topp_human.compiled_kernels` that the solver binds.
+NAMES = (
+    "x_range",
+    "slice_range",
+    "hull",
+    "along_speed",
+    "segment_ends",
+    "section_points",
+    "stage_parts",
+)
+
 try:
-    from .compiled_kernels import (
-        along_speed,
-        hull,
-        section_points,
-        segment_ends,
-        slice_range,
-        stage_parts,
-        x_range,
-    )
-except ImportError as exc:  # not built: an install without a C compiler
+    # (the module by its full name: ``from . import`` would read as importing the package)
+    import topp_human.compiled_kernels as compiled_kernels
+
+    _BUILT = SimpleNamespace(**{name: getattr(compiled_kernels, name) for name in NAMES})
+except (ImportError, AttributeError) as exc:  # not built (no C compiler), or an older build
     _BUILT, _MISSING = None, exc
 else:
-    _BUILT = SimpleNamespace(
-        x_range=x_range,
-        slice_range=slice_range,
-        hull=hull,
-        along_speed=along_speed,
-        segment_ends=segment_ends,
-        section_points=section_points,
-        stage_parts=stage_parts,
-    )
     _MISSING = None
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["CHOICES", "KERNELS", "compiled"]
+__all__ = ["CHOICES", "KERNELS", "NAMES", "compiled"]
 
 #: The values of ``TOPP_HUMAN_KERNELS`` (besides unset).
 CHOICES = ("compiled", "python")
@@ -85,7 +82,6 @@ KERNELS = "python" if _CHOSEN is None else "compiled"
 
 
 def compiled():
-    """The compiled kernels that run (attributes ``x_range``, ``slice_range``, ``hull``,
-    ``along_speed``, ``segment_ends``, ``section_points``,
-    ``stage_parts``), or None where the twins run."""
+    """The compiled kernels that run (a namespace with one attribute per name of
+    :data:`NAMES`), or None where the twins run."""
     return _CHOSEN
